@@ -1,0 +1,83 @@
+cmake_minimum_required(VERSION 3.25)
+project(curvemesh VERSION 0.1.0 LANGUAGES CXX)
+
+# curvemesh: CAD (STEP/IGES) -> valid curved quadratic tetrahedral mesh.
+# Layout: one static library per stage (core, cad, surface, volume, curving, quality, io, pipeline),
+# thin apps/ on top, GoogleTest tests per module under tests/.
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(CURVEMESH_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+find_package(OpenCASCADE REQUIRED COMPONENTS FoundationClasses ModelingData ModelingAlgorithms Visualization ApplicationFramework DataExchange)
+find_package(CGAL REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
+find_library(TETGEN_LIBRARY NAMES tet REQUIRED)
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+set(CURVEMESH_OCCT_LIBS TKernel TKMath TKG2d TKG3d TKGeomBase TKBRep TKGeomAlgo TKTopAlgo TKPrim
+    TKBO TKBool TKShHealing TKMesh TKXSBase TKSTEP TKSTEPBase TKSTEPAttr TKSTEP209 TKIGES)
+
+# curvemesh_module(NAME DEPS...): a static library from src/NAME/*.cpp.
+function(curvemesh_module name)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)
+  if(sources)
+    add_library(curvemesh_${name} STATIC ${sources})
+    target_include_directories(curvemesh_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                               PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    target_link_libraries(curvemesh_${name} PUBLIC ${ARGN})
+  else()  # a stage with headers only (or not written yet)
+    add_library(curvemesh_${name} INTERFACE)
+    target_include_directories(curvemesh_${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(curvemesh_${name} INTERFACE ${ARGN})
+  endif()
+endfunction()
+
+# Extra include directories that a module's users need too.
+function(curvemesh_module_includes name)
+  get_target_property(kind curvemesh_${name} TYPE)
+  if(kind STREQUAL "INTERFACE_LIBRARY")
+    target_include_directories(curvemesh_${name} SYSTEM INTERFACE ${ARGN})
+  else()
+    target_include_directories(curvemesh_${name} SYSTEM PUBLIC ${ARGN})
+  endif()
+endfunction()
+
+curvemesh_module(core Eigen3::Eigen Threads::Threads)
+curvemesh_module(cad curvemesh_core ${CURVEMESH_OCCT_LIBS})
+curvemesh_module_includes(cad ${OpenCASCADE_INCLUDE_DIR})
+curvemesh_module(surface curvemesh_cad CGAL::CGAL)
+curvemesh_module(volume curvemesh_core ${TETGEN_LIBRARY})
+curvemesh_module_includes(volume ${TETGEN_INCLUDE_DIR})
+curvemesh_module(quality curvemesh_core)
+curvemesh_module(curving curvemesh_cad curvemesh_quality ${CHOLMOD_LIBRARY})
+curvemesh_module_includes(curving ${CHOLMOD_INCLUDE_DIR})
+curvemesh_module(io curvemesh_core)
+curvemesh_module(pipeline curvemesh_cad curvemesh_surface curvemesh_volume curvemesh_curving
+                 curvemesh_quality curvemesh_io nlohmann_json::nlohmann_json)
+
+# One target for users and tests: everything.
+add_library(curvemesh INTERFACE)
+target_link_libraries(curvemesh INTERFACE curvemesh_pipeline)
+
+add_subdirectory(apps)
+add_subdirectory(cad-samples)
+
+if(CURVEMESH_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,106 @@
+// cad: load a STEP or IGES model, heal it, close it into solids, and answer geometric queries.
+//
+// OpenCASCADE stays behind this header: a CadModel is an opaque handle plus plain facts.
+// CAD ids are 1-based, in TopExp::MapShapes order over the final (healed, sewn, fused) shape,
+// and are the tags used by every later stage.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "curvemesh/core/log.h"
+
+namespace curvemesh {
+
+struct OcctModel;  // defined in curvemesh/cad/occt_model.h (OpenCASCADE types)
+
+/// Options for load_cad. Tolerances are relative to the bounding-box diagonal.
+struct CadOptions {
+  /// Faces that do not form a closed shell are sewn at this tolerance (relative to the bbox diagonal).
+  double sew_tolerance_rel = 1e-6;
+  /// Touching solids are fused (general fuse) so that they share their interface faces.
+  bool fuse_solids = true;
+};
+
+/// Plain facts about a loaded model.
+struct CadInfo {
+  std::string path;
+  std::string format;            // "step" or "iges"
+  std::string units;             // length unit of the model as written in the file, e.g. "mm"
+  double unit_in_meters = 1e-3;  // size of one model unit in meters
+  int solids = 0;
+  int faces = 0;
+  int edges = 0;
+  int vertices = 0;
+  int free_edges = 0;            // after healing and sewing (0 for a closed model)
+  bool sewn = false;             // faces had to be sewn into solids
+  Eigen::Vector3d bbox_min = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bbox_max = Eigen::Vector3d::Zero();
+  double bbox_diagonal = 0;
+  double volume = 0;             // sum of solid volumes (BRepGProp), model units^3
+  double min_edge_length = 0;    // shortest non-degenerate CAD edge
+};
+
+/// A loaded, closed CAD model. Cheap to copy (shared, immutable).
+struct CadModel {
+  CadInfo info;
+  std::shared_ptr<const OcctModel> occt;
+};
+
+/// Loads `path` (STEP .step/.stp or IGES .iges/.igs, any case; the content is checked too),
+/// heals it with ShapeFix, sews face-only models into solids when they close at
+/// options.sew_tolerance_rel * diagonal, and fuses touching solids.
+/// Throws Error(Stage::cad, ExitCode::input) when the file is missing, unreadable, or yields
+/// no closed solid (the message gives the number of free edges).
+CadModel load_cad(const std::string& path, const CadOptions& options, const Log& log);
+
+// ---- geometric queries (thread-safe on a const model) -------------------------------------
+
+/// A point on a CAD face with its surface parameters.
+struct FacePoint {
+  Eigen::Vector3d point;
+  Eigen::Vector2d uv;
+  double distance = 0;  // distance from the query point
+};
+
+/// A point on a CAD edge with its curve parameter.
+struct EdgePoint {
+  Eigen::Vector3d point;
+  double t = 0;
+  double distance = 0;
+};
+
+/// Orthogonal projection of `p` onto face `face` (1-based), searched near `uv_guess` when given.
+/// Falls back to a global search when the local one fails.
+FacePoint project_to_face(const CadModel& model, int face, const Eigen::Vector3d& p,
+                          const Eigen::Vector2d* uv_guess = nullptr);
+
+/// Orthogonal projection of `p` onto edge `edge` (1-based), within the edge's parameter range.
+EdgePoint project_to_edge(const CadModel& model, int edge, const Eigen::Vector3d& p,
+                          const double* t_guess = nullptr);
+
+/// Surface point at parameters `uv` of face `face`.
+Eigen::Vector3d face_point(const CadModel& model, int face, const Eigen::Vector2d& uv);
+
+/// Outward unit normal of face `face` at `uv` (face orientation taken into account).
+Eigen::Vector3d face_normal(const CadModel& model, int face, const Eigen::Vector2d& uv);
+
+/// Curve point at parameter `t` of edge `edge`.
+Eigen::Vector3d edge_point(const CadModel& model, int edge, double t);
+
+/// Parameter range [first, last] of edge `edge`.
+Eigen::Vector2d edge_range(const CadModel& model, int edge);
+
+/// Position of CAD vertex `vertex` (1-based).
+Eigen::Vector3d vertex_point(const CadModel& model, int vertex);
+
+/// The solids (1-based) that face `face` bounds: one for an outer face, two for an interface.
+std::vector<int> face_solids(const CadModel& model, int face);
+
+/// Parameters of CAD edge `edge` on face `face` (the edge's pcurve) at curve parameter `t`.
+/// For a seam edge, `side` (0 or 1) selects which of the two pcurves.
+Eigen::Vector2d edge_uv_on_face(const CadModel& model, int edge, int face, double t, int side = 0);
+
+}  // namespace curvemesh

@@ -1,0 +1,29 @@
+# Every tests/test_<module>_<topic>.cpp becomes its own executable test_<module>_<topic>,
+# linked against the whole library and GoogleTest; ctest labels it with <module>.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Where the shared real-world corpus lives; tests skip cleanly when it is absent.
+set(CURVEMESH_CAD_REAL_DIR "${CMAKE_SOURCE_DIR}/../shared/cad-real" CACHE PATH "Real CAD corpus")
+get_filename_component(CURVEMESH_CAD_REAL_DIR "${CURVEMESH_CAD_REAL_DIR}" ABSOLUTE)
+
+file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(source ${test_sources})
+  get_filename_component(name ${source} NAME_WE)
+  string(REGEX REPLACE "^test_([a-z]+)_.*$" "\\1" module ${name})
+  add_executable(${name} ${source})
+  # A module's tests link only that module, so one stage builds and tests on its own.
+  if(TARGET curvemesh_${module})
+    set(lib curvemesh_${module})
+  else()
+    set(lib curvemesh)
+  endif()
+  target_link_libraries(${name} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/src)
+  target_compile_definitions(${name} PRIVATE
+    CURVEMESH_CAD_REAL_DIR="${CURVEMESH_CAD_REAL_DIR}"
+    CURVEMESH_SAMPLES_DIR="${CMAKE_SOURCE_DIR}/cad-samples"
+    CURVEMESH_BINARY_DIR="${CMAKE_BINARY_DIR}"
+    CURVEMESH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${module} DISCOVERY_TIMEOUT 60)
+endforeach()
