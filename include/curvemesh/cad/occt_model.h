@@ -1,16 +1,50 @@
 // The OpenCASCADE side of a CadModel. Only the cad and surface modules (and their tests) include this.
 #pragma once
 
+#include <BRepTopAdaptor_FClass2d.hxx>
+#include <Geom2d_Curve.hxx>
+#include <Geom_Curve.hxx>
+#include <Geom_Surface.hxx>
+#include <TopAbs_Orientation.hxx>
 #include <TopTools_IndexedMapOfShape.hxx>
 #include <TopoDS_Shape.hxx>
 
+#include <Eigen/Core>
 #include <array>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "curvemesh/cad/cad.h"
 
 namespace curvemesh {
+
+/// Per-face query data, built once by make_cad_model and only read afterwards.
+struct OcctFaceData {
+  Handle(Geom_Surface) surface;                 // BRep_Tool::Surface (location applied)
+  TopAbs_Orientation orientation = TopAbs_FORWARD;  // of the face in solid face_solids[0]
+  double u0 = 0, u1 = 0, v0 = 0, v1 = 0;        // BRepTools::UVBounds of the face
+  double u_period = 0, v_period = 0;            // > 0 when the surface is periodic in u / v
+  std::shared_ptr<BRepTopAdaptor_FClass2d> classifier;  // trimmed-domain test (const use only)
+  Eigen::Matrix<double, Eigen::Dynamic, 2> seed_uv;     // #seeds x 2, samples inside the face
+  Eigen::Matrix<double, Eigen::Dynamic, 3> seed_xyz;    // #seeds x 3, their surface points
+  std::vector<int> edges;                       // ids of the edges bounding the face
+  /// Non-null when evaluating `surface` mutates shared OCCT caches (offset, revolution,
+  /// extrusion surfaces hold adaptors): queries on such faces are serialised on it.
+  std::shared_ptr<std::mutex> lock;
+};
+
+/// Per-edge query data.
+struct OcctEdgeData {
+  Handle(Geom_Curve) curve;                     // null for a degenerate edge (location applied)
+  double t0 = 0, t1 = 0;                        // BRep_Tool::Range
+  double period = 0;                            // > 0 when the curve is periodic and the edge closed
+  Eigen::Matrix<double, Eigen::Dynamic, 3> seed_xyz;  // samples at t0 + (t1-t0) i/(n-1)
+  std::shared_ptr<std::mutex> lock;             // as OcctFaceData::lock, for offset curves
+};
 
 struct OcctModel {
   TopoDS_Shape shape;                          // compound of the final solids
@@ -19,6 +53,14 @@ struct OcctModel {
   TopTools_IndexedMapOfShape edges;            // TopAbs_EDGE
   TopTools_IndexedMapOfShape vertices;         // TopAbs_VERTEX
   std::vector<std::vector<int>> face_solids;   // [face-1] -> solid ids that the face bounds
+
+  // Query caches (built by make_cad_model, read-only afterwards).
+  std::vector<OcctFaceData> face_data;         // [face-1]
+  std::vector<OcctEdgeData> edge_data;         // [edge-1]
+  /// (edge, face) -> pcurves of the edge on the face: [0] with the edge FORWARD, [1] REVERSED
+  /// (they differ only for a seam edge). Face taken FORWARD.
+  std::map<std::pair<int, int>, std::array<Handle(Geom2d_Curve), 2>> pcurves;
+  double diagonal = 0;                         // bbox diagonal (tolerance scale)
 };
 
 /// Builds a CadModel from an in-memory shape that is already made of closed solids
@@ -27,5 +69,9 @@ struct OcctModel {
 /// `info_seed` supplies path, format and units; counts, bbox and volume are computed.
 CadModel make_cad_model(const TopoDS_Shape& solids, const CadInfo& info_seed,
                         const CadOptions& options);
+
+/// Runs the general fuse (BRepAlgoAPI_BuilderAlgo) on the solids of `shape` so that touching
+/// solids share their interface faces. Returns a compound of solids. Throws Error(cad, input).
+TopoDS_Shape fuse_solids(const TopoDS_Shape& shape);
 
 }  // namespace curvemesh

@@ -1,0 +1,240 @@
+// make_cad_model: ids, adjacency, facts and per-face/edge query caches of a closed shape.
+#include <BRepAdaptor_Curve.hxx>
+#include <BRepAlgoAPI_BuilderAlgo.hxx>
+#include <BRepBndLib.hxx>
+#include <BRepGProp.hxx>
+#include <BRepTools.hxx>
+#include <BRep_Builder.hxx>
+#include <BRep_Tool.hxx>
+#include <Bnd_Box.hxx>
+#include <GCPnts_AbscissaPoint.hxx>
+#include <GProp_GProps.hxx>
+#include <Geom2d_OffsetCurve.hxx>
+#include <Geom2d_TrimmedCurve.hxx>
+#include <Geom_BSplineSurface.hxx>
+#include <Geom_BezierSurface.hxx>
+#include <Geom_ConicalSurface.hxx>
+#include <Geom_CylindricalSurface.hxx>
+#include <Geom_OffsetCurve.hxx>
+#include <Geom_Plane.hxx>
+#include <Geom_RectangularTrimmedSurface.hxx>
+#include <Geom_SphericalSurface.hxx>
+#include <Geom_ToroidalSurface.hxx>
+#include <Geom_TrimmedCurve.hxx>
+#include <Precision.hxx>
+#include <Standard_Failure.hxx>
+#include <TopExp.hxx>
+#include <TopExp_Explorer.hxx>
+#include <TopTools_ListOfShape.hxx>
+#include <TopoDS.hxx>
+#include <TopoDS_Compound.hxx>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "curvemesh/cad/occt_model.h"
+#include "curvemesh/core/error.h"
+
+namespace curvemesh {
+namespace {
+
+// Surfaces whose evaluation touches no mutable shared state (no internal adaptor caches).
+bool surface_is_thread_safe(Handle(Geom_Surface) s) {
+  while (auto t = Handle(Geom_RectangularTrimmedSurface)::DownCast(s)) s = t->BasisSurface();
+  return s->IsKind(STANDARD_TYPE(Geom_Plane)) || s->IsKind(STANDARD_TYPE(Geom_CylindricalSurface)) ||
+         s->IsKind(STANDARD_TYPE(Geom_ConicalSurface)) ||
+         s->IsKind(STANDARD_TYPE(Geom_SphericalSurface)) ||
+         s->IsKind(STANDARD_TYPE(Geom_ToroidalSurface)) ||
+         s->IsKind(STANDARD_TYPE(Geom_BSplineSurface)) || s->IsKind(STANDARD_TYPE(Geom_BezierSurface));
+}
+
+bool curve_is_thread_safe(Handle(Geom_Curve) c) {
+  while (auto t = Handle(Geom_TrimmedCurve)::DownCast(c)) c = t->BasisCurve();
+  return !c->IsKind(STANDARD_TYPE(Geom_OffsetCurve));
+}
+
+bool pcurve_is_thread_safe(Handle(Geom2d_Curve) c) {
+  while (auto t = Handle(Geom2d_TrimmedCurve)::DownCast(c)) c = t->BasisCurve();
+  return !c->IsKind(STANDARD_TYPE(Geom2d_OffsetCurve));
+}
+
+Eigen::Vector3d to_eigen(const gp_Pnt& p) { return {p.X(), p.Y(), p.Z()}; }
+
+OcctFaceData build_face_data(const TopoDS_Face& face_any, const TopTools_IndexedMapOfShape& edges) {
+  const TopoDS_Face face = TopoDS::Face(face_any.Oriented(TopAbs_FORWARD));
+  OcctFaceData d;
+  d.surface = BRep_Tool::Surface(face);
+  CURVEMESH_VERIFY(!d.surface.IsNull(), Stage::cad, ExitCode::input, "a face has no surface");
+  BRepTools::UVBounds(face, d.u0, d.u1, d.v0, d.v1);
+  if (d.surface->IsUPeriodic()) d.u_period = d.surface->UPeriod();
+  if (d.surface->IsVPeriodic()) d.v_period = d.surface->VPeriod();
+  if (!surface_is_thread_safe(d.surface)) d.lock = std::make_shared<std::mutex>();
+  const double tol_uv = 1e-9 * std::max({d.u1 - d.u0, d.v1 - d.v0, 1e-300});
+  d.classifier = std::make_shared<BRepTopAdaptor_FClass2d>(face, tol_uv);
+  for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More(); ex.Next()) {
+    const int id = edges.FindIndex(ex.Current());
+    if (id > 0 && std::find(d.edges.begin(), d.edges.end(), id) == d.edges.end()) d.edges.push_back(id);
+  }
+  // Seeds: a grid over the uv box, kept where the classifier says the point is on the face.
+  const int n = 12;
+  std::vector<Eigen::Vector2d> uv_in, uv_all;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const Eigen::Vector2d uv(d.u0 + (d.u1 - d.u0) * (i + 0.5) / n, d.v0 + (d.v1 - d.v0) * (j + 0.5) / n);
+      uv_all.push_back(uv);
+      if (d.classifier->Perform(gp_Pnt2d(uv.x(), uv.y()), Standard_False) != TopAbs_OUT) uv_in.push_back(uv);
+    }
+  const auto& uvs = uv_in.empty() ? uv_all : uv_in;
+  d.seed_uv.resize(uvs.size(), 2);
+  d.seed_xyz.resize(uvs.size(), 3);
+  for (size_t k = 0; k < uvs.size(); ++k) {
+    d.seed_uv.row(k) = uvs[k].transpose();
+    d.seed_xyz.row(k) = to_eigen(d.surface->Value(uvs[k].x(), uvs[k].y())).transpose();
+  }
+  return d;
+}
+
+OcctEdgeData build_edge_data(const TopoDS_Edge& edge) {
+  OcctEdgeData d;
+  BRep_Tool::Range(edge, d.t0, d.t1);
+  if (BRep_Tool::Degenerated(edge)) return d;
+  double f = 0, l = 0;
+  d.curve = BRep_Tool::Curve(edge, f, l);
+  if (d.curve.IsNull()) return d;
+  if (d.curve->IsPeriodic() && std::abs(d.t1 - d.t0 - d.curve->Period()) < 1e-9 * d.curve->Period())
+    d.period = d.curve->Period();
+  if (!curve_is_thread_safe(d.curve)) d.lock = std::make_shared<std::mutex>();
+  const int n = 33;
+  d.seed_xyz.resize(n, 3);
+  for (int i = 0; i < n; ++i)
+    d.seed_xyz.row(i) = to_eigen(d.curve->Value(d.t0 + (d.t1 - d.t0) * i / (n - 1))).transpose();
+  return d;
+}
+
+double edge_length(const TopoDS_Edge& edge) {
+  if (BRep_Tool::Degenerated(edge)) return 0;
+  double f = 0, l = 0;
+  if (BRep_Tool::Curve(edge, f, l).IsNull()) return 0;
+  BRepAdaptor_Curve c(edge);
+  return GCPnts_AbscissaPoint::Length(c);
+}
+
+}  // namespace
+
+TopoDS_Shape fuse_solids(const TopoDS_Shape& shape) {
+  TopTools_ListOfShape args;
+  for (TopExp_Explorer ex(shape, TopAbs_SOLID); ex.More(); ex.Next()) args.Append(ex.Current());
+  try {
+    BRepAlgoAPI_BuilderAlgo fuse;
+    fuse.SetArguments(args);
+    fuse.SetRunParallel(Standard_False);
+    fuse.SetNonDestructive(Standard_True);
+    fuse.Build();
+    CURVEMESH_VERIFY(fuse.IsDone() && !fuse.HasErrors(), Stage::cad, ExitCode::input,
+                     "cad: fusing " << args.Extent() << " solids failed (general fuse reported errors)");
+    TopoDS_Compound out;
+    BRep_Builder b;
+    b.MakeCompound(out);
+    for (TopExp_Explorer ex(fuse.Shape(), TopAbs_SOLID); ex.More(); ex.Next()) b.Add(out, ex.Current());
+    return out;
+  } catch (const Standard_Failure& e) {
+    throw Error(Stage::cad, ExitCode::input,
+                std::string("cad: fusing solids failed: ") + e.GetMessageString());
+  }
+}
+
+CadModel make_cad_model(const TopoDS_Shape& solids_in, const CadInfo& info_seed,
+                        const CadOptions& options) {
+  try {
+    auto m = std::make_shared<OcctModel>();
+    int n_in = 0;
+    for (TopExp_Explorer ex(solids_in, TopAbs_SOLID); ex.More(); ex.Next()) ++n_in;
+    CURVEMESH_VERIFY(n_in > 0, Stage::cad, ExitCode::input, "cad: the model has no solid");
+    if (options.fuse_solids && n_in > 1) {
+      m->shape = fuse_solids(solids_in);
+    } else {
+      TopoDS_Compound out;
+      BRep_Builder b;
+      b.MakeCompound(out);
+      for (TopExp_Explorer ex(solids_in, TopAbs_SOLID); ex.More(); ex.Next()) b.Add(out, ex.Current());
+      m->shape = out;
+    }
+    TopExp::MapShapes(m->shape, TopAbs_SOLID, m->solids);
+    TopExp::MapShapes(m->shape, TopAbs_FACE, m->faces);
+    TopExp::MapShapes(m->shape, TopAbs_EDGE, m->edges);
+    TopExp::MapShapes(m->shape, TopAbs_VERTEX, m->vertices);
+
+    CadModel model;
+    model.info = info_seed;
+    CadInfo& info = model.info;
+    info.solids = m->solids.Extent();
+    info.faces = m->faces.Extent();
+    info.edges = m->edges.Extent();
+    info.vertices = m->vertices.Extent();
+
+    Bnd_Box box;
+    BRepBndLib::AddOptimal(m->shape, box, Standard_False, Standard_False);
+    double x0, y0, z0, x1, y1, z1;
+    box.Get(x0, y0, z0, x1, y1, z1);
+    info.bbox_min = {x0, y0, z0};
+    info.bbox_max = {x1, y1, z1};
+    info.bbox_diagonal = (info.bbox_max - info.bbox_min).norm();
+    m->diagonal = info.bbox_diagonal;
+
+    // Adjacency and the orientation of each face in its first solid.
+    m->face_solids.assign(info.faces, {});
+    std::vector<TopAbs_Orientation> orientation(info.faces, TopAbs_FORWARD);
+    info.volume = 0;
+    for (int s = 1; s <= info.solids; ++s) {
+      const TopoDS_Shape& solid = m->solids(s);
+      for (TopExp_Explorer ex(solid, TopAbs_FACE); ex.More(); ex.Next()) {
+        const int f = m->faces.FindIndex(ex.Current());
+        auto& list = m->face_solids[f - 1];
+        if (list.empty()) orientation[f - 1] = ex.Current().Orientation();
+        if (std::find(list.begin(), list.end(), s) == list.end()) list.push_back(s);
+      }
+      GProp_GProps props;
+      BRepGProp::VolumeProperties(solid, props);
+      info.volume += props.Mass();
+    }
+
+    m->face_data.reserve(info.faces);
+    for (int f = 1; f <= info.faces; ++f) {
+      m->face_data.push_back(build_face_data(TopoDS::Face(m->faces(f)), m->edges));
+      m->face_data.back().orientation = orientation[f - 1];
+    }
+    info.min_edge_length = std::numeric_limits<double>::infinity();
+    m->edge_data.reserve(info.edges);
+    for (int e = 1; e <= info.edges; ++e) {
+      const TopoDS_Edge& edge = TopoDS::Edge(m->edges(e));
+      m->edge_data.push_back(build_edge_data(edge));
+      const double len = edge_length(edge);
+      if (len > Precision::Confusion() * 1e-3) info.min_edge_length = std::min(info.min_edge_length, len);
+    }
+    if (!std::isfinite(info.min_edge_length)) info.min_edge_length = 0;
+
+    // pcurves of every (edge, face) pair, both orientations of the edge.
+    for (int f = 1; f <= info.faces; ++f) {
+      const TopoDS_Face face = TopoDS::Face(m->faces(f).Oriented(TopAbs_FORWARD));
+      for (int e : m->face_data[f - 1].edges) {
+        const TopoDS_Edge& edge = TopoDS::Edge(m->edges(e));
+        std::array<Handle(Geom2d_Curve), 2> pc;
+        double a = 0, b = 0;
+        pc[0] = BRep_Tool::CurveOnSurface(TopoDS::Edge(edge.Oriented(TopAbs_FORWARD)), face, a, b);
+        pc[1] = BRep_Tool::CurveOnSurface(TopoDS::Edge(edge.Oriented(TopAbs_REVERSED)), face, a, b);
+        for (const auto& c : pc)
+          if (!c.IsNull() && !pcurve_is_thread_safe(c) && !m->edge_data[e - 1].lock)
+            m->edge_data[e - 1].lock = std::make_shared<std::mutex>();
+        m->pcurves[{e, f}] = pc;
+      }
+    }
+    model.occt = m;
+    return model;
+  } catch (const Standard_Failure& e) {
+    throw Error(Stage::cad, ExitCode::input, std::string("cad: OpenCASCADE failure while building the model: ") +
+                                                 e.GetMessageString());
+  }
+}
+
+}  // namespace curvemesh

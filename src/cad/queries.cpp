@@ -1,0 +1,369 @@
+// Geometric queries on a CadModel: projection, evaluation, normals, pcurves.
+// All read the caches built by make_cad_model; evaluators that mutate shared OCCT state are
+// serialised on the per-face / per-edge lock (see OcctFaceData::lock).
+#include <BRep_Tool.hxx>
+#include <GeomAPI_ProjectPointOnCurve.hxx>
+#include <GeomAPI_ProjectPointOnSurf.hxx>
+#include <GeomLProp_SLProps.hxx>
+#include <Standard_Failure.hxx>
+#include <TopoDS.hxx>
+#include <TopoDS_Edge.hxx>
+#include <TopoDS_Face.hxx>
+#include <TopoDS_Iterator.hxx>
+#include <TopoDS_Vertex.hxx>
+#include <gp_Pnt2d.hxx>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "curvemesh/cad/occt_model.h"
+#include "curvemesh/core/error.h"
+
+namespace curvemesh {
+namespace {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+Vector3d E(const gp_Pnt& p) { return {p.X(), p.Y(), p.Z()}; }
+Vector3d E(const gp_Vec& v) { return {v.X(), v.Y(), v.Z()}; }
+gp_Pnt G(const Vector3d& p) { return gp_Pnt(p.x(), p.y(), p.z()); }
+
+class MaybeLock {
+ public:
+  explicit MaybeLock(const std::shared_ptr<std::mutex>& m) : m_(m.get()) { if (m_) m_->lock(); }
+  ~MaybeLock() { if (m_) m_->unlock(); }
+  MaybeLock(const MaybeLock&) = delete;
+  MaybeLock& operator=(const MaybeLock&) = delete;
+
+ private:
+  std::mutex* m_;
+};
+
+const OcctModel& occt_of(const CadModel& model) {
+  CURVEMESH_VERIFY(model.occt, Stage::cad, ExitCode::meshing, "cad: query on an empty CadModel");
+  return *model.occt;
+}
+const OcctFaceData& face_of(const OcctModel& m, int face) {
+  CURVEMESH_VERIFY(face >= 1 && face <= static_cast<int>(m.face_data.size()), Stage::cad,
+                   ExitCode::meshing, "cad: no face " << face);
+  return m.face_data[face - 1];
+}
+const OcctEdgeData& edge_of(const OcctModel& m, int edge) {
+  CURVEMESH_VERIFY(edge >= 1 && edge <= static_cast<int>(m.edge_data.size()), Stage::cad,
+                   ExitCode::meshing, "cad: no edge " << edge);
+  return m.edge_data[edge - 1];
+}
+
+// Brings a periodic parameter next to [lo, hi], then clamps it unless the range is a full period.
+double fit_param(double u, double lo, double hi, double period) {
+  if (period > 0) {
+    const double a = lo - 0.5 * std::max(0.0, period - (hi - lo));
+    u = a + std::fmod(u - a, period);
+    if (u < a) u += period;
+    if (hi - lo >= period * (1 - 1e-9)) return u;
+  }
+  return std::clamp(u, lo, hi);
+}
+
+Vector2d fit_uv(const OcctFaceData& d, const Vector2d& uv) {
+  return {fit_param(uv.x(), d.u0, d.u1, d.u_period), fit_param(uv.y(), d.v0, d.v1, d.v_period)};
+}
+
+bool on_face(const OcctFaceData& d, const Vector2d& uv) {
+  return d.classifier->Perform(gp_Pnt2d(uv.x(), uv.y()), Standard_False) != TopAbs_OUT;
+}
+
+int nearest_seed(const Eigen::Matrix<double, Eigen::Dynamic, 3>& seeds, const Vector3d& p) {
+  int best = 0;
+  (seeds.rowwise() - p.transpose()).rowwise().squaredNorm().minCoeff(&best);
+  return best;
+}
+
+struct SurfaceLocal {
+  FacePoint fp;
+  bool converged = false;
+};
+
+// Damped Newton on 0.5|S(u,v) - p|^2 with a backtracking line search, staying in the uv box.
+SurfaceLocal newton_face(const OcctFaceData& d, const Vector3d& p, Vector2d uv, double tol) {
+  uv = fit_uv(d, uv);
+  gp_Pnt S;
+  gp_Vec Su, Sv, Suu, Svv, Suv;
+  d.surface->D2(uv.x(), uv.y(), S, Su, Sv, Suu, Svv, Suv);
+  Vector3d x = E(S);
+  double f = (x - p).squaredNorm();
+  SurfaceLocal out;
+  for (int it = 0; it < 40; ++it) {
+    const Vector3d r = x - p, su = E(Su), sv = E(Sv);
+    const Vector2d g(r.dot(su), r.dot(sv));
+    Eigen::Matrix2d jtj;
+    jtj << su.dot(su), su.dot(sv), su.dot(sv), sv.dot(sv);
+    Eigen::Matrix2d h = jtj;
+    h(0, 0) += r.dot(E(Suu));
+    h(1, 1) += r.dot(E(Svv));
+    h(0, 1) += r.dot(E(Suv));
+    h(1, 0) = h(0, 1);
+    const double reg = 1e-12 * (jtj.trace() + 1e-300);
+    if (!(h(0, 0) > 0 && h.determinant() > 0)) h = jtj;
+    h(0, 0) += reg;
+    h(1, 1) += reg;
+    const Vector2d step = -h.inverse() * g;
+    if (!step.allFinite()) break;
+    bool accepted = false;
+    double t = 1;
+    Vector2d cand;
+    Vector3d xc;
+    for (int k = 0; k < 30; ++k, t *= 0.5) {
+      cand = fit_uv(d, uv + t * step);
+      xc = E(d.surface->Value(cand.x(), cand.y()));
+      const double fc = (xc - p).squaredNorm();
+      if (fc <= f) {
+        f = fc;
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted) {  // no descent left: at the (numerical) minimum
+      out.converged = true;
+      break;
+    }
+    const double moved = (xc - x).norm();
+    uv = cand;
+    d.surface->D2(uv.x(), uv.y(), S, Su, Sv, Suu, Svv, Suv);
+    x = E(S);
+    f = (x - p).squaredNorm();
+    if (moved <= tol) {
+      out.converged = true;
+      break;
+    }
+  }
+  out.fp.uv = uv;
+  out.fp.point = x;
+  out.fp.distance = std::sqrt(f);
+  return out;
+}
+
+struct CurveLocal {
+  EdgePoint ep;
+  bool converged = false;
+};
+
+double fit_t(const OcctEdgeData& d, double t) { return fit_param(t, d.t0, d.t1, d.period); }
+
+CurveLocal newton_edge(const OcctEdgeData& d, const Vector3d& p, double t, double tol) {
+  t = fit_t(d, t);
+  gp_Pnt C;
+  gp_Vec C1, C2;
+  d.curve->D2(t, C, C1, C2);
+  Vector3d x = E(C);
+  double f = (x - p).squaredNorm();
+  CurveLocal out;
+  for (int it = 0; it < 40; ++it) {
+    const Vector3d r = x - p, c1 = E(C1);
+    const double g = r.dot(c1);
+    double h = c1.squaredNorm() + r.dot(E(C2));
+    if (!(h > 0)) h = c1.squaredNorm();
+    h += 1e-12 * c1.squaredNorm() + 1e-300;
+    const double step = -g / h;
+    bool accepted = false;
+    double s = 1, cand = t;
+    Vector3d xc;
+    for (int k = 0; k < 30; ++k, s *= 0.5) {
+      cand = fit_t(d, t + s * step);
+      xc = E(d.curve->Value(cand));
+      const double fc = (xc - p).squaredNorm();
+      if (fc <= f) {
+        f = fc;
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted) {
+      out.converged = true;
+      break;
+    }
+    const double moved = (xc - x).norm();
+    t = cand;
+    d.curve->D2(t, C, C1, C2);
+    x = E(C);
+    f = (x - p).squaredNorm();
+    if (moved <= tol) {
+      out.converged = true;
+      break;
+    }
+  }
+  out.ep = {x, t, std::sqrt(f)};
+  return out;
+}
+
+EdgePoint project_edge_impl(const OcctModel& m, int edge, const Vector3d& p, const double* t_guess) {
+  const OcctEdgeData& d = edge_of(m, edge);
+  if (d.curve.IsNull()) {  // degenerate: the edge is its vertex
+    const TopoDS_Edge& e = TopoDS::Edge(m.edges(edge));
+    Vector3d x = Vector3d::Zero();
+    for (TopoDS_Iterator it(e); it.More(); it.Next()) {
+      x = E(BRep_Tool::Pnt(TopoDS::Vertex(it.Value())));
+      break;
+    }
+    return {x, t_guess ? std::clamp(*t_guess, d.t0, d.t1) : d.t0, (x - p).norm()};
+  }
+  MaybeLock lock(d.lock);
+  const double tol = 1e-13 * m.diagonal;
+  double t0 = t_guess ? *t_guess
+                      : d.t0 + (d.t1 - d.t0) * nearest_seed(d.seed_xyz, p) / (d.seed_xyz.rows() - 1);
+  CurveLocal local = newton_edge(d, p, t0, tol);
+  if (local.converged) return local.ep;
+  EdgePoint best = local.ep;
+  GeomAPI_ProjectPointOnCurve proj(G(p), d.curve, d.t0, d.t1);
+  for (int i = 1; i <= proj.NbPoints(); ++i)
+    if (proj.Distance(i) < best.distance) best = {E(proj.Point(i)), proj.Parameter(i), proj.Distance(i)};
+  return best;
+}
+
+Vector2d pcurve_value(const OcctModel& m, int edge, int face, double t, int side) {
+  auto it = m.pcurves.find({edge, face});
+  CURVEMESH_VERIFY(it != m.pcurves.end(), Stage::cad, ExitCode::meshing,
+                   "cad: edge " << edge << " does not bound face " << face);
+  const Handle(Geom2d_Curve)& c = (side == 1 && !it->second[1].IsNull()) ? it->second[1] : it->second[0];
+  CURVEMESH_VERIFY(!c.IsNull(), Stage::cad, ExitCode::meshing,
+                   "cad: edge " << edge << " has no pcurve on face " << face);
+  MaybeLock lock(m.edge_data[edge - 1].lock);
+  const gp_Pnt2d uv = c->Value(t);
+  return {uv.X(), uv.Y()};
+}
+
+// Slow path: the local minimum is off the trimmed face, or Newton did not converge.
+FacePoint project_face_global(const OcctModel& m, int face, const Vector3d& p, const FacePoint& local) {
+  const OcctFaceData& d = m.face_data[face - 1];
+  FacePoint best;
+  best.distance = std::numeric_limits<double>::infinity();
+  {
+    MaybeLock lock(d.lock);
+    GeomAPI_ProjectPointOnSurf proj(G(p), d.surface, d.u0, d.u1, d.v0, d.v1);
+    for (int i = 1; i <= proj.NbPoints(); ++i) {
+      double u = 0, v = 0;
+      proj.Parameters(i, u, v);
+      const Vector2d uv = fit_uv(d, {u, v});
+      if (proj.Distance(i) < best.distance && on_face(d, uv)) best = {E(proj.Point(i)), uv, proj.Distance(i)};
+    }
+  }
+  // Nearest point of the face boundary, with its uv from the pcurve nearest to the local result.
+  for (int e : d.edges) {
+    const EdgePoint ep = project_edge_impl(m, e, p, nullptr);
+    if (ep.distance >= best.distance) continue;
+    Vector2d uv = pcurve_value(m, e, face, ep.t, 0);
+    const Vector2d uv1 = pcurve_value(m, e, face, ep.t, 1);
+    if ((uv1 - local.uv).norm() < (uv - local.uv).norm()) uv = uv1;
+    uv = fit_uv(d, uv);
+    MaybeLock lock(d.lock);
+    const Vector3d x = E(d.surface->Value(uv.x(), uv.y()));
+    best = {x, uv, (x - p).norm()};
+  }
+  return std::isfinite(best.distance) ? best : local;
+}
+
+}  // namespace
+
+FacePoint project_to_face(const CadModel& model, int face, const Vector3d& p, const Vector2d* uv_guess) {
+  const OcctModel& m = occt_of(model);
+  const OcctFaceData& d = face_of(m, face);
+  try {
+    const double tol = 1e-13 * m.diagonal;
+    SurfaceLocal local;
+    {
+      MaybeLock lock(d.lock);
+      if (uv_guess) {
+        local = newton_face(d, p, *uv_guess, tol);
+        if (local.converged && on_face(d, local.fp.uv)) return local.fp;
+      }
+      const Vector2d seed = d.seed_uv.row(nearest_seed(d.seed_xyz, p)).transpose();
+      SurfaceLocal from_seed = newton_face(d, p, seed, tol);
+      if (!uv_guess || from_seed.fp.distance < local.fp.distance) local = from_seed;
+      if (local.converged && on_face(d, local.fp.uv)) return local.fp;
+    }
+    return project_face_global(m, face, p, local.fp);
+  } catch (const Standard_Failure& e) {
+    throw Error(Stage::cad, ExitCode::meshing,
+                "cad: projection onto face " + std::to_string(face) + " failed: " + e.GetMessageString());
+  }
+}
+
+EdgePoint project_to_edge(const CadModel& model, int edge, const Vector3d& p, const double* t_guess) {
+  try {
+    return project_edge_impl(occt_of(model), edge, p, t_guess);
+  } catch (const Standard_Failure& e) {
+    throw Error(Stage::cad, ExitCode::meshing,
+                "cad: projection onto edge " + std::to_string(edge) + " failed: " + e.GetMessageString());
+  }
+}
+
+Vector3d face_point(const CadModel& model, int face, const Vector2d& uv) {
+  const OcctFaceData& d = face_of(occt_of(model), face);
+  MaybeLock lock(d.lock);
+  return E(d.surface->Value(uv.x(), uv.y()));
+}
+
+Vector3d face_normal(const CadModel& model, int face, const Vector2d& uv) {
+  const OcctFaceData& d = face_of(occt_of(model), face);
+  MaybeLock lock(d.lock);
+  gp_Pnt S;
+  gp_Vec Su, Sv;
+  d.surface->D1(uv.x(), uv.y(), S, Su, Sv);
+  Vector3d n = E(Su).cross(E(Sv));
+  if (!(n.norm() > 1e-12 * (E(Su).norm() * E(Sv).norm() + 1e-300)) || n.norm() < 1e-300) {
+    // Singular point (pole, apex): use higher derivatives, or step slightly into the face.
+    GeomLProp_SLProps props(d.surface, uv.x(), uv.y(), 2, 1e-12);
+    if (props.IsNormalDefined()) {
+      n = E(gp_Vec(props.Normal().XYZ()));
+    } else {
+      const Vector2d mid(0.5 * (d.u0 + d.u1), 0.5 * (d.v0 + d.v1));
+      const Vector2d q = uv + 1e-6 * (mid - uv);
+      d.surface->D1(q.x(), q.y(), S, Su, Sv);
+      n = E(Su).cross(E(Sv));
+    }
+  }
+  n.normalize();
+  return d.orientation == TopAbs_REVERSED ? Vector3d(-n) : n;
+}
+
+Vector3d edge_point(const CadModel& model, int edge, double t) {
+  const OcctModel& m = occt_of(model);
+  const OcctEdgeData& d = edge_of(m, edge);
+  if (d.curve.IsNull()) return project_edge_impl(m, edge, Vector3d::Zero(), &t).point;
+  MaybeLock lock(d.lock);
+  return E(d.curve->Value(t));
+}
+
+Eigen::Vector2d edge_range(const CadModel& model, int edge) {
+  const OcctEdgeData& d = edge_of(occt_of(model), edge);
+  return {d.t0, d.t1};
+}
+
+Vector3d vertex_point(const CadModel& model, int vertex) {
+  const OcctModel& m = occt_of(model);
+  CURVEMESH_VERIFY(vertex >= 1 && vertex <= m.vertices.Extent(), Stage::cad, ExitCode::meshing,
+                   "cad: no vertex " << vertex);
+  return E(BRep_Tool::Pnt(TopoDS::Vertex(m.vertices(vertex))));
+}
+
+std::vector<int> face_solids(const CadModel& model, int face) {
+  const OcctModel& m = occt_of(model);
+  face_of(m, face);
+  return m.face_solids[face - 1];
+}
+
+Eigen::Vector2d edge_uv_on_face(const CadModel& model, int edge, int face, double t, int side) {
+  const OcctModel& m = occt_of(model);
+  face_of(m, face);
+  edge_of(m, edge);
+  try {
+    return pcurve_value(m, edge, face, t, side);
+  } catch (const Standard_Failure& e) {
+    throw Error(Stage::cad, ExitCode::meshing, std::string("cad: pcurve evaluation failed: ") + e.GetMessageString());
+  }
+}
+
+}  // namespace curvemesh

@@ -1,0 +1,278 @@
+// cad queries on in-memory primitives: ids, facts, projection, normals, pcurves, threads.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+#include "cad_test_shapes.h"
+#include "curvemesh/core/error.h"
+
+using namespace curvemesh;
+using cadtest::face_samples;
+using cadtest::model_of;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+TEST(CadModel, BoxFacts) {
+  const CadModel m = model_of(cadtest::box(1, 2, 3, 10, 20, 30));
+  EXPECT_EQ(m.info.solids, 1);
+  EXPECT_EQ(m.info.faces, 6);
+  EXPECT_EQ(m.info.edges, 12);
+  EXPECT_EQ(m.info.vertices, 8);
+  EXPECT_NEAR(m.info.volume, 6000.0, 1e-9);
+  EXPECT_NEAR(m.info.min_edge_length, 10.0, 1e-9);
+  EXPECT_TRUE(m.info.bbox_min.isApprox(Vector3d(1, 2, 3), 1e-9));
+  EXPECT_TRUE(m.info.bbox_max.isApprox(Vector3d(11, 22, 33), 1e-9));
+  EXPECT_NEAR(m.info.bbox_diagonal, std::sqrt(1400.0), 1e-9);
+  for (int f = 1; f <= 6; ++f) EXPECT_EQ(face_solids(m, f), std::vector<int>{1});
+}
+
+TEST(CadModel, BoxNormalsPointOut) {
+  const CadModel m = model_of(cadtest::box(0, 0, 0, 2, 3, 4));
+  const Vector3d c(1, 1.5, 2);
+  for (int f = 1; f <= 6; ++f) {
+    for (const Vector2d& uv : face_samples(m, f, 5)) {
+      const Vector3d x = face_point(m, f, uv), n = face_normal(m, f, uv);
+      EXPECT_NEAR(n.norm(), 1.0, 1e-12);
+      // An axis direction pointing away from the centre.
+      EXPECT_NEAR(n.cwiseAbs().maxCoeff(), 1.0, 1e-12);
+      EXPECT_GT(n.dot(x - c), 0.9);
+    }
+  }
+}
+
+TEST(CadModel, SphereNormalsAndPoles) {
+  const double r = 2.5;
+  const CadModel m = model_of(cadtest::sphere(r));
+  ASSERT_EQ(m.info.faces, 1);
+  EXPECT_NEAR(m.info.volume, 4.0 / 3.0 * M_PI * r * r * r, 1e-6);
+  for (const Vector2d& uv : face_samples(m, 1, 50)) {
+    const Vector3d x = face_point(m, 1, uv);
+    EXPECT_NEAR((face_normal(m, 1, uv) - x / r).norm(), 0, 1e-12);
+  }
+  // Normal at the poles themselves (degenerate parametrisation).
+  const auto& d = m.occt->face_data[0];
+  for (double v : {d.v0, d.v1}) {
+    const Vector2d uv(0.3, v);
+    const Vector3d x = face_point(m, 1, uv);
+    EXPECT_NEAR((face_normal(m, 1, uv) - x / r).norm(), 0, 1e-6);
+  }
+  // Points near the poles and on the seam project at the analytic distance.
+  for (const Vector3d& p : {Vector3d(1e-7, 2e-7, 2.6), Vector3d(0, 0, -2.4), Vector3d(2.6, 1e-9, 0.1),
+                            Vector3d(2.4, -1e-9, -0.3), Vector3d(1e-3, -1e-3, 2.5)}) {
+    for (const Vector2d* guess : {static_cast<const Vector2d*>(nullptr)}) {
+      const FacePoint fp = project_to_face(m, 1, p, guess);
+      EXPECT_NEAR(fp.distance, std::abs(p.norm() - r), 1e-10) << p.transpose();
+      EXPECT_NEAR(fp.point.norm(), r, 1e-10);
+      EXPECT_NEAR((face_point(m, 1, fp.uv) - fp.point).norm(), 0, 1e-12);
+    }
+  }
+}
+
+TEST(CadModel, SphericalVoidNormalsPointIntoTheVoid) {
+  const TopoDS_Shape s = BRepAlgoAPI_Cut(cadtest::box(-2, -2, -2, 4, 4, 4), cadtest::sphere(1.4)).Shape();
+  const CadModel m = model_of(s);
+  ASSERT_EQ(m.info.solids, 1);
+  EXPECT_NEAR(m.info.volume, 64 - 4.0 / 3.0 * M_PI * std::pow(1.4, 3), 1e-6);
+  int spherical = 0;
+  for (int f = 1; f <= m.info.faces; ++f) {
+    for (const Vector2d& uv : face_samples(m, f, 5)) {
+      const Vector3d x = face_point(m, f, uv), n = face_normal(m, f, uv);
+      if (std::abs(x.norm() - 1.4) < 1e-9) {
+        ++spherical;
+        EXPECT_NEAR((n + x / 1.4).norm(), 0, 1e-12);  // out of the solid = towards the centre
+      } else {
+        EXPECT_GT(n.dot(x), 0);
+      }
+    }
+  }
+  EXPECT_GT(spherical, 0);
+}
+
+// Points on every face of a primitive project back onto themselves, with and without a guess;
+// points offset along the normal project at the offset distance.
+void check_on_surface_projection(const CadModel& m, double offset) {
+  for (int f = 1; f <= m.info.faces; ++f) {
+    for (const Vector2d& uv : face_samples(m, f, 40)) {
+      const Vector3d x = face_point(m, f, uv);
+      const FacePoint a = project_to_face(m, f, x);
+      EXPECT_LT(a.distance, 1e-12 * m.info.bbox_diagonal) << "face " << f;
+      EXPECT_LT((a.point - x).norm(), 1e-9 * m.info.bbox_diagonal) << "face " << f;
+      const Vector2d guess = uv + Vector2d(0.01, -0.01);
+      const FacePoint b = project_to_face(m, f, x, &guess);
+      EXPECT_LT(b.distance, 1e-12 * m.info.bbox_diagonal) << "face " << f;
+      const Vector3d q = x + offset * face_normal(m, f, uv);
+      const FacePoint c = project_to_face(m, f, q, &uv);
+      EXPECT_NEAR(c.distance, offset, 1e-10 * m.info.bbox_diagonal) << "face " << f;
+      EXPECT_LT((c.point - x).norm(), 1e-8 * m.info.bbox_diagonal) << "face " << f;
+    }
+  }
+}
+
+TEST(CadProjection, Box) { check_on_surface_projection(model_of(cadtest::box(0, 0, 0, 1, 2, 3)), 1e-2); }
+TEST(CadProjection, Cylinder) { check_on_surface_projection(model_of(cadtest::cylinder(1.5, 4)), 1e-2); }
+TEST(CadProjection, Sphere) { check_on_surface_projection(model_of(cadtest::sphere(3)), 1e-2); }
+TEST(CadProjection, Torus) { check_on_surface_projection(model_of(cadtest::torus(3, 1)), 1e-2); }
+TEST(CadProjection, NurbsSphere) {
+  const TopoDS_Shape s = BRepBuilderAPI_NurbsConvert(cadtest::sphere(2), Standard_True).Shape();
+  check_on_surface_projection(model_of(s), 1e-2);
+}
+
+TEST(CadProjection, TorusAnalyticDistance) {
+  const double R = 3, r = 1;
+  const CadModel m = model_of(cadtest::torus(R, r));
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> a(0, 2 * M_PI), s(0.7, 1.3);
+  for (int k = 0; k < 200; ++k) {
+    const double phi = a(rng), th = a(rng), rho = r * s(rng);
+    const Vector3d p((R + rho * std::cos(th)) * std::cos(phi), (R + rho * std::cos(th)) * std::sin(phi),
+                     rho * std::sin(th));
+    const FacePoint fp = project_to_face(m, 1, p);
+    EXPECT_NEAR(fp.distance, std::abs(rho - r), 1e-10);
+  }
+}
+
+TEST(CadProjection, SeamGuessFromTheOtherSide) {
+  const CadModel m = model_of(cadtest::cylinder(1, 2));
+  int lateral = 0;
+  for (int f = 1; f <= m.info.faces; ++f)
+    if (m.occt->face_data[f - 1].u_period > 0) lateral = f;
+  ASSERT_GT(lateral, 0);
+  const auto& d = m.occt->face_data[lateral - 1];
+  for (double du : {1e-6, -1e-6, 0.0}) {
+    const Vector3d p(1.01 * std::cos(d.u0 + du), 1.01 * std::sin(d.u0 + du), 1.0);
+    const Vector2d guess(d.u1 - 1e-3, 1.0);  // the other side of the seam
+    const FacePoint fp = project_to_face(m, lateral, p, &guess);
+    EXPECT_NEAR(fp.distance, 0.01, 1e-12);
+    EXPECT_GE(fp.uv.x(), d.u0 - 1e-12);
+    EXPECT_LE(fp.uv.x(), d.u1 + 1e-12);
+  }
+}
+
+TEST(CadProjection, TrimmedFaceStaysOnTheFace) {
+  const CadModel m = model_of(cadtest::box(0, 0, 0, 1, 1, 1));
+  for (int f = 1; f <= 6; ++f) {
+    const Vector2d uv = face_samples(m, f, 1)[0];
+    const Vector3d n = face_normal(m, f, uv);
+    if (n.z() < 0.5) continue;  // the top face
+    const FacePoint fp = project_to_face(m, f, Vector3d(1.5, 0.5, 1.1));
+    EXPECT_TRUE(fp.point.isApprox(Vector3d(1, 0.5, 1), 1e-12)) << fp.point.transpose();
+    EXPECT_NEAR(fp.distance, std::sqrt(0.26), 1e-12);
+    const FacePoint corner = project_to_face(m, f, Vector3d(-0.2, 1.3, 1.0), &uv);
+    EXPECT_TRUE(corner.point.isApprox(Vector3d(0, 1, 1), 1e-12)) << corner.point.transpose();
+  }
+}
+
+TEST(CadEdges, PcurvesMatchCurvesIncludingSeams) {
+  for (const TopoDS_Shape& s : {cadtest::cylinder(1, 2), cadtest::sphere(1), cadtest::torus(2, 0.5),
+                                cadtest::box(0, 0, 0, 1, 2, 3)}) {
+    const CadModel m = model_of(s);
+    for (const auto& [key, pcs] : m.occt->pcurves) {
+      const auto [e, f] = key;
+      const Vector2d range = edge_range(m, e);
+      const bool seam = !pcs[1].IsNull() && (edge_uv_on_face(m, e, f, range.x(), 0) -
+                                             edge_uv_on_face(m, e, f, range.x(), 1)).norm() > 1e-9;
+      for (int i = 0; i <= 10; ++i) {
+        const double t = range.x() + (range.y() - range.x()) * i / 10.0;
+        for (int side : {0, 1}) {
+          const Vector3d on_face = face_point(m, f, edge_uv_on_face(m, e, f, t, side));
+          EXPECT_LT((on_face - edge_point(m, e, t)).norm(), 1e-7) << "edge " << e << " face " << f;
+        }
+        if (seam) {
+          // The two pcurves differ by one period, in u (cylinder, sphere) or v (torus).
+          const double duv = (edge_uv_on_face(m, e, f, t, 0) - edge_uv_on_face(m, e, f, t, 1)).norm();
+          EXPECT_NEAR(duv, 2 * M_PI, 1e-9);
+        }
+      }
+    }
+  }
+}
+
+TEST(CadEdges, ProjectionOnCircle) {
+  const CadModel m = model_of(cadtest::cylinder(2, 1));
+  int circles = 0;
+  for (int e = 1; e <= m.info.edges; ++e) {
+    const Vector2d range = edge_range(m, e);
+    const Vector3d mid = edge_point(m, e, 0.5 * (range.x() + range.y()));
+    if (std::abs(Vector2d(mid.x(), mid.y()).norm() - 2) > 1e-9 || std::abs(range.y() - range.x() - 2 * M_PI) > 1e-9)
+      continue;  // the seam line
+    ++circles;
+    for (double a : {0.0, 1.0, 3.0, 6.2, 2 * M_PI - 1e-9}) {
+      const Vector3d p(3 * std::cos(a), 3 * std::sin(a), mid.z() + 0.5);
+      const EdgePoint ep = project_to_edge(m, e, p);
+      EXPECT_NEAR(ep.distance, std::sqrt(1.25), 1e-10);
+      EXPECT_GE(ep.t, range.x());
+      EXPECT_LE(ep.t, range.y());
+      EXPECT_LT((edge_point(m, e, ep.t) - ep.point).norm(), 1e-12);
+    }
+  }
+  EXPECT_EQ(circles, 2);
+}
+
+// True when solid `s` lies at x < 1 (its faces' bounding x is at most 1).
+bool solid_is_left(const CadModel& m, int s) {
+  for (int f = 1; f <= m.info.faces; ++f) {
+    const auto fs = face_solids(m, f);
+    if (fs.size() == 1 && fs[0] == s) {
+      for (const Vector2d& uv : face_samples(m, f, 3))
+        if (face_point(m, f, uv).x() > 1 + 1e-9) return false;
+    }
+  }
+  return true;
+}
+
+TEST(CadModel, FusedTouchingBoxesShareAFace) {
+  const CadModel m = model_of(cadtest::compound(cadtest::box(0, 0, 0, 1, 1, 1), cadtest::box(1, 0, 0, 2, 1, 1)));
+  EXPECT_EQ(m.info.solids, 2);
+  EXPECT_EQ(m.info.faces, 11);
+  EXPECT_NEAR(m.info.volume, 3.0, 1e-9);
+  int shared = 0;
+  for (int f = 1; f <= m.info.faces; ++f) {
+    const std::vector<int> s = face_solids(m, f);
+    if (s.size() == 2) {
+      ++shared;
+      EXPECT_EQ(s, (std::vector<int>{1, 2}));
+      const Vector2d uv = face_samples(m, f, 1)[0];
+      EXPECT_NEAR(face_point(m, f, uv).x(), 1.0, 1e-12);
+      // Out of solid face_solids[0]: towards the other solid's side.
+      const double first_x = solid_is_left(m, s[0]) ? 1.0 : -1.0;
+      EXPECT_NEAR(face_normal(m, f, uv).x(), first_x, 1e-12);
+    }
+  }
+  EXPECT_EQ(shared, 1);
+}
+
+TEST(CadModel, NoFuseKeepsDuplicateFaces) {
+  const CadModel m =
+      model_of(cadtest::compound(cadtest::box(0, 0, 0, 1, 1, 1), cadtest::box(1, 0, 0, 2, 1, 1)), false);
+  EXPECT_EQ(m.info.faces, 12);
+}
+
+TEST(CadModel, ThreadedQueriesMatchSerial) {
+  const TopoDS_Shape s = BRepBuilderAPI_NurbsConvert(cadtest::torus(3, 1), Standard_True).Shape();
+  const CadModel m = model_of(s);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-4.5, 4.5), Z(-1.5, 1.5);
+  std::vector<Vector3d> pts(4000);
+  for (auto& p : pts) p = Vector3d(U(rng), U(rng), Z(rng));
+  std::vector<FacePoint> serial(pts.size()), threaded(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) serial[i] = project_to_face(m, 1, pts[i]);
+  std::vector<std::thread> pool;
+  for (int k = 0; k < 4; ++k)
+    pool.emplace_back([&, k] {
+      for (size_t i = k; i < pts.size(); i += 4) threaded[i] = project_to_face(m, 1, pts[i]);
+    });
+  for (auto& t : pool) t.join();
+  for (size_t i = 0; i < pts.size(); ++i) {
+    EXPECT_EQ(serial[i].point, threaded[i].point);
+    EXPECT_EQ(serial[i].uv, threaded[i].uv);
+  }
+}
+
+TEST(CadModel, BadIdsThrow) {
+  const CadModel m = model_of(cadtest::box(0, 0, 0, 1, 1, 1));
+  EXPECT_THROW(face_point(m, 0, Vector2d::Zero()), Error);
+  EXPECT_THROW(face_point(m, 7, Vector2d::Zero()), Error);
+  EXPECT_THROW(edge_point(m, 13, 0), Error);
+  EXPECT_THROW(vertex_point(m, 9), Error);
+}
