@@ -1,0 +1,77 @@
+// curving/elasticity: linear elasticity (P1, isotropic) on a linear tet mesh with every listed
+// node prescribed (Dirichlet), used on the control sub-mesh (paper, eq. 8). Pure mesh math.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "curvemesh/core/mesh.h"
+
+namespace curvemesh {
+
+/// How the Young modulus varies per element.
+/// uniform: E_K = young everywhere (the paper).
+/// inverse_volume: E_K = young * mean_volume / vol_K ("Jacobian stiffening": small elements,
+///   typically the thin ones near the boundary, resist deformation and the large ones absorb it).
+enum class Stiffness { uniform, inverse_volume };
+
+/// Sparse solver for the SPD system on the free DOFs.
+/// cholmod: CHOLMOD supernodal LLT; the symbolic factorisation is computed once and reused.
+/// conjugate_gradient: Eigen CG with an incomplete Cholesky preconditioner (low memory).
+/// automatic: cholmod up to `cholmod_max_dofs` free DOFs, conjugate_gradient above.
+enum class LinearSolver { automatic, cholmod, conjugate_gradient };
+
+/// Preconditioner of conjugate_gradient.
+enum class CgPreconditioner { incomplete_cholesky, diagonal };
+
+struct ElasticityOptions {
+  double young = 1.0;    // E (any positive value: with pure Dirichlet data only ratios matter)
+  double poisson = 0.3;  // ν in [0, 0.5); larger ν couples the components more (less compressible)
+  Stiffness stiffness = Stiffness::uniform;
+  LinearSolver solver = LinearSolver::automatic;
+  int cholmod_max_dofs = 1500000;
+  CgPreconditioner cg_preconditioner = CgPreconditioner::incomplete_cholesky;
+  double cg_tolerance = 1e-10;  // relative residual |r| / |b| for conjugate_gradient
+  int cg_max_iterations = 5000;
+  int threads = 0;  // assembly threads; 0 = hardware concurrency. Results do not depend on it.
+};
+
+/// Lamé coefficients (λ, μ) of (E, ν): λ = Eν/((1+ν)(1-2ν)), μ = E/(2(1+ν)).
+void lame_coefficients(double young, double poisson, double* lambda, double* mu);
+
+/// What one solve did.
+struct ElasticitySolveStats {
+  int free_dofs = 0;
+  long long nonzeros = 0;     // of the full symmetric matrix on the free DOFs
+  double assembly_seconds = 0;
+  double factor_seconds = 0;  // numeric factorisation (cholmod) or preconditioner setup (cg)
+  double solve_seconds = 0;
+  int cg_iterations = 0;      // 0 for cholmod
+  double cg_error = 0;        // achieved relative residual (cg)
+  bool used_cholmod = false;
+};
+
+/// Solver for repeated elasticity problems on one fixed connectivity (the nodes may move between
+/// solves; the sparsity pattern and the symbolic factorisation are kept).
+class ElasticitySolver {
+ public:
+  /// `tets`: #T by 4 over `num_nodes` nodes, positively oriented; `fixed[i]` != 0 marks node i
+  /// as prescribed. Nodes used by no tet must be fixed.
+  ElasticitySolver(const Tets& tets, int num_nodes, const std::vector<char>& fixed, const ElasticityOptions& options);
+  ~ElasticitySolver();
+  ElasticitySolver(const ElasticitySolver&) = delete;
+  ElasticitySolver& operator=(const ElasticitySolver&) = delete;
+
+  /// Displacement (#N by 3) of the nodes at positions `nodes` (#N by 3) whose fixed rows equal
+  /// `prescribed` (#N by 3, other rows ignored). Throws Error(Stage::curving) if a tet has
+  /// non-positive volume or the solver fails.
+  Points solve(const Points& nodes, const Points& prescribed, ElasticitySolveStats* stats = nullptr);
+
+  int free_dofs() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace curvemesh

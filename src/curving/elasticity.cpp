@@ -1,0 +1,265 @@
+#include "curvemesh/curving/elasticity.h"
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <Eigen/Sparse>
+#include <algorithm>
+#include <cmath>
+
+#include "curvemesh/core/error.h"
+#include "curvemesh/core/log.h"
+#include "curving/parallel.h"
+
+namespace curvemesh {
+
+using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+
+void lame_coefficients(double young, double poisson, double* lambda, double* mu) {
+  *lambda = young * poisson / ((1.0 + poisson) * (1.0 - 2.0 * poisson));
+  *mu = young / (2.0 * (1.0 + poisson));
+}
+
+struct ElasticitySolver::Impl {
+  ElasticityOptions options;
+  Tets tets;
+  int num_nodes = 0;
+  std::vector<int> free_index;   // node -> free index, -1 when fixed
+  std::vector<int> free_nodes;   // free index -> node
+  std::vector<long long> inc_start;  // free index -> range in inc_tet
+  std::vector<int> inc_tet;          // incident tets of each free node, increasing
+  std::vector<int> nb_start;         // free index -> range in nb (free neighbours incl. itself)
+  std::vector<int> nb;               // sorted free indices
+  SparseMatrix matrix;               // full symmetric, fixed pattern
+  bool use_cholmod = false;
+  std::unique_ptr<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>> cholmod;
+  bool analyzed = false;
+
+  void build_pattern();
+  void assemble(const Points& nodes, const Points& prescribed, Eigen::VectorXd* rhs);
+};
+
+void ElasticitySolver::Impl::build_pattern() {
+  const int nfree = static_cast<int>(free_nodes.size());
+  // Node -> tet incidence for the free nodes (counting sort keeps tets in increasing order).
+  inc_start.assign(nfree + 1, 0);
+  for (Eigen::Index t = 0; t < tets.rows(); ++t)
+    for (int k = 0; k < 4; ++k) {
+      const int f = free_index[tets(t, k)];
+      if (f >= 0) ++inc_start[f + 1];
+    }
+  for (int f = 0; f < nfree; ++f) inc_start[f + 1] += inc_start[f];
+  inc_tet.resize(inc_start[nfree]);
+  {
+    std::vector<long long> fill(inc_start.begin(), inc_start.end() - 1);
+    for (Eigen::Index t = 0; t < tets.rows(); ++t)
+      for (int k = 0; k < 4; ++k) {
+        const int f = free_index[tets(t, k)];
+        if (f >= 0) inc_tet[fill[f]++] = static_cast<int>(t);
+      }
+  }
+  // Free neighbours of each free node.
+  std::vector<std::vector<int>> lists(nfree);
+  detail::parallel_chunks(nfree, options.threads, [&](long long b, long long e) {
+    std::vector<int> local;
+    for (long long f = b; f < e; ++f) {
+      local.clear();
+      for (long long i = inc_start[f]; i < inc_start[f + 1]; ++i)
+        for (int k = 0; k < 4; ++k) {
+          const int g = free_index[tets(inc_tet[i], k)];
+          if (g >= 0) local.push_back(g);
+        }
+      std::sort(local.begin(), local.end());
+      local.erase(std::unique(local.begin(), local.end()), local.end());
+      lists[f] = local;
+    }
+  });
+  nb_start.assign(nfree + 1, 0);
+  for (int f = 0; f < nfree; ++f) nb_start[f + 1] = nb_start[f] + static_cast<int>(lists[f].size());
+  nb.resize(nb_start[nfree]);
+  for (int f = 0; f < nfree; ++f) std::copy(lists[f].begin(), lists[f].end(), nb.begin() + nb_start[f]);
+  lists.clear();
+  lists.shrink_to_fit();
+
+  // Column (3f + c) holds, for each neighbour g (sorted), rows 3g, 3g+1, 3g+2.
+  const long long nnz = 9LL * nb_start[nfree];
+  CURVEMESH_VERIFY(nnz < (1LL << 31), Stage::curving, ExitCode::curving,
+                   "elasticity: " << nnz << " nonzeros exceed the 32-bit index range");
+  matrix.resize(3 * nfree, 3 * nfree);
+  matrix.resizeNonZeros(nnz);
+  int* outer = matrix.outerIndexPtr();
+  int* inner = matrix.innerIndexPtr();
+  for (int f = 0; f < nfree; ++f) {
+    const int deg = nb_start[f + 1] - nb_start[f];
+    for (int c = 0; c < 3; ++c) {
+      const int start = 9 * nb_start[f] + 3 * c * deg;
+      outer[3 * f + c] = start;
+      for (int k = 0; k < deg; ++k)
+        for (int r = 0; r < 3; ++r) inner[start + 3 * k + r] = 3 * nb[nb_start[f] + k] + r;
+    }
+  }
+  outer[3 * nfree] = static_cast<int>(nnz);
+}
+
+void ElasticitySolver::Impl::assemble(const Points& nodes, const Points& prescribed, Eigen::VectorXd* rhs) {
+  const int nfree = static_cast<int>(free_nodes.size());
+  double lambda, mu;
+  lame_coefficients(options.young, options.poisson, &lambda, &mu);
+  double mean_volume = 1.0;
+  if (options.stiffness == Stiffness::inverse_volume && tets.rows() > 0) {
+    double sum = 0;
+    for (Eigen::Index t = 0; t < tets.rows(); ++t) {
+      const Eigen::RowVector3d x0 = nodes.row(tets(t, 0));
+      sum += (nodes.row(tets(t, 1)) - x0).cross(nodes.row(tets(t, 2)) - x0).dot(nodes.row(tets(t, 3)) - x0) / 6.0;
+    }
+    mean_volume = sum / static_cast<double>(tets.rows());
+  }
+  rhs->setZero(3 * nfree);
+  double* values = matrix.valuePtr();
+  const int* outer = matrix.outerIndexPtr();
+  detail::parallel_chunks(nfree, options.threads, [&](long long b, long long e) {
+    for (long long f = b; f < e; ++f) {
+      const int node = free_nodes[f];
+      const int* nbf = nb.data() + nb_start[f];
+      const int deg = nb_start[f + 1] - nb_start[f];
+      for (int c = 0; c < 3; ++c) std::fill(values + outer[3 * f + c], values + outer[3 * f + c] + 3 * deg, 0.0);
+      for (long long i = inc_start[f]; i < inc_start[f + 1]; ++i) {
+        const int t = inc_tet[i];
+        Eigen::Matrix3d jac;
+        const Eigen::Vector3d x0 = nodes.row(tets(t, 0)).transpose();
+        for (int k = 0; k < 3; ++k) jac.row(k) = nodes.row(tets(t, k + 1)) - x0.transpose();
+        const double det = jac.determinant();
+        CURVEMESH_VERIFY(det > 0, Stage::curving, ExitCode::curving,
+                         "elasticity: element " << t << " has non-positive volume " << det / 6.0);
+        // Rows of jac are edge vectors; grad of barycentric k+1 = column k of jac^{-1}.
+        const Eigen::Matrix3d inv = jac.inverse();
+        Eigen::Matrix<double, 4, 3> g;
+        for (int k = 0; k < 3; ++k) g.row(k + 1) = inv.col(k).transpose();
+        g.row(0) = -(g.row(1) + g.row(2) + g.row(3));
+        const double vol = det / 6.0;
+        // inverse_volume: E_K = E * mean / vol, so E_K * vol = E * mean.
+        const double scale = options.stiffness == Stiffness::inverse_volume ? mean_volume : vol;
+        const double lam = lambda * scale, m = mu * scale;
+        int la = 0;
+        while (tets(t, la) != node) ++la;
+        const Eigen::RowVector3d ga = g.row(la);
+        for (int lb = 0; lb < 4; ++lb) {
+          const Eigen::RowVector3d gb = g.row(lb);
+          // K_ba(r, c) = λ gb_r ga_c + μ ga_r gb_c + μ (ga.gb) δ_rc, times the volume scale.
+          Eigen::Matrix3d kba = lam * gb.transpose() * ga + m * ga.transpose() * gb;
+          kba.diagonal().array() += m * ga.dot(gb);
+          const int other = tets(t, lb);
+          const int fb = free_index[other];
+          if (fb >= 0) {
+            const int k = static_cast<int>(std::lower_bound(nbf, nbf + deg, fb) - nbf);
+            for (int c = 0; c < 3; ++c)
+              for (int r = 0; r < 3; ++r) values[outer[3 * f + c] + 3 * k + r] += kba(r, c);
+          } else {
+            const Eigen::RowVector3d u = prescribed.row(other);
+            for (int c = 0; c < 3; ++c) (*rhs)(3 * f + c) -= kba.col(c).dot(u.transpose());
+          }
+        }
+      }
+    }
+  });
+}
+
+ElasticitySolver::ElasticitySolver(const Tets& tets, int num_nodes, const std::vector<char>& fixed,
+                                   const ElasticityOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  CURVEMESH_VERIFY(static_cast<int>(fixed.size()) == num_nodes, Stage::curving, ExitCode::curving,
+                   "elasticity: fixed has " << fixed.size() << " entries for " << num_nodes << " nodes");
+  CURVEMESH_VERIFY(options.poisson >= 0 && options.poisson < 0.5 && options.young > 0, Stage::curving,
+                   ExitCode::usage, "elasticity: need E > 0 and 0 <= poisson < 0.5");
+  Impl& s = *impl_;
+  s.options = options;
+  s.tets = tets;
+  s.num_nodes = num_nodes;
+  s.free_index.assign(num_nodes, -1);
+  for (int i = 0; i < num_nodes; ++i)
+    if (!fixed[i]) {
+      s.free_index[i] = static_cast<int>(s.free_nodes.size());
+      s.free_nodes.push_back(i);
+    }
+  s.build_pattern();
+  const int dofs = 3 * static_cast<int>(s.free_nodes.size());
+  s.use_cholmod = options.solver == LinearSolver::cholmod ||
+                  (options.solver == LinearSolver::automatic && dofs <= options.cholmod_max_dofs);
+}
+
+ElasticitySolver::~ElasticitySolver() = default;
+
+int ElasticitySolver::free_dofs() const { return 3 * static_cast<int>(impl_->free_nodes.size()); }
+
+Points ElasticitySolver::solve(const Points& nodes, const Points& prescribed, ElasticitySolveStats* stats) {
+  Impl& s = *impl_;
+  CURVEMESH_VERIFY(nodes.rows() == s.num_nodes && prescribed.rows() == s.num_nodes, Stage::curving,
+                   ExitCode::curving, "elasticity: node arrays do not match the mesh");
+  ElasticitySolveStats local;
+  local.free_dofs = free_dofs();
+  local.nonzeros = s.matrix.nonZeros();
+  local.used_cholmod = s.use_cholmod;
+  Points displacement = prescribed;
+  for (int f : s.free_nodes) displacement.row(f).setZero();
+  if (s.free_nodes.empty()) {
+    if (stats) *stats = local;
+    return displacement;
+  }
+  Stopwatch watch;
+  Eigen::VectorXd rhs;
+  s.assemble(nodes, prescribed, &rhs);
+  local.assembly_seconds = watch.seconds();
+  Eigen::VectorXd x;
+  if (rhs.squaredNorm() == 0) {
+    x.setZero(rhs.size());
+  } else if (s.use_cholmod) {
+    watch = Stopwatch();
+    if (!s.analyzed) {
+      s.cholmod = std::make_unique<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>>();
+      s.cholmod->analyzePattern(s.matrix);
+      s.analyzed = true;
+    }
+    s.cholmod->factorize(s.matrix);
+    CURVEMESH_VERIFY(s.cholmod->info() == Eigen::Success, Stage::curving, ExitCode::curving,
+                     "elasticity: CHOLMOD factorisation failed (matrix not positive definite)");
+    local.factor_seconds = watch.seconds();
+    watch = Stopwatch();
+    x = s.cholmod->solve(rhs);
+    local.solve_seconds = watch.seconds();
+  } else if (s.options.cg_preconditioner == CgPreconditioner::incomplete_cholesky) {
+    watch = Stopwatch();
+    Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower | Eigen::Upper,
+                             Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<int>>> cg;
+    cg.setTolerance(s.options.cg_tolerance);
+    cg.setMaxIterations(s.options.cg_max_iterations);
+    cg.compute(s.matrix);
+    local.factor_seconds = watch.seconds();
+    watch = Stopwatch();
+    x = cg.solve(rhs);
+    local.solve_seconds = watch.seconds();
+    local.cg_iterations = static_cast<int>(cg.iterations());
+    local.cg_error = cg.error();
+    CURVEMESH_VERIFY(cg.info() == Eigen::Success || cg.error() < 1e3 * s.options.cg_tolerance, Stage::curving,
+                     ExitCode::curving, "elasticity: CG did not converge (residual " << cg.error() << ")");
+  } else {
+    watch = Stopwatch();
+    Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>> cg;
+    cg.setTolerance(s.options.cg_tolerance);
+    cg.setMaxIterations(s.options.cg_max_iterations);
+    cg.compute(s.matrix);
+    local.factor_seconds = watch.seconds();
+    watch = Stopwatch();
+    x = cg.solve(rhs);
+    local.solve_seconds = watch.seconds();
+    local.cg_iterations = static_cast<int>(cg.iterations());
+    local.cg_error = cg.error();
+    CURVEMESH_VERIFY(cg.info() == Eigen::Success || cg.error() < 1e3 * s.options.cg_tolerance, Stage::curving,
+                     ExitCode::curving, "elasticity: CG did not converge (residual " << cg.error() << ")");
+  }
+  for (size_t f = 0; f < s.free_nodes.size(); ++f) displacement.row(s.free_nodes[f]) = x.segment<3>(3 * f).transpose();
+  if (stats) *stats = local;
+  return displacement;
+}
+
+}  // namespace curvemesh

@@ -1,0 +1,108 @@
+// Small structured tet meshes for the curving tests (no CAD): a grid of n^3 cells, each split into
+// 6 Kuhn tets, optionally with cells removed and the vertices moved by a map.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <functional>
+#include <map>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "curvemesh/core/mesh.h"
+
+namespace curvemesh::test {
+
+/// Cells (i, j, k) in [0, n)^3 for which keep(i, j, k) is true, vertices at map(grid point / n).
+/// Boundary triangles are the tet faces used once, oriented outwards, tagged by face_tag(centroid
+/// in grid coordinates / n).
+inline TetMesh structured_mesh(int n, const std::function<bool(int, int, int)>& keep,
+                               const std::function<Eigen::RowVector3d(const Eigen::RowVector3d&)>& map,
+                               const std::function<int(const Eigen::RowVector3d&)>& face_tag) {
+  const int nv = n + 1;
+  auto vid = [&](int i, int j, int k) { return (k * nv + j) * nv + i; };
+  Points grid(nv * nv * nv, 3);
+  for (int k = 0; k < nv; ++k)
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nv; ++i) grid.row(vid(i, j, k)) << double(i) / n, double(j) / n, double(k) / n;
+  std::vector<std::array<int, 4>> tets;
+  const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        if (!keep(i, j, k)) continue;
+        for (const auto& p : perms) {
+          int c[3] = {i, j, k};
+          std::array<int, 4> t;
+          t[0] = vid(c[0], c[1], c[2]);
+          for (int s = 0; s < 3; ++s) {
+            ++c[p[s]];
+            t[s + 1] = vid(c[0], c[1], c[2]);
+          }
+          const Eigen::RowVector3d a = grid.row(t[0]);
+          if ((grid.row(t[1]) - a).cross(grid.row(t[2]) - a).dot(grid.row(t[3]) - a) < 0) std::swap(t[2], t[3]);
+          tets.push_back(t);
+        }
+      }
+  // Compact the used vertices.
+  std::vector<int> remap(grid.rows(), -1);
+  int used = 0;
+  for (const auto& t : tets)
+    for (int v : t)
+      if (remap[v] < 0) remap[v] = used++;
+  TetMesh mesh;
+  Points param(used, 3);
+  mesh.vertices.resize(used, 3);
+  for (Eigen::Index v = 0; v < grid.rows(); ++v)
+    if (remap[v] >= 0) {
+      param.row(remap[v]) = grid.row(v);
+      mesh.vertices.row(remap[v]) = map(grid.row(v));
+    }
+  mesh.tets.resize(static_cast<Eigen::Index>(tets.size()), 4);
+  for (size_t t = 0; t < tets.size(); ++t)
+    for (int c = 0; c < 4; ++c) mesh.tets(t, c) = remap[tets[t][c]];
+  mesh.tet_region = Tags::Ones(mesh.tets.rows());
+  // Faces used once; face opposite corner c of a positive tet, oriented outwards.
+  const int opp[4][3] = {{1, 3, 2}, {0, 2, 3}, {0, 3, 1}, {0, 1, 2}};
+  std::map<std::array<int, 3>, std::pair<int, std::array<int, 3>>> faces;
+  for (Eigen::Index t = 0; t < mesh.tets.rows(); ++t)
+    for (const auto& o : opp) {
+      std::array<int, 3> f = {mesh.tets(t, o[0]), mesh.tets(t, o[1]), mesh.tets(t, o[2])};
+      std::array<int, 3> key = f;
+      std::sort(key.begin(), key.end());
+      auto& entry = faces[key];
+      ++entry.first;
+      entry.second = f;
+    }
+  std::vector<std::array<int, 3>> boundary;
+  for (const auto& [key, entry] : faces)
+    if (entry.first == 1) boundary.push_back(entry.second);
+  mesh.boundary_triangles.resize(static_cast<Eigen::Index>(boundary.size()), 3);
+  mesh.boundary_face.resize(static_cast<Eigen::Index>(boundary.size()));
+  mesh.vertex_on.dim = Tags::Constant(used, 3);
+  mesh.vertex_on.entity = Tags::Ones(used);
+  mesh.vertex_on.param = Params::Zero(used, 2);
+  for (size_t f = 0; f < boundary.size(); ++f) {
+    Eigen::RowVector3d centroid = Eigen::RowVector3d::Zero();
+    for (int c = 0; c < 3; ++c) {
+      mesh.boundary_triangles(f, c) = boundary[f][c];
+      centroid += param.row(boundary[f][c]) / 3.0;
+    }
+    mesh.boundary_face(f) = face_tag(centroid);
+    for (int c = 0; c < 3; ++c) {
+      mesh.vertex_on.dim(boundary[f][c]) = 2;
+      mesh.vertex_on.entity(boundary[f][c]) = mesh.boundary_face(f);
+    }
+  }
+  return mesh;
+}
+
+/// The unit cube [0,1]^3 as n^3 cells (6 n^3 tets), boundary faces tagged 1.
+inline TetMesh cube_mesh(int n) {
+  return structured_mesh(
+      n, [](int, int, int) { return true; }, [](const Eigen::RowVector3d& p) { return p; },
+      [](const Eigen::RowVector3d&) { return 1; });
+}
+
+}  // namespace curvemesh::test

@@ -1,0 +1,118 @@
+// Linear elasticity on the control sub-mesh: patch test, solver agreement, thread independence.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "curvemesh/core/error.h"
+#include "curvemesh/curving/control_net.h"
+#include "curvemesh/curving/elasticity.h"
+#include "curving_test_meshes.h"
+
+namespace curvemesh {
+namespace {
+
+struct Problem {
+  ControlNet net;
+  Points nodes;
+  std::vector<char> fixed;
+};
+
+Problem cube_problem(int n) {
+  Problem p;
+  const TetMesh mesh = test::cube_mesh(n);
+  p.net = build_control_net(mesh);
+  p.nodes = straight_control_points(mesh.vertices, p.net.edges.edges);
+  p.fixed.assign(p.net.num_nodes(), 0);
+  for (Eigen::Index i = 0; i < p.net.sub_tris.size(); ++i) p.fixed[p.net.sub_tris.data()[i]] = 1;
+  return p;
+}
+
+TEST(CurvingElasticity, LameCoefficients) {
+  double lambda, mu;
+  lame_coefficients(2.0, 0.25, &lambda, &mu);
+  EXPECT_DOUBLE_EQ(mu, 0.8);
+  EXPECT_DOUBLE_EQ(lambda, 0.8);
+}
+
+TEST(CurvingElasticity, PatchTestReproducesLinearFields) {
+  const Problem p = cube_problem(4);
+  Eigen::Matrix3d A;
+  A << 0.1, -0.3, 0.05, 0.2, 0.07, -0.11, -0.04, 0.13, 0.09;
+  const Eigen::RowVector3d b(0.3, -0.2, 0.5);
+  Points prescribed(p.nodes.rows(), 3);
+  for (Eigen::Index i = 0; i < p.nodes.rows(); ++i) prescribed.row(i) = p.nodes.row(i) * A.transpose() + b;
+  int interior = 0;
+  for (char f : p.fixed) interior += f ? 0 : 1;
+  ASSERT_GT(interior, 50);
+  for (double nu : {0.0, 0.3, 0.45}) {
+    for (LinearSolver solver : {LinearSolver::cholmod, LinearSolver::conjugate_gradient}) {
+      ElasticityOptions options;
+      options.poisson = nu;
+      options.solver = solver;
+      options.cg_tolerance = 1e-14;
+      ElasticitySolver elastic(p.net.sub_tets, p.net.num_nodes(), p.fixed, options);
+      Points noisy = prescribed;  // free rows of the prescribed array must be ignored
+      for (Eigen::Index i = 0; i < noisy.rows(); ++i)
+        if (!p.fixed[i]) noisy.row(i).setConstant(1e3);
+      ElasticitySolveStats stats;
+      const Points u = elastic.solve(p.nodes, noisy, &stats);
+      EXPECT_EQ(stats.used_cholmod, solver == LinearSolver::cholmod);
+      EXPECT_EQ(stats.free_dofs, 3 * interior);
+      EXPECT_LT((u - prescribed).cwiseAbs().maxCoeff(), 1e-10) << "nu=" << nu;
+    }
+  }
+}
+
+TEST(CurvingElasticity, SolversAgreeAndThreadCountDoesNotMatter) {
+  const Problem p = cube_problem(7);  // enough free nodes for two assembly threads
+  Points prescribed = Points::Zero(p.nodes.rows(), 3);
+  for (Eigen::Index i = 0; i < p.nodes.rows(); ++i) {
+    const Eigen::RowVector3d x = p.nodes.row(i);
+    prescribed.row(i) << 0.05 * std::sin(3 * x.y()), 0.04 * x.x() * x.z(), -0.03 * std::cos(2 * x.x() + x.y());
+  }
+  for (Stiffness stiffness : {Stiffness::uniform, Stiffness::inverse_volume}) {
+    ElasticityOptions options;
+    options.stiffness = stiffness;
+    options.solver = LinearSolver::cholmod;
+    options.threads = 1;
+    ElasticitySolver one(p.net.sub_tets, p.net.num_nodes(), p.fixed, options);
+    const Points u1 = one.solve(p.nodes, prescribed);
+    const Points u1again = one.solve(p.nodes, prescribed);  // reuses the symbolic factorisation
+    options.threads = 2;
+    ElasticitySolver two(p.net.sub_tets, p.net.num_nodes(), p.fixed, options);
+    const Points u2 = two.solve(p.nodes, prescribed);
+    EXPECT_EQ((u1 - u2).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((u1 - u1again).cwiseAbs().maxCoeff(), 0.0);
+    options.solver = LinearSolver::conjugate_gradient;
+    options.cg_tolerance = 1e-13;
+    for (CgPreconditioner pre : {CgPreconditioner::incomplete_cholesky, CgPreconditioner::diagonal}) {
+      options.cg_preconditioner = pre;
+      ElasticitySolver cg(p.net.sub_tets, p.net.num_nodes(), p.fixed, options);
+      ElasticitySolveStats stats;
+      const Points ucg = cg.solve(p.nodes, prescribed, &stats);
+      EXPECT_GT(stats.cg_iterations, 0);
+      EXPECT_LT((ucg - u1).cwiseAbs().maxCoeff(), 1e-9);
+    }
+    // The interior moves (non-trivial solution) but stays within the range of the data (maximum principle
+    // does not hold exactly for elasticity, so only a loose bound).
+    double interior_max = 0;
+    for (Eigen::Index i = 0; i < u1.rows(); ++i)
+      if (!p.fixed[i]) interior_max = std::max(interior_max, u1.row(i).norm());
+    EXPECT_GT(interior_max, 1e-3);
+    EXPECT_LT(interior_max, 2 * prescribed.rowwise().norm().maxCoeff());
+  }
+}
+
+TEST(CurvingElasticity, InvertedElementIsRejected) {
+  Problem p = cube_problem(2);
+  Points prescribed = Points::Zero(p.nodes.rows(), 3);
+  ElasticitySolver elastic(p.net.sub_tets, p.net.num_nodes(), p.fixed, ElasticityOptions{});
+  Points nodes = p.nodes;
+  for (Eigen::Index i = 0; i < nodes.rows(); ++i)
+    if (!p.fixed[i]) nodes(i, 0) += 5.0;  // push an interior node far out: tets invert
+  prescribed(0, 0) = 1e-3;
+  EXPECT_THROW(elastic.solve(nodes, prescribed), Error);
+}
+
+}  // namespace
+}  // namespace curvemesh
