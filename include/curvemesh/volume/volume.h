@@ -1,0 +1,91 @@
+// Volume stage: a linear tetrahedral mesh inside a closed surface mesh (TetGen 1.5, library mode),
+// plus small pure helpers on tet meshes (signed volumes, boundary extraction).
+//
+// The boundary is preserved exactly (TetGen -Y): the output's boundary triangles are the input
+// triangles, with the same vertex indices and orientation. This module does not depend on OCCT.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "curvemesh/core/log.h"
+#include "curvemesh/core/mesh.h"
+
+namespace curvemesh {
+
+/// TetGen controls. Defaults give a quality-bounded Delaunay mesh with no size bound.
+struct VolumeOptions {
+  /// Upper bound on tet volume (TetGen -a), model units^3; 0 = none. With -Y TetGen enforces it
+  /// away from the boundary only: tets touching the surface can stay larger.
+  /// The pipeline passes size^3 / (6 sqrt 2), the volume of a regular tet of edge `size`.
+  double max_volume = 0;
+  /// Radius-edge ratio bound (TetGen -q first value); <= 0 disables it. TetGen's own -q default is
+  /// 2.0; 1.414 (sqrt 2) gives better-shaped tets, which helps curving, and still terminates.
+  double radius_edge_ratio = 1.414;
+  /// Minimum dihedral angle bound in degrees (TetGen -q second value); TetGen's default 0 = none.
+  /// TetGen 1.5 may not terminate for values above ~18.
+  double min_dihedral_deg = 0;
+  /// Mesh optimisation level (TetGen -O), 0..10; TetGen's default 2.
+  int optimisation_level = 2;
+  /// No Steiner points on the boundary (TetGen -Y). Must stay true for the curving stage, which
+  /// relies on the boundary triangles being exactly the surface triangles; false is rejected.
+  bool keep_surface = true;
+};
+
+/// The TetGen switch string used for `options` (for logs; numeric values are set exactly
+/// through tetgenbehavior, the string only shows them with %g precision).
+std::string tetgen_switches(const VolumeOptions& options);
+
+/// Tetrahedralise the solids bounded by `surface`.
+///
+/// Inputs:
+///  - surface: closed, conforming triangulation of all CAD faces; triangle_face(k) is the 1-based
+///    CAD face of triangle k; every vertex must belong to at least one triangle.
+///  - face_solids: one entry per CAD face (face f at index f-1): {s} for a face bounding solid s,
+///    {s0, s1} for an interface face between solids s0 != s1. Solids are 1-based. Triangles of face
+///    f are oriented with their normal pointing out of face_solids[f-1][0] (into s1, if any).
+///  Cavities (a shell bounding solid s from the outside, e.g. a spherical void) are left empty.
+///
+/// Output TetMesh:
+///  - vertices: the #Vs surface vertices first, in the input order and bit-identical, then the
+///    interior Steiner points in TetGen's order;
+///  - tets: positively oriented (signed volume > 0 checked for every tet); tet_region = solid id;
+///  - boundary_triangles / boundary_face: surface.triangles / triangle_face, unchanged;
+///  - curve_segments / segment_curve: copied; vertex_on: surface classification for the first
+///    #Vs vertices, then dim 3 with entity = solid id (param 0) for interior vertices.
+///
+/// Throws Error(Stage::volume, ExitCode::meshing, ...) on invalid input (indices, an open or
+/// inconsistently oriented solid boundary, degenerate or duplicate triangles), on TetGen failure
+/// (self-intersecting surface, PLC error, ...) and on any inconsistency of TetGen's output.
+/// TetGen runs in a forked child process (TetGen 1.5.0 crashes with SIGSEGV on its own error path,
+/// e.g. for self-intersecting input; the crash is contained and reported as an Error). The child's
+/// stdout/stderr go to a temp file, forwarded to `log` at verbose level: nothing reaches the
+/// process's stdout. POSIX only; safe to call from a multi-threaded process (the child only runs
+/// TetGen and _exit()s).
+TetMesh mesh_volume(const SurfaceMesh& surface, const std::vector<std::vector<int>>& face_solids,
+                    const VolumeOptions& options, const Log& log);
+
+/// Signed volume of every tet: ((x1-x0) x (x2-x0)) . (x3-x0) / 6. Returns #T. Indices must be valid.
+Eigen::VectorXd tet_volumes(const Points& vertices, const Tets& tets);
+
+/// Sum of the signed tet volumes (the enclosed volume for a positively oriented mesh).
+double mesh_volume_sum(const Points& vertices, const Tets& tets);
+
+/// Faces of a tet mesh that bound it: faces with exactly one adjacent tet and, if `tet_region` is
+/// non-empty (#T), faces between two tets of different regions.
+/// Each face is oriented out of its adjacent tet (for an interface: out of the tet whose region id
+/// is smaller), rotated so that its smallest vertex index comes first, and the rows are sorted
+/// lexicographically (deterministic, comparable with canonical_triangles()).
+/// Optional outputs (#F): region_inside = region of the tet the face points out of (0 if no
+/// regions given), region_outside = region on the other side (0 = none).
+/// Throws Error(Stage::volume, ExitCode::meshing) if a face is shared by more than two tets.
+Tris boundary_faces(const Tets& tets, const Tags& tet_region = Tags(), Tags* region_inside = nullptr,
+                    Tags* region_outside = nullptr);
+
+/// `triangles` with each row rotated so that its smallest index comes first (orientation kept)
+/// and the rows sorted lexicographically; compares oriented triangle sets.
+Tris canonical_triangles(const Tris& triangles);
+
+}  // namespace curvemesh
