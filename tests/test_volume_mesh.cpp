@@ -148,6 +148,22 @@ TEST(VolumeMesh, CubeWithCubicVoidIsNotFilled) {
   }
 }
 
+TEST(VolumeMesh, InnerSolidFillingACavity) {
+  // Same shells as above, but the inner cube is solid 2 (interface faces {1, 2}).
+  BoxSurfaceBuilder b(1.0 / 3);
+  const int lo[3] = {0, 0, 0}, hi[3] = {3, 3, 3}, vlo[3] = {1, 1, 1}, vhi[3] = {2, 2, 2};
+  b.add_box(lo, hi, true, 1);
+  b.add_box(vlo, vhi, false, 7);  // normals out of solid 1, into solid 2
+  const SurfaceMesh s = b.build();
+  std::vector<std::vector<int>> fs = one_solid(12);
+  for (int f = 6; f < 12; ++f) fs[f] = {1, 2};
+  const TetMesh m = mesh_volume(s, fs, VolumeOptions{}, silent_log());
+  expect_valid(m, s);
+  EXPECT_NEAR(region_volume(m, 1), 1.0 - 1.0 / 27, 1e-12);
+  EXPECT_NEAR(region_volume(m, 2), 1.0 / 27, 1e-12);
+  EXPECT_NEAR(mesh_volume_sum(m.vertices, m.tets), 1.0, 1e-12);
+}
+
 ExitCode error_code_of(const SurfaceMesh& s, const std::vector<std::vector<int>>& fs,
                        std::string* message = nullptr) {
   try {

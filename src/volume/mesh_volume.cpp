@@ -151,7 +151,9 @@ TetMesh mesh_volume(const SurfaceMesh& surface, const std::vector<std::vector<in
   check_closed(surface, face_solids);
 
   const int nvs = static_cast<int>(surface.vertices.rows());
+  Stopwatch tetgen_clock;
   TetgenOutput out = run_tetgen(surface, options);
+  const double tetgen_seconds = tetgen_clock.seconds();
   if (!out.printed.empty() && log.enabled(LogLevel::verbose))
     log.verbose("TetGen output:\n" + out.printed);
 
@@ -296,7 +298,7 @@ TetMesh mesh_volume(const SurfaceMesh& surface, const std::vector<std::vector<in
   os << "volume: " << nkept << " tets, " << nv << " vertices (" << (nv - nvs) << " interior), "
      << std::count_if(region_solid.begin(), region_solid.end(), [](int s) { return s > 0; })
      << " regions kept of " << nr << ", TetGen -" << tetgen_switches(options) << ", "
-     << clock.seconds() << " s";
+     << clock.seconds() << " s (TetGen " << tetgen_seconds << " s)";
   log.info(os.str());
   return m;
 }
