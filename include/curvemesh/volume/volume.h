@@ -25,7 +25,8 @@ struct VolumeOptions {
   /// 2.0; 1.414 (sqrt 2) gives better-shaped tets, which helps curving, and still terminates.
   double radius_edge_ratio = 1.414;
   /// Minimum dihedral angle bound in degrees (TetGen -q second value); TetGen's default 0 = none.
-  /// TetGen 1.5 may not terminate for values above ~18.
+  /// TetGen 1.5 may not terminate for values above ~18. Like the ratio bound, it is only enforced
+  /// where refinement does not need boundary Steiner points (-Y).
   double min_dihedral_deg = 0;
   /// Mesh optimisation level (TetGen -O), 0..10; TetGen's default 2.
   int optimisation_level = 2;
@@ -58,7 +59,10 @@ std::string tetgen_switches(const VolumeOptions& options);
 ///
 /// Throws Error(Stage::volume, ExitCode::meshing, ...) on invalid input (indices, an open or
 /// inconsistently oriented solid boundary, degenerate or duplicate triangles), on TetGen failure
-/// (self-intersecting surface, PLC error, ...) and on any inconsistency of TetGen's output.
+/// (self-intersecting surface, PLC error, ...) and on any inconsistency of TetGen's output (a
+/// region-boundary face that is not an input triangle, a TetGen region seen as two different
+/// solids, a tet with non-positive volume, input points moved or renumbered).
+/// Deterministic: the same input gives bit-identical output.
 /// TetGen runs in a forked child process (TetGen 1.5.0 crashes with SIGSEGV on its own error path,
 /// e.g. for self-intersecting input; the crash is contained and reported as an Error). The child's
 /// stdout/stderr go to a temp file, forwarded to `log` at verbose level: nothing reaches the
