@@ -1,0 +1,47 @@
+// The plain mesh data every writer of curvemesh_io takes and every reader returns.
+// TetMesh and QuadraticTetMesh (core/mesh.h) convert to and from it, so each format has one
+// implementation for both orders.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "curvemesh/core/mesh.h"
+
+namespace curvemesh::io {
+
+/// Row-major index matrix with 3, 4, 6 or 10 columns.
+using IndexMatrix = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// A linear or quadratic tet mesh with its CAD tags, nodes in the internal order (core/mesh.h).
+struct VolumeMeshData {
+  int order = 1;            // 1: 4-node tets, 3-node triangles; 2: 10-node tets, 6-node triangles
+  Points nodes;             // #N by 3 (P2: Lagrange points)
+  IndexMatrix tets;         // #T by 4 (order 1) or 10 (order 2), 0-based into nodes
+  Tags tet_region;          // #T, 1-based solid (region) id
+  IndexMatrix triangles;    // #F by 3 or 6, boundary/interface triangles
+  Tags triangle_face;       // #F, 1-based CAD face id
+  /// Optional per-node classification (#N each, or both empty): dim 0..3 and 1-based entity id.
+  /// Readers fill it from MSH 4.1 node blocks; writers do not need it.
+  Tags node_dim;
+  Tags node_entity;
+
+  int nodes_per_tet() const { return order == 2 ? 10 : 4; }
+  int nodes_per_triangle() const { return order == 2 ? 6 : 3; }
+};
+
+/// Copies a linear mesh (order 1). Node classification comes from vertex_on.dim/entity.
+VolumeMeshData to_volume_mesh_data(const TetMesh& mesh);
+/// Copies a quadratic mesh (order 2). Node classification comes from node_dim/node_entity.
+VolumeMeshData to_volume_mesh_data(const QuadraticTetMesh& mesh);
+
+/// Converts back (order must be 2, else Error(io, input)). node_dim/node_entity are copied when
+/// present, otherwise derived: nodes of a triangle get (2, its CAD face), others (3, region).
+QuadraticTetMesh to_quadratic_tet_mesh(const VolumeMeshData& data);
+/// Converts back (order must be 1). Fills vertices, tets, tet_region, boundary_triangles,
+/// boundary_face and vertex_on.dim/entity (as above; param zero). Curve segments stay empty.
+TetMesh to_tet_mesh(const VolumeMeshData& data);
+
+/// Checks shapes and index ranges; throws Error(Stage::io, ExitCode::input) naming the defect.
+void validate(const VolumeMeshData& data);
+
+}  // namespace curvemesh::io
