@@ -1,0 +1,49 @@
+// Geometric fidelity of a curved mesh's boundary against the CAD model.
+//
+//  - Nodes: distance of every boundary node (node_dim 0, 1, 2) to its CAD vertex / edge / face.
+//  - Triangles: distance to the CAD face (boundary_face) of points sampled inside every P2 boundary
+//    triangle, and the same for the straight triangle through its corners, for comparison.
+// Sample points: the interior points of the degree-n barycentric lattice (n = sample_degree;
+// n = 6 gives 10 points per triangle). Distances are in model units; *_rel divides by the CAD
+// bounding-box diagonal.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "curvemesh/cad/cad.h"
+#include "curvemesh/core/mesh.h"
+
+namespace curvemesh {
+
+struct FidelityOptions {
+  int sample_degree = 6;  // >= 3; interior lattice points per triangle: (n-1)(n-2)/2
+  int threads = 0;        // 0 = hardware concurrency; results do not depend on it
+};
+
+struct FidelityReport {
+  long nodes_checked = 0;        // nodes with node_dim 0..2
+  long triangles_checked = 0;
+  double max_node_distance = 0;  // model units
+  double max_node_distance_rel = 0;
+  double max_curved_deviation = 0;  // over all sample points of all curved triangles
+  double max_curved_deviation_rel = 0;
+  double mean_curved_deviation_rel = 0;  // mean over triangles of each triangle's max
+  double max_straight_deviation = 0;     // same samples on the straight triangles
+  double max_straight_deviation_rel = 0;
+  double mean_straight_deviation_rel = 0;
+  int worst_node = -1;            // node with the largest distance
+  int worst_triangle = -1;        // triangle with the largest curved deviation
+  Eigen::VectorXd node_distance;  // #N, 0 for interior nodes (dim 3)
+  Eigen::VectorXd triangle_curved_deviation;    // #F, max over samples
+  Eigen::VectorXd triangle_straight_deviation;  // #F
+};
+
+/// Measures `mesh` (nodes, boundary_triangles, boundary_face, node_dim, node_entity) against `model`.
+/// Throws Error(Stage::quality, ExitCode::curving) on inconsistent sizes or CAD ids out of range.
+FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh& mesh,
+                                  const FidelityOptions& options = {});
+
+/// The barycentric sample points used above: #S by 3, interior points of the degree-n lattice.
+Eigen::Matrix<double, Eigen::Dynamic, 3> triangle_sample_points(int degree);
+
+}  // namespace curvemesh
