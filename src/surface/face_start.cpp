@@ -1,0 +1,191 @@
+// Start triangulation of one face: constrained Delaunay in scaled (u,v) with the edge polylines.
+// CGAL first: OpenCASCADE defines a Handle() macro that breaks CGAL::Handle.
+#include <CGAL/Constrained_Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <BRepAdaptor_Curve2d.hxx>
+#include <BRepTopAdaptor_FClass2d.hxx>
+#include <BRep_Tool.hxx>
+#include <TopExp_Explorer.hxx>
+#include <TopoDS.hxx>
+#include <TopoDS_Edge.hxx>
+#include <gp_Pnt2d.hxx>
+
+#include <algorithm>
+#include <map>
+#include <queue>
+
+#include "curvemesh/core/error.h"
+#include "surface/surface_internal.h"
+
+namespace curvemesh::surface_detail {
+namespace {
+
+struct VInfo { int id = -1; };
+struct FInfo { int component = -1; };
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb = CGAL::Triangulation_vertex_base_with_info_2<VInfo, K>;
+using Fb0 = CGAL::Triangulation_face_base_with_info_2<FInfo, K>;
+using Fb = CGAL::Constrained_triangulation_face_base_2<K, Fb0>;
+using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
+using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predicates_tag>;
+
+[[noreturn]] void fail(int face, const std::string& what) {
+  throw Error(Stage::surface, ExitCode::meshing, "face " + std::to_string(face) + ": " + what);
+}
+
+// Boundary nodes of the face in uv, merged per CAD vertex; segments between them.
+struct Boundary {
+  std::vector<std::pair<int, int>> segments;  // local vertex ids
+};
+
+Boundary collect_boundary(const OcctModel& m, int face_id, const FaceGeometry& geom,
+                          const std::vector<EdgeMesh>& edges, const GlobalVertices& g,
+                          FaceMesh& out) {
+  Boundary b;
+  std::multimap<int, int> by_global;  // global id -> local ids
+  const TopoDS_Face& face = geom.face();
+  std::vector<std::pair<int, std::vector<Eigen::Vector2d>>> occurrences;
+  double shortest = std::numeric_limits<double>::max();
+  for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More(); ex.Next()) {
+    const TopoDS_Edge e = TopoDS::Edge(ex.Current());
+    const int id = m.edges.FindIndex(e);
+    if (id <= 0) fail(face_id, "an edge is missing from the model's edge map");
+    if (e.Orientation() == TopAbs_INTERNAL || e.Orientation() == TopAbs_EXTERNAL) continue;
+    const EdgeMesh& em = edges[id - 1];
+    BRepAdaptor_Curve2d pc(e, face);
+    std::vector<Eigen::Vector2d> uv(em.t.size());
+    for (size_t k = 0; k < em.t.size(); ++k) {
+      const gp_Pnt2d q = pc.Value(em.t[k]);
+      uv[k] = {q.X(), q.Y()};
+      if (k > 0 && !em.degenerated) shortest = std::min(shortest, (g.x[em.global[k]] - g.x[em.global[k - 1]]).norm());
+    }
+    occurrences.push_back({id, std::move(uv)});
+  }
+  const double merge_tol = 0.3 * shortest;
+  auto local = [&](int gid, const Eigen::Vector2d& q, double h) {
+    const Eigen::Vector2d qs = q.cwiseProduct(geom.scale);
+    auto range = by_global.equal_range(gid);
+    for (auto it = range.first; it != range.second; ++it)
+      if ((out.uv[it->second].cwiseProduct(geom.scale) - qs).norm() < merge_tol) return it->second;
+    const int l = out.add(q, g.x[gid], h, gid);
+    by_global.insert({gid, l});
+    return l;
+  };
+  for (const auto& [id, uv] : occurrences) {
+    const EdgeMesh& em = edges[id - 1];
+    int prev = -1;
+    for (size_t k = 0; k < uv.size(); ++k) {
+      const int l = local(em.global[k], uv[k], em.h[k]);
+      if (prev >= 0 && prev != l) b.segments.push_back({prev, l});
+      prev = l;
+    }
+  }
+  return b;
+}
+
+double tri_length_excess(const FaceGeometry& geom, const FaceMesh& m, const FaceSize& size,
+                         const std::array<int, 3>& t, Eigen::Vector2d& centroid) {
+  centroid = (m.uv[t[0]] + m.uv[t[1]] + m.uv[t[2]]) / 3;
+  const Eigen::Vector3d xc = geom.point(centroid);
+  const double h = size(centroid, xc);
+  double worst = 0;
+  for (int i = 0; i < 3; ++i) worst = std::max(worst, surface_edge_length(geom, m, t[i], t[(i + 1) % 3]) / h);
+  return worst;
+}
+
+}  // namespace
+
+FaceMesh face_start_mesh(const OcctModel& m, int face_id, const FaceGeometry& geom,
+                         const std::vector<EdgeMesh>& edges, const GlobalVertices& g, FaceSize& size) {
+  FaceMesh out;
+  const Boundary b = collect_boundary(m, face_id, geom, edges, g, out);
+  if (b.segments.size() < 2) fail(face_id, "fewer than two boundary segments");
+  for (size_t i = 0; i < out.uv.size(); ++i) size.add_source(out.x[i], out.h[i]);
+  size.finalize();
+
+  CDT cdt;
+  std::vector<CDT::Vertex_handle> vh(out.uv.size());
+  auto P = [&](const Eigen::Vector2d& q) { return K::Point_2(q.x() * geom.scale.x(), q.y() * geom.scale.y()); };
+  for (size_t i = 0; i < out.uv.size(); ++i) {
+    vh[i] = cdt.insert(P(out.uv[i]));
+    if (vh[i]->info().id != -1) fail(face_id, "two boundary nodes coincide in the (u,v) domain");
+    vh[i]->info().id = int(i);
+  }
+  for (const auto& [a, c] : b.segments) cdt.insert_constraint(vh[a], vh[c]);
+  if (cdt.number_of_vertices() != out.uv.size())
+    fail(face_id, "edge polylines intersect in the (u,v) domain");
+
+  BRepTopAdaptor_FClass2d classifier(geom.face(), 1e-9 * (geom.uv_box[1] - geom.uv_box[0] + geom.uv_box[3] - geom.uv_box[2]));
+  const int n_boundary = int(out.uv.size());
+  std::vector<char> inside;
+  auto mark = [&]() {  // components of faces separated by constraints; in/out per component
+    for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->info().component = -1;
+    inside.clear();
+    int comp = 0;
+    for (auto seed = cdt.finite_faces_begin(); seed != cdt.finite_faces_end(); ++seed) {
+      if (seed->info().component != -1) continue;
+      bool infinite = false, interior_vertex = false;
+      double best_area = -1;
+      Eigen::Vector2d best_c(0, 0);
+      std::queue<CDT::Face_handle> q;
+      seed->info().component = comp;
+      q.push(seed);
+      while (!q.empty()) {
+        CDT::Face_handle f = q.front();
+        q.pop();
+        const Eigen::Vector2d a = out.uv[f->vertex(0)->info().id], bb = out.uv[f->vertex(1)->info().id],
+                              c = out.uv[f->vertex(2)->info().id];
+        for (int i = 0; i < 3; ++i) interior_vertex |= f->vertex(i)->info().id >= n_boundary;
+        const double area = std::abs(((bb - a).cwiseProduct(geom.scale)).x() * ((c - a).cwiseProduct(geom.scale)).y() -
+                                     ((bb - a).cwiseProduct(geom.scale)).y() * ((c - a).cwiseProduct(geom.scale)).x());
+        if (area > best_area) best_area = area, best_c = (a + bb + c) / 3;
+        for (int i = 0; i < 3; ++i) {
+          if (f->is_constrained(i)) continue;
+          CDT::Face_handle n = f->neighbor(i);
+          if (cdt.is_infinite(n)) { infinite = true; continue; }
+          if (n->info().component == -1) n->info().component = comp, q.push(n);
+        }
+      }
+      bool in = false;
+      if (interior_vertex) in = true;
+      else if (!infinite) in = classifier.Perform(gp_Pnt2d(best_c.x(), best_c.y())) == TopAbs_IN;
+      inside.push_back(in);
+      ++comp;
+    }
+  };
+
+  // Refine: add centroids of in-domain triangles whose edges are much longer than the size.
+  for (int round = 0; round < 40; ++round) {
+    mark();
+    std::vector<Eigen::Vector2d> add;
+    for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
+      if (!inside[f->info().component]) continue;
+      const std::array<int, 3> t = {f->vertex(0)->info().id, f->vertex(1)->info().id, f->vertex(2)->info().id};
+      Eigen::Vector2d c;
+      if (tri_length_excess(geom, out, size, t, c) > 1.5) add.push_back(c);
+    }
+    if (add.empty()) break;
+    for (const Eigen::Vector2d& q : add) {
+      CDT::Vertex_handle v = cdt.insert(P(q));
+      if (v->info().id != -1) continue;
+      const Eigen::Vector3d x = geom.point(q);
+      v->info().id = out.add(q, x, size(q, x), -1);
+    }
+    if (cdt.number_of_vertices() != out.uv.size()) fail(face_id, "a constraint was split during refinement");
+  }
+  mark();
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
+    if (inside[f->info().component])
+      out.tris.push_back({f->vertex(0)->info().id, f->vertex(1)->info().id, f->vertex(2)->info().id});
+  if (out.tris.empty()) fail(face_id, "no triangle inside the face's boundary");
+  return out;
+}
+
+double surface_edge_length(const FaceGeometry& geom, const FaceMesh& m, int a, int b) {
+  const Eigen::Vector3d xm = geom.point(0.5 * (m.uv[a] + m.uv[b]));
+  return (m.x[a] - xm).norm() + (xm - m.x[b]).norm();
+}
+
+}  // namespace curvemesh::surface_detail

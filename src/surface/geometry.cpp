@@ -1,0 +1,118 @@
+// Surface evaluation, curvature and size field of the surface mesher.
+#include <BRepTools.hxx>
+#include <GeomAbs_SurfaceType.hxx>
+#include <gp_Pnt.hxx>
+#include <gp_Vec.hxx>
+
+#include <algorithm>
+#include <cmath>
+
+#include "surface/surface_internal.h"
+
+namespace curvemesh::surface_detail {
+namespace {
+Eigen::Vector3d E(const gp_XYZ& p) { return {p.X(), p.Y(), p.Z()}; }
+}  // namespace
+
+SizeParams resolve_size_params(const SurfaceOptions& o) {
+  SizeParams p;
+  p.size = o.size;
+  p.min_size = o.min_size > 0 ? std::min(o.min_size, o.size) : o.size / 20;
+  p.gradation = o.gradation > 0 ? o.gradation : 0.35;
+  p.segments_per_circle = o.segments_per_circle;
+  return p;
+}
+
+double curvature_size(double kappa, const SizeParams& p) {
+  if (p.segments_per_circle <= 0 || !(kappa > 0)) return p.size;
+  const double h = 2 * M_PI / (p.segments_per_circle * kappa);
+  return std::clamp(h, p.min_size, p.size);
+}
+
+FaceGeometry::FaceGeometry(const TopoDS_Face& face) : face_(face), surf_(face) {
+  planar = surf_.GetType() == GeomAbs_Plane;
+  double u0, u1, v0, v1;
+  BRepTools::UVBounds(face, u0, u1, v0, v1);
+  uv_box << u0, u1, v0, v1;
+  double su = 0, sv = 0;
+  const int n = 5;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      Eigen::Vector3d p, du, dv;
+      d1({u0 + (u1 - u0) * (i + 0.5) / n, v0 + (v1 - v0) * (j + 0.5) / n}, p, du, dv);
+      su += du.norm();
+      sv += dv.norm();
+    }
+  su /= n * n;
+  sv /= n * n;
+  const double fallback = std::max({su, sv, 1e-300});
+  scale << (su > 1e-12 * fallback ? su : fallback), (sv > 1e-12 * fallback ? sv : fallback);
+  if (!planar) props_ = std::make_unique<BRepLProp_SLProps>(surf_, 2, 1e-12);
+}
+
+Eigen::Vector3d FaceGeometry::point(const Eigen::Vector2d& uv) const {
+  return E(surf_.Value(uv.x(), uv.y()).XYZ());
+}
+
+void FaceGeometry::d1(const Eigen::Vector2d& uv, Eigen::Vector3d& p, Eigen::Vector3d& su,
+                      Eigen::Vector3d& sv) const {
+  gp_Pnt P;
+  gp_Vec U, V;
+  surf_.D1(uv.x(), uv.y(), P, U, V);
+  p = E(P.XYZ());
+  su = E(U.XYZ());
+  sv = E(V.XYZ());
+}
+
+double FaceGeometry::max_curvature(const Eigen::Vector2d& uv) const {
+  if (planar) return 0;
+  props_->SetParameters(uv.x(), uv.y());
+  if (!props_->IsCurvatureDefined()) return 0;
+  return std::max(std::abs(props_->MaxCurvature()), std::abs(props_->MinCurvature()));
+}
+
+Eigen::Vector2d FaceGeometry::project(const Eigen::Vector3d& target, Eigen::Vector2d uv) const {
+  for (int it = 0; it < 4; ++it) {
+    Eigen::Vector3d p, su, sv;
+    d1(uv, p, su, sv);
+    const Eigen::Vector3d r = target - p;
+    const double a = su.dot(su), b = su.dot(sv), c = sv.dot(sv);
+    const double reg = 1e-12 * (a + c) + 1e-300;
+    const double det = (a + reg) * (c + reg) - b * b;
+    if (!(det > 0)) break;
+    const double ru = su.dot(r), rv = sv.dot(r);
+    const Eigen::Vector2d step(((c + reg) * ru - b * rv) / det, ((a + reg) * rv - b * ru) / det);
+    uv += step;
+    if (step.cwiseProduct(scale).norm() < 1e-12 * (std::sqrt(a + c) + r.norm())) break;
+  }
+  return uv;
+}
+
+void FaceSize::finalize() {
+  std::sort(sources_.begin(), sources_.end(), [](const Source& a, const Source& b) { return a.h < b.h; });
+}
+
+double FaceSize::operator()(const Eigen::Vector2d& uv, const Eigen::Vector3d& x) const {
+  double h = std::min(p_.size, curvature_size(geom_.max_curvature(uv), p_));
+  for (const Source& s : sources_) {
+    if (s.h >= h) break;  // sorted by h: no later source can lower h
+    h = std::min(h, s.h + p_.gradation * (x - s.x).norm());
+  }
+  return h;
+}
+
+double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const Eigen::Vector3d e[3] = {b - a, c - b, a - c};
+  double best = M_PI;
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d& u = e[i];
+    const Eigen::Vector3d v = -e[(i + 2) % 3];
+    const double nu = u.norm(), nv = v.norm();
+    if (!(nu > 0) || !(nv > 0)) return 0;
+    const double s = u.cross(v).norm(), co = u.dot(v);
+    best = std::min(best, std::atan2(s, co));
+  }
+  return best;
+}
+
+}  // namespace curvemesh::surface_detail

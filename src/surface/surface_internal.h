@@ -1,0 +1,143 @@
+// Internal pieces of the surface mesher (not part of the public API).
+//
+// Data flow: discretise_edges (one polyline per CAD edge, shared by its faces)
+//   -> per face: FaceGeometry + FaceSize, face_start_mesh (uv constrained Delaunay),
+//      remesh_face (3D isotropic remeshing with every vertex anchored at its (u,v))
+//   -> assembly in mesh_surface.cpp.
+#pragma once
+
+#include <BRepAdaptor_Surface.hxx>
+#include <BRepLProp_SLProps.hxx>
+#include <TopoDS_Face.hxx>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <unordered_set>
+#include <utility>
+#include <memory>
+#include <vector>
+
+#include "curvemesh/cad/occt_model.h"
+#include "curvemesh/surface/surface.h"
+
+namespace curvemesh::surface_detail {
+
+/// Resolved sizing parameters (all > 0, model units).
+struct SizeParams {
+  double size = 1;
+  double min_size = 0.05;
+  double gradation = 0.35;
+  int segments_per_circle = 8;
+};
+
+SizeParams resolve_size_params(const SurfaceOptions& options);
+
+/// Local size from a curvature kappa >= 0: clamp(2*pi/(N*kappa), min_size, size).
+double curvature_size(double kappa, const SizeParams& p);
+
+/// Evaluation of one face's surface (location included). Not thread-safe: one per thread.
+class FaceGeometry {
+ public:
+  explicit FaceGeometry(const TopoDS_Face& face);
+  Eigen::Vector3d point(const Eigen::Vector2d& uv) const;
+  /// Point and first derivatives.
+  void d1(const Eigen::Vector2d& uv, Eigen::Vector3d& p, Eigen::Vector3d& su, Eigen::Vector3d& sv) const;
+  /// max(|k1|, |k2|) at uv; 0 for planes and where curvature is undefined.
+  double max_curvature(const Eigen::Vector2d& uv) const;
+  /// Newton projection of `target` onto the surface starting from `uv` (a few Gauss-Newton steps).
+  Eigen::Vector2d project(const Eigen::Vector3d& target, Eigen::Vector2d uv) const;
+
+  const TopoDS_Face& face() const { return face_; }
+  /// Scale factors making (u*su, v*sv) roughly isometric (mean |S_u|, |S_v| over the uv box).
+  Eigen::Vector2d scale;
+  Eigen::Vector4d uv_box;  // umin, umax, vmin, vmax
+  bool planar = false;
+
+ private:
+  TopoDS_Face face_;
+  BRepAdaptor_Surface surf_;
+  mutable std::unique_ptr<BRepLProp_SLProps> props_;
+};
+
+/// The discretisation of one CAD edge: nodes at increasing curve parameters t (first and last
+/// are the edge's CAD vertices). A degenerated edge (pole) has two nodes on the same vertex.
+struct EdgeMesh {
+  std::vector<double> t;
+  std::vector<int> global;        // global vertex ids of the nodes
+  std::vector<double> h;          // local mesh size at the nodes
+  bool degenerated = false;
+};
+
+/// Global vertex table built with the edges: CAD vertex k (1-based) is global vertex k-1,
+/// then the interior nodes of every edge in edge-id order.
+struct GlobalVertices {
+  std::vector<Eigen::Vector3d> x;
+  std::vector<int> dim, entity;
+  std::vector<Eigen::Vector2d> param;
+  int add(const Eigen::Vector3d& p, int d, int e, const Eigen::Vector2d& prm) {
+    x.push_back(p); dim.push_back(d); entity.push_back(e); param.push_back(prm);
+    return int(x.size()) - 1;
+  }
+};
+
+/// Discretises every CAD edge (index = edge id - 1) with sizes from the options, the curvature of
+/// the curve and of its faces, and grading from short edges at its vertices.
+std::vector<EdgeMesh> discretise_edges(const OcctModel& model, const SizeParams& p, GlobalVertices& g);
+
+/// Mesh size inside one face: min(size, curvature size, min over boundary nodes b of
+/// h_b + gradation * |x - x_b|).
+class FaceSize {
+ public:
+  FaceSize(const FaceGeometry& geom, const SizeParams& p) : geom_(geom), p_(p) {}
+  void add_source(const Eigen::Vector3d& x, double h) { sources_.push_back({x, h}); }
+  void finalize();  // sorts sources by h
+  double operator()(const Eigen::Vector2d& uv, const Eigen::Vector3d& x) const;
+
+ private:
+  struct Source { Eigen::Vector3d x; double h; };
+  const FaceGeometry& geom_;
+  SizeParams p_;
+  std::vector<Source> sources_;
+};
+
+/// A triangulation of one face in its (u,v) domain (triangles counter-clockwise in uv).
+/// Boundary vertices carry their global id; face-interior vertices have global = -1.
+struct FaceMesh {
+  std::vector<Eigen::Vector2d> uv;
+  std::vector<Eigen::Vector3d> x;
+  std::vector<double> h;
+  std::vector<int> global;
+  std::vector<std::array<int, 3>> tris;
+  int add(const Eigen::Vector2d& q, const Eigen::Vector3d& p, double size, int gid) {
+    uv.push_back(q); x.push_back(p); h.push_back(size); global.push_back(gid);
+    return int(uv.size()) - 1;
+  }
+};
+
+/// Start triangulation of face `face_id`: boundary nodes from `edges`, constrained Delaunay in
+/// scaled (u,v), interior points added until 3D edges are below ~1.5 h. Also fills the size
+/// sources of `size` with the boundary nodes. Throws Error(surface, meshing) naming the face.
+FaceMesh face_start_mesh(const OcctModel& model, int face_id, const FaceGeometry& geom,
+                         const std::vector<EdgeMesh>& edges, const GlobalVertices& g, FaceSize& size);
+
+/// Global vertex pairs joined by a CAD-edge segment (key = segment_key(a, b)).
+using SegmentSet = std::unordered_set<std::uint64_t>;
+inline std::uint64_t segment_key(int a, int b) {
+  if (a > b) std::swap(a, b);
+  return (std::uint64_t(std::uint32_t(a)) << 32) | std::uint32_t(b);
+}
+
+/// Isotropic remeshing of a face mesh in place (boundary fixed; vertices stay at S(uv)).
+/// New edges never join two global vertices of `segments` nor two copies of one vertex.
+void remesh_face(FaceMesh& mesh, const FaceGeometry& geom, const FaceSize& size,
+                 const SegmentSet& segments, int iterations);
+
+/// Length of the surface curve S(segment ab in uv), approximated through the uv midpoint.
+double surface_edge_length(const FaceGeometry& geom, const FaceMesh& m, int a, int b);
+
+/// Smallest angle (radians) of the 3D triangle.
+double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+
+}  // namespace curvemesh::surface_detail

@@ -1,0 +1,128 @@
+// mesh_surface on in-memory primitives: periodic faces, seams, poles, holes, interfaces.
+#include "surface_checks.h"
+
+#include <BRepAlgoAPI_Cut.hxx>
+#include <BRepPrimAPI_MakeBox.hxx>
+#include <BRepPrimAPI_MakeCone.hxx>
+#include <BRepPrimAPI_MakeCylinder.hxx>
+#include <BRepPrimAPI_MakeSphere.hxx>
+#include <BRepPrimAPI_MakeTorus.hxx>
+#include <BRep_Builder.hxx>
+#include <TopoDS_Compound.hxx>
+#include <gp_Ax2.hxx>
+
+#include "curvemesh/core/error.h"
+
+using namespace curvemesh;
+using surface_checks::check_surface;
+
+namespace {
+
+CadModel model_of(const TopoDS_Shape& shape, bool fuse = true) {
+  CadInfo seed;
+  seed.path = "memory";
+  seed.format = "step";
+  seed.units = "mm";
+  CadOptions o;
+  o.fuse_solids = fuse;
+  return make_cad_model(shape, seed, o);
+}
+
+SurfaceMesh mesh(const CadModel& m, double rel_size) {
+  SurfaceOptions o;
+  o.size = rel_size * m.info.bbox_diagonal;
+  return mesh_surface(m, o, silent_log());
+}
+
+void expect_quality(const surface_checks::Report& r, double min_deg, double pct20) {
+  EXPECT_GE(r.q.min_angle_deg, min_deg);
+  EXPECT_LE(r.q.pct_below_20deg, pct20);
+}
+
+}  // namespace
+
+TEST(SurfaceShapes, BoxIsExactAndWellShaped) {
+  const CadModel m = model_of(BRepPrimAPI_MakeBox(2.0, 1.0, 0.5).Shape());
+  const SurfaceMesh s = mesh(m, 0.1);
+  const auto r = check_surface(s, m, 1e-12);  // planar: the volume is exact
+  expect_quality(r, 25, 1);
+  EXPECT_EQ(s.curve_segments.rows() > 0, true);
+  for (int v = 0; v < 8; ++v) EXPECT_EQ(s.vertex_on.dim(v), 0);
+}
+
+TEST(SurfaceShapes, SphereHasPolesAndSeam) {
+  const CadModel m = model_of(BRepPrimAPI_MakeSphere(gp_Pnt(1, 2, 3), 5.0).Shape());
+  const SurfaceMesh s = mesh(m, 0.05);
+  const auto r = check_surface(s, m, 2e-2);
+  expect_quality(r, 20, 1);
+  // No pole vertex duplicated: exactly the CAD vertices are dim 0.
+  int dim0 = 0;
+  for (int v = 0; v < s.vertices.rows(); ++v) dim0 += s.vertex_on.dim(v) == 0;
+  EXPECT_EQ(dim0, m.info.vertices);
+}
+
+TEST(SurfaceShapes, TorusIsPeriodicBothWays) {
+  const CadModel m = model_of(BRepPrimAPI_MakeTorus(3.0, 1.0).Shape());
+  const auto r = check_surface(mesh(m, 0.05), m, 2e-2);
+  expect_quality(r, 20, 1);
+}
+
+TEST(SurfaceShapes, CylinderAndCone) {
+  const CadModel c = model_of(BRepPrimAPI_MakeCylinder(1.0, 3.0).Shape());
+  expect_quality(check_surface(mesh(c, 0.08), c, 2e-2), 20, 1);
+  const CadModel k = model_of(BRepPrimAPI_MakeCone(2.0, 0.0, 3.0).Shape());  // apex = degenerate-free pole
+  expect_quality(check_surface(mesh(k, 0.08), k, 2e-2), 15, 2);
+}
+
+TEST(SurfaceShapes, BoxWithCylindricalHole) {
+  const TopoDS_Shape box = BRepPrimAPI_MakeBox(gp_Pnt(-2, -1, 0), 4.0, 2.0, 0.5).Shape();
+  const TopoDS_Shape cyl = BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(0.3, 0, -1), gp_Dir(0, 0, 1)), 0.6, 3.0).Shape();
+  const CadModel m = model_of(BRepAlgoAPI_Cut(box, cyl).Shape());
+  expect_quality(check_surface(mesh(m, 0.05), m, 2e-2), 20, 1);
+}
+
+TEST(SurfaceShapes, TwoSolidsShareTheirInterfaceOnce) {
+  TopoDS_Compound comp;
+  BRep_Builder b;
+  b.MakeCompound(comp);
+  b.Add(comp, BRepPrimAPI_MakeBox(gp_Pnt(0, 0, 0), 1.0, 1.0, 1.0).Shape());
+  b.Add(comp, BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(1, 0.5, 0.5), gp_Dir(1, 0, 0)), 0.3, 1.0).Shape());
+  const CadModel m = model_of(comp);
+  ASSERT_EQ(m.info.solids, 2);
+  const SurfaceMesh s = mesh(m, 0.05);
+  expect_quality(check_surface(s, m, 2e-2), 20, 1);
+  int interfaces = 0;
+  for (const auto& fs : m.occt->face_solids) interfaces += fs.size() == 2;
+  EXPECT_GE(interfaces, 1);
+}
+
+TEST(SurfaceShapes, DeterministicAndRejectsBadSize) {
+  const CadModel m = model_of(BRepPrimAPI_MakeSphere(1.0).Shape());
+  const SurfaceMesh a = mesh(m, 0.1), b = mesh(m, 0.1);
+  EXPECT_EQ(a.triangles, b.triangles);
+  EXPECT_EQ(a.vertices, b.vertices);
+  SurfaceOptions o;
+  try {
+    mesh_surface(m, o, silent_log());
+    FAIL() << "size 0 accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::usage);
+  }
+}
+
+TEST(SurfaceShapes, CurvatureRefinesSmallRadius) {
+  // A small hole in a big plate: the hole's circles get >= segments_per_circle segments.
+  const TopoDS_Shape box = BRepPrimAPI_MakeBox(gp_Pnt(-5, -5, 0), 10.0, 10.0, 1.0).Shape();
+  const TopoDS_Shape cyl = BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(0, 0, -1), gp_Dir(0, 0, 1)), 0.1, 3.0).Shape();
+  const CadModel m = model_of(BRepAlgoAPI_Cut(box, cyl).Shape());
+  SurfaceOptions o;
+  o.size = 2.0;
+  o.min_size = 0.01;
+  const SurfaceMesh s = mesh_surface(m, o, silent_log());
+  check_surface(s, m, 2e-2);
+  std::map<int, int> per_edge;
+  for (int k = 0; k < s.curve_segments.rows(); ++k) ++per_edge[s.segment_curve(k)];
+  int max_segments = 0;
+  for (auto [e, n] : per_edge) max_segments = std::max(max_segments, n);
+  EXPECT_GE(max_segments, o.segments_per_circle);
+}
