@@ -1,0 +1,55 @@
+#include "curvemesh/io/write_mesh.h"
+
+#include <algorithm>
+#include <cctype>
+
+#include "curvemesh/core/error.h"
+#include "curvemesh/io/formats.h"
+
+namespace curvemesh::io {
+namespace {
+
+std::string extension_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  const auto dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string ext = path.substr(dot);
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  return ext;
+}
+
+}  // namespace
+
+std::vector<std::string> supported_extensions() { return {".msh", ".vtu", ".inp", ".unv", ".mesh"}; }
+
+void write_mesh(const std::string& path, const VolumeMeshData& mesh, const WriteOptions& options) {
+  const std::string ext = extension_of(path);
+  if (ext == ".msh") {
+    write_msh(path, mesh, options.msh);
+  } else if (ext == ".vtu") {
+    write_vtu(path, mesh);
+  } else if (ext == ".inp") {
+    write_abaqus(path, mesh);
+  } else if (ext == ".unv") {
+    write_unv(path, mesh);
+  } else if (ext == ".mesh") {
+    write_medit(path, mesh);
+  } else {
+    std::string list;
+    for (const auto& e : supported_extensions()) list += (list.empty() ? "" : " ") + e;
+    throw Error(Stage::io, ExitCode::usage,
+                "unknown output format '" + (ext.empty() ? std::string("(no extension)") : ext) +
+                    "' for " + path + "; supported: " + list);
+  }
+}
+
+void write_mesh(const std::string& path, const QuadraticTetMesh& mesh, const WriteOptions& options) {
+  write_mesh(path, to_volume_mesh_data(mesh), options);
+}
+
+void write_mesh(const std::string& path, const TetMesh& mesh, const WriteOptions& options) {
+  write_mesh(path, to_volume_mesh_data(mesh), options);
+}
+
+}  // namespace curvemesh::io
