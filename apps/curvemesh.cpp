@@ -1,1 +1,175 @@
-int main(){return 0;}
+// curvemesh: CAD (STEP/IGES) -> certified curved quadratic tetrahedral mesh.
+//
+// Sample runs:
+//   curvemesh cad-samples/bracket.step -o bracket.msh
+//   curvemesh part.step -o part.msh --size 5 --report part.json -v
+//   curvemesh part.igs -o part.inp --order 2 --curve boundary-only --allow-partial
+//
+// Exit codes: 0 ok, 2 usage, 3 input unreadable/missing/no closed solid or output not writable,
+// 4 meshing failed, 5 curving failed or the curved mesh is not certified valid.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <unistd.h>
+
+#include "curvemesh/core/error.h"
+#include "curvemesh/io/write_mesh.h"
+#include "curvemesh/pipeline/pipeline.h"
+#include "curvemesh/pipeline/report.h"
+#include "curvemesh/pipeline/version.h"
+
+namespace cm = curvemesh;
+
+namespace {
+
+struct CliArguments {
+  std::string output;
+  std::string report;
+  bool verbose = false;
+  bool quiet = false;
+  std::string msh_version = "4.1";
+  bool binary = false;
+};
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+// Fails early (before any meshing) on an output that cannot be written.
+void check_output_path(const std::string& path, const char* what, bool must_be_mesh) {
+  if (must_be_mesh) {
+    const auto supported = cm::io::supported_extensions();
+    const std::string ext = lower_extension(path);
+    if (std::find(supported.begin(), supported.end(), ext) == supported.end()) {
+      std::string list;
+      for (const auto& e : supported) list += (list.empty() ? "" : " ") + e;
+      throw cm::Error(cm::Stage::cli, cm::ExitCode::usage,
+                      std::string("unsupported ") + what + " extension '" + ext + "' (use one of: " + list + ")");
+    }
+  }
+  std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0)
+    throw cm::Error(cm::Stage::cli, cm::ExitCode::input,
+                    std::string("cannot write ") + what + " '" + path + "': directory '" + dir.string() +
+                        "' does not exist or is not writable");
+  if (std::filesystem::is_directory(path, ec))
+    throw cm::Error(cm::Stage::cli, cm::ExitCode::input,
+                    std::string("cannot write ") + what + " '" + path + "': it is a directory");
+}
+
+void print_timings(const cm::StageTimings& t) {
+  std::fprintf(stderr,
+               "timings [s]: cad %.3f, surface %.3f, volume %.3f, curving %.3f, quality %.3f, write %.3f, "
+               "total %.3f\n",
+               t.cad, t.surface, t.volume, t.curving, t.quality, t.write, t.total);
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"curvemesh: CAD (STEP/IGES) to a certified curved quadratic tetrahedral mesh"};
+  app.set_version_flag("--version", std::string("curvemesh ") + cm::kVersion);
+  cm::PipelineOptions options;
+  CliArguments cli;
+
+  app.add_option("input", options.input, "STEP (.step/.stp) or IGES (.iges/.igs) file")->required();
+  app.add_option("-o,--output", cli.output, "output mesh: .msh .vtu .inp .unv .mesh")->required();
+  app.add_option("--size", options.size,
+                 "target edge length in model units (default: 0.05 x bounding-box diagonal)");
+  app.add_option("--order", options.order, "1: linear tets; 2: curved 10-node tets (default)")
+      ->check(CLI::IsMember({1, 2}));
+  app.add_option("--report", cli.report, "write a JSON report of the run");
+  app.add_option("--threads", options.threads, "worker threads (0 = all cores); results do not depend on it")
+      ->check(CLI::Range(0, 1024));
+  app.add_flag("-v,--verbose", cli.verbose, "show details and stage timings");
+  app.add_flag("-q,--quiet", cli.quiet, "no progress messages");
+
+  auto* cad = app.add_option_group("CAD");
+  cad->add_option("--sew-tolerance", options.cad.sew_tolerance_rel,
+                  "sewing tolerance for face-only models, relative to the diagonal (default 1e-6)")
+      ->check(CLI::Range(0.0, 0.1));
+
+  auto* surface = app.add_option_group("Surface");
+  surface->add_option("--segments-per-circle", options.surface.segments_per_circle,
+                      "curvature refinement: at least N segments per full circle (0 = off, default 8)")
+      ->check(CLI::Range(0, 360));
+  surface->add_option("--min-size", options.surface.min_size,
+                      "smallest edge length of the curvature refinement (default size/20)");
+
+  auto* curving = app.add_option_group("Curving");
+  std::map<std::string, cm::CurveMode> modes{{"elastic", cm::CurveMode::elastic},
+                                             {"boundary-only", cm::CurveMode::boundary_only}};
+  curving->add_option("--curve", options.curving.mode, "elastic (default) or boundary-only (naive)")
+      ->transform(CLI::CheckedTransformer(modes));
+  std::map<std::string, cm::ThetaCriterion> criteria{{"paper", cm::ThetaCriterion::paper},
+                                                     {"certified", cm::ThetaCriterion::certified}};
+  curving->add_option("--theta", options.curving.criterion,
+                      "step criterion: paper (sub-tet volumes) or certified (Bezier det J)")
+      ->transform(CLI::CheckedTransformer(criteria));
+  curving->add_option("--alpha", options.curving.alpha, "theta margin (default 0.9)")->check(CLI::Range(0.0, 1.0));
+  curving->add_option("--max-iterations", options.curving.max_iterations, "elasticity solves at most (default 50)")
+      ->check(CLI::Range(1, 100000));
+  curving->add_flag("--allow-partial", options.curving.allow_partial,
+                    "keep a mesh whose boundary did not fully reach the CAD (still certified)");
+
+  auto* output = app.add_option_group("Output");
+  output->add_option("--msh-version", cli.msh_version, "MSH version for .msh: 4.1 (default) or 2.2")
+      ->check(CLI::IsMember({"4.1", "2.2"}));
+  output->add_flag("--binary", cli.binary, "binary MSH");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : static_cast<int>(cm::ExitCode::usage);
+  }
+
+  cm::Log log;
+  log.level = cli.quiet ? cm::LogLevel::quiet : (cli.verbose ? cm::LogLevel::verbose : cm::LogLevel::info);
+  check_output_path(cli.output, "output", true);
+  if (!cli.report.empty()) check_output_path(cli.report, "report", false);
+
+  cm::PipelineResult result = cm::run_pipeline_unchecked(options, log);
+  const auto uncertified = cm::certification_error(result);
+  if (!uncertified) {
+    cm::io::WriteOptions write_options;
+    write_options.msh.version = cli.msh_version == "2.2" ? cm::io::MshVersion::v22 : cm::io::MshVersion::v41;
+    write_options.msh.binary = cli.binary;
+    cm::Stopwatch watch;
+    if (result.curving)
+      cm::io::write_mesh(cli.output, result.curving->mesh, write_options);
+    else
+      cm::io::write_mesh(cli.output, result.volume, write_options);
+    result.timings.write = watch.seconds();
+    result.timings.total += result.timings.write;
+    log.info("write: " + cli.output);
+  }
+  if (!cli.report.empty()) cm::write_report(cli.report, cm::report_json(result, uncertified ? "" : cli.output));
+  if (cli.verbose) print_timings(result.timings);
+  if (uncertified) throw *uncertified;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const cm::Error& e) {
+    std::fprintf(stderr, "curvemesh: error [%s]: %s\n", cm::stage_name(e.stage()), e.what());
+    return static_cast<int>(e.code());
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "curvemesh: error: out of memory\n");
+    return static_cast<int>(cm::ExitCode::meshing);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "curvemesh: error: %s\n", e.what());
+    return static_cast<int>(cm::ExitCode::meshing);
+  }
+}

@@ -19,6 +19,9 @@ foreach(source ${test_sources})
     set(lib curvemesh)
   endif()
   target_link_libraries(${name} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
+  if(NOT TARGET curvemesh_${module})  # end-to-end tests run the apps
+    add_dependencies(${name} curvemesh_cli)
+  endif()
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE
     CURVEMESH_CAD_REAL_DIR="${CURVEMESH_CAD_REAL_DIR}"

@@ -1,0 +1,73 @@
+// pipeline: the whole job, CAD file -> certified curved mesh, as one function over the stages
+//   cad (load_cad) -> surface (mesh_surface) -> volume (mesh_volume)
+//   -> curving (compute_boundary_targets, curve_mesh) -> quality (certify) ; then write.
+// Each stage stays a plain function of its own module; this file only chains them, times them and
+// collects the facts that go into the report.
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "curvemesh/cad/cad.h"
+#include "curvemesh/core/log.h"
+#include "curvemesh/core/mesh.h"
+#include "curvemesh/curving/curving.h"
+#include "curvemesh/quality/certify.h"
+#include "curvemesh/quality/report.h"
+#include "curvemesh/surface/surface.h"
+#include "curvemesh/volume/volume.h"
+
+namespace curvemesh {
+
+/// Options of the whole job. Lengths are in model units.
+struct PipelineOptions {
+  std::string input;                   // STEP or IGES path
+  /// Target edge length; 0 = default_size_fraction * bbox diagonal.
+  double size = 0;
+  double default_size_fraction = 0.05;
+  int order = 2;                       // 1: linear mesh only; 2: curved P2 mesh (certified)
+  int threads = 0;                     // 0 = hardware concurrency (results do not depend on it)
+  CadOptions cad;
+  SurfaceOptions surface;              // size/min_size are filled from `size` when 0
+  VolumeOptions volume;                // max_volume is filled from `size` when 0
+  CurvingOptions curving;
+  CertifyOptions certify;
+};
+
+/// Wall-clock seconds per stage.
+struct StageTimings {
+  double cad = 0, surface = 0, volume = 0, curving = 0, quality = 0, write = 0, total = 0;
+};
+
+/// Everything the job produced.
+struct PipelineResult {
+  std::string input;
+  double size = 0;                     // the edge length used
+  CadModel cad;
+  SurfaceMesh surface;
+  SurfaceQuality surface_quality;
+  TetMesh volume;
+  std::optional<CurvingResult> curving;          // order 2 only
+  std::optional<CertificationResult> certification;
+  std::optional<QualityReport> quality;
+  StageTimings timings;
+};
+
+/// The edge length the job uses for `options` on a model whose facts are `info`; checks that it is
+/// neither absurdly small nor large (Error(Stage::cli, ExitCode::usage) with the estimate).
+double resolve_size(const PipelineOptions& options, const CadInfo& info);
+
+/// Runs cad -> surface -> volume, and for order 2 curving -> quality. Logs progress per stage.
+/// Throws curvemesh::Error of the failing stage. A curved mesh that is not certified valid (any
+/// invalid or undecided element) throws Error(Stage::quality, ExitCode::curving) — after the
+/// result's facts were filled, see run_pipeline_unchecked.
+PipelineResult run_pipeline(const PipelineOptions& options, const Log& log);
+
+/// Same as run_pipeline but returns uncertified results instead of throwing on them (for the
+/// regression suite and benchmarks, which report them).
+PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log& log);
+
+/// The error to raise for `result` when its curved mesh is not certified valid; empty otherwise.
+std::optional<Error> certification_error(const PipelineResult& result);
+
+}  // namespace curvemesh

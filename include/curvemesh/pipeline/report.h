@@ -1,0 +1,25 @@
+// The JSON report of a job (`--report FILE.json`): inputs, per-stage facts, quality and timings.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "curvemesh/pipeline/pipeline.h"
+
+namespace curvemesh {
+
+/// Builds the report. Keys (always present unless marked):
+///   input, output, version, units,
+///   cad {solids, faces, edges, vertices, bbox_diagonal, volume, sewn, free_edges, min_edge_length},
+///   surface {triangles, min_angle_deg, pct_below_20deg, pct_below_10deg},
+///   mesh {nodes, tetrahedra, order, size, volume},
+///   curving {iterations, theta[], converged, boundary_gap_max, boundary_gap_rel, criterion, mode}  (order 2)
+///   quality {certified_valid, certified_invalid, undecided, min_scaled_jacobian,
+///            mean_scaled_jacobian, min_det_ratio, histogram{label: count}}                         (order 2)
+///   timings_s {cad, surface, volume, curving, quality, write, total}.
+nlohmann::json report_json(const PipelineResult& result, const std::string& output);
+
+/// Writes `report` (pretty-printed) atomically to `path`.
+void write_report(const std::string& path, const nlohmann::json& report);
+
+}  // namespace curvemesh

@@ -1,0 +1,125 @@
+#include "curvemesh/pipeline/pipeline.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+#include "curvemesh/core/error.h"
+#include "curvemesh/curving/targets.h"
+
+namespace curvemesh {
+namespace {
+
+std::string fixed(double value, int digits) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(digits) << value;
+  return os.str();
+}
+
+std::vector<std::vector<int>> all_face_solids(const CadModel& model) {
+  std::vector<std::vector<int>> result(model.info.faces);
+  for (int f = 1; f <= model.info.faces; ++f) result[f - 1] = face_solids(model, f);
+  return result;
+}
+
+// Runs `stage` and adds its wall time to `seconds`.
+template <typename Fn>
+auto timed(double& seconds, Fn&& stage) {
+  Stopwatch watch;
+  auto value = stage();
+  seconds += watch.seconds();
+  return value;
+}
+
+}  // namespace
+
+double resolve_size(const PipelineOptions& options, const CadInfo& info) {
+  const double diagonal = info.bbox_diagonal;
+  const double size = options.size == 0 ? options.default_size_fraction * diagonal : options.size;
+  CURVEMESH_VERIFY(std::isfinite(size) && size > 0, Stage::cli, ExitCode::usage,
+                   "invalid size " << size << " (must be > 0)");
+  CURVEMESH_VERIFY(size <= 2 * diagonal, Stage::cli, ExitCode::usage,
+                   "size " << size << " is larger than twice the model's bounding-box diagonal ("
+                           << diagonal << " " << info.units << ")");
+  // A regular tet of edge h has volume h^3 / (6 sqrt 2); refuse jobs beyond ~50M tets.
+  const double tet_volume = size * size * size / (6 * std::sqrt(2.0));
+  const double estimate = info.volume / tet_volume;
+  constexpr double kMaxTets = 5e7;
+  CURVEMESH_VERIFY(estimate <= kMaxTets, Stage::cli, ExitCode::usage,
+                   "size " << size << " " << info.units << " would give about " << std::setprecision(3)
+                           << estimate << " tetrahedra (limit " << kMaxTets << "); choose a larger --size");
+  return size;
+}
+
+std::optional<Error> certification_error(const PipelineResult& result) {
+  if (!result.quality) return std::nullopt;
+  const QualityReport& q = *result.quality;
+  if (q.certified_invalid == 0 && q.undecided == 0) return std::nullopt;
+  std::ostringstream os;
+  os << "the curved mesh is not certified valid: " << q.certified_invalid << " invalid and " << q.undecided
+     << " undecided of " << (q.certified_valid + q.certified_invalid + q.undecided) << " elements";
+  return Error(Stage::quality, ExitCode::curving, os.str());
+}
+
+PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log& log) {
+  CURVEMESH_VERIFY(options.order == 1 || options.order == 2, Stage::cli, ExitCode::usage,
+                   "--order must be 1 or 2, not " << options.order);
+  Stopwatch total;
+  PipelineResult result;
+  result.input = options.input;
+  StageTimings& t = result.timings;
+
+  result.cad = timed(t.cad, [&] { return load_cad(options.input, options.cad, log); });
+  const CadInfo& info = result.cad.info;
+  log.info("cad: " + std::to_string(info.solids) + " solid(s), " + std::to_string(info.faces) + " faces, " +
+           std::to_string(info.edges) + " edges, units " + info.units + ", diagonal " +
+           fixed(info.bbox_diagonal, 4) + (info.sewn ? " (sewn)" : "") + " [" + fixed(t.cad, 2) + " s]");
+
+  result.size = resolve_size(options, info);
+  SurfaceOptions surface_options = options.surface;
+  if (surface_options.size <= 0) surface_options.size = result.size;
+  result.surface = timed(t.surface, [&] { return mesh_surface(result.cad, surface_options, log); });
+  result.surface_quality = surface_quality(result.surface, nullptr);
+  log.info("surface: " + std::to_string(result.surface.triangles.rows()) + " triangles, min angle " +
+           fixed(result.surface_quality.min_angle_deg, 1) + " deg, " +
+           fixed(result.surface_quality.pct_below_20deg, 2) + "% below 20 deg [" + fixed(t.surface, 2) + " s]");
+
+  VolumeOptions volume_options = options.volume;
+  if (volume_options.max_volume <= 0)
+    volume_options.max_volume = std::pow(result.size, 3) / (6 * std::sqrt(2.0));
+  const auto solids_of_faces = all_face_solids(result.cad);
+  result.volume = timed(t.volume, [&] { return mesh_volume(result.surface, solids_of_faces, volume_options, log); });
+  log.info("volume: " + std::to_string(result.volume.vertices.rows()) + " vertices, " +
+           std::to_string(result.volume.tets.rows()) + " tetrahedra [" + fixed(t.volume, 2) + " s]");
+
+  if (options.order == 2) {
+    CurvingOptions curving_options = options.curving;
+    curving_options.threads = options.threads;
+    result.curving = timed(t.curving, [&] {
+      const BoundaryTargets targets = compute_boundary_targets(result.volume, result.cad, log);
+      return curve_mesh(result.volume, targets, curving_options, log);
+    });
+    const CurvingReport& c = result.curving->report;
+    log.info("curving: " + std::to_string(c.iterations) + " iteration(s), " + c.stop_reason +
+             ", boundary gap " + fixed(c.boundary_gap_rel, 15) + " x diagonal [" + fixed(t.curving, 2) + " s]");
+
+    CertifyOptions certify_options = options.certify;
+    certify_options.threads = options.threads;
+    result.certification = timed(t.quality, [&] {
+      return certify(result.curving->mesh.nodes, result.curving->mesh.tets, certify_options);
+    });
+    result.quality = quality_report(*result.certification);
+    log.info("quality: " + summary_line(*result.quality) + " [" + fixed(t.quality, 2) + " s]");
+  }
+  t.total = total.seconds();
+  return result;
+}
+
+PipelineResult run_pipeline(const PipelineOptions& options, const Log& log) {
+  PipelineResult result = run_pipeline_unchecked(options, log);
+  if (auto error = certification_error(result)) throw *error;
+  return result;
+}
+
+}  // namespace curvemesh

@@ -1,0 +1,79 @@
+#include "curvemesh/pipeline/report.h"
+
+#include "curvemesh/io/atomic_file.h"
+#include "curvemesh/pipeline/version.h"
+#include "curvemesh/volume/volume.h"
+
+namespace curvemesh {
+
+nlohmann::json report_json(const PipelineResult& result, const std::string& output) {
+  using nlohmann::json;
+  const CadInfo& info = result.cad.info;
+  json report;
+  report["input"] = result.input;
+  report["output"] = output;
+  report["version"] = kVersion;
+  report["units"] = info.units;
+  report["cad"] = {{"format", info.format},
+                   {"solids", info.solids},
+                   {"faces", info.faces},
+                   {"edges", info.edges},
+                   {"vertices", info.vertices},
+                   {"bbox_diagonal", info.bbox_diagonal},
+                   {"volume", info.volume},
+                   {"sewn", info.sewn},
+                   {"free_edges", info.free_edges},
+                   {"min_edge_length", info.min_edge_length}};
+  const SurfaceQuality& sq = result.surface_quality;
+  report["surface"] = {{"triangles", result.surface.triangles.rows()},
+                       {"vertices", result.surface.vertices.rows()},
+                       {"min_angle_deg", sq.min_angle_deg},
+                       {"pct_below_20deg", sq.pct_below_20deg},
+                       {"pct_below_10deg", sq.pct_below_10deg}};
+  const bool curved = result.curving.has_value();
+  report["mesh"] = {{"nodes", curved ? result.curving->mesh.nodes.rows() : result.volume.vertices.rows()},
+                    {"tetrahedra", result.volume.tets.rows()},
+                    {"boundary_triangles", result.volume.boundary_triangles.rows()},
+                    {"order", curved ? 2 : 1},
+                    {"size", result.size},
+                    {"linear_volume", mesh_volume_sum(result.volume.vertices, result.volume.tets)}};
+  if (curved) {
+    const CurvingReport& c = result.curving->report;
+    report["curving"] = {{"iterations", c.iterations},
+                         {"theta", c.theta},
+                         {"converged", c.converged},
+                         {"stop_reason", c.stop_reason},
+                         {"boundary_gap_max", c.boundary_gap_max},
+                         {"boundary_gap_rel", c.boundary_gap_rel},
+                         {"criterion", theta_criterion_name(c.criterion)},
+                         {"mode", curve_mode_name(c.mode)},
+                         {"solve_seconds", c.solve_seconds},
+                         {"theta_seconds", c.theta_seconds}};
+  }
+  if (result.quality) {
+    const QualityReport& q = *result.quality;
+    json histogram = json::object();
+    for (const auto& [label, count] : q.histogram) histogram[label] = count;
+    report["quality"] = {{"certified_valid", q.certified_valid},
+                         {"certified_invalid", q.certified_invalid},
+                         {"undecided", q.undecided},
+                         {"min_scaled_jacobian", q.min_scaled_jacobian},
+                         {"mean_scaled_jacobian", q.mean_scaled_jacobian},
+                         {"min_det_ratio", q.min_det_ratio},
+                         {"histogram", histogram}};
+  }
+  const StageTimings& t = result.timings;
+  report["timings_s"] = {{"cad", t.cad},         {"surface", t.surface}, {"volume", t.volume},
+                         {"curving", t.curving}, {"quality", t.quality}, {"write", t.write},
+                         {"total", t.total}};
+  return report;
+}
+
+void write_report(const std::string& path, const nlohmann::json& report) {
+  io::AtomicFile file(path);
+  file.write(report.dump(2));
+  file.write("\n");
+  file.commit();
+}
+
+}  // namespace curvemesh
