@@ -106,3 +106,44 @@ inline TetMesh cube_mesh(int n) {
 }
 
 }  // namespace curvemesh::test
+
+namespace curvemesh::test {
+
+/// det J of the P2 Lagrange map of tet `t` at barycentric λ (an independent evaluation from the
+/// Lagrange shape functions, not from the Bézier form).
+inline double p2_det_jacobian(const QuadraticTetMesh& m, Eigen::Index t, const Eigen::Vector4d& l) {
+  // dN/dλ_i for the 10 nodes.
+  Eigen::Matrix<double, 10, 4> dn = Eigen::Matrix<double, 10, 4>::Zero();
+  for (int i = 0; i < 4; ++i) dn(i, i) = 4 * l(i) - 1;
+  for (int k = 0; k < 6; ++k) {
+    const int a = kTetEdge[k][0], b = kTetEdge[k][1];
+    dn(4 + k, a) = 4 * l(b);
+    dn(4 + k, b) = 4 * l(a);
+  }
+  Eigen::Matrix3d j;
+  for (int c = 0; c < 3; ++c) {
+    Eigen::RowVector3d col = Eigen::RowVector3d::Zero();
+    for (int n = 0; n < 10; ++n) col += (dn(n, c + 1) - dn(n, 0)) * m.nodes.row(m.tets(t, n));
+    j.col(c) = col.transpose();
+  }
+  return j.determinant();
+}
+
+/// Number of tets with det J <= 0 at some point of the order-`k` barycentric lattice
+/// ((k+1)(k+2)(k+3)/6 points per tet; k = 10 gives 286).
+inline int count_inverted_by_sampling(const QuadraticTetMesh& m, int k = 10) {
+  int bad = 0;
+  for (Eigen::Index t = 0; t < m.tets.rows(); ++t) {
+    bool inverted = false;
+    for (int a = 0; a <= k && !inverted; ++a)
+      for (int b = 0; a + b <= k && !inverted; ++b)
+        for (int c = 0; a + b + c <= k && !inverted; ++c) {
+          const Eigen::Vector4d l(k - a - b - c, a, b, c);
+          if (p2_det_jacobian(m, t, l / k) <= 0) inverted = true;
+        }
+    bad += inverted ? 1 : 0;
+  }
+  return bad;
+}
+
+}  // namespace curvemesh::test

@@ -12,6 +12,9 @@
 #include <gp_Ax2.hxx>
 
 #include "curvemesh/core/error.h"
+#include <BRep_Tool.hxx>
+#include <TopoDS.hxx>
+#include <iostream>
 
 using namespace curvemesh;
 using surface_checks::check_surface;
@@ -67,9 +70,12 @@ TEST(SurfaceShapes, TorusIsPeriodicBothWays) {
   expect_quality(r, 20, 1);
 }
 
-TEST(SurfaceShapes, CylinderAndCone) {
+TEST(SurfaceShapes, Cylinder) {
   const CadModel c = model_of(BRepPrimAPI_MakeCylinder(1.0, 3.0).Shape());
   expect_quality(check_surface(mesh(c, 0.08), c, 2e-2), 20, 1);
+}
+
+TEST(SurfaceShapes, ConeWithApex) {
   const CadModel k = model_of(BRepPrimAPI_MakeCone(2.0, 0.0, 3.0).Shape());  // apex = degenerate-free pole
   expect_quality(check_surface(mesh(k, 0.08), k, 2e-2), 15, 2);
 }
@@ -125,4 +131,17 @@ TEST(SurfaceShapes, CurvatureRefinesSmallRadius) {
   int max_segments = 0;
   for (auto [e, n] : per_edge) max_segments = std::max(max_segments, n);
   EXPECT_GE(max_segments, o.segments_per_circle);
+}
+
+TEST(SurfaceShapes, DebugCone) {
+  const CadModel k = model_of(BRepPrimAPI_MakeCone(2.0, 0.0, 3.0).Shape());
+  SurfaceOptions o;
+  o.size = 0.08 * k.info.bbox_diagonal;
+  o.remesh = false;
+  try { mesh_surface(k, o, silent_log()); } catch (const Error& e) { ADD_FAILURE() << "no remesh: " << e.what(); }
+  for (int e = 1; e <= k.occt->edges.Extent(); ++e) {
+    std::cerr << "edge " << e << " degenerated " << BRep_Tool::Degenerated(TopoDS::Edge(k.occt->edges(e))) << "\n";
+  }
+  o.remesh = true; o.remesh_iterations = 0;
+  try { mesh_surface(k, o, silent_log()); } catch (const Error& e) { ADD_FAILURE() << "0 iterations: " << e.what(); }
 }

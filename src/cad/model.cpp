@@ -1,6 +1,6 @@
 // make_cad_model: ids, adjacency, facts and per-face/edge query caches of a closed shape.
 #include <BRepAdaptor_Curve.hxx>
-#include <BRepAlgoAPI_BuilderAlgo.hxx>
+#include <BOPAlgo_CellsBuilder.hxx>
 #include <BRepBndLib.hxx>
 #include <BRepGProp.hxx>
 #include <BRepTools.hxx>
@@ -25,6 +25,7 @@
 #include <Standard_Failure.hxx>
 #include <TopExp.hxx>
 #include <TopExp_Explorer.hxx>
+#include <TopTools_ListIteratorOfListOfShape.hxx>
 #include <TopTools_ListOfShape.hxx>
 #include <TopoDS.hxx>
 #include <TopoDS_Compound.hxx>
@@ -112,6 +113,14 @@ OcctEdgeData build_edge_data(const TopoDS_Edge& edge) {
   return d;
 }
 
+// Gauss-Kronrod over the B-spline spans: the default BRepGProp rule is off by ~1e-3 on
+// trimmed B-spline faces (e.g. dm1_assembly_bspline), this one agrees with fine triangulations.
+double solid_volume(const TopoDS_Shape& solid) {
+  GProp_GProps props;
+  BRepGProp::VolumePropertiesGK(solid, props, 1e-7, Standard_False, Standard_True);
+  return props.Mass();
+}
+
 double edge_length(const TopoDS_Edge& edge) {
   if (BRep_Tool::Degenerated(edge)) return 0;
   double f = 0, l = 0;
@@ -125,18 +134,40 @@ double edge_length(const TopoDS_Edge& edge) {
 TopoDS_Shape fuse_solids(const TopoDS_Shape& shape) {
   TopTools_ListOfShape args;
   for (TopExp_Explorer ex(shape, TopAbs_SOLID); ex.More(); ex.Next()) args.Append(ex.Current());
-  try {
-    BRepAlgoAPI_BuilderAlgo fuse;
-    fuse.SetArguments(args);
-    fuse.SetRunParallel(Standard_False);
-    fuse.SetNonDestructive(Standard_True);
-    fuse.Build();
-    CURVEMESH_VERIFY(fuse.IsDone() && !fuse.HasErrors(), Stage::cad, ExitCode::input,
-                     "cad: fusing " << args.Extent() << " solids failed (general fuse reported errors)");
+  if (args.Extent() < 2) {
     TopoDS_Compound out;
     BRep_Builder b;
     b.MakeCompound(out);
-    for (TopExp_Explorer ex(fuse.Shape(), TopAbs_SOLID); ex.More(); ex.Next()) b.Add(out, ex.Current());
+    for (TopTools_ListIteratorOfListOfShape it(args); it.More(); it.Next()) b.Add(out, it.Value());
+    return out;
+  }
+  try {
+    // General fuse, then keep every cell once: a cell inside several solids (an overlap, as in
+    // assemblies with interference) goes to the first of them. Cells of one solid are merged
+    // back, so touching solids stay separate solids that share their interface faces.
+    BOPAlgo_CellsBuilder cells;
+    cells.SetArguments(args);
+    cells.SetRunParallel(Standard_False);
+    cells.SetNonDestructive(Standard_True);
+    cells.SetUseOBB(Standard_True);
+    cells.Perform();
+    CURVEMESH_VERIFY(!cells.HasErrors(), Stage::cad, ExitCode::input,
+                     "cad: fusing " << args.Extent() << " solids failed (general fuse reported errors)");
+    TopTools_ListOfShape before;
+    int material = 0;
+    for (TopTools_ListIteratorOfListOfShape it(args); it.More(); it.Next()) {
+      TopTools_ListOfShape take;
+      take.Append(it.Value());
+      cells.AddToResult(take, before, ++material, Standard_False);
+      before.Append(it.Value());
+    }
+    cells.RemoveInternalBoundaries();
+    CURVEMESH_VERIFY(!cells.HasErrors(), Stage::cad, ExitCode::input,
+                     "cad: fusing " << args.Extent() << " solids failed (cell merging reported errors)");
+    TopoDS_Compound out;
+    BRep_Builder b;
+    b.MakeCompound(out);
+    for (TopExp_Explorer ex(cells.Shape(), TopAbs_SOLID); ex.More(); ex.Next()) b.Add(out, ex.Current());
     return out;
   } catch (const Standard_Failure& e) {
     throw Error(Stage::cad, ExitCode::input,
@@ -194,9 +225,7 @@ CadModel make_cad_model(const TopoDS_Shape& solids_in, const CadInfo& info_seed,
         if (list.empty()) orientation[f - 1] = ex.Current().Orientation();
         if (std::find(list.begin(), list.end(), s) == list.end()) list.push_back(s);
       }
-      GProp_GProps props;
-      BRepGProp::VolumeProperties(solid, props);
-      info.volume += props.Mass();
+      info.volume += solid_volume(solid);
     }
 
     m->face_data.reserve(info.faces);

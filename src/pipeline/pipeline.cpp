@@ -110,7 +110,13 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
       return certify(result.curving->mesh.nodes, result.curving->mesh.tets, certify_options);
     });
     result.quality = quality_report(*result.certification);
+    FidelityOptions fidelity_options = options.fidelity;
+    fidelity_options.threads = options.threads;
+    result.fidelity = timed(t.quality, [&] { return geometric_fidelity(result.cad, result.curving->mesh, fidelity_options); });
     log.info("quality: " + summary_line(*result.quality) + " [" + fixed(t.quality, 2) + " s]");
+    log.info("geometry: boundary nodes within " + fixed(result.fidelity->max_node_distance_rel * 1e9, 3) +
+             "e-9 x diagonal of the CAD; curved faces deviate " + fixed(result.fidelity->max_curved_deviation_rel, 6) +
+             " x diagonal (straight: " + fixed(result.fidelity->max_straight_deviation_rel, 6) + ")");
   }
   t.total = total.seconds();
   return result;

@@ -62,6 +62,14 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                          {"min_det_ratio", q.min_det_ratio},
                          {"histogram", histogram}};
   }
+  if (result.fidelity) {
+    const FidelityReport& g = *result.fidelity;
+    report["geometry"] = {{"max_boundary_node_distance_rel", g.max_node_distance_rel},
+                          {"max_curved_face_deviation_rel", g.max_curved_deviation_rel},
+                          {"max_straight_face_deviation_rel", g.max_straight_deviation_rel},
+                          {"mean_curved_face_deviation_rel", g.mean_curved_deviation_rel},
+                          {"mean_straight_face_deviation_rel", g.mean_straight_deviation_rel}};
+  }
   const StageTimings& t = result.timings;
   report["timings_s"] = {{"cad", t.cad},         {"surface", t.surface}, {"volume", t.volume},
                          {"curving", t.curving}, {"quality", t.quality}, {"write", t.write},

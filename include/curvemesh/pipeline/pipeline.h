@@ -13,6 +13,7 @@
 #include "curvemesh/core/mesh.h"
 #include "curvemesh/curving/curving.h"
 #include "curvemesh/quality/certify.h"
+#include "curvemesh/quality/fidelity.h"
 #include "curvemesh/quality/report.h"
 #include "curvemesh/surface/surface.h"
 #include "curvemesh/volume/volume.h"
@@ -32,6 +33,7 @@ struct PipelineOptions {
   VolumeOptions volume;                // max_volume is filled from `size` when 0
   CurvingOptions curving;
   CertifyOptions certify;
+  FidelityOptions fidelity;
 };
 
 /// Wall-clock seconds per stage.
@@ -50,6 +52,7 @@ struct PipelineResult {
   std::optional<CurvingResult> curving;          // order 2 only
   std::optional<CertificationResult> certification;
   std::optional<QualityReport> quality;
+  std::optional<FidelityReport> fidelity;        // boundary nodes and faces against the CAD
   StageTimings timings;
 };
 

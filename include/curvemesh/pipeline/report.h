@@ -16,6 +16,8 @@ namespace curvemesh {
 ///   curving {iterations, theta[], converged, boundary_gap_max, boundary_gap_rel, criterion, mode}  (order 2)
 ///   quality {certified_valid, certified_invalid, undecided, min_scaled_jacobian,
 ///            mean_scaled_jacobian, min_det_ratio, histogram{label: count}}                         (order 2)
+///   geometry {max_boundary_node_distance_rel, max_curved_face_deviation_rel,
+///             max_straight_face_deviation_rel, mean_*}                                               (order 2)
 ///   timings_s {cad, surface, volume, curving, quality, write, total}.
 nlohmann::json report_json(const PipelineResult& result, const std::string& output);
 
