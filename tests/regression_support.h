@@ -1,0 +1,120 @@
+// Rows, verdicts and the markdown table of the regression suite (test_regression_corpus.cpp).
+#pragma once
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <unistd.h>
+#include <string>
+
+#include "curvemesh/pipeline/pipeline.h"
+
+namespace curvemesh::testing {
+
+/// One file's outcome.
+struct RegressionRow {
+  std::string file;
+  std::string verdict = "crash";  // certified | partial | invalid | error:<exit code>
+  std::string message;
+  long tets = 0;
+  int iterations = 0;
+  double min_sj = 0;
+  long invalid = 0;
+  long undecided = 0;
+  double gap_rel = 0;
+  double seconds = 0;
+};
+
+inline std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+/// Better verdicts have smaller ranks. An expected "error:3" (bad input) is met only by "error:3"
+/// or better; a file expected "certified" regresses on anything else.
+inline int verdict_rank(const std::string& verdict) {
+  if (verdict == "certified") return 0;
+  if (verdict == "error:3") return 1;  // a clean rejection of bad input
+  if (verdict == "partial") return 2;  // certified but the boundary did not fully reach the CAD
+  if (verdict == "invalid") return 3;  // some element not certified valid
+  if (verdict.rfind("error:", 0) == 0) return 4;
+  return 5;
+}
+
+/// The verdict recorded for `file` in tests/regression_expected.tsv ("<file>\t<verdict>" lines);
+/// a file not listed is expected to be certified (bad_* files: error:3).
+inline std::string expected_verdict(const std::string& file) {
+  std::ifstream in(std::string(CURVEMESH_SOURCE_DIR) + "/tests/regression_expected.tsv");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::string name, verdict;
+    if (std::getline(fields, name, '\t') && std::getline(fields, verdict, '\t') && name == file) return verdict;
+  }
+  return file.rfind("bad_", 0) == 0 ? "error:3" : "certified";
+}
+
+inline RegressionRow regression_row(const std::string& file, const PipelineResult& result) {
+  RegressionRow row;
+  row.file = file;
+  row.tets = result.volume.tets.rows();
+  if (result.curving) {
+    row.iterations = result.curving->report.iterations;
+    row.gap_rel = result.curving->report.boundary_gap_rel;
+  }
+  if (result.quality) {
+    row.min_sj = result.quality->min_scaled_jacobian;
+    row.invalid = result.quality->certified_invalid;
+    row.undecided = result.quality->undecided;
+  }
+  const bool valid = row.invalid == 0 && row.undecided == 0;
+  const bool converged = result.curving && result.curving->report.converged;
+  row.verdict = !valid ? "invalid" : converged ? "certified" : "partial";
+  return row;
+}
+
+inline std::string regression_dir() { return std::string(CURVEMESH_BINARY_DIR) + "/regression"; }
+
+/// Writes the row to build/regression/<file>.tsv, then rebuilds build/regression.md from all rows.
+inline void write_regression_row(const RegressionRow& row) {
+  namespace fs = std::filesystem;
+  fs::create_directories(regression_dir());
+  std::string message = row.message;
+  std::replace(message.begin(), message.end(), '\t', ' ');
+  std::replace(message.begin(), message.end(), '\n', ' ');
+  std::replace(message.begin(), message.end(), '|', '/');
+  {
+    std::ofstream out(regression_dir() + "/" + row.file + ".tsv");
+    out << row.file << '\t' << row.tets << '\t' << row.iterations << '\t' << row.min_sj << '\t' << row.invalid << '\t'
+        << row.undecided << '\t' << row.gap_rel << '\t' << row.seconds << '\t' << row.verdict << '\t' << message
+        << '\n';
+  }
+  std::map<std::string, std::string> rows;  // sorted by file name
+  for (const auto& entry : fs::directory_iterator(regression_dir())) {
+    if (entry.path().extension() != ".tsv") continue;
+    std::ifstream in(entry.path());
+    std::string line;
+    if (!std::getline(in, line)) continue;
+    std::istringstream fields(line);
+    std::string cell, md = "|";
+    while (std::getline(fields, cell, '\t')) md += " " + cell + " |";
+    rows[entry.path().stem().string()] = md;
+  }
+  const std::string table = std::string(CURVEMESH_BINARY_DIR) + "/regression.md";
+  const std::string temp = table + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream out(temp);
+    out << "| file | tets | iterations | min S_J | invalid | undecided | boundary gap / diag | time [s] | verdict | "
+           "message |\n|---|---:|---:|---:|---:|---:|---:|---:|---|---|\n";
+    for (const auto& [file, md] : rows) out << md << '\n';
+  }
+  fs::rename(temp, table);
+}
+
+}  // namespace curvemesh::testing

@@ -1,0 +1,99 @@
+// Regression over the project's samples (cad-samples/) and the shared real-world corpus
+// (../shared/cad-real, skipped when absent): every file is meshed at its default size, curved,
+// certified and checked against the CAD; bad_* files must fail cleanly with exit code 3.
+//
+// Each file's verdict is compared with the one recorded in tests/regression_expected.tsv: a
+// regression fails when a verdict gets worse. Each run also writes its row to
+// build/regression/<file>.tsv and rebuilds the table build/regression.md from all rows present.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "curvemesh/core/error.h"
+#include "curvemesh/pipeline/pipeline.h"
+#include "curvemesh/volume/volume.h"
+#include "regression_support.h"
+
+namespace curvemesh::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> corpus_files() {
+  std::vector<std::string> files;
+  for (const std::string dir : {std::string(CURVEMESH_SAMPLES_DIR), std::string(CURVEMESH_CAD_REAL_DIR)}) {
+    if (!fs::is_directory(dir)) continue;
+    for (const auto& entry : fs::directory_iterator(dir)) {
+      const std::string ext = lower_extension(entry.path().string());
+      if (ext == ".step" || ext == ".stp" || ext == ".iges" || ext == ".igs") files.push_back(entry.path().string());
+    }
+  }
+  std::sort(files.begin(), files.end(), [](const std::string& a, const std::string& b) {
+    return fs::path(a).filename() < fs::path(b).filename();
+  });
+  return files;
+}
+
+class Corpus : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Corpus, MeshesCurvesAndCertifiesOrFailsCleanly) {
+  const std::string path = GetParam();
+  const std::string name = fs::path(path).filename().string();
+  const bool bad_input = name.rfind("bad_", 0) == 0;
+
+  RegressionRow row;
+  row.file = name;
+  PipelineOptions options;
+  options.input = path;
+  Stopwatch watch;
+  try {
+    const PipelineResult result = run_pipeline_unchecked(options, silent_log());
+    row = regression_row(name, result);
+    const CadInfo& info = result.cad.info;
+    ASSERT_TRUE(result.curving && result.quality && result.fidelity);
+    // The linear mesh fills the CAD volume up to the chordal error of the surface.
+    const double linear_volume = mesh_volume_sum(result.volume.vertices, result.volume.tets);
+    EXPECT_NEAR(linear_volume / info.volume, 1.0, 0.05) << name;
+    if (row.verdict == "certified") {
+      EXPECT_LT(result.fidelity->max_node_distance_rel, 1e-9) << name;
+      EXPECT_LE(result.fidelity->max_curved_deviation_rel, result.fidelity->max_straight_deviation_rel * 1.0001)
+          << name << ": curving did not bring the boundary closer to the CAD";
+    }
+  } catch (const Error& e) {
+    row.verdict = "error:" + std::to_string(static_cast<int>(e.code()));
+    row.message = e.what();
+  }
+  row.seconds = watch.seconds();
+  write_regression_row(row);
+
+  std::printf("%s: %s (%s) tets %ld, iterations %d, min S_J %.3f, invalid %ld, undecided %ld, gap %.2e, %.1f s\n",
+              name.c_str(), row.verdict.c_str(), row.message.c_str(), row.tets, row.iterations, row.min_sj,
+              row.invalid, row.undecided, row.gap_rel, row.seconds);
+  if (bad_input) {
+    EXPECT_EQ(row.verdict, "error:3") << name << ": " << row.message;
+    EXPECT_NE(row.message.find("free edge"), std::string::npos) << row.message;
+  }
+  const std::string expected = expected_verdict(name);
+  EXPECT_LE(verdict_rank(row.verdict), verdict_rank(expected))
+      << name << ": verdict " << row.verdict << " is worse than the recorded " << expected << " (" << row.message
+      << ")";
+}
+
+std::string test_name(const ::testing::TestParamInfo<std::string>& info) {
+  std::string name = fs::path(info.param).filename().string();
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Files, Corpus, ::testing::ValuesIn(corpus_files()), test_name);
+GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(Corpus);
+
+}  // namespace
+}  // namespace curvemesh::testing
