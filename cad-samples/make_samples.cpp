@@ -1,1 +1,187 @@
-int main(){return 0;}
+// make_samples: builds curvemesh's own STEP samples with OpenCASCADE and writes them
+// (AP214, millimetres, fixed header) into the folder given as argv[1].
+//
+//   build/bin/make_samples cad-samples
+//
+// bracket.step        L-bracket 60 x 40 x 60 mm, 6 mm thick, filleted bend, 2 through holes
+// cylinder_hole.step  cylinder r 20 h 50 with an off-axis through hole r 4
+// sphere_in_box.step  40 mm box minus a centred sphere r 14 (one solid with a spherical void)
+// wing_in_box.step    box minus a tapered, swept NACA 0012 B-spline wing (loft of 3 sections)
+// torus.step          solid torus R 20, r 6
+// two_boxes.step      two touching boxes 30 x 20 x 20 and 20 x 20 x 20 (one shared face)
+#include <APIHeaderSection_MakeHeader.hxx>
+#include <BRepAlgoAPI_Cut.hxx>
+#include <BRepBuilderAPI_MakeEdge.hxx>
+#include <BRepBuilderAPI_MakePolygon.hxx>
+#include <BRepBuilderAPI_MakeFace.hxx>
+#include <BRepBuilderAPI_MakeWire.hxx>
+#include <BRepFilletAPI_MakeFillet.hxx>
+#include <BRepOffsetAPI_ThruSections.hxx>
+#include <BRepPrimAPI_MakeBox.hxx>
+#include <BRepPrimAPI_MakeCylinder.hxx>
+#include <BRepPrimAPI_MakePrism.hxx>
+#include <BRepPrimAPI_MakeSphere.hxx>
+#include <BRepPrimAPI_MakeTorus.hxx>
+#include <BRep_Builder.hxx>
+#include <BRep_Tool.hxx>
+#include <GeomAPI_Interpolate.hxx>
+#include <Geom_BSplineCurve.hxx>
+#include <Interface_Static.hxx>
+#include <Message.hxx>
+#include <Message_Messenger.hxx>
+#include <Message_PrinterOStream.hxx>
+#include <STEPControl_Controller.hxx>
+#include <STEPControl_Writer.hxx>
+#include <Standard_Failure.hxx>
+#include <TColgp_HArray1OfPnt.hxx>
+#include <TopExp.hxx>
+#include <TopExp_Explorer.hxx>
+#include <TopoDS.hxx>
+#include <TopoDS_Compound.hxx>
+#include <gp_Ax2.hxx>
+
+#include <cmath>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+TopoDS_Shape cut(const TopoDS_Shape& a, const TopoDS_Shape& b) {
+  BRepAlgoAPI_Cut op(a, b);
+  if (!op.IsDone()) throw std::runtime_error("boolean cut failed");
+  return op.Shape();
+}
+
+TopoDS_Shape bracket() {
+  const double L = 60, W = 40, T = 6;
+  // L profile in the xz plane, extruded along y.
+  BRepBuilderAPI_MakePolygon profile;
+  for (const auto& p : std::vector<gp_Pnt>{{0, 0, 0}, {L, 0, 0}, {L, 0, T}, {T, 0, T}, {T, 0, L}, {0, 0, L}})
+    profile.Add(p);
+  profile.Close();
+  TopoDS_Shape s = BRepPrimAPI_MakePrism(BRepBuilderAPI_MakeFace(profile.Wire()).Face(), gp_Vec(0, W, 0)).Shape();
+  // Fillet the two bend edges (the lines along y at x = z = T inside and x = z = 0 outside).
+  BRepFilletAPI_MakeFillet fillet(s);
+  for (TopExp_Explorer ex(s, TopAbs_EDGE); ex.More(); ex.Next()) {
+    const TopoDS_Edge& e = TopoDS::Edge(ex.Current());
+    const gp_Pnt a = BRep_Tool::Pnt(TopExp::FirstVertex(e)), b = BRep_Tool::Pnt(TopExp::LastVertex(e));
+    if (std::abs(a.X() - b.X()) > 1e-9 || std::abs(a.Z() - b.Z()) > 1e-9) continue;
+    if (std::abs(a.X() - T) < 1e-9 && std::abs(a.Z() - T) < 1e-9) fillet.Add(5.0, e);
+    if (std::abs(a.X()) < 1e-9 && std::abs(a.Z()) < 1e-9) fillet.Add(11.0, e);
+  }
+  fillet.Build();
+  if (!fillet.IsDone()) throw std::runtime_error("bracket fillet failed");
+  s = fillet.Shape();
+  s = cut(s, BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(38, W / 2, -1), gp::DZ()), 5, T + 2).Shape());
+  s = cut(s, BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(-1, W / 2, 38), gp::DX()), 5, T + 2).Shape());
+  return s;
+}
+
+TopoDS_Shape cylinder_hole() {
+  const TopoDS_Shape c = BRepPrimAPI_MakeCylinder(20, 50).Shape();
+  return cut(c, BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(-30, 8, 25), gp::DX()), 4, 60).Shape());
+}
+
+TopoDS_Shape sphere_in_box() {
+  const TopoDS_Shape box = BRepPrimAPI_MakeBox(gp_Pnt(-20, -20, -20), 40, 40, 40).Shape();
+  return cut(box, BRepPrimAPI_MakeSphere(14).Shape());
+}
+
+// NACA 00tt half thickness (closed trailing edge), chord 1.
+double naca_thickness(double x, double t) {
+  return 5 * t * (0.2969 * std::sqrt(x) - 0.1260 * x - 0.3516 * x * x + 0.2843 * x * x * x - 0.1036 * x * x * x * x);
+}
+
+// One airfoil section at span y: two B-spline edges (upper, lower) from TE to LE, tangent-continuous at the LE.
+TopoDS_Wire naca_section(double y, double chord, double x_le, double t) {
+  const int n = 25;
+  TopoDS_Edge edges[2];
+  for (int side = 0; side < 2; ++side) {
+    Handle(TColgp_HArray1OfPnt) pts = new TColgp_HArray1OfPnt(1, n);
+    for (int i = 0; i < n; ++i) {
+      const double beta = M_PI * i / (n - 1);
+      const double x = 0.5 * (1 + std::cos(beta));  // 1 (TE) -> 0 (LE)
+      const double z = (side == 0 ? 1 : -1) * naca_thickness(x, t);
+      pts->SetValue(i + 1, gp_Pnt(x_le + chord * x, y, chord * z));
+    }
+    GeomAPI_Interpolate interp(pts, Standard_False, 1e-9);
+    interp.Load(gp_Vec(-1, 0, 0), gp_Vec(0, 0, side == 0 ? -1 : 1), Standard_True);
+    interp.Perform();
+    if (!interp.IsDone()) throw std::runtime_error("airfoil interpolation failed");
+    edges[side] = BRepBuilderAPI_MakeEdge(interp.Curve()).Edge();
+  }
+  BRepBuilderAPI_MakeWire wire(edges[0], edges[1]);
+  if (!wire.IsDone()) throw std::runtime_error("airfoil wire failed");
+  return wire.Wire();
+}
+
+TopoDS_Shape wing_in_box() {
+  BRepOffsetAPI_ThruSections loft(Standard_True, Standard_False);
+  loft.AddWire(naca_section(-5, 40, 0, 0.12));
+  loft.AddWire(naca_section(12, 35, 3, 0.12));
+  loft.AddWire(naca_section(30, 28, 7, 0.12));
+  loft.Build();
+  if (!loft.IsDone()) throw std::runtime_error("wing loft failed");
+  const TopoDS_Shape box = BRepPrimAPI_MakeBox(gp_Pnt(-20, 0, -25), 90, 50, 50).Shape();
+  return cut(box, loft.Shape());
+}
+
+TopoDS_Shape torus() { return BRepPrimAPI_MakeTorus(20, 6).Shape(); }
+
+TopoDS_Shape two_boxes() {
+  TopoDS_Compound c;
+  BRep_Builder b;
+  b.MakeCompound(c);
+  b.Add(c, BRepPrimAPI_MakeBox(gp_Pnt(0, 0, 0), 30, 20, 20).Shape());
+  b.Add(c, BRepPrimAPI_MakeBox(gp_Pnt(30, 0, 0), 20, 20, 20).Shape());
+  return c;
+}
+
+void write_step(const TopoDS_Shape& shape, const std::string& path, const std::string& name) {
+  STEPControl_Writer writer;
+  Interface_Static::SetCVal("write.step.schema", "AP214IS");
+  Interface_Static::SetCVal("write.step.unit", "MM");
+  if (writer.Transfer(shape, STEPControl_AsIs) != IFSelect_RetDone) throw std::runtime_error("STEP transfer failed");
+  // A fixed header, so that regenerating gives identical files.
+  APIHeaderSection_MakeHeader header(writer.Model());
+  header.SetName(new TCollection_HAsciiString(name.c_str()));
+  header.SetTimeStamp(new TCollection_HAsciiString("2024-01-01T00:00:00"));
+  header.SetAuthorValue(1, new TCollection_HAsciiString("curvemesh make_samples"));
+  header.SetOrganizationValue(1, new TCollection_HAsciiString("curvemesh"));
+  header.SetOriginatingSystem(new TCollection_HAsciiString("curvemesh make_samples (OpenCASCADE)"));
+  header.SetAuthorisation(new TCollection_HAsciiString(""));
+  if (writer.Write(path.c_str()) != IFSelect_RetDone) throw std::runtime_error("cannot write " + path);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::cerr << "usage: make_samples <output folder>\n";
+    return 2;
+  }
+  const std::string dir = argv[1];
+  Message::DefaultMessenger()->RemovePrinters(STANDARD_TYPE(Message_PrinterOStream));  // OCCT's chatter
+  STEPControl_Controller::Init();
+  struct Sample {
+    const char* name;
+    TopoDS_Shape (*make)();
+  };
+  const Sample samples[] = {{"bracket", bracket},   {"cylinder_hole", cylinder_hole}, {"sphere_in_box", sphere_in_box},
+                            {"wing_in_box", wing_in_box}, {"torus", torus},       {"two_boxes", two_boxes}};
+  try {
+    for (const Sample& s : samples) {
+      const std::string path = dir + "/" + s.name + ".step";
+      write_step(s.make(), path, std::string(s.name) + ".step");
+      std::cerr << "wrote " << path << "\n";
+    }
+  } catch (const Standard_Failure& e) {
+    std::cerr << "make_samples: OpenCASCADE failure: " << e.GetMessageString() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "make_samples: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

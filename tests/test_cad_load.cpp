@@ -183,6 +183,32 @@ TEST(CadLoad, Samples) {
   if (loaded == 0) GTEST_SKIP() << "no samples yet";
 }
 
+TEST(CadLoad, SampleFacts) {
+  const std::string dir = CURVEMESH_SAMPLES_DIR;
+  if (!fs::exists(dir + "/sphere_in_box.step")) GTEST_SKIP() << "no samples yet";
+  const CadModel sib = load_cad(dir + "/sphere_in_box.step", {}, silent_log());
+  EXPECT_EQ(sib.info.solids, 1);
+  EXPECT_NEAR(sib.info.volume, 64000 - 4.0 / 3.0 * M_PI * std::pow(14.0, 3), 1e-6 * 64000);
+  const CadModel torus = load_cad(dir + "/torus.step", {}, silent_log());
+  EXPECT_NEAR(torus.info.volume, 2 * M_PI * M_PI * 20 * 36, 1e-6 * torus.info.volume);
+  const CadModel two = load_cad(dir + "/two_boxes.step", {}, silent_log());
+  EXPECT_EQ(two.info.solids, 2);
+  int shared = 0;
+  for (int f = 1; f <= two.info.faces; ++f) shared += face_solids(two, f).size() == 2;
+  EXPECT_EQ(shared, 1);
+  EXPECT_NEAR(two.info.volume, 30 * 20 * 20 + 20 * 20 * 20, 1e-6);
+  const CadModel ch = load_cad(dir + "/cylinder_hole.step", {}, silent_log());
+  EXPECT_EQ(ch.info.solids, 1);
+  EXPECT_LT(ch.info.volume, M_PI * 400 * 50);
+  EXPECT_GT(ch.info.volume, M_PI * 400 * 50 - M_PI * 16 * 40);
+  const CadModel wing = load_cad(dir + "/wing_in_box.step", {}, silent_log());
+  EXPECT_EQ(wing.info.solids, 1);
+  EXPECT_LT(wing.info.volume, 90.0 * 50 * 50);
+  const CadModel bracket = load_cad(dir + "/bracket.step", {}, silent_log());
+  EXPECT_EQ(bracket.info.solids, 1);
+  EXPECT_LT(bracket.info.volume, (60.0 * 6 * 2 - 36) * 40);
+}
+
 // ---- the real corpus (skipped when absent) ----
 
 // Model units are kept: our bbox times the unit equals OCCT's own millimetre bbox.
