@@ -296,3 +296,39 @@ TEST(IoMsh, ReadsGmshGeneratedQuadraticSphere) {
   }
   fs::remove_all(dir);
 }
+
+// With physical groups, Gmsh saves only the grouped elements; tags come from the groups.
+TEST(IoMsh, ReadsGmshPhysicalGroups) {
+  if (std::system("gmsh --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "gmsh not installed";
+  const std::string dir = io::testing::temp_dir("msh_gmsh_phys");
+  { std::ofstream(dir + "/b.geo") << "SetFactory(\"OpenCASCADE\");\nBox(1) = {0, 0, 0, 1, 1, 1};\n"
+                                     "Physical Surface(\"wall\", 5) = {1, 2, 3, 4};\n"
+                                     "Physical Surface(\"caps\", 6) = {5, 6};\n"
+                                     "Physical Volume(\"body\", 9) = {1};\n"
+                                     "Mesh.CharacteristicLengthMax = 0.5;\n"; }
+  const std::string cmd = "gmsh " + dir + "/b.geo -3 -order 2 -o " + dir + "/b.msh > /dev/null 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const io::MshReadResult r = io::read_msh(dir + "/b.msh");
+  EXPECT_EQ(r.ignored_elements, 0u);
+  ASSERT_EQ(r.mesh.order, 2);
+  ASSERT_GT(r.mesh.tets.rows(), 0);
+  EXPECT_TRUE((r.mesh.tet_region.array() == 9).all());
+  EXPECT_TRUE((r.mesh.triangle_face.array() == 5 || r.mesh.triangle_face.array() == 6).all());
+  EXPECT_GT((r.mesh.triangle_face.array() == 6).count(), 0);
+  EXPECT_TRUE(r.tet_entity.minCoeff() == 1 && r.tet_entity.maxCoeff() == 1);
+  ASSERT_EQ(r.physical_names.size(), 3u);
+  std::map<int, std::string> names;
+  for (const auto& p : r.physical_names) names[p.tag] = p.name;
+  EXPECT_EQ(names[5], "wall");
+  EXPECT_EQ(names[9], "body");
+  // Total boundary area of the unit box: 6 (straight faces, so the P2 corners suffice).
+  double area = 0;
+  for (int f = 0; f < r.mesh.triangles.rows(); ++f) {
+    const Eigen::RowVector3d a = r.mesh.nodes.row(r.mesh.triangles(f, 0));
+    const Eigen::RowVector3d b = r.mesh.nodes.row(r.mesh.triangles(f, 1));
+    const Eigen::RowVector3d c = r.mesh.nodes.row(r.mesh.triangles(f, 2));
+    area += 0.5 * (b - a).cross(c - a).norm();
+  }
+  EXPECT_NEAR(area, 6.0, 1e-9);
+  fs::remove_all(dir);
+}
