@@ -1,3 +1,3 @@
-add_executable(curvemesh_cli curvemesh.cpp)
-set_target_properties(curvemesh_cli PROPERTIES OUTPUT_NAME curvemesh)
-target_link_libraries(curvemesh_cli PRIVATE curvemesh CLI11::CLI11)
+add_executable(curvemesh_app curvemesh.cpp)
+set_target_properties(curvemesh_app PROPERTIES OUTPUT_NAME curvemesh)
+target_link_libraries(curvemesh_app PRIVATE curvemesh CLI11::CLI11)

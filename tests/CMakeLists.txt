@@ -20,7 +20,7 @@ foreach(source ${test_sources})
   endif()
   target_link_libraries(${name} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
   if(NOT TARGET curvemesh_${module})  # end-to-end tests run the apps
-    add_dependencies(${name} curvemesh_cli)
+    add_dependencies(${name} curvemesh_app)
   endif()
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE
