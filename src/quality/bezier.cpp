@@ -85,13 +85,17 @@ Eigen::Matrix3d tet_jacobian_at(const TetJacobianField& g, const Eigen::Vector4d
 TetJacobianCoefficients tet_jacobian_bezier_on(const TetJacobianField& g, const SubTet& sub) {
   std::array<Eigen::Matrix3d, 4> j;  // Jacobian at the sub-tet's corners
   for (int a = 0; a < 4; ++a) j[a] = tet_jacobian_at(g, sub.row(a).transpose());
-  // Blossom b(a, b, c) = mean over permutations of det[J(a)_0, J(b)_1, J(c)_2].
-  auto t = [&](int a, int b, int c) { return det3(j[a].col(0), j[b].col(1), j[c].col(2)); };
+  // Blossom b(a, b, c) = mean over permutations of det[J(a)_0, J(b)_1, J(c)_2]
+  // (the 16 cross products J(b)_1 x J(c)_2 are shared by all terms).
+  Eigen::Vector3d cross[4][4];
+  for (int b = 0; b < 4; ++b)
+    for (int c = 0; c < 4; ++c) cross[b][c] = j[b].col(1).cross(j[c].col(2));
+  auto t = [&](int a, int b, int c) { return j[a].col(0).dot(cross[b][c]); };
   TetJacobianCoefficients n;
   for (int k = 0; k < 20; ++k) {
     const int a = kTetCubicTriples[k][0], b = kTetCubicTriples[k][1], c = kTetCubicTriples[k][2];
     if (a == c) {
-      n[k] = j[a].determinant();
+      n[k] = t(a, a, a);
     } else if (a == b) {  // (a, a, c)
       n[k] = (t(a, a, c) + t(a, c, a) + t(c, a, a)) / 3;
     } else if (b == c) {  // (a, b, b)

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <vector>
 
@@ -9,34 +10,35 @@
 #include "quality/parallel.h"
 
 namespace curvemesh {
-namespace {
-
-double det3(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) { return a.dot(b.cross(c)); }
-
-// det[a0 + θ v0, a1 + θ v1, a2 + θ v2] as a cubic in θ, added to `out` with weight w.
-void add_det_cubic(const Eigen::Vector3d& a0, const Eigen::Vector3d& a1, const Eigen::Vector3d& a2,
-                   const Eigen::Vector3d& v0, const Eigen::Vector3d& v1, const Eigen::Vector3d& v2, double w,
-                   Cubic& out) {
-  out[0] += w * det3(a0, a1, a2);
-  out[1] += w * (det3(v0, a1, a2) + det3(a0, v1, a2) + det3(a0, a1, v2));
-  out[2] += w * (det3(a0, v1, v2) + det3(v0, a1, v2) + det3(v0, v1, a2));
-  out[3] += w * det3(v0, v1, v2);
-}
-
-}  // namespace
 
 std::array<Cubic, 20> tet_coefficient_cubics(const Tet10Nodes& control0, const Tet10Nodes& displacement) {
   // G_j is linear in the control points, so G_j(θ) = G_j(P0) + θ G_j(U) (the "field" of U alone).
-  const TetJacobianField g = tet_jacobian_field(control0), u = tet_jacobian_field(displacement);
+  // Each ordered term det[G_a(θ)_0, G_b(θ)_1, G_c(θ)_2] is a cubic in θ; f[0] = P0's field, f[1] = U's.
+  const TetJacobianField f[2] = {tet_jacobian_field(control0), tet_jacobian_field(displacement)};
+  Eigen::Vector3d cross[2][2][4][4];  // [x][y][b][c] = f[x][b]_1 × f[y][c]_2
+  for (int x = 0; x < 2; ++x)
+    for (int y = 0; y < 2; ++y)
+      for (int b = 0; b < 4; ++b)
+        for (int c = 0; c < 4; ++c) cross[x][y][b][c] = f[x][b].col(1).cross(f[y][c].col(2));
+  Cubic term[4][4][4];  // every ordered term, shared by the permutations below
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b)
+      for (int c = 0; c < 4; ++c) {
+        Cubic& q = term[a][b][c];
+        q = {0, 0, 0, 0};
+        for (int x = 0; x < 2; ++x)
+          for (int y = 0; y < 2; ++y)
+            for (int z = 0; z < 2; ++z) q[x + y + z] += f[z][a].col(0).dot(cross[x][y][b][c]);
+      }
   std::array<Cubic, 20> out;
   for (int k = 0; k < 20; ++k) {
     out[k] = {0, 0, 0, 0};
     const int t[3] = {kTetCubicTriples[k][0], kTetCubicTriples[k][1], kTetCubicTriples[k][2]};
-    // Blossom: mean over the 6 permutations of det[G_{p0}.col0, G_{p1}.col1, G_{p2}.col2].
+    // Blossom: mean over the 6 permutations (repeated corners give repeated terms, as they should).
     int p[3] = {0, 1, 2};
     do {
-      const int a = t[p[0]], b = t[p[1]], c = t[p[2]];
-      add_det_cubic(g[a].col(0), g[b].col(1), g[c].col(2), u[a].col(0), u[b].col(1), u[c].col(2), 1.0 / 6, out[k]);
+      const Cubic& q = term[t[p[0]]][t[p[1]]][t[p[2]]];
+      for (int d = 0; d < 4; ++d) out[k][d] += q[d] / 6;
     } while (std::next_permutation(p, p + 3));
   }
   return out;
@@ -49,6 +51,9 @@ double tet_certified_theta(const std::array<Cubic, 20>& cubics, double alpha, do
   const double floor = alpha * m0;
   double theta = t_max;
   for (const Cubic& c : cubics) {
+    // Cheap exclusion: |c1 θ + c2 θ² + c3 θ³| < c0 - floor on [0, θ] means no crossing.
+    const double reach = theta * (std::abs(c[1]) + theta * (std::abs(c[2]) + theta * std::abs(c[3])));
+    if (reach < 0.5 * (c[0] - floor)) continue;
     const Crossing cr = bracket_first_crossing(c, floor, theta);
     if (cr.found) theta = std::min(theta, cr.before);
   }
