@@ -48,6 +48,7 @@ TEST(CurvingElasticity, PatchTestReproducesLinearFields) {
     for (LinearSolver solver : {LinearSolver::cholmod, LinearSolver::conjugate_gradient}) {
       ElasticityOptions options;
       options.poisson = nu;
+      options.stiffness = Stiffness::uniform;  // a linear field is an exact solution only for uniform E
       options.solver = solver;
       options.cg_tolerance = 1e-14;
       ElasticitySolver elastic(p.net.sub_tets, p.net.num_nodes(), p.fixed, options);
@@ -106,7 +107,7 @@ TEST(CurvingElasticity, SolversAgreeAndThreadCountDoesNotMatter) {
 TEST(CurvingElasticity, InvertedElementIsRejected) {
   Problem p = cube_problem(2);
   Points prescribed = Points::Zero(p.nodes.rows(), 3);
-  ElasticitySolver elastic(p.net.sub_tets, p.net.num_nodes(), p.fixed, ElasticityOptions{});
+  ElasticitySolver elastic(p.net.sub_tets, p.net.num_nodes(), p.fixed, ElasticityOptions{});  // inverse_volume
   Points nodes = p.nodes;
   for (Eigen::Index i = 0; i < nodes.rows(); ++i)
     if (!p.fixed[i]) nodes(i, 0) += 5.0;  // push an interior node far out: tets invert

@@ -27,7 +27,7 @@ enum class CgPreconditioner { incomplete_cholesky, diagonal };
 struct ElasticityOptions {
   double young = 1.0;    // E (any positive value: with pure Dirichlet data only ratios matter)
   double poisson = 0.3;  // ν in [0, 0.5); larger ν couples the components more (less compressible)
-  Stiffness stiffness = Stiffness::uniform;
+  Stiffness stiffness = Stiffness::inverse_volume;
   LinearSolver solver = LinearSolver::automatic;
   int cholmod_max_dofs = 1500000;
   CgPreconditioner cg_preconditioner = CgPreconditioner::incomplete_cholesky;

@@ -1,0 +1,103 @@
+// curving: turn a linear tet mesh into a valid P2 mesh whose boundary edge nodes reach given
+// targets, by the linear elasticity analogy on the control net (Abgrall, Dobrzynski, Froehly,
+// RR-8061, section 3).
+//
+// Algorithm (mode = elastic):
+//   x = straight control net (vertices + edge midpoints), split into 8 sub-tets per tet;
+//   ω_min = smallest sub-tet volume of this initial net;
+//   repeat: g = target - x on the boundary control points (0 on the other boundary nodes);
+//           u = elasticity(x, g) (stiffness assembled on the current x);
+//           θ0 = largest θ in (0,1] keeping every sub-tet volume > α ω_min (criterion paper) or
+//                every Bézier det J coefficient of every element > α · (that element's minimum
+//                coefficient on the current net) (certified, quality's certified_theta);
+//           x += θ0 u;
+//   until every gap is below gap_tolerance_rel · diag, θ0 < min_theta (stall) or max_iterations.
+// The targets only come from the CAD (curving/targets.h); everything here is pure mesh math.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "curvemesh/core/log.h"
+#include "curvemesh/core/mesh.h"
+#include "curvemesh/curving/elasticity.h"
+
+namespace curvemesh {
+
+/// Target positions of the Lagrange mid-nodes of boundary edges.
+/// Edges of boundary triangles without a target stay straight (their node is prescribed anyway).
+struct BoundaryTargets {
+  Segments edges;    // #B by 2, mesh vertex pairs (any order); each must be an edge of the mesh
+  Points midpoints;  // #B by 3, target Lagrange mid-node (on the CAD)
+  Tags dim;          // #B, 1: on CAD edge `entity`, 2: inside CAD face `entity`
+  Tags entity;       // #B, 1-based CAD id
+};
+
+enum class ThetaCriterion { paper, certified };
+/// Which mesh ω_min (criterion paper only) is measured on.
+/// initial: the straight control net, once (the volumes may never drop below α ω_min0; strict, it
+///   stalls as soon as the smallest sub-tet must shrink by more than 1 - α).
+/// per_iteration: the current reference net of each iteration (the paper renames the moved mesh
+///   T^0 and restarts, so ω_min follows it; the smallest volume may shrink by 1 - α per iteration).
+enum class OmegaReference { initial, per_iteration };
+enum class CurveMode { elastic, boundary_only };
+
+struct CurvingOptions {
+  double alpha = 0.9;        // margin of the θ criterion (paper: 0.9)
+  int max_iterations = 50;   // elasticity solves at most
+  double min_theta = 1e-6;   // θ0 below this: stalled
+  /// Converged when every boundary control point is within gap_tolerance_rel · (bbox diagonal of the
+  /// mesh vertices) of its target. Once θ0 = 1 the points are set exactly onto their targets, so
+  /// this only matters when θ0 < 1 forever.
+  double gap_tolerance_rel = 1e-12;
+  ThetaCriterion criterion = ThetaCriterion::paper;
+  OmegaReference omega_reference = OmegaReference::per_iteration;
+  CurveMode mode = CurveMode::elastic;
+  bool allow_partial = false;  // if not converged: return the partial mesh instead of throwing
+  /// Elasticity: E, ν (default 1, 0.3), stiffness (inverse_volume: far fewer iterations than
+  /// uniform on graded meshes), solver (automatic). Its `threads` field is
+  /// overridden by `threads` below.
+  ElasticityOptions elasticity;
+  int threads = 0;  // 0 = hardware concurrency; results do not depend on it
+};
+
+struct CurvingReport {
+  int iterations = 0;             // elasticity solves done
+  std::vector<double> theta;      // θ0 of each iteration
+  bool converged = false;
+  double boundary_gap_max = 0;    // max |target - control point| over boundary control points
+  double boundary_gap_rel = 0;    // the same divided by the bbox diagonal
+  double diagonal = 0;            // bbox diagonal of the mesh vertices
+  ThetaCriterion criterion = ThetaCriterion::paper;
+  OmegaReference omega_reference = OmegaReference::per_iteration;
+  CurveMode mode = CurveMode::elastic;
+  std::string stop_reason;        // "converged", "stalled", "max_iterations", "boundary_only"
+  double min_sub_volume_initial = 0;  // ω_min
+  double min_sub_volume_final = 0;    // smallest sub-tet volume of the final control net
+  int free_dofs = 0;
+  int sub_tets = 0;
+  double seconds = 0;             // total wall time
+  double solve_seconds = 0;       // assembly + factorisation + solves
+  double theta_seconds = 0;       // θ searches
+};
+
+struct CurvingResult {
+  QuadraticTetMesh mesh;  // Lagrange nodes: #V corners (the linear vertices), then one per edge
+  Points control_points;  // #V+#E by 3, the final Bézier control net (same node numbering)
+  CurvingReport report;
+};
+
+/// Curves `mesh` so that the boundary mid-nodes reach `targets`.
+/// Output node numbering: node i < #V is vertex i; node #V + e is the mid-node of edge e of
+/// mesh_edges(mesh.tets, mesh.boundary_triangles). node_dim/node_entity: vertices from
+/// mesh.vertex_on (dim 3, region of a tet when absent), edge nodes on a curve segment dim 1, other
+/// boundary-triangle edges dim 2 (face of a triangle using it), interior edges dim 3 (region).
+/// Throws Error(Stage::curving, ExitCode::curving) when the loop does not converge (message gives
+/// the remaining gap) unless options.allow_partial; then report.converged = false.
+CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, const CurvingOptions& options,
+                         const Log& log);
+
+const char* theta_criterion_name(ThetaCriterion criterion);
+const char* curve_mode_name(CurveMode mode);
+
+}  // namespace curvemesh

@@ -1,0 +1,214 @@
+#include "curvemesh/curving/curving.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "curvemesh/core/error.h"
+#include "curvemesh/curving/control_net.h"
+#include "curvemesh/curving/theta.h"
+#include "curvemesh/quality/certified_theta.h"
+#include "curving/parallel.h"
+
+namespace curvemesh {
+namespace {
+
+// Target control point per control-net node, and which nodes are prescribed.
+struct Prescription {
+  std::vector<char> fixed;  // #N
+  Points target;            // #N by 3 (rows of non-fixed nodes unused)
+  std::vector<int> moving;  // fixed nodes whose target differs from their start (edge nodes)
+};
+
+Prescription prescribe(const TetMesh& mesh, const ControlNet& net, const Points& start, const BoundaryTargets& targets) {
+  Prescription p;
+  p.fixed.assign(net.num_nodes(), 0);
+  for (Eigen::Index i = 0; i < net.sub_tris.size(); ++i) p.fixed[net.sub_tris.data()[i]] = 1;
+  p.target = start;
+  CURVEMESH_VERIFY(targets.midpoints.rows() == targets.edges.rows(), Stage::curving, ExitCode::curving,
+                   "boundary targets: " << targets.edges.rows() << " edges but " << targets.midpoints.rows()
+                                        << " mid-points");
+  for (Eigen::Index b = 0; b < targets.edges.rows(); ++b) {
+    const int i = targets.edges(b, 0), j = targets.edges(b, 1);
+    const int e = find_edge(net.edges.edges, i, j);
+    CURVEMESH_VERIFY(e >= 0, Stage::curving, ExitCode::curving,
+                     "boundary target for (" << i << "," << j << ") which is not a mesh edge");
+    const int node = net.num_vertices + e;
+    p.fixed[node] = 1;
+    p.target.row(node) = bezier_from_lagrange(start.row(i), start.row(j), targets.midpoints.row(b));
+    p.moving.push_back(node);
+  }
+  std::sort(p.moving.begin(), p.moving.end());
+  p.moving.erase(std::unique(p.moving.begin(), p.moving.end()), p.moving.end());
+  return p;
+}
+
+double max_gap(const Points& x, const Prescription& p) {
+  double gap = 0;
+  for (int node : p.moving) gap = std::max(gap, (p.target.row(node) - x.row(node)).norm());
+  return gap;
+}
+
+void classify_nodes(const TetMesh& mesh, const ControlNet& net, QuadraticTetMesh* out) {
+  const int nv = net.num_vertices, n = net.num_nodes();
+  out->node_dim = Tags::Constant(n, 3);
+  out->node_entity = Tags::Zero(n);
+  // Interior: region of the (first) tet using the node.
+  for (Eigen::Index t = mesh.tets.rows() - 1; t >= 0; --t)
+    for (int k = 0; k < 10; ++k)
+      out->node_entity(net.tet_nodes(t, k)) = mesh.tet_region.size() == mesh.tets.rows() ? mesh.tet_region(t) : 1;
+  for (Eigen::Index f = mesh.boundary_triangles.rows() - 1; f >= 0; --f)
+    for (int k = 3; k < 6; ++k) {
+      out->node_dim(net.tri_nodes(f, k)) = 2;
+      out->node_entity(net.tri_nodes(f, k)) =
+          mesh.boundary_face.size() == mesh.boundary_triangles.rows() ? mesh.boundary_face(f) : 0;
+    }
+  for (Eigen::Index s = 0; s < mesh.curve_segments.rows(); ++s) {
+    const int e = find_edge(net.edges.edges, mesh.curve_segments(s, 0), mesh.curve_segments(s, 1));
+    if (e < 0) continue;
+    out->node_dim(nv + e) = 1;
+    out->node_entity(nv + e) = mesh.segment_curve.size() == mesh.curve_segments.rows() ? mesh.segment_curve(s) : 0;
+  }
+  if (mesh.vertex_on.dim.size() == nv && mesh.vertex_on.entity.size() == nv) {
+    out->node_dim.head(nv) = mesh.vertex_on.dim;
+    out->node_entity.head(nv) = mesh.vertex_on.entity;
+  }
+}
+
+QuadraticTetMesh make_quadratic_mesh(const TetMesh& mesh, const ControlNet& net, const Points& control) {
+  QuadraticTetMesh out;
+  out.nodes = lagrange_from_bezier(control, net.edges.edges);
+  out.tets = net.tet_nodes;
+  out.tet_region = mesh.tet_region;
+  out.boundary_triangles = net.tri_nodes;
+  out.boundary_face = mesh.boundary_face;
+  classify_nodes(mesh, net, &out);
+  return out;
+}
+
+// Criterion certified: quality's certified_theta (every Bézier coefficient of det J of every
+// element stays >= alpha * its minimum on the current net), and the sub-tets of the control net
+// keep a positive volume (> kSubTetFloor * the current smallest), because the next stiffness is
+// assembled on them.
+double certified_step(const ControlNet& net, const Points& x, const Points& u, const CurvingOptions& options,
+                      int* limiting) {
+  constexpr double kSubTetFloor = 1e-3;
+  const double floor = kSubTetFloor * tet_volumes(x, net.sub_tets).minCoeff();
+  int sub = -1;
+  const double theta_sub = paper_theta(x, u, net.sub_tets, floor, 1.0, options.threads, &sub);
+  const CertifiedTheta c = certified_theta_detail(x, u, net.tet_nodes, options.alpha, theta_sub, options.threads);
+  *limiting = c.limiting_element >= 0 ? c.limiting_element : (sub >= 0 ? sub / 8 : -1);
+  return std::min(c.theta, theta_sub);
+}
+
+double bbox_diagonal(const Points& v) {
+  if (v.rows() == 0) return 0;
+  return (v.colwise().maxCoeff() - v.colwise().minCoeff()).norm();
+}
+
+}  // namespace
+
+const char* theta_criterion_name(ThetaCriterion criterion) {
+  return criterion == ThetaCriterion::paper ? "paper" : "certified";
+}
+const char* curve_mode_name(CurveMode mode) { return mode == CurveMode::elastic ? "elastic" : "boundary-only"; }
+
+CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, const CurvingOptions& options,
+                         const Log& log) {
+  Stopwatch total;
+  CURVEMESH_VERIFY(options.alpha > 0 && options.alpha < 1, Stage::curving, ExitCode::usage,
+                   "curving: alpha must be in (0, 1), got " << options.alpha);
+  CurvingResult result;
+  CurvingReport& report = result.report;
+  report.criterion = options.criterion;
+  report.mode = options.mode;
+  report.diagonal = bbox_diagonal(mesh.vertices);
+
+  const ControlNet net = build_control_net(mesh);
+  Points x = straight_control_points(mesh.vertices, net.edges.edges);
+  const Prescription p = prescribe(mesh, net, x, targets);
+  report.sub_tets = static_cast<int>(net.sub_tets.rows());
+  report.min_sub_volume_initial = net.sub_tets.rows() ? tet_volumes(x, net.sub_tets).minCoeff() : 0;
+  const double tolerance = options.gap_tolerance_rel * report.diagonal;
+
+  if (options.mode == CurveMode::boundary_only) {
+    for (int node : p.moving) x.row(node) = p.target.row(node);
+    report.stop_reason = "boundary_only";
+    report.converged = true;
+  } else {
+    ElasticityOptions eopt = options.elasticity;
+    eopt.threads = options.threads;
+    ElasticitySolver elastic(net.sub_tets, net.num_nodes(), p.fixed, eopt);
+    report.free_dofs = elastic.free_dofs();
+    double level = options.alpha * report.min_sub_volume_initial;
+    Points g = Points::Zero(x.rows(), 3);
+    report.stop_reason = "max_iterations";
+    for (;;) {
+      const double gap = max_gap(x, p);
+      if (gap <= tolerance) {
+        report.converged = true;
+        report.stop_reason = "converged";
+        break;
+      }
+      if (report.iterations >= options.max_iterations) break;
+      for (int node : p.moving) g.row(node) = p.target.row(node) - x.row(node);
+      Stopwatch watch;
+      ElasticitySolveStats stats;
+      const Points u = elastic.solve(x, g, &stats);
+      report.solve_seconds += watch.seconds();
+      watch = Stopwatch();
+      int limiting = -1;
+      double theta;
+      if (options.criterion == ThetaCriterion::paper) {
+        if (options.omega_reference == OmegaReference::per_iteration && report.iterations > 0)
+          level = options.alpha * tet_volumes(x, net.sub_tets).minCoeff();
+        theta = paper_theta(x, u, net.sub_tets, level, 1.0, options.threads, &limiting);
+      } else {
+        theta = certified_step(net, x, u, options, &limiting);
+      }
+      report.theta_seconds += watch.seconds();
+      ++report.iterations;
+      report.theta.push_back(theta);
+      if (log.enabled(LogLevel::verbose)) {
+        std::ostringstream os;
+        os << "curving: iteration " << report.iterations << " theta=" << theta << " gap=" << gap
+           << " (rel " << gap / std::max(report.diagonal, 1e-300) << ") solve=" << stats.assembly_seconds << "+"
+           << stats.factor_seconds << "+" << stats.solve_seconds << "s"
+           << (stats.used_cholmod ? " cholmod" : " cg") << (limiting >= 0 ? " limited by element " : "")
+           << (limiting >= 0 ? std::to_string(limiting) : std::string());
+        log.verbose(os.str());
+      }
+      if (theta < options.min_theta) {
+        report.stop_reason = "stalled";
+        break;
+      }
+      x += theta * u;
+      if (theta >= 1.0)
+        for (int node : p.moving) x.row(node) = p.target.row(node);  // exactly on target
+    }
+  }
+  report.boundary_gap_max = max_gap(x, p);
+  report.boundary_gap_rel = report.diagonal > 0 ? report.boundary_gap_max / report.diagonal : 0;
+  report.min_sub_volume_final = net.sub_tets.rows() ? tet_volumes(x, net.sub_tets).minCoeff() : 0;
+  result.mesh = make_quadratic_mesh(mesh, net, x);
+  result.control_points = std::move(x);
+  report.seconds = total.seconds();
+  {
+    std::ostringstream os;
+    os << "curving (" << curve_mode_name(options.mode) << ", " << theta_criterion_name(options.criterion)
+       << "): " << report.iterations << " iterations, " << report.stop_reason << ", gap " << report.boundary_gap_max
+       << ", " << report.sub_tets << " sub-tets, " << report.seconds << " s";
+    log.info(os.str());
+  }
+  if (!report.converged && !options.allow_partial) {
+    std::ostringstream os;
+    os << "curving did not converge (" << report.stop_reason << " after " << report.iterations
+       << " iterations, last theta " << (report.theta.empty() ? 0.0 : report.theta.back())
+       << "): remaining boundary gap " << report.boundary_gap_max << " (" << report.boundary_gap_rel
+       << " of the diagonal)";
+    throw Error(Stage::curving, ExitCode::curving, os.str());
+  }
+  return result;
+}
+
+}  // namespace curvemesh

@@ -1,0 +1,221 @@
+// The curving loop on analytic targets (no CAD): θ iterations, validity of the result, boundary-only
+// baseline that inverts elements, failure reporting.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "curvemesh/core/error.h"
+#include "curvemesh/curving/control_net.h"
+#include "curvemesh/curving/curving.h"
+#include "curvemesh/quality/certify.h"
+#include "curving_test_meshes.h"
+
+namespace curvemesh {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// A box [-1,1]^3 with a spherical void of radius `radius`: n^3 grid cells minus the central
+// (n/3)^3 block, the hole's cube mapped onto the sphere with layers graded by `grading`
+// (layer thickness grows like w^grading away from the sphere). Inner faces tagged 2, outer 1.
+TetMesh sphere_in_box(int n, double radius, double grading) {
+  const int lo = n / 3, hi = n - n / 3;
+  const double a = double(lo) / n;  // inner cube in [0,1] grid coordinates: [a, 1-a]
+  return test::structured_mesh(
+      n, [=](int i, int j, int k) { return !(i >= lo && i < hi && j >= lo && j < hi && k >= lo && k < hi); },
+      [=](const Eigen::RowVector3d& p) -> Eigen::RowVector3d {
+        const Eigen::RowVector3d q = 2 * p - Eigen::RowVector3d::Ones();
+        const double s = q.cwiseAbs().maxCoeff();
+        const double s0 = 1 - 2 * a;
+        const double w = (s - s0) / (1 - s0);
+        const Eigen::RowVector3d d = q.normalized();
+        return radius * d + std::pow(std::max(w, 0.0), grading) * (q / s - radius * d);
+      },
+      [=](const Eigen::RowVector3d& c) { return (c - Eigen::RowVector3d::Constant(0.5)).cwiseAbs().maxCoeff() < 0.45 ? 2 : 1; });
+}
+
+// Mid-node targets of the face-2 edges: the straight midpoint projected radially onto the sphere.
+BoundaryTargets sphere_targets(const TetMesh& mesh, double radius) {
+  std::vector<std::array<int, 2>> edges;
+  for (Eigen::Index f = 0; f < mesh.boundary_triangles.rows(); ++f) {
+    if (mesh.boundary_face(f) != 2) continue;
+    for (int k = 0; k < 3; ++k) {
+      int a = mesh.boundary_triangles(f, kTriEdge[k][0]), b = mesh.boundary_triangles(f, kTriEdge[k][1]);
+      if (a > b) std::swap(a, b);
+      edges.push_back({a, b});
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  BoundaryTargets t;
+  t.edges.resize(edges.size(), 2);
+  t.midpoints.resize(edges.size(), 3);
+  t.dim = Tags::Constant(edges.size(), 2);
+  t.entity = Tags::Constant(edges.size(), 2);
+  for (size_t e = 0; e < edges.size(); ++e) {
+    t.edges.row(e) << edges[e][0], edges[e][1];
+    const Eigen::RowVector3d m = 0.5 * (mesh.vertices.row(edges[e][0]) + mesh.vertices.row(edges[e][1]));
+    t.midpoints.row(e) = radius * m.normalized();
+  }
+  return t;
+}
+
+// Top face z = 1 of the unit cube: mid-nodes pushed down (into the solid) by amplitude·sin·sin.
+BoundaryTargets bulge_targets(const TetMesh& mesh, double amplitude) {
+  BoundaryTargets t;
+  std::vector<std::array<int, 2>> edges;
+  for (Eigen::Index f = 0; f < mesh.boundary_triangles.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      int a = mesh.boundary_triangles(f, kTriEdge[k][0]), b = mesh.boundary_triangles(f, kTriEdge[k][1]);
+      if (mesh.vertices(a, 2) < 1 - 1e-12 || mesh.vertices(b, 2) < 1 - 1e-12) continue;
+      if (a > b) std::swap(a, b);
+      edges.push_back({a, b});
+    }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  t.edges.resize(edges.size(), 2);
+  t.midpoints.resize(edges.size(), 3);
+  t.dim = Tags::Constant(edges.size(), 2);
+  t.entity = Tags::Constant(edges.size(), 1);
+  for (size_t e = 0; e < edges.size(); ++e) {
+    t.edges.row(e) << edges[e][0], edges[e][1];
+    Eigen::RowVector3d m = 0.5 * (mesh.vertices.row(edges[e][0]) + mesh.vertices.row(edges[e][1]));
+    m.z() -= amplitude * std::sin(kPi * m.x()) * std::sin(kPi * m.y());
+    t.midpoints.row(e) = m;
+  }
+  return t;
+}
+
+double mid_node_error(const CurvingResult& r, const TetMesh& mesh, const BoundaryTargets& t) {
+  const MeshEdges e = mesh_edges(mesh.tets, mesh.boundary_triangles);
+  double err = 0;
+  for (Eigen::Index b = 0; b < t.edges.rows(); ++b) {
+    const int id = find_edge(e.edges, t.edges(b, 0), t.edges(b, 1));
+    err = std::max(err, (r.mesh.nodes.row(mesh.vertices.rows() + id) - t.midpoints.row(b)).norm());
+  }
+  return err;
+}
+
+int inverted_by_certify(const QuadraticTetMesh& m) {
+  const CertificationResult c = certify(m.nodes, m.tets);
+  return c.invalid + c.undecided;
+}
+
+TEST(CurvingLoop, SphereInBoxElasticIsValidWhereBoundaryOnlyInverts) {
+  const double radius = 0.5;
+  const TetMesh mesh = sphere_in_box(6, radius, 3.0);  // thin first layer around the void
+  const BoundaryTargets targets = sphere_targets(mesh, radius);
+  ASSERT_GT(targets.edges.rows(), 0);
+  CurvingOptions options;
+  options.mode = CurveMode::boundary_only;
+  const CurvingResult naive = curve_mesh(mesh, targets, options, silent_log());
+  EXPECT_EQ(naive.report.iterations, 0);
+  EXPECT_LT(mid_node_error(naive, mesh, targets), 1e-12);
+  const int naive_inverted = test::count_inverted_by_sampling(naive.mesh);
+  EXPECT_GT(naive_inverted, 0);
+  EXPECT_EQ(inverted_by_certify(naive.mesh), naive_inverted);
+
+  for (ThetaCriterion criterion : {ThetaCriterion::paper, ThetaCriterion::certified}) {
+    options.mode = CurveMode::elastic;
+    options.criterion = criterion;
+    const CurvingResult r = curve_mesh(mesh, targets, options, silent_log());
+    EXPECT_TRUE(r.report.converged);
+    EXPECT_EQ(r.report.stop_reason, "converged");
+    EXPECT_EQ(r.report.boundary_gap_max, 0.0);
+    EXPECT_GE(r.report.iterations, 2);
+    ASSERT_EQ(static_cast<int>(r.report.theta.size()), r.report.iterations);
+    EXPECT_LT(r.report.theta.front(), 1.0);
+    EXPECT_EQ(r.report.theta.back(), 1.0);
+    EXPECT_LT(mid_node_error(r, mesh, targets), 1e-12);
+    EXPECT_EQ(test::count_inverted_by_sampling(r.mesh), 0);
+    const CertificationResult c = certify(r.mesh.nodes, r.mesh.tets);
+    EXPECT_EQ(c.valid, static_cast<int>(r.mesh.tets.rows()));
+    if (criterion == ThetaCriterion::paper) EXPECT_GT(r.report.min_sub_volume_final, 0);
+    // Boundary vertices never move (interior ones do); curved boundary nodes classified on face 2.
+    double boundary_vertex_motion = 0, interior_vertex_motion = 0;
+    for (Eigen::Index v = 0; v < mesh.vertices.rows(); ++v) {
+      const double d = (r.mesh.nodes.row(v) - mesh.vertices.row(v)).norm();
+      (mesh.vertex_on.dim(v) == 3 ? interior_vertex_motion : boundary_vertex_motion) =
+          std::max(d, mesh.vertex_on.dim(v) == 3 ? interior_vertex_motion : boundary_vertex_motion);
+    }
+    EXPECT_EQ(boundary_vertex_motion, 0.0);
+    EXPECT_GT(interior_vertex_motion, 0.0);
+    const MeshEdges e = mesh_edges(mesh.tets, mesh.boundary_triangles);
+    for (Eigen::Index b = 0; b < targets.edges.rows(); ++b) {
+      const int node = static_cast<int>(mesh.vertices.rows()) + find_edge(e.edges, targets.edges(b, 0), targets.edges(b, 1));
+      EXPECT_EQ(r.mesh.node_dim(node), 2);
+      EXPECT_EQ(r.mesh.node_entity(node), 2);
+    }
+  }
+}
+
+TEST(CurvingLoop, LargeBulgeNeedsSeveralIterationsAndIsValid) {
+  const TetMesh mesh = test::cube_mesh(4);
+  const BoundaryTargets targets = bulge_targets(mesh, 0.15);  // 0.6 h deep at the face centre
+  CurvingOptions options;
+  options.mode = CurveMode::boundary_only;
+  EXPECT_GT(test::count_inverted_by_sampling(curve_mesh(mesh, targets, options, silent_log()).mesh), 0);
+  options.mode = CurveMode::elastic;
+  const CurvingResult r = curve_mesh(mesh, targets, options, silent_log());
+  EXPECT_TRUE(r.report.converged);
+  EXPECT_GE(r.report.iterations, 4);
+  for (size_t k = 0; k < r.report.theta.size(); ++k) {
+    EXPECT_GT(r.report.theta[k], 0.0);
+    EXPECT_LE(r.report.theta[k], 1.0);
+    if (k + 1 < r.report.theta.size()) EXPECT_LT(r.report.theta[k], 1.0);
+  }
+  EXPECT_LT(mid_node_error(r, mesh, targets), 1e-12);
+  EXPECT_EQ(test::count_inverted_by_sampling(r.mesh), 0);
+  EXPECT_EQ(inverted_by_certify(r.mesh), 0);
+  const Eigen::VectorXd vol = tet_volumes(r.control_points, build_control_net(mesh).sub_tets);
+  EXPECT_GT(vol.minCoeff(), 0);
+  // Same result with one thread.
+  options.threads = 1;
+  const CurvingResult one = curve_mesh(mesh, targets, options, silent_log());
+  EXPECT_EQ(one.report.theta, r.report.theta);
+  EXPECT_EQ((one.mesh.nodes - r.mesh.nodes).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(CurvingLoop, NotConvergedThrowsOrReturnsPartial) {
+  const TetMesh mesh = test::cube_mesh(4);
+  const BoundaryTargets targets = bulge_targets(mesh, 0.15);
+  CurvingOptions options;
+  options.max_iterations = 2;
+  try {
+    curve_mesh(mesh, targets, options, silent_log());
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.stage(), Stage::curving);
+    EXPECT_EQ(e.code(), ExitCode::curving);
+    EXPECT_NE(std::string(e.what()).find("remaining boundary gap"), std::string::npos);
+  }
+  options.allow_partial = true;
+  const CurvingResult r = curve_mesh(mesh, targets, options, silent_log());
+  EXPECT_FALSE(r.report.converged);
+  EXPECT_EQ(r.report.iterations, 2);
+  EXPECT_GT(r.report.boundary_gap_max, 0);
+  EXPECT_NEAR(r.report.boundary_gap_rel, r.report.boundary_gap_max / std::sqrt(3.0), 1e-15);
+  EXPECT_EQ(test::count_inverted_by_sampling(r.mesh), 0);  // partial meshes are valid too
+  // The strict reading (ω_min of the initial net for every iteration) stalls on this case.
+  options.omega_reference = OmegaReference::initial;
+  options.max_iterations = 50;
+  const CurvingResult strict = curve_mesh(mesh, targets, options, silent_log());
+  EXPECT_FALSE(strict.report.converged);
+  EXPECT_EQ(strict.report.stop_reason, "stalled");
+}
+
+TEST(CurvingLoop, NoTargetsGivesTheStraightMesh) {
+  const TetMesh mesh = test::cube_mesh(2);
+  const CurvingResult r = curve_mesh(mesh, BoundaryTargets{}, CurvingOptions{}, silent_log());
+  EXPECT_TRUE(r.report.converged);
+  EXPECT_EQ(r.report.iterations, 0);
+  const MeshEdges e = mesh_edges(mesh.tets, mesh.boundary_triangles);
+  EXPECT_LT((r.mesh.nodes - straight_control_points(mesh.vertices, e.edges)).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_EQ(r.mesh.tets.rows(), mesh.tets.rows());
+  EXPECT_EQ(r.mesh.boundary_triangles.rows(), mesh.boundary_triangles.rows());
+  for (Eigen::Index f = 0; f < r.mesh.boundary_triangles.rows(); ++f)
+    for (int k = 3; k < 6; ++k) EXPECT_EQ(r.mesh.node_dim(r.mesh.boundary_triangles(f, k)), 2);
+}
+
+}  // namespace
+}  // namespace curvemesh
