@@ -21,6 +21,8 @@ using namespace curvemesh;
 struct Report {
   SurfaceQuality q;
   double volume = 0;  // sum over solids of the enclosed signed volume
+  double volume_tolerance = 0;
+  double max_centroid_distance = 0;  // chordal error (triangle centroids to their face)
 };
 
 /// Asserts the output contract of mesh_surface on `s`; returns the measures.
@@ -79,7 +81,22 @@ inline Report check_surface(const SurfaceMesh& s, const CadModel& model, double 
       EXPECT_FALSE(CGAL::Polygon_mesh_processing::does_self_intersect(sm)) << "solid " << solid << " self-intersects";
     }
   }
-  EXPECT_NEAR(r.volume, model.info.volume, vol_rel_tol * std::abs(model.info.volume));
+  // Volume: exact up to the chordal error, bounded by (area) x (largest centroid-to-face distance).
+  double area = 0;
+  for (int t = 0; t < nt; ++t) {
+    const Eigen::Vector3d a = s.vertices.row(s.triangles(t, 0)), b = s.vertices.row(s.triangles(t, 1)),
+                          c = s.vertices.row(s.triangles(t, 2));
+    const double at = 0.5 * (b - a).cross(c - a).norm();
+    const Eigen::Vector3d g = (a + b + c) / 3;
+    const Eigen::Vector2d* guess = nullptr;
+    Eigen::Vector2d uv;
+    for (int i = 0; i < 3 && !guess; ++i)
+      if (s.vertex_on.dim(s.triangles(t, i)) == 2) uv = s.vertex_on.param.row(s.triangles(t, i)), guess = &uv;
+    r.max_centroid_distance = std::max(r.max_centroid_distance, project_to_face(model, s.triangle_face(t), g, guess).distance);
+    area += at;
+  }
+  r.volume_tolerance = std::max(vol_rel_tol * std::abs(model.info.volume), area * r.max_centroid_distance);
+  EXPECT_NEAR(r.volume, model.info.volume, r.volume_tolerance);
   // Curve segments: each is a mesh edge, on a valid CAD edge, its vertices on that edge or its ends.
   std::set<std::pair<int, int>> mesh_edges;
   for (int t = 0; t < nt; ++t)

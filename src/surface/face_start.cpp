@@ -13,6 +13,8 @@
 #include <gp_Pnt2d.hxx>
 
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <queue>
 
@@ -86,13 +88,56 @@ Boundary collect_boundary(const OcctModel& m, int face_id, const FaceGeometry& g
 }
 
 double tri_length_excess(const FaceGeometry& geom, const FaceMesh& m, const FaceSize& size,
-                         const std::array<int, 3>& t, Eigen::Vector2d& centroid) {
+                         const std::array<int, 3>& t, const bool constrained[3], Eigen::Vector2d& centroid) {
   centroid = (m.uv[t[0]] + m.uv[t[1]] + m.uv[t[2]]) / 3;
   const Eigen::Vector3d xc = geom.point(centroid);
   const double h = size(centroid, xc);
   double worst = 0;
-  for (int i = 0; i < 3; ++i) worst = std::max(worst, surface_edge_length(geom, m, t[i], t[(i + 1) % 3]) / h);
+  for (int i = 0; i < 3; ++i)
+    if (!constrained[i])  // a long boundary segment is the edge discretisation's business
+      worst = std::max(worst, surface_edge_length(geom, m, t[i], t[(i + 1) % 3]) / h);
   return worst;
+}
+
+// Boundary copies of one global vertex (seam sides, pole segment ends) are glued after meshing.
+// That stays manifold only if a vertex touches two copies through a single (pole) triangle whose
+// third vertex is free. Adds centroids of the triangles that break this.
+void add_star_repairs(const std::vector<std::array<int, 3>>& tris, const FaceMesh& m,
+                      std::vector<Eigen::Vector2d>& add) {
+  std::vector<std::vector<int>> vt(m.uv.size());
+  for (size_t t = 0; t < tris.size(); ++t)
+    for (int v : tris[t]) vt[v].push_back(int(t));
+  std::vector<char> flagged(tris.size(), 0);
+  auto same = [&](int a, int b) { return a != b && m.global[a] >= 0 && m.global[a] == m.global[b]; };
+  for (size_t t = 0; t < tris.size(); ++t) {
+    const auto& T = tris[t];
+    for (int i = 0; i < 3; ++i)
+      if (same(T[i], T[(i + 1) % 3]) && m.global[T[(i + 2) % 3]] >= 0) flagged[t] = 1;
+  }
+  for (size_t v = 0; v < m.uv.size(); ++v) {
+    std::vector<std::pair<int, int>> ng;  // (global, local) of locked neighbours
+    for (int t : vt[v])
+      for (int w : tris[t])
+        if (w != int(v) && m.global[w] >= 0) ng.push_back({m.global[w], w});
+    std::sort(ng.begin(), ng.end());
+    ng.erase(std::unique(ng.begin(), ng.end()), ng.end());
+    for (size_t i = 1; i < ng.size(); ++i) {
+      if (ng[i].first != ng[i - 1].first) continue;
+      const int p = ng[i].second, q = ng[i - 1].second;
+      bool shared = false;
+      for (int t : vt[v]) {
+        const auto& T = tris[t];
+        shared |= std::count(T.begin(), T.end(), p) && std::count(T.begin(), T.end(), q);
+      }
+      if (shared) continue;
+      for (int t : vt[v]) {
+        const auto& T = tris[t];
+        if (std::count(T.begin(), T.end(), p) || std::count(T.begin(), T.end(), q)) flagged[t] = 1;
+      }
+    }
+  }
+  for (size_t t = 0; t < tris.size(); ++t)
+    if (flagged[t]) add.push_back((m.uv[tris[t][0]] + m.uv[tris[t][1]] + m.uv[tris[t][2]]) / 3);
 }
 
 }  // namespace
@@ -156,6 +201,14 @@ FaceMesh face_start_mesh(const OcctModel& m, int face_id, const FaceGeometry& ge
     }
   };
 
+  auto cdt_triangles = [&]() {
+    std::vector<std::array<int, 3>> tris;
+    for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
+      if (inside[f->info().component])
+        tris.push_back({f->vertex(0)->info().id, f->vertex(1)->info().id, f->vertex(2)->info().id});
+    return tris;
+  };
+
   // Refine: add centroids of in-domain triangles whose edges are much longer than the size.
   for (int round = 0; round < 40; ++round) {
     mark();
@@ -164,11 +217,20 @@ FaceMesh face_start_mesh(const OcctModel& m, int face_id, const FaceGeometry& ge
       if (!inside[f->info().component]) continue;
       const std::array<int, 3> t = {f->vertex(0)->info().id, f->vertex(1)->info().id, f->vertex(2)->info().id};
       Eigen::Vector2d c;
-      if (tri_length_excess(geom, out, size, t, c) > 1.5) add.push_back(c);
+      // Edge i of CGAL's face is opposite vertex i; ours joins t[i], t[i+1] (opposite t[i+2]).
+      const bool constrained[3] = {f->is_constrained(2), f->is_constrained(0), f->is_constrained(1)};
+      if (tri_length_excess(geom, out, size, t, constrained, c) > 1.5) add.push_back(c);
     }
+    const size_t n_long = add.size();
+    add_star_repairs(cdt_triangles(), out, add);
+    if (std::getenv("CM_DEBUG")) fprintf(stderr, "round %d: %zu long, %zu star\n", round, n_long, add.size() - n_long);
     if (add.empty()) break;
     for (const Eigen::Vector2d& q : add) {
-      CDT::Vertex_handle v = cdt.insert(P(q));
+      CDT::Locate_type lt;
+      int li;
+      CDT::Face_handle fh = cdt.locate(P(q), lt, li);
+      if (lt != CDT::FACE) continue;  // on a vertex or an edge (possibly a constraint): skip
+      CDT::Vertex_handle v = cdt.insert(P(q), fh);
       if (v->info().id != -1) continue;
       const Eigen::Vector3d x = geom.point(q);
       v->info().id = out.add(q, x, size(q, x), -1);
@@ -180,6 +242,11 @@ FaceMesh face_start_mesh(const OcctModel& m, int face_id, const FaceGeometry& ge
     if (inside[f->info().component])
       out.tris.push_back({f->vertex(0)->info().id, f->vertex(1)->info().id, f->vertex(2)->info().id});
   if (out.tris.empty()) fail(face_id, "no triangle inside the face's boundary");
+  if (std::getenv("CM_DEBUG")) {
+    for (size_t i = 0; i < out.uv.size(); ++i) fprintf(stderr, "F%d v%zu uv %g %g g %d\n", face_id, i, out.uv[i].x(), out.uv[i].y(), out.global[i]);
+    for (auto& t : out.tris) fprintf(stderr, "F%d t %d %d %d\n", face_id, t[0], t[1], t[2]);
+    for (auto& sg : b.segments) fprintf(stderr, "F%d s %d %d\n", face_id, sg.first, sg.second);
+  }
   return out;
 }
 
