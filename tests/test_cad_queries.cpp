@@ -269,6 +269,48 @@ TEST(CadModel, ThreadedQueriesMatchSerial) {
   }
 }
 
+// A solid of revolution of a B-spline profile: Geom_SurfaceOfRevolution faces evaluate through
+// an adaptor cache, so the model serialises them; results must still match the serial ones.
+TopoDS_Shape revolved_bspline() {
+  TColgp_Array1OfPnt poles(1, 4);
+  poles(1) = gp_Pnt(2, 0, 0);
+  poles(2) = gp_Pnt(3.5, 0, 1);
+  poles(3) = gp_Pnt(1.5, 0, 2);
+  poles(4) = gp_Pnt(2.5, 0, 3);
+  Handle(Geom_BezierCurve) c = new Geom_BezierCurve(poles);
+  BRepBuilderAPI_MakeWire w;
+  w.Add(BRepBuilderAPI_MakeEdge(c).Edge());
+  w.Add(BRepBuilderAPI_MakeEdge(gp_Pnt(2.5, 0, 3), gp_Pnt(0, 0, 3)).Edge());
+  w.Add(BRepBuilderAPI_MakeEdge(gp_Pnt(0, 0, 3), gp_Pnt(0, 0, 0)).Edge());
+  w.Add(BRepBuilderAPI_MakeEdge(gp_Pnt(0, 0, 0), gp_Pnt(2, 0, 0)).Edge());
+  const TopoDS_Face profile = BRepBuilderAPI_MakeFace(w.Wire(), Standard_True).Face();
+  return BRepPrimAPI_MakeRevol(profile, gp::OZ()).Shape();
+}
+
+TEST(CadModel, RevolvedSurfaceQueriesAreSerialisedAndAccurate) {
+  const CadModel m = model_of(revolved_bspline());
+  ASSERT_EQ(m.info.solids, 1);
+  int locked = 0;
+  for (const auto& d : m.occt->face_data) locked += d.lock != nullptr;
+  EXPECT_GE(locked, 1);
+  check_on_surface_projection(m, 1e-2);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-3.5, 3.5), Z(0.2, 2.8);
+  std::vector<Vector3d> pts(2000);
+  for (auto& p : pts) p = Vector3d(U(rng), U(rng), Z(rng));
+  for (int f = 1; f <= m.info.faces; ++f) {
+    std::vector<FacePoint> serial(pts.size()), threaded(pts.size());
+    for (size_t i = 0; i < pts.size(); ++i) serial[i] = project_to_face(m, f, pts[i]);
+    std::vector<std::thread> pool;
+    for (int k = 0; k < 4; ++k)
+      pool.emplace_back([&, k] {
+        for (size_t i = k; i < pts.size(); i += 4) threaded[i] = project_to_face(m, f, pts[i]);
+      });
+    for (auto& t : pool) t.join();
+    for (size_t i = 0; i < pts.size(); ++i) ASSERT_EQ(serial[i].point, threaded[i].point) << "face " << f;
+  }
+}
+
 TEST(CadModel, BadIdsThrow) {
   const CadModel m = model_of(cadtest::box(0, 0, 0, 1, 1, 1));
   EXPECT_THROW(face_point(m, 0, Vector2d::Zero()), Error);

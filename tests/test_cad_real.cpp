@@ -5,8 +5,11 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 
-#include "curvemesh/cad/cad.h"
+#include <BRepClass3d_SolidClassifier.hxx>
+
+#include "curvemesh/cad/occt_model.h"
 #include "curvemesh/core/error.h"
 
 using namespace curvemesh;
@@ -31,6 +34,54 @@ std::vector<std::string> corpus_files() {
 
 // Files that close only at a looser sewing tolerance (MANIFEST.md: hammer closes at 1e-4 x diag).
 double sew_tolerance_for(const std::string& name) { return name == "hammer_45f.iges" ? 1e-4 : 1e-6; }
+
+// On every face, a point offset along the normal projects back at the offset distance (with and
+// without a uv guess), and the normal points out of face_solids(face)[0]. Point classification is
+// unreliable on slivers and thin features, so a face fails the normal check only on definite
+// evidence (offset point inside and opposite point outside) with no sample classified correctly.
+void check_queries(const CadModel& m, const std::string& name) {
+  const double eps = 1e-4 * m.info.bbox_diagonal;
+  std::vector<std::unique_ptr<BRepClass3d_SolidClassifier>> classifiers;
+  for (int s = 1; s <= m.info.solids; ++s)
+    classifiers.push_back(std::make_unique<BRepClass3d_SolidClassifier>(m.occt->solids(s)));
+  int checked = 0, normals_confirmed = 0;
+  for (int f = 1; f <= m.info.faces; ++f) {
+    const auto& d = m.occt->face_data[f - 1];
+    std::vector<Eigen::Vector2d> samples;
+    for (Eigen::Index k = 0; k < d.seed_uv.rows() && samples.size() < 3; k += std::max<Eigen::Index>(1, d.seed_uv.rows() / 3)) {
+      const Eigen::Vector2d uv = d.seed_uv.row(k).transpose();
+      if (d.classifier->Perform(gp_Pnt2d(uv.x(), uv.y()), Standard_False) == TopAbs_IN) samples.push_back(uv);
+    }
+    if (samples.empty()) continue;
+    ++checked;
+    const Eigen::Vector2d uv = samples[0];
+    const Eigen::Vector3d x = face_point(m, f, uv), n = face_normal(m, f, uv);
+    const FacePoint fp = project_to_face(m, f, x + eps * n, &uv);
+    const FacePoint fp0 = project_to_face(m, f, x + eps * n);
+    EXPECT_NEAR(fp.distance, eps, 1e-3 * eps) << name << " face " << f << " (with guess)";
+    EXPECT_NEAR(fp0.distance, eps, 1e-3 * eps) << name << " face " << f << " (no guess)";
+    bool confirmed = false, reversed = false;
+    BRepClass3d_SolidClassifier& cls = *classifiers[face_solids(m, f)[0] - 1];
+    for (const Eigen::Vector2d& q : samples) {
+      for (double rel : {1e-6, 1e-5}) {
+        if (confirmed) break;
+        const Eigen::Vector3d y = face_point(m, f, q), nq = face_normal(m, f, q);
+        const double h = rel * m.info.bbox_diagonal;
+        const Eigen::Vector3d po = y + h * nq, pi = y - h * nq;
+        cls.Perform(gp_Pnt(po.x(), po.y(), po.z()), 1e-3 * h);
+        const TopAbs_State out = cls.State();
+        cls.Perform(gp_Pnt(pi.x(), pi.y(), pi.z()), 1e-3 * h);
+        const TopAbs_State in = cls.State();
+        confirmed = confirmed || (out == TopAbs_OUT && in == TopAbs_IN);
+        reversed = reversed || (out == TopAbs_IN && in == TopAbs_OUT);
+      }
+    }
+    normals_confirmed += confirmed;
+    EXPECT_FALSE(reversed && !confirmed) << name << " face " << f << ": normal points into solid " << face_solids(m, f)[0];
+  }
+  EXPECT_GT(checked, m.info.faces / 2) << name;
+  EXPECT_GE(normals_confirmed, 0.9 * checked) << name;
+}
 
 class CadReal : public ::testing::TestWithParam<std::string> {};
 
@@ -57,9 +108,11 @@ TEST_P(CadReal, Loads) {
   EXPECT_GT(m.info.volume, 0);
   EXPECT_EQ(m.info.free_edges, 0);
   EXPECT_GT(m.info.min_edge_length, 0);
+  const double load_seconds = clock.seconds();
+  check_queries(m, name);
   std::cout << "[cad-real] " << name << ": " << m.info.solids << " solids, " << m.info.faces << " faces, units "
-            << m.info.units << (m.info.sewn ? ", sewn" : "") << ", volume " << m.info.volume << ", "
-            << clock.seconds() << " s\n";
+            << m.info.units << (m.info.sewn ? ", sewn" : "") << ", volume " << m.info.volume << ", load "
+            << load_seconds << " s, queries " << clock.seconds() - load_seconds << " s\n";
 }
 
 INSTANTIATE_TEST_SUITE_P(Corpus, CadReal, ::testing::ValuesIn(corpus_files()),
