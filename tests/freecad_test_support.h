@@ -1,0 +1,91 @@
+// Test support for the tests that run real consumers of our files: FreeCAD's freecadcmd and
+// CalculiX's ccx. Both are optional test dependencies (scripts/install-deps.sh --test); tests
+// skip when they are missing.
+#pragma once
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli_support.h"
+
+namespace curvemesh::testing {
+
+/// Whether `program` is on PATH.
+inline bool have_program(const std::string& program) {
+  return run_command("command -v " + shell_quote(program) + " >/dev/null").exit_code == 0;
+}
+
+/// `env` prefix that keeps FreeCAD's config, cache and temp files inside `dir`/home (FreeCAD
+/// writes its config files on exit).
+inline std::string freecad_env(const std::string& dir) {
+  const std::string home = dir + "/home";
+  std::filesystem::create_directories(home + "/tmp");
+  const std::string q = shell_quote(home);
+  return "env HOME=" + q + " XDG_CONFIG_HOME=" + q + " XDG_DATA_HOME=" + q + " XDG_CACHE_HOME=" + q +
+         " TMPDIR=" + shell_quote(home + "/tmp") + " ";
+}
+
+/// Runs Python `script` inside freecadcmd (as `freecadcmd -c`, so an uncaught exception gives
+/// exit code 1) with the working directory `dir`. Output: stdout and stderr merged.
+inline CommandResult run_freecad(const std::string& dir, const std::string& script) {
+  const std::string path = dir + "/freecad_script.py";
+  { std::ofstream(path) << script; }
+  return run_command("cd " + shell_quote(dir) + " && " + freecad_env(dir) + "freecadcmd -c " +
+                     shell_quote("exec(open(" + std::string("'") + path + "').read())"));
+}
+
+/// The lines of `output` that start with `prefix` (prefix removed).
+inline std::vector<std::string> tagged_lines(const std::string& output, const std::string& prefix) {
+  std::vector<std::string> lines;
+  std::istringstream in(output);
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind(prefix, 0) == 0) lines.push_back(line.substr(prefix.size()));
+  return lines;
+}
+
+/// Runs CalculiX on `dir`/`job`.inp (one thread); output merged.
+inline CommandResult run_ccx(const std::string& dir, const std::string& job) {
+  return run_command("cd " + shell_quote(dir) + " && env OMP_NUM_THREADS=1 CCX_NPROC_EQUATION_SOLVER=1 ccx -i " +
+                     shell_quote(job));
+}
+
+/// Nodal displacements read from a ccx .dat file (*NODE PRINT ... U): one {node, ux, uy, uz}
+/// per line of every "displacements" block.
+struct NodeDisplacement {
+  int node = 0;
+  double u[3] = {0, 0, 0};
+};
+inline std::vector<NodeDisplacement> read_ccx_displacements(const std::string& dat_path) {
+  std::vector<NodeDisplacement> result;
+  std::ifstream in(dat_path);
+  std::string line;
+  bool in_block = false;
+  while (std::getline(in, line)) {
+    if (line.find("displacements") != std::string::npos) {
+      in_block = true;
+      continue;
+    }
+    if (!in_block) continue;
+    std::istringstream fields(line);
+    NodeDisplacement d;
+    if (fields >> d.node >> d.u[0] >> d.u[1] >> d.u[2]) {
+      result.push_back(d);
+    } else if (!result.empty() && line.find_first_not_of(" \t\r") != std::string::npos) {
+      in_block = false;  // the next block's header
+    }
+  }
+  return result;
+}
+
+/// Lower-cased copy, for case-insensitive searches in solver output.
+inline std::string lower(std::string text) {
+  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return text;
+}
+
+}  // namespace curvemesh::testing
