@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <array>
 #include <functional>
 #include <map>
@@ -103,6 +104,49 @@ inline TetMesh cube_mesh(int n) {
   return structured_mesh(
       n, [](int, int, int) { return true; }, [](const Eigen::RowVector3d& p) { return p; },
       [](const Eigen::RowVector3d&) { return 1; });
+}
+
+
+// A box [-1,1]^3 with a spherical void of radius `radius`: n^3 grid cells minus the central
+// (n/3)^3 block, the hole's cube mapped onto the sphere with layers graded by `grading`
+// (layer thickness grows like w^grading away from the sphere). Inner faces tagged 2, outer 1.
+inline TetMesh sphere_in_box(int n, double radius, double grading) {
+  const int lo = n / 3, hi = n - n / 3;
+  const double a = double(lo) / n;  // inner cube in [0,1] grid coordinates: [a, 1-a]
+  return structured_mesh(
+      n, [=](int i, int j, int k) { return !(i >= lo && i < hi && j >= lo && j < hi && k >= lo && k < hi); },
+      [=](const Eigen::RowVector3d& p) -> Eigen::RowVector3d {
+        const Eigen::RowVector3d q = 2 * p - Eigen::RowVector3d::Ones();
+        const double s = q.cwiseAbs().maxCoeff();
+        const double s0 = 1 - 2 * a;
+        const double w = (s - s0) / (1 - s0);
+        const Eigen::RowVector3d d = q.normalized();
+        return radius * d + std::pow(std::max(w, 0.0), grading) * (q / s - radius * d);
+      },
+      [=](const Eigen::RowVector3d& c) { return (c - Eigen::RowVector3d::Constant(0.5)).cwiseAbs().maxCoeff() < 0.45 ? 2 : 1; });
+}
+
+/// A box [-1,1]^3 with a cylindrical hole of radius `radius` along z (through the box), built as
+/// sphere_in_box but in the xy plane. Faces: 1 outer, 2 the hole.
+inline TetMesh cylinder_in_box(int n, double radius, double grading) {
+  const int lo = n / 3, hi = n - n / 3;
+  const double a = double(lo) / n;
+  return structured_mesh(
+      n, [=](int i, int j, int) { return !(i >= lo && i < hi && j >= lo && j < hi); },
+      [=](const Eigen::RowVector3d& p) -> Eigen::RowVector3d {
+        const Eigen::RowVector3d q = 2 * p - Eigen::RowVector3d::Ones();
+        const Eigen::Vector2d qxy(q.x(), q.y());
+        const double s = qxy.cwiseAbs().maxCoeff();
+        const double s0 = 1 - 2 * a;
+        const double w = (s - s0) / (1 - s0);
+        const Eigen::Vector2d d = qxy.normalized();
+        const Eigen::Vector2d xy = radius * d + std::pow(std::max(w, 0.0), grading) * (qxy / s - radius * d);
+        return Eigen::RowVector3d(xy.x(), xy.y(), q.z());
+      },
+      [=](const Eigen::RowVector3d& c) {
+        const double s = std::max(std::abs(c.x() - 0.5), std::abs(c.y() - 0.5));
+        return (s < 0.5 - a + 1e-9 && std::abs(c.z() - 0.5) < 0.5 - 1e-9) ? 2 : 1;
+      });
 }
 
 }  // namespace curvemesh::test

@@ -15,25 +15,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// A box [-1,1]^3 with a spherical void of radius `radius`: n^3 grid cells minus the central
-// (n/3)^3 block, the hole's cube mapped onto the sphere with layers graded by `grading`
-// (layer thickness grows like w^grading away from the sphere). Inner faces tagged 2, outer 1.
-TetMesh sphere_in_box(int n, double radius, double grading) {
-  const int lo = n / 3, hi = n - n / 3;
-  const double a = double(lo) / n;  // inner cube in [0,1] grid coordinates: [a, 1-a]
-  return test::structured_mesh(
-      n, [=](int i, int j, int k) { return !(i >= lo && i < hi && j >= lo && j < hi && k >= lo && k < hi); },
-      [=](const Eigen::RowVector3d& p) -> Eigen::RowVector3d {
-        const Eigen::RowVector3d q = 2 * p - Eigen::RowVector3d::Ones();
-        const double s = q.cwiseAbs().maxCoeff();
-        const double s0 = 1 - 2 * a;
-        const double w = (s - s0) / (1 - s0);
-        const Eigen::RowVector3d d = q.normalized();
-        return radius * d + std::pow(std::max(w, 0.0), grading) * (q / s - radius * d);
-      },
-      [=](const Eigen::RowVector3d& c) { return (c - Eigen::RowVector3d::Constant(0.5)).cwiseAbs().maxCoeff() < 0.45 ? 2 : 1; });
-}
-
 // Mid-node targets of the face-2 edges: the straight midpoint projected radially onto the sphere.
 BoundaryTargets sphere_targets(const TetMesh& mesh, double radius) {
   std::vector<std::array<int, 2>> edges;
@@ -103,7 +84,7 @@ int inverted_by_certify(const QuadraticTetMesh& m) {
 
 TEST(CurvingLoop, SphereInBoxElasticIsValidWhereBoundaryOnlyInverts) {
   const double radius = 0.5;
-  const TetMesh mesh = sphere_in_box(6, radius, 3.0);  // thin first layer around the void
+  const TetMesh mesh = test::sphere_in_box(6, radius, 3.0);  // thin first layer around the void
   const BoundaryTargets targets = sphere_targets(mesh, radius);
   ASSERT_GT(targets.edges.rows(), 0);
   CurvingOptions options;

@@ -167,6 +167,8 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
         theta = certified_step(net, x, u, options, &limiting);
       }
       report.theta_seconds += watch.seconds();
+      if (options.criterion == ThetaCriterion::paper && limiting >= 0) limiting /= 8;  // sub-tet -> tet
+      report.limiting_element = limiting;
       ++report.iterations;
       report.theta.push_back(theta);
       if (log.enabled(LogLevel::verbose)) {
@@ -182,6 +184,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
         report.stop_reason = "stalled";
         break;
       }
+
       x += theta * u;
       if (theta >= 1.0)
         for (int node : p.moving) x.row(node) = p.target.row(node);  // exactly on target
@@ -206,6 +209,12 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
        << " iterations, last theta " << (report.theta.empty() ? 0.0 : report.theta.back())
        << "): remaining boundary gap " << report.boundary_gap_max << " (" << report.boundary_gap_rel
        << " of the diagonal)";
+    if (report.limiting_element >= 0) {
+      bool all_fixed = true;
+      for (int k = 0; k < 10; ++k) all_fixed = all_fixed && p.fixed[net.tet_nodes(report.limiting_element, k)];
+      os << "; limited by element " << report.limiting_element
+         << (all_fixed ? " whose nodes are all on the boundary (the elasticity cannot help it: refine there)" : "");
+    }
     throw Error(Stage::curving, ExitCode::curving, os.str());
   }
   return result;

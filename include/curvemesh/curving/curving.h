@@ -74,6 +74,7 @@ struct CurvingReport {
   std::string stop_reason;        // "converged", "stalled", "max_iterations", "boundary_only"
   double min_sub_volume_initial = 0;  // ω_min
   double min_sub_volume_final = 0;    // smallest sub-tet volume of the final control net
+  int limiting_element = -1;         // tet that limited θ0 in the last iteration (-1: none)
   int free_dofs = 0;
   int sub_tets = 0;
   double seconds = 0;             // total wall time

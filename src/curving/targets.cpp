@@ -1,0 +1,178 @@
+#include "curvemesh/curving/targets.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <sstream>
+#include <vector>
+
+#include "curvemesh/core/error.h"
+#include "curvemesh/curving/control_net.h"
+#include "curving/parallel.h"
+
+namespace curvemesh {
+namespace {
+
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+struct Counters {
+  std::atomic<int> curve_projected{0}, face_parametric{0}, straight{0};
+};
+
+Vector3d vertex_xyz(const TetMesh& mesh, int v) { return mesh.vertices.row(v).transpose(); }
+
+// Curve parameter of vertex v on CAD edge `edge`.
+double vertex_t(const TetMesh& mesh, const CadModel& model, int edge, int v) {
+  const auto& on = mesh.vertex_on;
+  if (on.dim.size() > v && on.dim(v) == 1 && on.entity(v) == edge) return on.param(v, 0);
+  return project_to_edge(model, edge, vertex_xyz(mesh, v)).t;
+}
+
+Vector3d curve_target(const TetMesh& mesh, const CadModel& model, int edge, int a, int b, double jump,
+                      Counters& count) {
+  const Vector3d xa = vertex_xyz(mesh, a), xb = vertex_xyz(mesh, b), mid = 0.5 * (xa + xb);
+  const double limit = jump * (xb - xa).norm();
+  double ta = vertex_t(mesh, model, edge, a), tb = vertex_t(mesh, model, edge, b);
+  const Vector2d range = edge_range(model, edge);
+  const double length = range(1) - range(0);
+  const bool closed = (edge_point(model, edge, range(0)) - edge_point(model, edge, range(1))).norm() <=
+                      1e-9 * std::max(model.info.bbox_diagonal, 1e-300);
+  if (closed && std::abs(ta - tb) > 0.5 * length) (ta < tb ? ta : tb) += length;  // shorter arc
+  double tm = 0.5 * (ta + tb);
+  if (closed && tm > range(1)) tm -= length;
+  const Vector3d p = edge_point(model, edge, tm);
+  if ((p - mid).norm() <= limit) return p;
+  ++count.curve_projected;
+  const EdgePoint q = project_to_edge(model, edge, mid, &tm);
+  if ((q.point - mid).norm() <= limit) return q.point;
+  ++count.straight;
+  return mid;
+}
+
+// uv of vertex v on `face`, near `hint` when given (seams: the representative closest to it).
+bool vertex_uv(const TetMesh& mesh, const CadModel& model, int face, int v, const Vector2d* hint, Vector2d* uv) {
+  const auto& on = mesh.vertex_on;
+  const int dim = on.dim.size() > v ? on.dim(v) : 3;
+  if (dim == 2 && on.entity(v) == face) {
+    *uv = on.param.row(v).transpose();
+    return true;
+  }
+  if (dim == 1) {
+    try {
+      Vector2d best = edge_uv_on_face(model, on.entity(v), face, on.param(v, 0), 0);
+      if (hint) {
+        const Vector2d other = edge_uv_on_face(model, on.entity(v), face, on.param(v, 0), 1);
+        if ((other - *hint).norm() < (best - *hint).norm()) best = other;
+      }
+      *uv = best;
+      return true;
+    } catch (const Error&) {
+      // No pcurve of that edge on this face: project below.
+    }
+  }
+  const FacePoint fp = project_to_face(model, face, vertex_xyz(mesh, v), hint);
+  *uv = fp.uv;
+  return true;
+}
+
+Vector3d face_target(const TetMesh& mesh, const CadModel& model, int face, int a, int b, double jump,
+                     Counters& count) {
+  const Vector3d xa = vertex_xyz(mesh, a), xb = vertex_xyz(mesh, b), mid = 0.5 * (xa + xb);
+  const double limit = jump * (xb - xa).norm();
+  // Endpoint uvs. The second is taken near the first, so a seam crossing is unwrapped when the
+  // vertex lies on the seam edge or is projected with that hint.
+  Vector2d ua, ub;
+  vertex_uv(mesh, model, face, a, nullptr, &ua);
+  vertex_uv(mesh, model, face, b, &ua, &ub);
+  const Vector2d guess = 0.5 * (ua + ub);
+  auto accept = [&](const FacePoint& fp) { return (fp.point - mid).norm() <= limit; };
+  FacePoint best = project_to_face(model, face, mid, &guess);
+  if (accept(best)) return best.point;
+  const Vector2d* seeds[3] = {&ua, &ub, nullptr};
+  for (const Vector2d* seed : seeds) {
+    const FacePoint fp = project_to_face(model, face, mid, seed);
+    if (accept(fp)) return fp.point;
+  }
+  ++count.face_parametric;
+  // Poles: a vertex at a pole has an arbitrary u; the parametric midpoint then uses the other u.
+  for (const Vector2d& uv : {guess, Vector2d(ua(0), guess(1)), Vector2d(ub(0), guess(1))}) {
+    const Vector3d p = face_point(model, face, uv);
+    if ((p - mid).norm() <= limit) return p;
+  }
+  ++count.straight;
+  return mid;
+}
+
+}  // namespace
+
+BoundaryTargets compute_boundary_targets(const TetMesh& mesh, const CadModel& model, const TargetOptions& options,
+                                         const Log& log, TargetStats* stats) {
+  Stopwatch watch;
+  const MeshEdges all = mesh_edges(mesh.tets, mesh.boundary_triangles);
+  // Unique boundary edges (sorted by edge id), with one CAD face each.
+  std::vector<int> edge_face(all.edges.rows(), 0);
+  std::vector<int> edge_curve(all.edges.rows(), 0);
+  std::vector<int> ids;
+  for (Eigen::Index f = 0; f < mesh.boundary_triangles.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int e = all.tri_edges(f, k);
+      if (edge_face[e] == 0) {
+        edge_face[e] = mesh.boundary_face.size() > f ? mesh.boundary_face(f) : 0;
+        ids.push_back(e);
+      }
+    }
+  for (Eigen::Index s = 0; s < mesh.curve_segments.rows(); ++s) {
+    const int e = find_edge(all.edges, mesh.curve_segments(s, 0), mesh.curve_segments(s, 1));
+    if (e >= 0 && mesh.segment_curve.size() > s) edge_curve[e] = mesh.segment_curve(s);
+  }
+  std::sort(ids.begin(), ids.end());
+  const int n = static_cast<int>(ids.size());
+  for (int e : ids) {
+    CURVEMESH_VERIFY(edge_curve[e] > 0 || (edge_face[e] >= 1 && edge_face[e] <= model.info.faces), Stage::curving,
+                     ExitCode::curving, "boundary edge " << e << " has CAD face " << edge_face[e] << " out of range");
+    CURVEMESH_VERIFY(edge_curve[e] <= model.info.edges, Stage::curving, ExitCode::curving,
+                     "boundary edge " << e << " has CAD edge " << edge_curve[e] << " out of range");
+  }
+  BoundaryTargets out;
+  out.edges.resize(n, 2);
+  out.midpoints.resize(n, 3);
+  out.dim.resize(n);
+  out.entity.resize(n);
+  Counters count;
+  detail::parallel_chunks(n, options.threads, [&](long long begin, long long end) {
+    for (long long i = begin; i < end; ++i) {
+      const int e = ids[i];
+      const int a = all.edges(e, 0), b = all.edges(e, 1);
+      out.edges.row(i) << a, b;
+      if (edge_curve[e] > 0) {
+        out.dim(i) = 1;
+        out.entity(i) = edge_curve[e];
+        out.midpoints.row(i) = curve_target(mesh, model, edge_curve[e], a, b, options.jump_factor, count).transpose();
+      } else {
+        out.dim(i) = 2;
+        out.entity(i) = edge_face[e];
+        out.midpoints.row(i) = face_target(mesh, model, edge_face[e], a, b, options.jump_factor, count).transpose();
+      }
+    }
+  });
+  TargetStats s;
+  s.curve_edges = static_cast<int>((out.dim.array() == 1).count());
+  s.face_edges = n - s.curve_edges;
+  s.curve_projected = count.curve_projected;
+  s.face_parametric = count.face_parametric;
+  s.straight = count.straight;
+  if (stats) *stats = s;
+  std::ostringstream os;
+  os << "curving: targets for " << n << " boundary edges (" << s.curve_edges << " on CAD edges, " << s.face_edges
+     << " on faces; fallbacks: " << s.curve_projected << " curve projections, " << s.face_parametric
+     << " face uv midpoints, " << s.straight << " left straight) in " << watch.seconds() << " s";
+  log.verbose(os.str());
+  return out;
+}
+
+BoundaryTargets compute_boundary_targets(const TetMesh& mesh, const CadModel& model, const Log& log) {
+  return compute_boundary_targets(mesh, model, TargetOptions{}, log);
+}
+
+}  // namespace curvemesh
