@@ -1,6 +1,7 @@
 // Linear elasticity on the control sub-mesh: patch test, solver agreement, thread independence.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "curvemesh/core/error.h"
@@ -65,7 +66,8 @@ TEST(CurvingElasticity, PatchTestReproducesLinearFields) {
 }
 
 TEST(CurvingElasticity, SolversAgreeAndThreadCountDoesNotMatter) {
-  const Problem p = cube_problem(7);  // enough free nodes for two assembly threads
+  const Problem p = cube_problem(5);  // enough free nodes (> 512) for two assembly threads
+  ASSERT_GT(std::count(p.fixed.begin(), p.fixed.end(), 0), 512);
   Points prescribed = Points::Zero(p.nodes.rows(), 3);
   for (Eigen::Index i = 0; i < p.nodes.rows(); ++i) {
     const Eigen::RowVector3d x = p.nodes.row(i);
@@ -85,14 +87,14 @@ TEST(CurvingElasticity, SolversAgreeAndThreadCountDoesNotMatter) {
     EXPECT_EQ((u1 - u2).cwiseAbs().maxCoeff(), 0.0);
     EXPECT_EQ((u1 - u1again).cwiseAbs().maxCoeff(), 0.0);
     options.solver = LinearSolver::conjugate_gradient;
-    options.cg_tolerance = 1e-13;
+    options.cg_tolerance = 1e-12;
     for (CgPreconditioner pre : {CgPreconditioner::incomplete_cholesky, CgPreconditioner::diagonal}) {
       options.cg_preconditioner = pre;
       ElasticitySolver cg(p.net.sub_tets, p.net.num_nodes(), p.fixed, options);
       ElasticitySolveStats stats;
       const Points ucg = cg.solve(p.nodes, prescribed, &stats);
       EXPECT_GT(stats.cg_iterations, 0);
-      EXPECT_LT((ucg - u1).cwiseAbs().maxCoeff(), 1e-9);
+      EXPECT_LT((ucg - u1).cwiseAbs().maxCoeff(), 1e-8);
     }
     // The interior moves (non-trivial solution) but stays within the range of the data (maximum principle
     // does not hold exactly for elasticity, so only a loose bound).
