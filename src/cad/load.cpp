@@ -41,6 +41,11 @@ CadModel load_cad(const std::string& path, const CadOptions& options, const Log&
   seed.free_edges = closed.free_edges;
   seed.sewn = closed.sewn;
   CadModel model = make_cad_model(closed.solids, seed, options);
+  const int open_edges = cad_detail::count_free_edges(model.occt->shape);
+  if (open_edges > 0) {  // a solid of the file is not closed: keep it, but say so
+    model.info.free_edges += open_edges;
+    log.info("cad: warning: the solids have " + std::to_string(open_edges) + " free edges");
+  }
   std::ostringstream os;
   os << "cad: " << model.info.solids << (model.info.solids == 1 ? " solid, " : " solids, ") << model.info.faces
      << " faces, " << model.info.edges << " edges, units " << model.info.units

@@ -300,15 +300,25 @@ EdgePoint project_to_edge(const CadModel& model, int edge, const Vector3d& p, co
   }
 }
 
+[[noreturn]] static void rethrow(const Standard_Failure& e, const char* what, int id) {
+  throw Error(Stage::cad, ExitCode::meshing,
+              std::string("cad: ") + what + " " + std::to_string(id) + ": " + e.GetMessageString());
+}
+
 Vector3d face_point(const CadModel& model, int face, const Vector2d& uv) {
   const OcctFaceData& d = face_of(occt_of(model), face);
   MaybeLock lock(d.lock);
-  return E(d.surface->Value(uv.x(), uv.y()));
+  try {
+    return E(d.surface->Value(uv.x(), uv.y()));
+  } catch (const Standard_Failure& e) {
+    rethrow(e, "evaluation failed on face", face);
+  }
 }
 
 Vector3d face_normal(const CadModel& model, int face, const Vector2d& uv) {
   const OcctFaceData& d = face_of(occt_of(model), face);
   MaybeLock lock(d.lock);
+  try {
   gp_Pnt S;
   gp_Vec Su, Sv;
   d.surface->D1(uv.x(), uv.y(), S, Su, Sv);
@@ -327,6 +337,9 @@ Vector3d face_normal(const CadModel& model, int face, const Vector2d& uv) {
   }
   n.normalize();
   return d.orientation == TopAbs_REVERSED ? Vector3d(-n) : n;
+  } catch (const Standard_Failure& e) {
+    rethrow(e, "normal evaluation failed on face", face);
+  }
 }
 
 Vector3d edge_point(const CadModel& model, int edge, double t) {
@@ -334,7 +347,11 @@ Vector3d edge_point(const CadModel& model, int edge, double t) {
   const OcctEdgeData& d = edge_of(m, edge);
   if (d.curve.IsNull()) return project_edge_impl(m, edge, Vector3d::Zero(), &t).point;
   MaybeLock lock(d.lock);
-  return E(d.curve->Value(t));
+  try {
+    return E(d.curve->Value(t));
+  } catch (const Standard_Failure& e) {
+    rethrow(e, "evaluation failed on edge", edge);
+  }
 }
 
 Eigen::Vector2d edge_range(const CadModel& model, int edge) {

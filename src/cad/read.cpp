@@ -120,7 +120,12 @@ TopoDS_Shape transfer_iges(const std::string& path, Unit& unit) {
   IGESControl_Controller::Init();
   IGESControl_Reader reader;
   if (reader.ReadFile(path.c_str()) != IFSelect_RetDone) fail(path, "not a readable IGES file");
-  unit = unit_from_iges_flag(reader.IGESModel()->GlobalSection().UnitFlag());
+  const IGESData_GlobalSection& global = reader.IGESModel()->GlobalSection();
+  unit = unit_from_iges_flag(global.UnitFlag());
+  if (global.UnitFlag() == 3 && !global.UnitName().IsNull())  // unit given by name only
+    unit.name = lower(global.UnitName()->ToCString());
+  // OCCT's own factor (mm per file unit), so that scaling back undoes its conversion exactly.
+  if (global.UnitValue() > 0) unit.meters = global.UnitValue() * 1e-3;
   if (reader.NbRootsForTransfer() == 0) fail(path, "the IGES file holds no shape");
   reader.TransferRoots();
   if (reader.NbShapes() == 0) fail(path, "no shape could be transferred from the IGES file");
