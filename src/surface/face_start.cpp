@@ -94,8 +94,10 @@ double tri_length_excess(const FaceGeometry& geom, const FaceMesh& m, const Face
   const double h = size(centroid, xc);
   double worst = 0;
   for (int i = 0; i < 3; ++i)
-    if (!constrained[i])  // a long boundary segment is the edge discretisation's business
+    if (!constrained[i]) {  // a long boundary segment is the edge discretisation's business
       worst = std::max(worst, surface_edge_length(geom, m, t[i], t[(i + 1) % 3]) / h);
+      if (!straight_edge(geom, m, t[i], t[(i + 1) % 3])) worst = std::max(worst, 2.0);
+    }
   return worst;
 }
 
@@ -223,7 +225,7 @@ FaceMesh face_start_mesh(const OcctModel& m, int face_id, const FaceGeometry& ge
     }
     const size_t n_long = add.size();
     add_star_repairs(cdt_triangles(), out, add);
-    if (std::getenv("CM_DEBUG")) fprintf(stderr, "round %d: %zu long, %zu star\n", round, n_long, add.size() - n_long);
+    if (std::getenv("CM_DEBUG") && std::atoi(std::getenv("CM_DEBUG")) == face_id) fprintf(stderr, "round %d: %zu long, %zu star\n", round, n_long, add.size() - n_long);
     if (add.empty()) break;
     for (const Eigen::Vector2d& q : add) {
       CDT::Locate_type lt;
@@ -242,12 +244,24 @@ FaceMesh face_start_mesh(const OcctModel& m, int face_id, const FaceGeometry& ge
     if (inside[f->info().component])
       out.tris.push_back({f->vertex(0)->info().id, f->vertex(1)->info().id, f->vertex(2)->info().id});
   if (out.tris.empty()) fail(face_id, "no triangle inside the face's boundary");
-  if (std::getenv("CM_DEBUG")) {
+  if (std::getenv("CM_DEBUG") && std::atoi(std::getenv("CM_DEBUG")) == face_id) {
     for (size_t i = 0; i < out.uv.size(); ++i) fprintf(stderr, "F%d v%zu uv %g %g g %d\n", face_id, i, out.uv[i].x(), out.uv[i].y(), out.global[i]);
     for (auto& t : out.tris) fprintf(stderr, "F%d t %d %d %d\n", face_id, t[0], t[1], t[2]);
     for (auto& sg : b.segments) fprintf(stderr, "F%d s %d %d\n", face_id, sg.first, sg.second);
   }
   return out;
+}
+
+bool straight_edge(const FaceGeometry& geom, const FaceMesh& m, int a, int b) {
+  // Edges to a singular boundary point (pole, apex) are spirals in (u,v) but fine in 3D.
+  for (int v : {a, b})
+    if (m.global[v] >= 0) {
+      Eigen::Vector3d p, su, sv;
+      geom.d1(m.uv[v], p, su, sv);
+      if (su.norm() < 1e-6 * geom.scale.x() || sv.norm() < 1e-6 * geom.scale.y()) return true;
+    }
+  const double chord = (m.x[a] - m.x[b]).norm();
+  return surface_edge_length(geom, m, a, b) <= 1.08 * chord + 1e-300;
 }
 
 double surface_edge_length(const FaceGeometry& geom, const FaceMesh& m, int a, int b) {

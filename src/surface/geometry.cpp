@@ -1,5 +1,6 @@
 // Surface evaluation, curvature and size field of the surface mesher.
 #include <BRepTools.hxx>
+#include <TopoDS.hxx>
 #include <GeomAbs_SurfaceType.hxx>
 #include <gp_Pnt.hxx>
 #include <gp_Vec.hxx>
@@ -29,7 +30,9 @@ double curvature_size(double kappa, const SizeParams& p) {
   return std::clamp(h, p.min_size, p.size);
 }
 
-FaceGeometry::FaceGeometry(const TopoDS_Face& face) : face_(face), surf_(face) {
+FaceGeometry::FaceGeometry(const TopoDS_Face& face_any)
+    : face_(TopoDS::Face(face_any.Oriented(TopAbs_FORWARD))), surf_(face_) {
+  const TopoDS_Face& face = face_;
   planar = surf_.GetType() == GeomAbs_Plane;
   double u0, u1, v0, v1;
   BRepTools::UVBounds(face, u0, u1, v0, v1);

@@ -47,6 +47,11 @@ void mesh_one_face(const CadModel& model, int f, const sd::SizeParams& p, const 
   } catch (const Standard_Failure& e) {
     r.error = std::make_exception_ptr(Error(Stage::surface, ExitCode::meshing,
         "face " + std::to_string(f) + ": OpenCASCADE failure: " + e.GetMessageString()));
+  } catch (const Error&) {
+    r.error = std::current_exception();
+  } catch (const std::exception& e) {
+    r.error = std::make_exception_ptr(
+        Error(Stage::surface, ExitCode::meshing, "face " + std::to_string(f) + ": " + e.what()));
   } catch (...) {
     r.error = std::current_exception();
   }
@@ -88,7 +93,9 @@ void check_closed(const SurfaceMesh& s, const OcctModel& m) {
                   "face " + std::to_string(face) + ": the boundary of solid " + std::to_string(solid) +
                       " is not a closed oriented manifold at mesh edge (" + std::to_string(a) + "," +
                       std::to_string(b) + "): used " + std::to_string(n) + " time(s), twin " +
-                      std::to_string(it == directed.end() ? 0 : it->second));
+                      std::to_string(it == directed.end() ? 0 : it->second) + "; vertices on dim/entity " +
+                      std::to_string(s.vertex_on.dim(a)) + "/" + std::to_string(s.vertex_on.entity(a)) + ", " +
+                      std::to_string(s.vertex_on.dim(b)) + "/" + std::to_string(s.vertex_on.entity(b)));
     }
   }
 }

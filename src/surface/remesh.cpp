@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 
 #include "surface/surface_internal.h"
 
@@ -27,6 +29,8 @@ class Remesher {
   }
 
   void run(int iterations) {
+    std::vector<std::pair<int, int>> boundary_before, boundary_after;
+    boundary_edges(boundary_before);
     for (int it = 0; it < iterations; ++it) {
       split_long();
       collapse_short();
@@ -36,7 +40,24 @@ class Remesher {
     flip_all();
     relax();
     flip_all();
+    boundary_edges(boundary_after);
+    if (boundary_after != boundary_before)
+      throw std::runtime_error("remeshing changed the face boundary (" + std::to_string(boundary_before.size()) +
+                               " -> " + std::to_string(boundary_after.size()) + " boundary edges)");
     compact();
+  }
+
+  void boundary_edges(std::vector<std::pair<int, int>>& out) const {
+    out.clear();
+    for (size_t t = 0; t < m_.tris.size(); ++t) {
+      if (!alive_[t]) continue;
+      for (int i = 0; i < 3; ++i) {
+        const int a = m_.tris[t][i], b = m_.tris[t][(i + 1) % 3];
+        int tt[2];
+        if (edge_tris(a, b, tt) == 1) out.push_back({a, b});
+      }
+    }
+    std::sort(out.begin(), out.end());
   }
 
  private:
@@ -62,8 +83,16 @@ class Remesher {
     return orient(a, b, c) > 1e-12 * l2;
   }
   bool valid_uv(const Tri& t) const { return valid_uv(m_.uv[t[0]], m_.uv[t[1]], m_.uv[t[2]]); }
+  // Smallest 3D angle; negative when the 3D triangle faces away from the surface normal
+  // (a fold, e.g. a fan around a pole in the wrong order), so that every operation repairs it.
   double quality(const Tri& t) const {
-    return degenerate(t) ? M_PI : min_angle(m_.x[t[0]], m_.x[t[1]], m_.x[t[2]]);
+    if (degenerate(t)) return M_PI;
+    const Eigen::Vector3d n = (m_.x[t[1]] - m_.x[t[0]]).cross(m_.x[t[2]] - m_.x[t[0]]);
+    Eigen::Vector3d p, su, sv;
+    geom_.d1((m_.uv[t[0]] + m_.uv[t[1]] + m_.uv[t[2]]) / 3, p, su, sv);
+    const Eigen::Vector3d N = su.cross(sv);
+    const double a = min_angle(m_.x[t[0]], m_.x[t[1]], m_.x[t[2]]);
+    return n.dot(N) > 0.2 * n.norm() * N.norm() ? a : -1 + a;
   }
   double target(int a, int b) const { return 0.5 * (m_.h[a] + m_.h[b]); }
 
@@ -239,7 +268,9 @@ class Remesher {
       for (int w : T)
         if (w != b) {
           if ((m_.x[w] - m_.x[b]).norm() > 4.0 / 3.0 * 0.5 * (m_.h[w] + hb)) return false;
-          if (std::find(nb.begin(), nb.end(), w) == nb.end() && new_edge_forbidden(w, b)) return false;
+          if (std::find(nb.begin(), nb.end(), w) == nb.end() &&
+              (new_edge_forbidden(w, b) || !straight_edge(geom_, m_, w, b)))
+            return false;
         }
     }
     if (after < std::min(before, 0.35)) return false;
@@ -285,7 +316,7 @@ class Remesher {
     const double after = std::min(quality(n1), quality(n2));
     if (!(after > before + 1e-4)) return false;
     if (degenerate(n1) || degenerate(n2) || !valid_uv(n1) || !valid_uv(n2)) return false;
-    if (new_edge_forbidden(c, d)) return false;
+    if (new_edge_forbidden(c, d) || !straight_edge(geom_, m_, c, d)) return false;
     for (int w : neighbours(c)) if (w == d || (locked(d) && same_global(w, d))) return false;
     for (int w : neighbours(d)) if (locked(c) && same_global(w, c)) return false;
     m_.tris[t1] = n1;
@@ -314,6 +345,9 @@ class Remesher {
   }
   bool star_valid(int v) const {
     for (int t : vt_[v]) if (!valid_uv(m_.tris[t])) return false;
+    for (int t : vt_[v])
+      for (int w : m_.tris[t])
+        if (w != v && !straight_edge(geom_, m_, v, w)) return false;
     return true;
   }
 

@@ -137,6 +137,10 @@ void remesh_face(FaceMesh& mesh, const FaceGeometry& geom, const FaceSize& size,
 /// Length of the surface curve S(segment ab in uv), approximated through the uv midpoint.
 double surface_edge_length(const FaceGeometry& geom, const FaceMesh& m, int a, int b);
 
+/// False when the chord a-b is a poor image of its (u,v) segment (the surface curve is > 8% longer,
+/// e.g. an edge wrapping around a pole): such edges make 3D triangles overlap.
+bool straight_edge(const FaceGeometry& geom, const FaceMesh& m, int a, int b);
+
 /// Smallest angle (radians) of the 3D triangle.
 double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
