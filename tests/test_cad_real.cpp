@@ -6,9 +6,11 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <random>
 
 #include <BRepClass3d_SolidClassifier.hxx>
 
+#include "cad/uv_domain.h"
 #include "curvemesh/cad/occt_model.h"
 #include "curvemesh/core/error.h"
 
@@ -81,6 +83,23 @@ void check_queries(const CadModel& m, const std::string& name) {
   }
   EXPECT_GT(checked, m.info.faces / 2) << name;
   EXPECT_GE(normals_confirmed, 0.9 * checked) << name;
+  // The fast uv-domain test agrees with OCCT's face classifier wherever both are decided.
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> U(-0.05, 1.05);
+  int compared = 0, disagree = 0;
+  for (int f = 1; f <= m.info.faces; ++f) {
+    const auto& d = m.occt->face_data[f - 1];
+    for (int k = 0; k < 20; ++k) {
+      const Eigen::Vector2d uv(d.u0 + U(rng) * (d.u1 - d.u0), d.v0 + U(rng) * (d.v1 - d.v0));
+      const cad_detail::UvState ours = cad_detail::classify_uv(*d.domain, uv);
+      const TopAbs_State occt = d.classifier->Perform(gp_Pnt2d(uv.x(), uv.y()), Standard_False);
+      if (ours == cad_detail::UvState::unknown || occt == TopAbs_ON) continue;
+      ++compared;
+      disagree += (ours == cad_detail::UvState::in) != (occt == TopAbs_IN);
+    }
+  }
+  EXPECT_LE(disagree, compared / 1000) << name << ": " << disagree << " of " << compared << " uv classifications differ";
+  std::cout << "[cad-real] " << name << ": uv test vs FClass2d: " << disagree << " of " << compared << " differ\n";
 }
 
 class CadReal : public ::testing::TestWithParam<std::string> {};

@@ -29,11 +29,13 @@
 #include <TopTools_ListOfShape.hxx>
 #include <TopoDS.hxx>
 #include <TopoDS_Compound.hxx>
+#include <TopoDS_Iterator.hxx>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "cad/uv_domain.h"
 #include "curvemesh/cad/occt_model.h"
 #include "curvemesh/core/error.h"
 
@@ -73,6 +75,7 @@ OcctFaceData build_face_data(const TopoDS_Face& face_any, const TopTools_Indexed
   if (!surface_is_thread_safe(d.surface)) d.lock = std::make_shared<std::mutex>();
   const double tol_uv = 1e-9 * std::max({d.u1 - d.u0, d.v1 - d.v0, 1e-300});
   d.classifier = std::make_shared<BRepTopAdaptor_FClass2d>(face, tol_uv);
+  d.domain = std::make_shared<const cad_detail::UvDomain>(cad_detail::build_uv_domain(face));
   for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More(); ex.Next()) {
     const int id = edges.FindIndex(ex.Current());
     if (id > 0 && std::find(d.edges.begin(), d.edges.end(), id) == d.edges.end()) d.edges.push_back(id);
@@ -99,6 +102,8 @@ OcctFaceData build_face_data(const TopoDS_Face& face_any, const TopTools_Indexed
 OcctEdgeData build_edge_data(const TopoDS_Edge& edge) {
   OcctEdgeData d;
   BRep_Tool::Range(edge, d.t0, d.t1);
+  for (TopoDS_Iterator it(edge); it.More(); it.Next())  // degenerate edges: their vertex
+    d.box.extend(to_eigen(BRep_Tool::Pnt(TopoDS::Vertex(it.Value()))));
   if (BRep_Tool::Degenerated(edge)) return d;
   double f = 0, l = 0;
   d.curve = BRep_Tool::Curve(edge, f, l);
@@ -108,8 +113,16 @@ OcctEdgeData build_edge_data(const TopoDS_Edge& edge) {
   if (!curve_is_thread_safe(d.curve)) d.lock = std::make_shared<std::mutex>();
   const int n = 33;
   d.seed_xyz.resize(n, 3);
-  for (int i = 0; i < n; ++i)
+  double step = 0;
+  for (int i = 0; i < n; ++i) {
     d.seed_xyz.row(i) = to_eigen(d.curve->Value(d.t0 + (d.t1 - d.t0) * i / (n - 1))).transpose();
+    d.box.extend(d.seed_xyz.row(i).transpose());
+    if (i > 0) step = std::max(step, (d.seed_xyz.row(i) - d.seed_xyz.row(i - 1)).norm());
+  }
+  // Between samples the curve strays from the chord by less than the chord (generous margin).
+  const double margin = step + BRep_Tool::Tolerance(edge);
+  d.box.min().array() -= margin;
+  d.box.max().array() += margin;
   return d;
 }
 

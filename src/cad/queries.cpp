@@ -18,6 +18,7 @@
 #include <cmath>
 #include <limits>
 
+#include "cad/uv_domain.h"
 #include "curvemesh/cad/occt_model.h"
 #include "curvemesh/core/error.h"
 
@@ -73,7 +74,9 @@ Vector2d fit_uv(const OcctFaceData& d, const Vector2d& uv) {
 }
 
 bool on_face(const OcctFaceData& d, const Vector2d& uv) {
-  return d.classifier->Perform(gp_Pnt2d(uv.x(), uv.y()), Standard_False) != TopAbs_OUT;
+  const cad_detail::UvState s = cad_detail::classify_uv(*d.domain, uv);
+  if (s != cad_detail::UvState::unknown) return s == cad_detail::UvState::in;
+  return d.classifier->Perform(gp_Pnt2d(uv.x(), uv.y()), Standard_False) != TopAbs_OUT;  // rare, slow
 }
 
 int nearest_seed(const Eigen::Matrix<double, Eigen::Dynamic, 3>& seeds, const Vector3d& p) {
@@ -235,34 +238,52 @@ Vector2d pcurve_value(const OcctModel& m, int edge, int face, double t, int side
   return {uv.X(), uv.Y()};
 }
 
-// Slow path: the local minimum is off the trimmed face, or Newton did not converge.
-FacePoint project_face_global(const OcctModel& m, int face, const Vector3d& p, const FacePoint& local) {
+// Nearest point of the face boundary, with its uv from the pcurve side nearest to `uv_near`.
+// Edges are visited by the distance to their bounding box, and skipped once it exceeds the best.
+FacePoint project_face_boundary(const OcctModel& m, int face, const Vector3d& p, const Vector2d& uv_near) {
   const OcctFaceData& d = m.face_data[face - 1];
+  std::vector<std::pair<double, int>> order;
+  order.reserve(d.edges.size());
+  for (int e : d.edges) order.emplace_back(m.edge_data[e - 1].box.exteriorDistance(p), e);
+  std::sort(order.begin(), order.end());
   FacePoint best;
   best.distance = std::numeric_limits<double>::infinity();
-  {
-    MaybeLock lock(d.lock);
-    GeomAPI_ProjectPointOnSurf proj(G(p), d.surface, d.u0, d.u1, d.v0, d.v1);
-    for (int i = 1; i <= proj.NbPoints(); ++i) {
-      double u = 0, v = 0;
-      proj.Parameters(i, u, v);
-      const Vector2d uv = fit_uv(d, {u, v});
-      if (proj.Distance(i) < best.distance && on_face(d, uv)) best = {E(proj.Point(i)), uv, proj.Distance(i)};
+  int best_edge = 0;
+  double best_t = 0;
+  for (const auto& [bound, e] : order) {
+    if (bound >= best.distance) break;
+    const EdgePoint ep = project_edge_impl(m, e, p, nullptr);
+    if (ep.distance < best.distance) {
+      best.distance = ep.distance;
+      best_edge = e;
+      best_t = ep.t;
     }
   }
-  // Nearest point of the face boundary, with its uv from the pcurve nearest to the local result.
-  for (int e : d.edges) {
-    const EdgePoint ep = project_edge_impl(m, e, p, nullptr);
-    if (ep.distance >= best.distance) continue;
-    Vector2d uv = pcurve_value(m, e, face, ep.t, 0);
-    const Vector2d uv1 = pcurve_value(m, e, face, ep.t, 1);
-    if ((uv1 - local.uv).norm() < (uv - local.uv).norm()) uv = uv1;
-    uv = fit_uv(d, uv);
-    MaybeLock lock(d.lock);
-    const Vector3d x = E(d.surface->Value(uv.x(), uv.y()));
-    best = {x, uv, (x - p).norm()};
+  if (best_edge == 0) return best;
+  Vector2d uv = pcurve_value(m, best_edge, face, best_t, 0);
+  const Vector2d uv1 = pcurve_value(m, best_edge, face, best_t, 1);
+  if ((uv1 - uv_near).norm() < (uv - uv_near).norm()) uv = uv1;
+  uv = fit_uv(d, uv);
+  MaybeLock lock(d.lock);
+  best.uv = uv;
+  best.point = E(d.surface->Value(uv.x(), uv.y()));
+  best.distance = (best.point - p).norm();
+  return best;
+}
+
+// Global search (Extrema) over the face, keeping solutions on the trimmed face.
+FacePoint project_face_extrema(const OcctFaceData& d, const Vector3d& p) {
+  FacePoint best;
+  best.distance = std::numeric_limits<double>::infinity();
+  MaybeLock lock(d.lock);
+  GeomAPI_ProjectPointOnSurf proj(G(p), d.surface, d.u0, d.u1, d.v0, d.v1);
+  for (int i = 1; i <= proj.NbPoints(); ++i) {
+    double u = 0, v = 0;
+    proj.Parameters(i, u, v);
+    const Vector2d uv = fit_uv(d, {u, v});
+    if (proj.Distance(i) < best.distance && on_face(d, uv)) best = {E(proj.Point(i)), uv, proj.Distance(i)};
   }
-  return std::isfinite(best.distance) ? best : local;
+  return best;
 }
 
 }  // namespace
@@ -272,19 +293,31 @@ FacePoint project_to_face(const CadModel& model, int face, const Vector3d& p, co
   const OcctFaceData& d = face_of(m, face);
   try {
     const double tol = 1e-13 * m.diagonal;
-    SurfaceLocal local;
+    // Fast path: Newton from the guess, then from the nearest interior sample.
+    SurfaceLocal from_guess, from_seed;
+    bool seed_in = false;
     {
       MaybeLock lock(d.lock);
       if (uv_guess) {
-        local = newton_face(d, p, *uv_guess, tol);
-        if (local.converged && on_face(d, local.fp.uv)) return local.fp;
+        from_guess = newton_face(d, p, *uv_guess, tol);
+        if (from_guess.converged && on_face(d, from_guess.fp.uv)) return from_guess.fp;
       }
       const Vector2d seed = d.seed_uv.row(nearest_seed(d.seed_xyz, p)).transpose();
-      SurfaceLocal from_seed = newton_face(d, p, seed, tol);
-      if (!uv_guess || from_seed.fp.distance < local.fp.distance) local = from_seed;
-      if (local.converged && on_face(d, local.fp.uv)) return local.fp;
+      from_seed = newton_face(d, p, seed, tol);
+      seed_in = from_seed.converged && on_face(d, from_seed.fp.uv);
+      if (seed_in && !uv_guess) return from_seed.fp;
     }
-    return project_face_global(m, face, p, local.fp);
+    // The local minimum is off the trimmed face: the nearest point is on the boundary, or at
+    // another interior minimum (the sample's), or somewhere only a global search finds.
+    const FacePoint& near = uv_guess ? from_guess.fp : from_seed.fp;
+    FacePoint best = project_face_boundary(m, face, p, near.uv);
+    if (seed_in && from_seed.fp.distance < best.distance) best = from_seed.fp;
+    const bool any_converged = from_seed.converged || (uv_guess && from_guess.converged);
+    if (!any_converged || !std::isfinite(best.distance)) {
+      const FacePoint global = project_face_extrema(d, p);
+      if (global.distance < best.distance) best = global;
+    }
+    return std::isfinite(best.distance) ? best : near;
   } catch (const Standard_Failure& e) {
     throw Error(Stage::cad, ExitCode::meshing,
                 "cad: projection onto face " + std::to_string(face) + " failed: " + e.GetMessageString());

@@ -10,6 +10,7 @@
 #include <TopoDS_Shape.hxx>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 #include <map>
 #include <memory>
@@ -22,6 +23,10 @@
 
 namespace curvemesh {
 
+namespace cad_detail {
+struct UvDomain;  // polygonised trimming loops (src/cad/uv_domain.h)
+}
+
 /// Per-face query data, built once by make_cad_model and only read afterwards.
 struct OcctFaceData {
   Handle(Geom_Surface) surface;                 // BRep_Tool::Surface (location applied)
@@ -29,6 +34,7 @@ struct OcctFaceData {
   double u0 = 0, u1 = 0, v0 = 0, v1 = 0;        // BRepTools::UVBounds of the face
   double u_period = 0, v_period = 0;            // > 0 when the surface is periodic in u / v
   std::shared_ptr<BRepTopAdaptor_FClass2d> classifier;  // trimmed-domain test (const use only)
+  std::shared_ptr<const cad_detail::UvDomain> domain;   // fast trimmed-domain test used by queries
   Eigen::Matrix<double, Eigen::Dynamic, 2> seed_uv;     // #seeds x 2, samples inside the face
   Eigen::Matrix<double, Eigen::Dynamic, 3> seed_xyz;    // #seeds x 3, their surface points
   std::vector<int> edges;                       // ids of the edges bounding the face
@@ -43,6 +49,7 @@ struct OcctEdgeData {
   double t0 = 0, t1 = 0;                        // BRep_Tool::Range
   double period = 0;                            // > 0 when the curve is periodic and the edge closed
   Eigen::Matrix<double, Eigen::Dynamic, 3> seed_xyz;  // samples at t0 + (t1-t0) i/(n-1)
+  Eigen::AlignedBox3d box;                      // contains the whole edge (samples + sag margin)
   std::shared_ptr<std::mutex> lock;             // as OcctFaceData::lock, for offset curves
 };
 
