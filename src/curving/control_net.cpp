@@ -119,18 +119,6 @@ Points straight_control_points(const Points& vertices, const Segments& edges) {
   return out;
 }
 
-double tet_volume(const Eigen::RowVector3d& a, const Eigen::RowVector3d& b, const Eigen::RowVector3d& c,
-                  const Eigen::RowVector3d& d) {
-  return (b - a).cross(c - a).dot(d - a) / 6.0;
-}
-
-Eigen::VectorXd tet_volumes(const Points& points, const Tets& tets) {
-  Eigen::VectorXd v(tets.rows());
-  for (Eigen::Index t = 0; t < tets.rows(); ++t)
-    v(t) = tet_volume(points.row(tets(t, 0)), points.row(tets(t, 1)), points.row(tets(t, 2)), points.row(tets(t, 3)));
-  return v;
-}
-
 Eigen::Matrix<int, 8, 4, Eigen::RowMajor> local_sub_tets(int diagonal) {
   Eigen::Matrix<int, 8, 4, Eigen::RowMajor> s;
   // Corner tet at corner i: (i, m_ij, m_ik, m_il).

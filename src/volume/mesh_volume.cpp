@@ -173,7 +173,7 @@ TetMesh mesh_volume(const SurfaceMesh& surface, const std::vector<std::vector<in
       if (tets(t, j) < 0 || tets(t, j) >= np || nbr(t, j) < -1 || nbr(t, j) >= nt)
         fail("TetGen returned an out-of-range index");
     auto vol = [&] {
-      return signed_tet_volume(pts.row(tets(t, 0)), pts.row(tets(t, 1)), pts.row(tets(t, 2)),
+      return tet_volume(pts.row(tets(t, 0)), pts.row(tets(t, 1)), pts.row(tets(t, 2)),
                                pts.row(tets(t, 3)));
     };
     if (vol() < 0) {

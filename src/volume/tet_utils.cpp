@@ -9,14 +9,6 @@
 
 namespace curvemesh {
 
-Eigen::VectorXd tet_volumes(const Points& v, const Tets& tets) {
-  Eigen::VectorXd vol(tets.rows());
-  for (Eigen::Index t = 0; t < tets.rows(); ++t)
-    vol(t) = signed_tet_volume(v.row(tets(t, 0)), v.row(tets(t, 1)), v.row(tets(t, 2)),
-                               v.row(tets(t, 3)));
-  return vol;
-}
-
 double mesh_volume_sum(const Points& vertices, const Tets& tets) {
   return tet_volumes(vertices, tets).sum();
 }

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "curvemesh/core/geometry.h"
 #include "curvemesh/core/mesh.h"
 
 namespace curvemesh {
@@ -70,12 +71,5 @@ ControlNet build_control_net(const TetMesh& mesh);  // straight control points
 Eigen::Matrix<int, 8, 4, Eigen::RowMajor> local_sub_tets(int diagonal);
 /// Local sub-triangles of a 6-node triangle: 3 corner triangles then the middle one.
 Eigen::Matrix<int, 4, 3, Eigen::RowMajor> local_sub_tris();
-
-/// Signed volume of tet (a, b, c, d): ((b-a) x (c-a)) . (d-a) / 6.
-double tet_volume(const Eigen::RowVector3d& a, const Eigen::RowVector3d& b, const Eigen::RowVector3d& c,
-                  const Eigen::RowVector3d& d);
-
-/// Signed volumes of all rows of `tets` over `points` (#T).
-Eigen::VectorXd tet_volumes(const Points& points, const Tets& tets);
 
 }  // namespace curvemesh

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "curvemesh/cad/cad.h"
+#include "curvemesh/core/error.h"
 #include "curvemesh/core/log.h"
 #include "curvemesh/core/mesh.h"
 #include "curvemesh/curving/curving.h"

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "curvemesh/core/log.h"
+#include "curvemesh/core/geometry.h"  // tet_volume, tet_volumes
 #include "curvemesh/core/mesh.h"
 
 namespace curvemesh {
@@ -70,9 +71,6 @@ std::string tetgen_switches(const VolumeOptions& options);
 /// TetGen and _exit()s).
 TetMesh mesh_volume(const SurfaceMesh& surface, const std::vector<std::vector<int>>& face_solids,
                     const VolumeOptions& options, const Log& log);
-
-/// Signed volume of every tet: ((x1-x0) x (x2-x0)) . (x3-x0) / 6. Returns #T. Indices must be valid.
-Eigen::VectorXd tet_volumes(const Points& vertices, const Tets& tets);
 
 /// Sum of the signed tet volumes (the enclosed volume for a positively oriented mesh).
 double mesh_volume_sum(const Points& vertices, const Tets& tets);

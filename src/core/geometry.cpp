@@ -1,0 +1,15 @@
+#include "curvemesh/core/geometry.h"
+
+#include <Eigen/Geometry>
+
+namespace curvemesh {
+
+Eigen::VectorXd tet_volumes(const Points& points, const Tets& tets) {
+  Eigen::VectorXd volumes(tets.rows());
+  for (Eigen::Index t = 0; t < tets.rows(); ++t)
+    volumes(t) = tet_volume(points.row(tets(t, 0)), points.row(tets(t, 1)), points.row(tets(t, 2)),
+                            points.row(tets(t, 3)));
+  return volumes;
+}
+
+}  // namespace curvemesh
