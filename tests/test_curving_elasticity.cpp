@@ -88,13 +88,20 @@ TEST(CurvingElasticity, SolversAgreeAndThreadCountDoesNotMatter) {
     EXPECT_EQ((u1 - u1again).cwiseAbs().maxCoeff(), 0.0);
     options.solver = LinearSolver::conjugate_gradient;
     options.cg_tolerance = 1e-12;
-    for (CgPreconditioner pre : {CgPreconditioner::incomplete_cholesky, CgPreconditioner::diagonal}) {
+    for (CgPreconditioner pre :
+         {CgPreconditioner::block_jacobi, CgPreconditioner::incomplete_cholesky, CgPreconditioner::diagonal}) {
       options.cg_preconditioner = pre;
       ElasticitySolver cg(p.net.sub_tets, p.net.num_nodes(), p.fixed, options);
       ElasticitySolveStats stats;
       const Points ucg = cg.solve(p.nodes, prescribed, &stats);
       EXPECT_GT(stats.cg_iterations, 0);
       EXPECT_LT((ucg - u1).cwiseAbs().maxCoeff(), 1e-8);
+      if (pre == CgPreconditioner::block_jacobi) {
+        ElasticityOptions one_thread = options;
+        one_thread.threads = 1;
+        ElasticitySolver cg1(p.net.sub_tets, p.net.num_nodes(), p.fixed, one_thread);
+        EXPECT_EQ((cg1.solve(p.nodes, prescribed) - ucg).cwiseAbs().maxCoeff(), 0.0);
+      }
     }
     // The interior moves (non-trivial solution) but stays within the range of the data (maximum principle
     // does not hold exactly for elasticity, so only a loose bound).

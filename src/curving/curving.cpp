@@ -142,6 +142,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     report.free_dofs = elastic.free_dofs();
     double level = options.alpha * report.min_sub_volume_initial;
     Points g = Points::Zero(x.rows(), 3);
+    Points previous;
     report.stop_reason = "max_iterations";
     for (;;) {
       const double gap = max_gap(x, p);
@@ -154,7 +155,8 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       for (int node : p.moving) g.row(node) = p.target.row(node) - x.row(node);
       Stopwatch watch;
       ElasticitySolveStats stats;
-      const Points u = elastic.solve(x, g, &stats);
+      // The remaining boundary data is (1 - θ) times the previous one: so is a good first guess.
+      const Points u = elastic.solve(x, g, &stats, previous.rows() ? &previous : nullptr);
       report.solve_seconds += watch.seconds();
       watch = Stopwatch();
       int limiting = -1;
@@ -176,7 +178,8 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
         os << "curving: iteration " << report.iterations << " theta=" << theta << " gap=" << gap
            << " (rel " << gap / std::max(report.diagonal, 1e-300) << ") solve=" << stats.assembly_seconds << "+"
            << stats.factor_seconds << "+" << stats.solve_seconds << "s"
-           << (stats.used_cholmod ? " cholmod" : " cg") << (limiting >= 0 ? " limited by element " : "")
+           << (stats.used_cholmod ? " cholmod" : " cg") << (stats.used_cholmod ? "" : " iterations=")
+           << (stats.used_cholmod ? std::string() : std::to_string(stats.cg_iterations)) << (limiting >= 0 ? " limited by element " : "")
            << (limiting >= 0 ? std::to_string(limiting) : std::string());
         log.verbose(os.str());
       }
@@ -186,6 +189,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       }
 
       x += theta * u;
+      previous = (1.0 - theta) * u;
       if (theta >= 1.0)
         for (int node : p.moving) x.row(node) = p.target.row(node);  // exactly on target
     }

@@ -192,7 +192,88 @@ ElasticitySolver::~ElasticitySolver() = default;
 
 int ElasticitySolver::free_dofs() const { return 3 * static_cast<int>(impl_->free_nodes.size()); }
 
-Points ElasticitySolver::solve(const Points& nodes, const Points& prescribed, ElasticitySolveStats* stats) {
+namespace {
+
+// Preconditioned CG with 3x3 block-Jacobi on a full symmetric column-major matrix whose free node
+// f owns columns 3f..3f+2 (the diagonal block is at neighbour rank `diag_rank[f]`). Each output
+// entry is computed by one thread in a fixed order and the dot products are reduced per fixed
+// chunk, so the result does not depend on the thread count.
+int block_jacobi_cg(const SparseMatrix& a, const std::vector<int>& diag_pos, const Eigen::VectorXd& b,
+                    Eigen::VectorXd& x, double tolerance, int max_iterations, int threads, double* error) {
+  const Eigen::Index n = a.cols(), nodes = n / 3;
+  std::vector<Eigen::Matrix3d> inv(nodes);
+  const int* outer = a.outerIndexPtr();
+  const double* val = a.valuePtr();
+  for (Eigen::Index f = 0; f < nodes; ++f) {
+    Eigen::Matrix3d d;
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) d(r, c) = val[outer[3 * f + c] + diag_pos[f] + r];
+    inv[f] = d.inverse();
+  }
+  const int* inner = a.innerIndexPtr();
+  auto matvec = [&](const Eigen::VectorXd& v, Eigen::VectorXd& y) {
+    detail::parallel_chunks(n, threads, [&](long long lo, long long hi) {
+      for (long long j = lo; j < hi; ++j) {
+        double sum = 0;
+        for (int k = outer[j]; k < outer[j + 1]; ++k) sum += val[k] * v[inner[k]];
+        y[j] = sum;
+      }
+    });
+  };
+  // Dot products: fixed 64 chunks, summed in order.
+  auto dot = [&](const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
+    constexpr int kChunks = 64;
+    double part[kChunks];
+    detail::parallel_chunks(kChunks, threads, [&](long long lo, long long hi) {
+      for (long long c = lo; c < hi; ++c) {
+        const Eigen::Index s = n * c / kChunks, e = n * (c + 1) / kChunks;
+        part[c] = u.segment(s, e - s).dot(v.segment(s, e - s));
+      }
+    });
+    double sum = 0;
+    for (double p : part) sum += p;
+    return sum;
+  };
+  auto precondition = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) {
+    detail::parallel_chunks(nodes, threads, [&](long long lo, long long hi) {
+      for (long long f = lo; f < hi; ++f) z.segment<3>(3 * f) = inv[f] * r.segment<3>(3 * f);
+    });
+  };
+  Eigen::VectorXd r(n), z(n), p(n), q(n);
+  matvec(x, q);
+  r = b - q;
+  const double bnorm = std::sqrt(dot(b, b));
+  if (bnorm == 0) {
+    x.setZero();
+    *error = 0;
+    return 0;
+  }
+  precondition(r, z);
+  p = z;
+  double rz = dot(r, z);
+  int it = 0;
+  double res = std::sqrt(dot(r, r)) / bnorm;
+  while (res > tolerance && it < max_iterations) {
+    matvec(p, q);
+    const double alpha = rz / dot(p, q);
+    x += alpha * p;
+    r -= alpha * q;
+    res = std::sqrt(dot(r, r)) / bnorm;
+    ++it;
+    if (res <= tolerance) break;
+    precondition(r, z);
+    const double rz_new = dot(r, z);
+    p = z + (rz_new / rz) * p;
+    rz = rz_new;
+  }
+  *error = res;
+  return it;
+}
+
+}  // namespace
+
+Points ElasticitySolver::solve(const Points& nodes, const Points& prescribed, ElasticitySolveStats* stats,
+                               const Points* guess) {
   Impl& s = *impl_;
   CURVEMESH_VERIFY(nodes.rows() == s.num_nodes && prescribed.rows() == s.num_nodes, Stage::curving,
                    ExitCode::curving, "elasticity: node arrays do not match the mesh");
@@ -227,6 +308,22 @@ Points ElasticitySolver::solve(const Points& nodes, const Points& prescribed, El
     watch = Stopwatch();
     x = s.cholmod->solve(rhs);
     local.solve_seconds = watch.seconds();
+  } else if (s.options.cg_preconditioner == CgPreconditioner::block_jacobi) {
+    watch = Stopwatch();
+    x.setZero(rhs.size());
+    if (guess)
+      for (size_t f = 0; f < s.free_nodes.size(); ++f) x.segment<3>(3 * f) = guess->row(s.free_nodes[f]).transpose();
+    std::vector<int> diag_pos(s.free_nodes.size());
+    for (size_t f = 0; f < s.free_nodes.size(); ++f) {
+      const int* nbf = s.nb.data() + s.nb_start[f];
+      const int deg = s.nb_start[f + 1] - s.nb_start[f];
+      diag_pos[f] = 3 * static_cast<int>(std::lower_bound(nbf, nbf + deg, static_cast<int>(f)) - nbf);
+    }
+    local.cg_iterations = block_jacobi_cg(s.matrix, diag_pos, rhs, x, s.options.cg_tolerance,
+                                          s.options.cg_max_iterations, s.options.threads, &local.cg_error);
+    local.solve_seconds = watch.seconds();
+    CURVEMESH_VERIFY(local.cg_error <= s.options.cg_tolerance || local.cg_error < 1e-3, Stage::curving,
+                     ExitCode::curving, "elasticity: CG did not converge (residual " << local.cg_error << ")");
   } else if (s.options.cg_preconditioner == CgPreconditioner::incomplete_cholesky) {
     watch = Stopwatch();
     Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower | Eigen::Upper,

@@ -21,17 +21,21 @@ enum class Stiffness { uniform, inverse_volume };
 /// automatic: cholmod up to `cholmod_max_dofs` free DOFs, conjugate_gradient above.
 enum class LinearSolver { automatic, cholmod, conjugate_gradient };
 
-/// Preconditioner of conjugate_gradient.
-enum class CgPreconditioner { incomplete_cholesky, diagonal };
+/// Preconditioner of conjugate_gradient. block_jacobi (3x3 node blocks) runs in our own
+/// threaded, deterministic PCG; the other two use Eigen's (single-threaded) ConjugateGradient.
+enum class CgPreconditioner { block_jacobi, incomplete_cholesky, diagonal };
 
 struct ElasticityOptions {
   double young = 1.0;    // E (any positive value: with pure Dirichlet data only ratios matter)
   double poisson = 0.3;  // ν in [0, 0.5); larger ν couples the components more (less compressible)
   Stiffness stiffness = Stiffness::inverse_volume;
   LinearSolver solver = LinearSolver::automatic;
-  int cholmod_max_dofs = 1500000;
-  CgPreconditioner cg_preconditioner = CgPreconditioner::incomplete_cholesky;
-  double cg_tolerance = 1e-10;  // relative residual |r| / |b| for conjugate_gradient
+  int cholmod_max_dofs = 3000;  // measured: CG wins from ~5k DOFs on (reference BLAS)
+  CgPreconditioner cg_preconditioner = CgPreconditioner::block_jacobi;
+  /// Relative residual |r| / |b| for conjugate_gradient. The displacement only has to be a smooth
+  /// extension of the boundary data (the θ step checks validity exactly and the boundary nodes are
+  /// prescribed, not solved), so a loose tolerance is enough.
+  double cg_tolerance = 1e-6;
   int cg_max_iterations = 5000;
   int threads = 0;  // assembly threads; 0 = hardware concurrency. Results do not depend on it.
 };
@@ -65,7 +69,9 @@ class ElasticitySolver {
   /// Displacement (#N by 3) of the nodes at positions `nodes` (#N by 3) whose fixed rows equal
   /// `prescribed` (#N by 3, other rows ignored). Throws Error(Stage::curving) if a tet has
   /// non-positive volume or the solver fails.
-  Points solve(const Points& nodes, const Points& prescribed, ElasticitySolveStats* stats = nullptr);
+  /// `guess` (optional, #N by 3): initial displacement of the free nodes for conjugate_gradient.
+  Points solve(const Points& nodes, const Points& prescribed, ElasticitySolveStats* stats = nullptr,
+               const Points* guess = nullptr);
 
   int free_dofs() const;
 
