@@ -12,6 +12,7 @@
 #include <gp_Ax2.hxx>
 
 #include "curvemesh/core/error.h"
+#include <cstdio>
 
 using namespace curvemesh;
 using surface_checks::check_surface;
@@ -34,7 +35,13 @@ SurfaceMesh mesh(const CadModel& m, double rel_size) {
   return mesh_surface(m, o, silent_log());
 }
 
-void expect_quality(const surface_checks::Report& r, double min_deg, double pct20) {
+void expect_quality(const surface_checks::Report& r, double min_deg, double pct20, const SurfaceMesh* s = nullptr) {
+  if (s && r.q.worst_triangle >= 0) {
+    for (int i = 0; i < 3; ++i) {
+      const int v = s->triangles(r.q.worst_triangle, i);
+      std::printf("worst v%d dim %d ent %d x %g %g %g\n", v, s->vertex_on.dim(v), s->vertex_on.entity(v), s->vertices(v, 0), s->vertices(v, 1), s->vertices(v, 2));
+    }
+  }
   ::testing::Test::RecordProperty("min_angle", std::to_string(r.q.min_angle_deg));
   EXPECT_GE(r.q.min_angle_deg, min_deg);
   EXPECT_LE(r.q.pct_below_20deg, pct20);
@@ -55,7 +62,7 @@ TEST(SurfaceShapes, SphereHasPolesAndSeam) {
   const CadModel m = model_of(BRepPrimAPI_MakeSphere(gp_Pnt(1, 2, 3), 5.0).Shape());
   const SurfaceMesh s = mesh(m, 0.05);
   const auto r = check_surface(s, m, 2e-2);
-  expect_quality(r, 15, 1);
+  expect_quality(r, 15, 1, &s);
   // No pole vertex duplicated: exactly the CAD vertices are dim 0.
   int dim0 = 0;
   for (int v = 0; v < s.vertices.rows(); ++v) dim0 += s.vertex_on.dim(v) == 0;

@@ -96,7 +96,6 @@ double tri_length_excess(const FaceGeometry& geom, const FaceMesh& m, const Face
   for (int i = 0; i < 3; ++i)
     if (!constrained[i]) {  // a long boundary segment is the edge discretisation's business
       worst = std::max(worst, surface_edge_length(geom, m, t[i], t[(i + 1) % 3]) / h);
-      if (!straight_edge(geom, m, t[i], t[(i + 1) % 3])) worst = std::max(worst, 2.0);
     }
   return worst;
 }
