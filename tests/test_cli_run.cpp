@@ -48,10 +48,9 @@ import sys, gmsh
 gmsh.initialize(); gmsh.option.setNumber("General.Terminal", 0)
 gmsh.open(sys.argv[1])
 tags, _, _ = gmsh.model.mesh.getNodes()
+types, element_tags, _ = gmsh.model.mesh.getElements()
 def count(t):
-    _, e, _ = gmsh.model.mesh.getElements()
-    types, tags_, _ = gmsh.model.mesh.getElements()
-    return sum(len(tt) for ty, tt in zip(types, tags_) if ty == t)
+    return sum(len(tt) for ty, tt in zip(types, element_tags) if ty == t)
 print(len(tags), count(11), count(9), count(4), count(2), len(gmsh.model.getPhysicalGroups(2)))
 gmsh.finalize()
 )";
