@@ -21,6 +21,9 @@ foreach(source ${test_sources})
   target_link_libraries(${name} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
   if(NOT TARGET curvemesh_${module})  # end-to-end tests run the apps
     add_dependencies(${name} curvemesh_app)
+    if(TARGET curvemesh_check_app)
+      add_dependencies(${name} curvemesh_check_app)
+    endif()
   endif()
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE

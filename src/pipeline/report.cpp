@@ -50,31 +50,33 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                          {"solve_seconds", c.solve_seconds},
                          {"theta_seconds", c.theta_seconds}};
   }
-  if (result.quality) {
-    const QualityReport& q = *result.quality;
-    json histogram = json::object();
-    for (const auto& [label, count] : q.histogram) histogram[label] = count;
-    report["quality"] = {{"certified_valid", q.certified_valid},
-                         {"certified_invalid", q.certified_invalid},
-                         {"undecided", q.undecided},
-                         {"min_scaled_jacobian", q.min_scaled_jacobian},
-                         {"mean_scaled_jacobian", q.mean_scaled_jacobian},
-                         {"min_det_ratio", q.min_det_ratio},
-                         {"histogram", histogram}};
-  }
-  if (result.fidelity) {
-    const FidelityReport& g = *result.fidelity;
-    report["geometry"] = {{"max_boundary_node_distance_rel", g.max_node_distance_rel},
-                          {"max_curved_face_deviation_rel", g.max_curved_deviation_rel},
-                          {"max_straight_face_deviation_rel", g.max_straight_deviation_rel},
-                          {"mean_curved_face_deviation_rel", g.mean_curved_deviation_rel},
-                          {"mean_straight_face_deviation_rel", g.mean_straight_deviation_rel}};
-  }
+  if (result.quality) report["quality"] = quality_json(*result.quality);
+  if (result.fidelity) report["geometry"] = geometry_json(*result.fidelity);
   const StageTimings& t = result.timings;
   report["timings_s"] = {{"cad", t.cad},         {"surface", t.surface}, {"volume", t.volume},
                          {"curving", t.curving}, {"quality", t.quality}, {"write", t.write},
                          {"total", t.total}};
   return report;
+}
+
+nlohmann::json quality_json(const QualityReport& q) {
+  nlohmann::json histogram = nlohmann::json::object();
+  for (const auto& [label, count] : q.histogram) histogram[label] = count;
+  return {{"certified_valid", q.certified_valid},
+          {"certified_invalid", q.certified_invalid},
+          {"undecided", q.undecided},
+          {"min_scaled_jacobian", q.min_scaled_jacobian},
+          {"mean_scaled_jacobian", q.mean_scaled_jacobian},
+          {"min_det_ratio", q.min_det_ratio},
+          {"histogram", histogram}};
+}
+
+nlohmann::json geometry_json(const FidelityReport& g) {
+  return {{"max_boundary_node_distance_rel", g.max_node_distance_rel},
+          {"max_curved_face_deviation_rel", g.max_curved_deviation_rel},
+          {"max_straight_face_deviation_rel", g.max_straight_deviation_rel},
+          {"mean_curved_face_deviation_rel", g.mean_curved_deviation_rel},
+          {"mean_straight_face_deviation_rel", g.mean_straight_deviation_rel}};
 }
 
 void write_report(const std::string& path, const nlohmann::json& report) {

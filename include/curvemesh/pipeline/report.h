@@ -21,6 +21,11 @@ namespace curvemesh {
 ///   timings_s {cad, surface, volume, curving, quality, write, total}.
 nlohmann::json report_json(const PipelineResult& result, const std::string& output);
 
+/// The report's "quality" object (keys above); shared with curvemesh-check.
+nlohmann::json quality_json(const QualityReport& quality);
+/// The report's "geometry" object (keys above); shared with curvemesh-check.
+nlohmann::json geometry_json(const FidelityReport& fidelity);
+
 /// Writes `report` (pretty-printed) atomically to `path`.
 void write_report(const std::string& path, const nlohmann::json& report);
 

@@ -1,0 +1,324 @@
+// curvemesh-check: certifies every tetrahedron of an existing .msh file (ours or Gmsh's) with
+// Bézier bounds of det J, and optionally measures its boundary against a CAD model.
+//
+// Sample runs:
+//   curvemesh-check part.msh
+//   curvemesh-check gmsh_p2.msh --cad part.step --report check.json --plot hist.svg
+//
+// Input: MSH 4.1 or 2.2, ASCII or binary, with 10-node tets (P2) or 4-node tets (straight: det J
+// is constant per tet, so certification is the sign of its volume).
+// --cad: the mesh's own entity tags are ignored (a Gmsh file numbers the CAD its own way); every
+// boundary-triangle node and triangle sample is measured against the nearest CAD face.
+//
+// Exit codes: 0 every tet certified valid, 1 some tet invalid or undecided, 2 usage (bad option,
+// --plot with an unknown extension, or PNG without rsvg-convert), 3 mesh or CAD file missing or
+// unreadable, or an output not writable.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <optional>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "curvemesh/cad/cad.h"
+#include "curvemesh/core/error.h"
+#include "curvemesh/io/atomic_file.h"
+#include "curvemesh/io/msh.h"
+#include "curvemesh/pipeline/report.h"
+#include "curvemesh/pipeline/version.h"
+#include "curvemesh/quality/certify.h"
+#include "curvemesh/quality/histogram_svg.h"
+#include "curvemesh/quality/nearest_face.h"
+#include "curvemesh/quality/report.h"
+
+extern char** environ;
+
+namespace cm = curvemesh;
+
+namespace {
+
+constexpr int kExitNotValid = 1;
+
+struct Arguments {
+  std::string mesh, cad, report, plot;
+  int threads = 0;
+  bool quiet = false;
+};
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+void check_writable(const std::string& path, const char* what) {
+  std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  if (dir.empty()) dir = ".";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0 ||
+      std::filesystem::is_directory(path, ec))
+    throw cm::Error(cm::Stage::cli, cm::ExitCode::input,
+                    std::string("cannot write ") + what + " '" + path + "': not a writable file location");
+}
+
+// The full path of `name` on $PATH, or "" when absent.
+std::string find_program(const std::string& name) {
+  const char* path = std::getenv("PATH");
+  std::string dirs = path ? path : "/usr/bin:/bin";
+  for (std::size_t start = 0; start <= dirs.size();) {
+    const std::size_t end = std::min(dirs.find(':', start), dirs.size());
+    const std::string candidate = (end > start ? dirs.substr(start, end - start) : ".") + "/" + name;
+    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
+    start = end + 1;
+  }
+  return "";
+}
+
+// A straight P2 mesh from 4-node tets: one mid-edge node per distinct edge.
+cm::Tets10 straight_p2(const cm::io::IndexMatrix& tets4, cm::Points& nodes) {
+  const Eigen::Index nt = tets4.rows();
+  std::map<std::pair<int, int>, int> mid;
+  std::vector<Eigen::RowVector3d> extra;
+  cm::Tets10 tets(nt, 10);
+  for (Eigen::Index t = 0; t < nt; ++t) {
+    for (int k = 0; k < 4; ++k) tets(t, k) = tets4(t, k);
+    for (int e = 0; e < 6; ++e) {
+      const int a = tets4(t, cm::kTetEdge[e][0]), b = tets4(t, cm::kTetEdge[e][1]);
+      const auto key = std::minmax(a, b);
+      auto [it, fresh] = mid.emplace(key, static_cast<int>(nodes.rows() + extra.size()));
+      if (fresh) extra.push_back(0.5 * (nodes.row(a) + nodes.row(b)));
+      tets(t, 4 + e) = it->second;
+    }
+  }
+  const Eigen::Index n0 = nodes.rows();
+  nodes.conservativeResize(n0 + static_cast<Eigen::Index>(extra.size()), 3);
+  for (std::size_t i = 0; i < extra.size(); ++i) nodes.row(n0 + static_cast<Eigen::Index>(i)) = extra[i];
+  return tets;
+}
+
+// Tet faces that belong to one tet only (used when the file carries no triangles).
+cm::TriangleNodes boundary_of(const cm::io::IndexMatrix& tets, int order) {
+  static constexpr int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+  auto edge_node = [](int a, int b) {  // local P2 node on the edge (a, b)
+    for (int e = 0; e < 6; ++e)
+      if ((cm::kTetEdge[e][0] == a && cm::kTetEdge[e][1] == b) || (cm::kTetEdge[e][0] == b && cm::kTetEdge[e][1] == a))
+        return 4 + e;
+    return -1;
+  };
+  std::map<std::array<int, 3>, std::pair<int, std::array<int, 6>>> faces;
+  for (Eigen::Index t = 0; t < tets.rows(); ++t)
+    for (const auto& f : kFace) {
+      std::array<int, 6> row{};
+      for (int k = 0; k < 3; ++k) row[k] = tets(t, f[k]);
+      if (order == 2)
+        for (int k = 0; k < 3; ++k) row[3 + k] = tets(t, edge_node(f[cm::kTriEdge[k][0]], f[cm::kTriEdge[k][1]]));
+      std::array<int, 3> key{row[0], row[1], row[2]};
+      std::sort(key.begin(), key.end());
+      auto& entry = faces[key];
+      ++entry.first;
+      entry.second = row;
+    }
+  std::vector<std::array<int, 6>> once;
+  for (const auto& [key, entry] : faces)
+    if (entry.first == 1) once.push_back(entry.second);
+  const int cols = order == 2 ? 6 : 3;
+  cm::TriangleNodes out(static_cast<Eigen::Index>(once.size()), cols);
+  for (std::size_t f = 0; f < once.size(); ++f)
+    for (int k = 0; k < cols; ++k) out(static_cast<Eigen::Index>(f), k) = once[f][k];
+  return out;
+}
+
+// SVG -> PNG through rsvg-convert (Debian librsvg2-bin); the PNG appears atomically at `path`.
+void write_png(const std::string& path, const std::string& svg, const std::string& converter) {
+  const std::filesystem::path tmp = std::filesystem::temp_directory_path();
+  std::string svg_path = (tmp / "curvemesh-check-XXXXXX.svg").string();
+  const int fd = ::mkstemps(svg_path.data(), 4);
+  if (fd < 0) throw cm::Error(cm::Stage::io, cm::ExitCode::input, "cannot create a temporary SVG in " + tmp.string());
+  ::close(fd);
+  const std::string png_path = svg_path.substr(0, svg_path.size() - 4) + ".png";
+  struct Cleanup {
+    std::string a, b;
+    ~Cleanup() { std::remove(a.c_str()), std::remove(b.c_str()); }
+  } cleanup{svg_path, png_path};
+  cm::io::write_file_atomically(svg_path, [&](cm::io::AtomicFile& f) { f.write(svg); });
+  std::vector<std::string> args{converter, "-f", "png", "-o", png_path, svg_path};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  int status = 0;
+  if (::posix_spawn(&pid, converter.c_str(), nullptr, nullptr, argv.data(), environ) != 0 ||
+      ::waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw cm::Error(cm::Stage::io, cm::ExitCode::input, "rsvg-convert failed to write the PNG for '" + path + "'");
+  std::ifstream in(png_path, std::ios::binary);
+  const std::string png((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (png.size() < 8) throw cm::Error(cm::Stage::io, cm::ExitCode::input, "rsvg-convert wrote no PNG");
+  cm::io::write_file_atomically(path, [&](cm::io::AtomicFile& f) { f.write(png); });
+}
+
+std::vector<long> elements_with(const cm::CertificationResult& c, cm::ElementStatus status) {
+  std::vector<long> out;
+  for (std::size_t t = 0; t < c.status.size(); ++t)
+    if (c.status[t] == status) out.push_back(static_cast<long>(t));
+  return out;
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"curvemesh-check: certify the tetrahedra of a .msh file (Bezier bounds of det J)"};
+  app.set_version_flag("--version", std::string("curvemesh-check ") + cm::kVersion);
+  Arguments a;
+  app.add_option("mesh", a.mesh, "MSH 4.1/2.2 file (ASCII or binary) with 10- or 4-node tets")->required();
+  app.add_option("--cad", a.cad, "STEP/IGES model: also measure the boundary against its nearest faces");
+  app.add_option("--report", a.report, "write a JSON report (same quality/geometry keys as curvemesh)");
+  app.add_option("--threads", a.threads, "worker threads (0 = all cores); results do not depend on it")
+      ->check(CLI::Range(0, 1024));
+  app.add_option("--plot", a.plot, "scaled-Jacobian histogram: .svg, or .png (needs rsvg-convert)");
+  app.add_flag("-q,--quiet", a.quiet, "print only the summary line");
+  app.footer("Exit codes: 0 all tets certified valid, 1 some invalid or undecided, 2 usage, "
+             "3 unreadable input or unwritable output.");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : static_cast<int>(cm::ExitCode::usage);
+  }
+
+  std::string converter;
+  if (!a.plot.empty()) {
+    const std::string ext = lower_extension(a.plot);
+    if (ext != ".svg" && ext != ".png")
+      throw cm::Error(cm::Stage::cli, cm::ExitCode::usage, "--plot '" + a.plot + "': use a .svg or .png file");
+    if (ext == ".png" && (converter = find_program("rsvg-convert")).empty())
+      throw cm::Error(cm::Stage::cli, cm::ExitCode::usage,
+                      "--plot " + a.plot + ": PNG output needs rsvg-convert (Debian package librsvg2-bin); "
+                      "use a .svg file or install it");
+    check_writable(a.plot, "plot");
+  }
+  if (!a.report.empty()) check_writable(a.report, "report");
+
+  cm::Log log;
+  log.level = a.quiet ? cm::LogLevel::quiet : cm::LogLevel::info;
+  cm::Stopwatch total;
+  cm::Stopwatch watch;
+  const cm::io::MshReadResult file = cm::io::read_msh(a.mesh);
+  const cm::io::VolumeMeshData& mesh = file.mesh;
+  const double t_read = watch.seconds();
+  if (mesh.tets.rows() == 0)
+    throw cm::Error(cm::Stage::io, cm::ExitCode::input, "'" + a.mesh + "' holds no tetrahedra");
+  char buffer[256];
+  std::snprintf(buffer, sizeof buffer, "%s: MSH %.1f %s, %ld nodes, %ld %d-node tets, %ld triangles", a.mesh.c_str(),
+                file.version, file.binary ? "binary" : "ASCII", static_cast<long>(mesh.nodes.rows()),
+                static_cast<long>(mesh.tets.rows()), mesh.nodes_per_tet(), static_cast<long>(mesh.triangles.rows()));
+  log.info(buffer);
+
+  cm::Points nodes = mesh.nodes;
+  cm::Tets10 tets;
+  if (mesh.order == 2) {
+    tets = mesh.tets;
+  } else {
+    log.info("linear mesh (4-node tets): every element is straight, det J is constant; "
+             "certification is the sign of each tet's volume");
+    tets = straight_p2(mesh.tets, nodes);
+  }
+
+  watch = cm::Stopwatch();
+  cm::CertifyOptions certify_options;
+  certify_options.threads = a.threads;
+  const cm::CertificationResult certified = cm::certify(nodes, tets, certify_options);
+  const cm::QualityReport quality = cm::quality_report(certified);
+  const double t_certify = watch.seconds();
+  std::printf("%s\n", cm::summary_line(quality).c_str());
+  const auto invalid = elements_with(certified, cm::ElementStatus::invalid);
+  const auto undecided = elements_with(certified, cm::ElementStatus::undecided);
+  if (!invalid.empty()) {
+    std::string list;
+    for (std::size_t i = 0; i < std::min<std::size_t>(invalid.size(), 10); ++i)
+      list += (i ? " " : "") + std::to_string(invalid[i] + 1);
+    log.info("invalid tets (1-based position among the file's tets, first 10): " + list);
+  }
+
+  std::optional<cm::FidelityReport> fidelity;
+  double t_geometry = 0;
+  if (!a.cad.empty()) {
+    watch = cm::Stopwatch();
+    const cm::CadModel model = cm::load_cad(a.cad, cm::CadOptions{}, cm::silent_log());
+    const cm::TriangleNodes triangles =
+        mesh.triangles.rows() > 0 ? cm::TriangleNodes(mesh.triangles) : boundary_of(mesh.tets, mesh.order);
+    cm::FidelityOptions fidelity_options;
+    fidelity_options.threads = a.threads;
+    fidelity = cm::nearest_face_fidelity(model, mesh.nodes, triangles, fidelity_options);
+    t_geometry = watch.seconds();
+    const double mesh_diag = (mesh.nodes.colwise().maxCoeff() - mesh.nodes.colwise().minCoeff()).norm();
+    if (model.info.bbox_diagonal > 0 && std::abs(std::log(mesh_diag / model.info.bbox_diagonal)) > std::log(1.5))
+      log.info("warning: the mesh's size (diagonal " + std::to_string(mesh_diag) + ") differs from the CAD's (" +
+               std::to_string(model.info.bbox_diagonal) + " " + model.info.units + "): different length units?");
+    std::snprintf(buffer, sizeof buffer,
+                  "geometry (nearest CAD face): %ld boundary nodes, max distance %.3g (%.3g of diagonal); "
+                  "%ld triangles, max deviation curved %.3g, straight %.3g (of diagonal)",
+                  fidelity->nodes_checked, fidelity->max_node_distance, fidelity->max_node_distance_rel,
+                  fidelity->triangles_checked, fidelity->max_curved_deviation_rel,
+                  fidelity->max_straight_deviation_rel);
+    if (a.quiet) std::printf("%s\n", buffer); else log.info(buffer);
+  }
+
+  if (!a.plot.empty()) {
+    const std::string svg =
+        cm::histogram_svg(quality.histogram, "Scaled Jacobian: " + std::filesystem::path(a.mesh).filename().string());
+    if (converter.empty())
+      cm::io::write_file_atomically(a.plot, [&](cm::io::AtomicFile& f) { f.write(svg); });
+    else
+      write_png(a.plot, svg, converter);
+    log.info("plot: " + a.plot);
+  }
+
+  if (!a.report.empty()) {
+    nlohmann::json report;
+    report["input"] = a.mesh;
+    report["version"] = cm::kVersion;
+    report["mesh"] = {{"nodes", mesh.nodes.rows()},
+                      {"tetrahedra", mesh.tets.rows()},
+                      {"boundary_triangles", mesh.triangles.rows()},
+                      {"order", mesh.order},
+                      {"msh_version", file.version},
+                      {"binary", file.binary}};
+    report["quality"] = cm::quality_json(quality);
+    report["invalid_elements"] = invalid;      // 0-based positions among the file's tets (by element tag)
+    report["undecided_elements"] = undecided;
+    if (fidelity) {
+      report["cad"] = a.cad;
+      report["geometry"] = cm::geometry_json(*fidelity);
+      report["geometry"]["method"] = "nearest_face";
+      report["geometry"]["worst_node"] = fidelity->worst_node;          // 0-based, in node-tag order
+      report["geometry"]["worst_triangle"] = fidelity->worst_triangle;  // 0-based, in element-tag order
+    }
+    report["timings_s"] = {{"read", t_read}, {"certify", t_certify}, {"geometry", t_geometry},
+                           {"total", total.seconds()}};
+    cm::write_report(a.report, report);
+    log.info("report: " + a.report);
+  }
+  return quality.certified_invalid == 0 && quality.undecided == 0 ? 0 : kExitNotValid;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const cm::Error& e) {
+    std::fprintf(stderr, "curvemesh-check: error [%s]: %s\n", cm::stage_name(e.stage()), e.what());
+    const auto code = e.code();
+    return code == cm::ExitCode::usage ? 2 : 3;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "curvemesh-check: error: %s\n", e.what());
+    return 3;
+  }
+}

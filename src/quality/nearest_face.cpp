@@ -1,0 +1,167 @@
+#include "curvemesh/quality/nearest_face.h"
+
+// The face boxes need the OCCT face shapes (occt_model.h); everything else uses the public cad API.
+#include <BRepBndLib.hxx>
+#include <Bnd_Box.hxx>
+#include <Standard_Failure.hxx>
+#include <TopoDS.hxx>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <vector>
+
+#include "curvemesh/cad/occt_model.h"
+#include "curvemesh/core/error.h"
+#include "quality/parallel.h"
+
+namespace curvemesh {
+
+FaceBoxes face_boxes(const CadModel& model) {
+  CURVEMESH_VERIFY(model.occt, Stage::quality, ExitCode::curving, "nearest face: empty CAD model");
+  const int nf = model.occt->faces.Extent();
+  FaceBoxes boxes;
+  boxes.lo.resize(nf, 3);
+  boxes.hi.resize(nf, 3);
+  const double pad = 1e-7 * std::max(model.info.bbox_diagonal, 1e-300);
+  for (int f = 1; f <= nf; ++f) {
+    try {
+      Bnd_Box box;
+      BRepBndLib::Add(TopoDS::Face(model.occt->faces(f)), box, Standard_False);
+      CURVEMESH_VERIFY(!box.IsVoid(), Stage::quality, ExitCode::curving, "nearest face: face " << f << " has no box");
+      double x0, y0, z0, x1, y1, z1;
+      box.Get(x0, y0, z0, x1, y1, z1);
+      boxes.lo.row(f - 1) << x0 - pad, y0 - pad, z0 - pad;
+      boxes.hi.row(f - 1) << x1 + pad, y1 + pad, z1 + pad;
+    } catch (const Standard_Failure& e) {
+      throw Error(Stage::quality, ExitCode::curving,
+                  "nearest face: bounding box of face " + std::to_string(f) + " failed: " + e.GetMessageString());
+    }
+  }
+  return boxes;
+}
+
+namespace {
+
+double box_distance(const FaceBoxes& b, Eigen::Index f, const Eigen::Vector3d& p) {
+  double s = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double d = std::max({b.lo(f, k) - p(k), 0.0, p(k) - b.hi(f, k)});
+    s += d * d;
+  }
+  return std::sqrt(s);
+}
+
+}  // namespace
+
+NearestFacePoint nearest_face_point(const CadModel& model, const FaceBoxes& boxes, const Eigen::Vector3d& p,
+                                    int hint) {
+  const Eigen::Index nf = boxes.lo.rows();
+  NearestFacePoint best;
+  best.distance = std::numeric_limits<double>::infinity();
+  if (nf == 0) return best;
+  const auto try_face = [&](int face) {
+    const FacePoint q = project_to_face(model, face, p);
+    if (q.distance < best.distance || (q.distance == best.distance && face < best.face)) {
+      best.face = face;
+      best.distance = q.distance;
+      best.point = q.point;
+    }
+  };
+  if (hint >= 1 && hint <= nf) try_face(hint);
+
+  std::vector<std::pair<double, int>> order(static_cast<std::size_t>(nf));
+  for (Eigen::Index f = 0; f < nf; ++f) order[f] = {box_distance(boxes, f, p), static_cast<int>(f + 1)};
+  std::sort(order.begin(), order.end());
+  for (const auto& [lower, face] : order) {
+    if (lower > best.distance) break;  // every remaining face is farther than its box
+    if (face != hint) try_face(face);
+  }
+  return best;
+}
+
+FidelityReport nearest_face_fidelity(const CadModel& model, const Points& nodes, const TriangleNodes& triangles,
+                                     const FidelityOptions& options) {
+  const Eigen::Index nn = nodes.rows(), nf = triangles.rows();
+  const int cols = static_cast<int>(triangles.cols());
+  CURVEMESH_VERIFY(options.sample_degree >= 3, Stage::quality, ExitCode::usage,
+                   "nearest face fidelity: sample_degree=" << options.sample_degree << " must be >= 3");
+  CURVEMESH_VERIFY(nf == 0 || cols == 3 || cols == 6, Stage::quality, ExitCode::usage,
+                   "nearest face fidelity: triangles need 3 or 6 columns, not " << cols);
+  if (nf > 0) {
+    CURVEMESH_VERIFY(triangles.minCoeff() >= 0 && triangles.maxCoeff() < nn, Stage::quality, ExitCode::curving,
+                     "nearest face fidelity: triangle node index out of range");
+  }
+  const FaceBoxes boxes = face_boxes(model);
+
+  FidelityReport r;
+  r.node_distance = Eigen::VectorXd::Zero(nn);
+  r.triangle_curved_deviation = Eigen::VectorXd::Zero(nf);
+  r.triangle_straight_deviation = Eigen::VectorXd::Zero(nf);
+
+  std::vector<char> on_boundary(static_cast<std::size_t>(nn), 0);
+  for (Eigen::Index f = 0; f < nf; ++f)
+    for (int k = 0; k < cols; ++k) on_boundary[triangles(f, k)] = 1;
+  std::vector<int> measured;
+  for (Eigen::Index i = 0; i < nn; ++i)
+    if (on_boundary[i]) measured.push_back(static_cast<int>(i));
+
+  detail::parallel_for(static_cast<long>(measured.size()), options.threads, [&](long begin, long end, int) {
+    for (long k = begin; k < end; ++k) {
+      const int i = measured[k];
+      r.node_distance(i) = nearest_face_point(model, boxes, nodes.row(i).transpose()).distance;
+    }
+  });
+
+  const auto samples = triangle_sample_points(options.sample_degree);
+  detail::parallel_for(nf, options.threads, [&](long begin, long end, int) {
+    for (long f = begin; f < end; ++f) {
+      Eigen::Matrix<double, 6, 3> x = Eigen::Matrix<double, 6, 3>::Zero();
+      for (int k = 0; k < cols; ++k) x.row(k) = nodes.row(triangles(f, k));
+      int hint = 0;  // the previous sample's face, inside this triangle only (deterministic)
+      double curved = 0, straight = 0;
+      for (Eigen::Index s = 0; s < samples.rows(); ++s) {
+        const Eigen::Vector3d l = samples.row(s).transpose();
+        Eigen::Vector3d flat = Eigen::Vector3d::Zero(), bent = Eigen::Vector3d::Zero();
+        for (int i = 0; i < 3; ++i) {
+          flat += l(i) * x.row(i).transpose();
+          bent += l(i) * (2 * l(i) - 1) * x.row(i).transpose();
+        }
+        for (int k = 0; k < 3; ++k) bent += 4 * l(kTriEdge[k][0]) * l(kTriEdge[k][1]) * x.row(3 + k).transpose();
+        const NearestFacePoint ps = nearest_face_point(model, boxes, flat, hint);
+        hint = ps.face;
+        straight = std::max(straight, ps.distance);
+        curved = cols == 6 ? std::max(curved, nearest_face_point(model, boxes, bent, hint).distance) : straight;
+      }
+      r.triangle_curved_deviation(f) = curved;
+      r.triangle_straight_deviation(f) = straight;
+    }
+  });
+
+  const double diag = model.info.bbox_diagonal > 0 ? model.info.bbox_diagonal : 1.0;
+  for (const int i : measured) {
+    ++r.nodes_checked;
+    if (r.node_distance(i) > r.max_node_distance || r.worst_node < 0)
+      r.max_node_distance = r.node_distance(i), r.worst_node = i;
+  }
+  r.triangles_checked = nf;
+  double sum_curved = 0, sum_straight = 0;
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    if (r.triangle_curved_deviation(f) > r.max_curved_deviation || r.worst_triangle < 0)
+      r.max_curved_deviation = r.triangle_curved_deviation(f), r.worst_triangle = static_cast<int>(f);
+    r.max_straight_deviation = std::max(r.max_straight_deviation, r.triangle_straight_deviation(f));
+    sum_curved += r.triangle_curved_deviation(f);
+    sum_straight += r.triangle_straight_deviation(f);
+  }
+  r.max_node_distance_rel = r.max_node_distance / diag;
+  r.max_curved_deviation_rel = r.max_curved_deviation / diag;
+  r.max_straight_deviation_rel = r.max_straight_deviation / diag;
+  if (nf > 0) {
+    r.mean_curved_deviation_rel = sum_curved / nf / diag;
+    r.mean_straight_deviation_rel = sum_straight / nf / diag;
+  }
+  return r;
+}
+
+}  // namespace curvemesh
