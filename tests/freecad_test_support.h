@@ -10,9 +10,19 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include "cli_support.h"
 
 namespace curvemesh::testing {
+
+/// A fresh empty directory for one test process (name + pid), under the system temp folder.
+inline std::string fresh_temp_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("curvemesh_" + name + "_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
 
 /// Whether `program` is on PATH.
 inline bool have_program(const std::string& program) {
@@ -38,13 +48,16 @@ inline CommandResult run_freecad(const std::string& dir, const std::string& scri
                      shell_quote("exec(open(" + std::string("'") + path + "').read())"));
 }
 
-/// The lines of `output` that start with `prefix` (prefix removed).
-inline std::vector<std::string> tagged_lines(const std::string& output, const std::string& prefix) {
+/// What follows `marker` on each line of `output` that holds it (FreeCAD's progress output
+/// has no final newline, so a script's printed line may not start at a line start).
+inline std::vector<std::string> tagged_lines(const std::string& output, const std::string& marker) {
   std::vector<std::string> lines;
   std::istringstream in(output);
   std::string line;
-  while (std::getline(in, line))
-    if (line.rfind(prefix, 0) == 0) lines.push_back(line.substr(prefix.size()));
+  while (std::getline(in, line)) {
+    const auto at = line.find(marker);
+    if (at != std::string::npos) lines.push_back(line.substr(at + marker.size()));
+  }
   return lines;
 }
 

@@ -34,7 +34,7 @@ constexpr int kSmeshTetEdge[6][2] = {{0, 1}, {1, 2}, {2, 0}, {0, 3}, {1, 3}, {2,
 constexpr const char* kDumpScript = R"PY(
 import Fem
 m = Fem.read(PATH)
-print("CM COUNT %d %d %d %d" % (m.NodeCount, m.VolumeCount, m.FaceCount, m.GroupCount))
+print("#CM# COUNT %d %d %d %d" % (m.NodeCount, m.VolumeCount, m.FaceCount, m.GroupCount))
 def coords(e):
     out = []
     for n in m.getElementNodes(e):
@@ -42,11 +42,11 @@ def coords(e):
         out.append("%.17g %.17g %.17g" % (p.x, p.y, p.z))
     return " ".join(out)
 for v in m.Volumes:
-    print("CM V %d %d %s" % (v, len(m.getElementNodes(v)), coords(v)))
+    print("#CM# V %d %d %s" % (v, len(m.getElementNodes(v)), coords(v)))
 for f in m.Faces:
-    print("CM F %d %d %s" % (f, len(m.getElementNodes(f)), coords(f)))
+    print("#CM# F %d %d %s" % (f, len(m.getElementNodes(f)), coords(f)))
 for g in m.Groups:
-    print("CM G %s %s %s" % (m.getGroupName(g), m.getGroupElementType(g),
+    print("#CM# G %s %s %s" % (m.getGroupName(g), m.getGroupElementType(g),
                              " ".join(str(e) for e in m.getGroupElements(g))))
 if EXPORT:
     m.write(EXPORT)
@@ -65,7 +65,7 @@ struct FreecadMesh {
 
 FreecadMesh parse_dump(const std::string& output) {
   FreecadMesh m;
-  for (const auto& line : tagged_lines(output, "CM ")) {
+  for (const auto& line : tagged_lines(output, "#CM# ")) {
     std::istringstream in(line);
     std::string kind;
     in >> kind;

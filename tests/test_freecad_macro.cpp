@@ -1,0 +1,302 @@
+// freecad/CurvedMesh.FCMacro run headless with freecadcmd on documents made by FreeCAD itself,
+// with the curvemesh binary of this build (CURVEMESH_BIN). Skips when freecadcmd is missing
+// (scripts/install-deps.sh --test installs freecad-python3 and calculix-ccx).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "freecad_test_support.h"
+
+namespace {
+
+using namespace curvemesh::testing;
+
+const std::string kMacro = std::string(CURVEMESH_SOURCE_DIR) + "/freecad/CurvedMesh.FCMacro";
+
+// Documents: "plate" = a 20 x 10 x 10 mm block with a through hole of radius 3 and an empty FEM
+// analysis; "two" = a box and a cylinder; "empty" = no object.
+constexpr const char* kMakeDocument = R"PY(
+import FreeCAD as App, Part, ObjectsFem
+doc = App.newDocument(KIND)
+if KIND == "plate":
+    plate = doc.addObject("Part::Feature", "Plate")
+    plate.Shape = Part.makeBox(20, 10, 10).cut(Part.makeCylinder(3, 10, App.Vector(10, 5, 0)))
+    ObjectsFem.makeAnalysis(doc, "Analysis")
+elif KIND == "two":
+    doc.addObject("Part::Box", "Box")
+    cylinder = doc.addObject("Part::Cylinder", "Cyl")
+    cylinder.Placement.Base = App.Vector(20, 0, 0)
+doc.recompute()
+doc.saveAs(PATH)
+)PY";
+
+// Prints what the tests check about <solid>_CurvedMesh in a saved document.
+constexpr const char* kInspect = R"PY(
+import FreeCAD as App, Part
+doc = App.openDocument(PATH)
+solid = doc.getObject(SOLID)
+obj = doc.getObject(SOLID + "_CurvedMesh")
+print("#CM# EXISTS %d" % (obj is not None))
+if obj is not None:
+    m = obj.FemMesh
+    print("#CM# TYPE %s" % obj.TypeId)
+    print("#CM# PART %s" % (obj.Part.Name if getattr(obj, "Part", None) else "-"))
+    analyses = [o for o in doc.Objects if o.TypeId == "Fem::FemAnalysis"]
+    print("#CM# IN_ANALYSIS %d" % sum(obj in a.Group for a in analyses))
+    counts, inverted, linear = {}, 0, 0.0
+    for v in m.Volumes:
+        nodes = m.getElementNodes(v)
+        counts[len(nodes)] = counts.get(len(nodes), 0) + 1
+        p = [m.getNodeById(n) for n in nodes[:4]]
+        # SMESH corner order: a valid tet has a negative triple product (see test_io_readers.cpp).
+        six_v = -(p[1] - p[0]).cross(p[2] - p[0]).dot(p[3] - p[0])
+        inverted += six_v <= 0
+        linear += six_v / 6
+    print("#CM# VOLUMES %d" % m.VolumeCount)
+    for n, c in sorted(counts.items()):
+        print("#CM# NODES_PER_VOLUME %d %d" % (n, c))
+    print("#CM# INVERTED %d" % inverted)
+    print("#CM# VOLUME %.17g %.17g %.17g" % (m.Volume.Value, linear, solid.Shape.Volume))
+    print("#CM# SHAPE_FACES %d" % len(solid.Shape.Faces))
+    for g in m.Groups:
+        name = m.getGroupName(g)
+        worst = -1.0
+        if name.startswith("face_"):
+            face = solid.Shape.Faces[int(name[5:]) - 1]
+            nodes = set()
+            for e in m.getGroupElements(g):
+                nodes.update(m.getElementNodes(e))
+            worst = max(face.distToShape(Part.Vertex(m.getNodeById(n)))[0] for n in nodes)
+        print("#CM# GROUP %s %s %d %.17g" % (name, m.getGroupElementType(g), len(m.getGroupElements(g)), worst))
+)PY";
+
+// FreeCAD's own CalculiX route on the macro's mesh: material, fixed face x = 0, force on face
+// x = 20 (faces found by FreeCAD through the mesh's Part link), ccxtools writes the deck with its
+// own writer and runs ccx.
+constexpr const char* kCalculix = R"PY(
+import FreeCAD as App, ObjectsFem, math
+from femtools import ccxtools
+doc = App.openDocument(PATH)
+plate = doc.getObject("Plate")
+analysis = doc.getObject("Analysis")
+def face_at(x):
+    for i, f in enumerate(plate.Shape.Faces):
+        if abs(f.BoundBox.XMin - x) < 1e-9 and abs(f.BoundBox.XMax - x) < 1e-9:
+            return "Face%d" % (i + 1)
+fixed = ObjectsFem.makeConstraintFixed(doc, "Fixed")
+fixed.References = [(plate, face_at(0))]
+force = ObjectsFem.makeConstraintForce(doc, "Force")
+force.References = [(plate, face_at(20))]
+force.Force = 1000
+force.Direction = (plate, [face_at(20)])
+material = ObjectsFem.makeMaterialSolid(doc, "Steel")
+mat = material.Material
+mat["Name"] = "Steel"
+mat["YoungsModulus"] = "210000 MPa"
+mat["PoissonRatio"] = "0.3"
+material.Material = mat
+solver = ObjectsFem.makeSolverCalculixCcxTools(doc, "Solver")
+for o in (fixed, force, material, solver):
+    analysis.addObject(o)
+doc.recompute()
+fea = ccxtools.FemToolsCcx(analysis, solver)
+fea.update_objects()
+fea.setup_working_dir(WORKDIR)
+fea.setup_ccx()
+print("#CM# PREREQUISITES '%s'" % fea.check_prerequisites())
+fea.write_inp_file()
+deck = open(fea.inp_file_name).read()
+print("#CM# C3D10 %d" % deck.count("C3D10"))
+fea.ccx_run()
+out = (fea.ccx_stdout or "") + (fea.ccx_stderr or "")
+print("#CM# JACOBIAN_ERROR %d" % ("nonpositive jacobian" in out.lower()))
+print("#CM# JOB_FINISHED %d" % ("Job finished" in out))
+fea.load_results()
+results = [o for o in analysis.Group if o.isDerivedFrom("Fem::FemResultObject")]
+print("#CM# RESULTS %d" % len(results))
+if results:
+    d = results[0].DisplacementLengths
+    print("#CM# DISPLACEMENT %d %.17g" % (all(math.isfinite(x) for x in d), max(d)))
+)PY";
+
+/// "CM KEY values..." lines as KEY -> list of value strings (later keys with the same name
+/// are appended to `multi`).
+struct Tagged {
+  std::map<std::string, std::vector<std::string>> one;
+  std::vector<std::vector<std::string>> groups;
+};
+Tagged parse(const std::string& output) {
+  Tagged t;
+  for (const auto& line : tagged_lines(output, "#CM# ")) {
+    std::istringstream in(line);
+    std::string key, value;
+    in >> key;
+    std::vector<std::string> values;
+    while (in >> value) values.push_back(value);
+    if (key == "GROUP")
+      t.groups.push_back(values);
+    else if (key == "NODES_PER_VOLUME")
+      t.one[key + "_" + values.at(0)] = {values.at(1)};
+    else
+      t.one[key] = values;
+  }
+  return t;
+}
+int as_int(const Tagged& t, const std::string& key, int i = 0) {
+  const auto it = t.one.find(key);
+  return it == t.one.end() || static_cast<int>(it->second.size()) <= i ? -1 : std::stoi(it->second[i]);
+}
+double as_double(const Tagged& t, const std::string& key, int i) { return std::stod(t.one.at(key).at(i)); }
+
+class FreecadMacro : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!have_program("freecadcmd")) GTEST_SKIP() << "freecadcmd not installed (apt-get install freecad-python3)";
+    ASSERT_TRUE(std::filesystem::exists(curvemesh_binary())) << curvemesh_binary();
+    dir_ = fresh_temp_dir(std::string("macro_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+  void TearDown() override {
+    if (!dir_.empty() && !HasFailure()) std::filesystem::remove_all(dir_);
+  }
+
+  std::string document(const std::string& kind) {
+    const std::string path = dir_ + "/" + kind + ".FCStd";
+    const auto made = run_freecad(dir_, "KIND = '" + kind + "'\nPATH = '" + path + "'\n" + kMakeDocument);
+    EXPECT_EQ(made.exit_code, 0) << made.output;
+    return path;
+  }
+
+  /// freecadcmd DOC CurvedMesh.FCMacro -- ARGS, with `env` (VAR=value ...) added.
+  CommandResult run_macro(const std::string& doc, const std::string& args, const std::string& env = "") {
+    return run_command("cd " + shell_quote(dir_) + " && " + freecad_env(dir_) +
+                       "CURVEMESH_BIN=" + shell_quote(curvemesh_binary()) + " " + env + " freecadcmd " +
+                       shell_quote(doc) + " " + shell_quote(kMacro) + " -- " + args);
+  }
+
+  Tagged inspect(const std::string& doc, const std::string& solid) {
+    const auto run = run_freecad(dir_, "PATH = '" + doc + "'\nSOLID = '" + solid + "'\n" + kInspect);
+    EXPECT_EQ(run.exit_code, 0) << run.output;
+    return parse(run.output);
+  }
+
+  std::string dir_;
+};
+
+TEST_F(FreecadMacro, MeshesTheOnlySolidIntoCertifiedQuadraticTets) {
+  const std::string doc = document("plate");
+  const auto run = run_macro(doc, "--size 2.5");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const Tagged t = inspect(doc, "Plate");
+  ASSERT_EQ(as_int(t, "EXISTS"), 1) << run.output;
+  EXPECT_EQ(t.one.at("TYPE").at(0), "Fem::FemMeshObject");
+  EXPECT_EQ(t.one.at("PART").at(0), "Plate");
+  EXPECT_EQ(as_int(t, "IN_ANALYSIS"), 1);
+  const int volumes = as_int(t, "VOLUMES");
+  EXPECT_GT(volumes, 0);
+  EXPECT_EQ(as_int(t, "NODES_PER_VOLUME_10"), volumes) << "all volumes are 10-node tets";
+  EXPECT_EQ(as_int(t, "INVERTED"), 0);
+  // The curved mesh holds the CAD volume better than its straight-sided tets.
+  const double fem = as_double(t, "VOLUME", 0), linear = as_double(t, "VOLUME", 1), cad = as_double(t, "VOLUME", 2);
+  EXPECT_LT(std::abs(fem - cad), std::abs(linear - cad)) << fem << " " << linear << " " << cad;
+  EXPECT_LT(std::abs(fem - cad), 0.01 * cad);
+  // One group per CAD face, and group face_<k> lies on FreeCAD's Face<k>, mid nodes included.
+  const int shape_faces = as_int(t, "SHAPE_FACES");
+  int face_groups = 0, solid_groups = 0;
+  for (const auto& g : t.groups) {
+    if (g.at(0).rfind("face_", 0) == 0) {
+      ++face_groups;
+      EXPECT_EQ(g.at(1), "Face");
+      EXPECT_GT(std::stoi(g.at(2)), 0);
+      EXPECT_LT(std::stod(g.at(3)), 1e-6 * 25) << g.at(0) << " is not on its FreeCAD face";
+    } else if (g.at(0).rfind("solid_", 0) == 0) {
+      ++solid_groups;
+      EXPECT_EQ(g.at(1), "Volume");
+      EXPECT_EQ(std::stoi(g.at(2)), volumes);
+    }
+  }
+  EXPECT_EQ(face_groups, shape_faces);
+  EXPECT_EQ(solid_groups, 1);
+}
+
+TEST_F(FreecadMacro, CalculixSolvesOnTheMacroMeshThroughFreecad) {
+  if (!have_program("ccx")) GTEST_SKIP() << "ccx not installed (apt-get install calculix-ccx)";
+  const std::string doc = document("plate");
+  const auto run = run_macro(doc, "--size 2.5");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  std::filesystem::create_directories(dir_ + "/ccx");
+  const auto solve = run_freecad(dir_, "PATH = '" + doc + "'\nWORKDIR = '" + dir_ + "/ccx'\n" + kCalculix);
+  ASSERT_EQ(solve.exit_code, 0) << solve.output;
+  const Tagged t = parse(solve.output);
+  EXPECT_EQ(t.one.at("PREREQUISITES").at(0), "''") << solve.output;
+  EXPECT_GT(as_int(t, "C3D10"), 0) << "FreeCAD's writer wrote no C3D10 element";
+  EXPECT_EQ(as_int(t, "JACOBIAN_ERROR"), 0) << solve.output;
+  EXPECT_EQ(as_int(t, "JOB_FINISHED"), 1) << solve.output;
+  ASSERT_EQ(as_int(t, "RESULTS"), 1) << solve.output;
+  EXPECT_EQ(as_int(t, "DISPLACEMENT", 0), 1) << "non-finite displacement";
+  // 1000 N on a 10 x 10 mm steel section over 20 mm: about 1e-3 mm (the hole weakens it).
+  const double u = as_double(t, "DISPLACEMENT", 1);
+  EXPECT_GT(u, 0.5 * 1000 * 20 / (210000 * 100.0));
+  EXPECT_LT(u, 5 * 1000 * 20 / (210000 * 100.0));
+}
+
+TEST_F(FreecadMacro, NoSolidFailsClearly) {
+  const auto run = run_macro(document("empty"), "");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("CurvedMesh: document 'empty' has no solid to mesh"), std::string::npos) << run.output;
+}
+
+TEST_F(FreecadMacro, TwoSolidsNeedAName) {
+  const std::string doc = document("two");
+  const auto run = run_macro(doc, "");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("has 2 solids (Box, Cyl): name one with --object NAME"), std::string::npos)
+      << run.output;
+  EXPECT_EQ(as_int(inspect(doc, "Box"), "EXISTS"), 0);
+
+  // Named by argument: only the cylinder gets a mesh.
+  const auto named = run_macro(doc, "--object Cyl");
+  ASSERT_EQ(named.exit_code, 0) << named.output;
+  const Tagged cyl = inspect(doc, "Cyl");
+  ASSERT_EQ(as_int(cyl, "EXISTS"), 1);
+  EXPECT_EQ(as_int(cyl, "NODES_PER_VOLUME_10"), as_int(cyl, "VOLUMES"));
+  EXPECT_EQ(as_int(cyl, "INVERTED"), 0);
+  EXPECT_EQ(as_int(inspect(doc, "Box"), "EXISTS"), 0);
+
+  // Named by environment, linear order.
+  const auto linear = run_macro(doc, "--order 1", "CURVEMESH_OBJECT=Box");
+  ASSERT_EQ(linear.exit_code, 0) << linear.output;
+  const Tagged box = inspect(doc, "Box");
+  ASSERT_EQ(as_int(box, "EXISTS"), 1);
+  EXPECT_GT(as_int(box, "VOLUMES"), 0);
+  EXPECT_EQ(as_int(box, "NODES_PER_VOLUME_4"), as_int(box, "VOLUMES"));
+  EXPECT_EQ(as_int(box, "INVERTED"), 0);
+}
+
+TEST_F(FreecadMacro, MesherErrorIsReportedWithCurvemeshsMessage) {
+  const std::string doc = document("plate");
+  const auto run = run_macro(doc, "--size 1e-9");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("CurvedMesh: curvemesh failed (exit 2): curvemesh: error"), std::string::npos)
+      << run.output;
+  EXPECT_EQ(as_int(inspect(doc, "Plate"), "EXISTS"), 0) << "a failed run must not add a mesh";
+}
+
+TEST_F(FreecadMacro, UsageErrorsExitOne) {
+  const std::string doc = document("plate");
+  auto run = run_macro(doc, "--order 3");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("order must be 1 or 2"), std::string::npos) << run.output;
+  run = run_macro(doc, "--bogus");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("unknown option '--bogus'"), std::string::npos) << run.output;
+  run = run_macro(doc, "--object Nothing");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("no object named 'Nothing'"), std::string::npos) << run.output;
+  run = run_macro(doc, "", "CURVEMESH_BIN=" + shell_quote(dir_ + "/missing"));
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("(from CURVEMESH_BIN) is not an executable file"), std::string::npos) << run.output;
+}
+
+}  // namespace
