@@ -45,6 +45,19 @@ TEST_P(SurfaceCorpus, MeshesAtDefaultSize) {
               GetParam().c_str(), r.q.triangles, r.q.min_angle_deg, r.q.pct_below_20deg, r.q.pct_below_10deg,
               r.q.max_vertex_distance / model.info.bbox_diagonal,
               std::abs(r.volume - model.info.volume) / std::max(r.volume_tolerance, 1e-300), seconds);
+  if (r.q.worst_triangle >= 0 && r.q.min_angle_deg < 10) {
+    std::printf("  worst triangle (face %d):", s.triangle_face(r.q.worst_triangle));
+    for (int i = 0; i < 3; ++i) {
+      const int v = s.triangles(r.q.worst_triangle, i);
+      std::printf(" [dim %d ent %d]", s.vertex_on.dim(v), s.vertex_on.entity(v));
+    }
+    std::printf("\n");
+  }
+  if (r.q.farthest_vertex >= 0 && r.q.max_vertex_distance > 1e-9 * model.info.bbox_diagonal) {
+    const int v = r.q.farthest_vertex;
+    std::printf("  farthest vertex %d: dim %d ent %d param %g %g\n", v, s.vertex_on.dim(v), s.vertex_on.entity(v),
+                s.vertex_on.param(v, 0), s.vertex_on.param(v, 1));
+  }
   // Angle targets hold except where the CAD itself has tiny edges or sharp corners (see report).
   EXPECT_GT(r.q.min_angle_deg, 1.0);
   EXPECT_LT(r.q.pct_below_20deg, 5.0);

@@ -49,7 +49,7 @@ SurfaceQuality surface_quality(const SurfaceMesh& s, const CadModel* model) {
         const Eigen::Vector2d uv = s.vertex_on.param.row(v).transpose();
         d = std::max(project_to_face(*model, e, p, &uv).distance, (face_point(*model, e, uv) - p).norm());
       }
-      q.max_vertex_distance = std::max(q.max_vertex_distance, d);
+      if (d > q.max_vertex_distance) q.max_vertex_distance = d, q.farthest_vertex = v;
     }
   }
   return q;

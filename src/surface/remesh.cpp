@@ -40,6 +40,10 @@ class Remesher {
     flip_all();
     relax();
     flip_all();
+    for (int pass = 0; pass < 3 && cleanup_slivers(); ++pass) {
+      flip_all();
+      relax();
+    }
     boundary_edges(boundary_after);
     if (boundary_after != boundary_before)
       throw std::runtime_error("remeshing changed the face boundary (" + std::to_string(boundary_before.size()) +
@@ -212,6 +216,24 @@ class Remesher {
     return int(m_.tris.size()) - 1;
   }
 
+  // Collapses an interior vertex of every triangle whose smallest angle is below ~17 degrees
+  // into one of that triangle's other vertices (shortest edge first). Returns the count.
+  int cleanup_slivers() {
+    int done = 0;
+    for (size_t t = 0; t < m_.tris.size(); ++t) {
+      if (!alive_[t] || quality(m_.tris[t]) > 0.3) continue;
+      const Tri T = m_.tris[t];
+      std::vector<std::pair<double, std::pair<int, int>>> options;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          if (i != j && !locked(T[i])) options.push_back({(m_.x[T[i]] - m_.x[T[j]]).norm(), {T[i], T[j]}});
+      std::sort(options.begin(), options.end());
+      for (const auto& o : options)
+        if (collapse(o.second.first, o.second.second, true)) { ++done; break; }
+    }
+    return done;
+  }
+
   void collapse_short() {
     std::vector<std::pair<int, int>> edges;
     edges_to_check(edges);
@@ -245,7 +267,7 @@ class Remesher {
     return s;
   }
 
-  bool collapse(int a, int b) {
+  bool collapse(int a, int b, bool any_length = false) {
     int tt[2];
     if (edge_tris(a, b, tt) != 2) return false;
     const int c = opposite(m_.tris[tt[0]], a, b), d = opposite(m_.tris[tt[1]], a, b);
@@ -267,7 +289,7 @@ class Remesher {
       after = std::min(after, quality(T));
       for (int w : T)
         if (w != b) {
-          if ((m_.x[w] - m_.x[b]).norm() > 4.0 / 3.0 * 0.5 * (m_.h[w] + hb)) return false;
+          if ((m_.x[w] - m_.x[b]).norm() > (any_length ? 2.0 : 4.0 / 3.0) * 0.5 * (m_.h[w] + hb)) return false;
           if (std::find(nb.begin(), nb.end(), w) == nb.end() &&
               (new_edge_forbidden(w, b) || !straight_edge(geom_, m_, w, b)))
             return false;
@@ -369,6 +391,8 @@ class Remesher {
       const Eigen::Vector3d x0 = m_.x[v];
       const double before = star_quality(int(v));
       const Eigen::Vector2d uv1 = geom_.project(c, uv0);
+      // The projection must land near the target (not on another sheet of the surface).
+      if (!((geom_.point(uv1) - c).norm() < 0.5 * m_.h[v] + (c - x0).norm())) continue;
       bool ok = false;
       for (double s : {1.0, 0.5, 0.25}) {
         m_.uv[v] = uv0 + s * (uv1 - uv0);

@@ -52,6 +52,7 @@ struct SurfaceQuality {
   /// Largest distance of a vertex to its CAD entity (model units); -1 when no model was given.
   double max_vertex_distance = -1;
   int worst_triangle = -1;         // index of the triangle with the smallest angle
+  int farthest_vertex = -1;        // index of the vertex farthest from its CAD entity
 };
 
 /// Measures `mesh`; when `model` is given, projects every vertex on its CAD entity
