@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 #include <unistd.h>
 #include <string>
 
@@ -46,18 +47,44 @@ inline int verdict_rank(const std::string& verdict) {
   return 5;
 }
 
-/// The verdict recorded for `file` in tests/regression_expected.tsv ("<file>\t<verdict>" lines);
-/// a file not listed is expected to be certified (bad_* files: error:3).
-inline std::string expected_verdict(const std::string& file) {
+/// What tests/regression_expected.tsv records for a file: "<file>\t<verdict>[\t<options>]" lines,
+/// options being space-separated key=value pairs (sew_tolerance_rel, size_fraction).
+/// A file not listed is expected to be certified (bad_* files: error:3), with default options.
+struct ExpectedOutcome {
+  std::string verdict;
+  std::map<std::string, double> options;
+};
+
+inline ExpectedOutcome expected_outcome(const std::string& file) {
+  ExpectedOutcome expected;
+  expected.verdict = file.rfind("bad_", 0) == 0 ? "error:3" : "certified";
   std::ifstream in(std::string(CURVEMESH_SOURCE_DIR) + "/tests/regression_expected.tsv");
   std::string line;
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
     std::istringstream fields(line);
-    std::string name, verdict;
-    if (std::getline(fields, name, '\t') && std::getline(fields, verdict, '\t') && name == file) return verdict;
+    std::string name, verdict, options;
+    if (!std::getline(fields, name, '\t') || name != file) continue;
+    if (std::getline(fields, verdict, '\t')) expected.verdict = verdict;
+    if (std::getline(fields, options, '\t')) {
+      std::istringstream pairs(options);
+      std::string pair;
+      while (pairs >> pair) {
+        const auto eq = pair.find('=');
+        if (eq != std::string::npos) expected.options[pair.substr(0, eq)] = std::stod(pair.substr(eq + 1));
+      }
+    }
   }
-  return file.rfind("bad_", 0) == 0 ? "error:3" : "certified";
+  return expected;
+}
+
+/// Applies an expected outcome's options to the pipeline options.
+inline void apply_options(const ExpectedOutcome& expected, PipelineOptions& options) {
+  for (const auto& [key, value] : expected.options) {
+    if (key == "sew_tolerance_rel") options.cad.sew_tolerance_rel = value;
+    else if (key == "size_fraction") options.default_size_fraction = value;
+    else throw std::invalid_argument("regression_expected.tsv: unknown option " + key);
+  }
 }
 
 inline RegressionRow regression_row(const std::string& file, const PipelineResult& result) {

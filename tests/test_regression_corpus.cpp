@@ -49,8 +49,10 @@ TEST_P(Corpus, MeshesCurvesAndCertifiesOrFailsCleanly) {
 
   RegressionRow row;
   row.file = name;
+  const ExpectedOutcome expected = expected_outcome(name);
   PipelineOptions options;
   options.input = path;
+  apply_options(expected, options);
   Stopwatch watch;
   try {
     const PipelineResult result = run_pipeline_unchecked(options, silent_log());
@@ -79,10 +81,9 @@ TEST_P(Corpus, MeshesCurvesAndCertifiesOrFailsCleanly) {
     EXPECT_EQ(row.verdict, "error:3") << name << ": " << row.message;
     EXPECT_NE(row.message.find("free edge"), std::string::npos) << row.message;
   }
-  const std::string expected = expected_verdict(name);
-  EXPECT_LE(verdict_rank(row.verdict), verdict_rank(expected))
-      << name << ": verdict " << row.verdict << " is worse than the recorded " << expected << " (" << row.message
-      << ")";
+  EXPECT_LE(verdict_rank(row.verdict), verdict_rank(expected.verdict))
+      << name << ": verdict " << row.verdict << " is worse than the recorded " << expected.verdict << " ("
+      << row.message << ")";
 }
 
 std::string test_name(const ::testing::TestParamInfo<std::string>& info) {
