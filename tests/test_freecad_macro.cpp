@@ -39,6 +39,7 @@ doc = App.openDocument(PATH)
 solid = doc.getObject(SOLID)
 obj = doc.getObject(SOLID + "_CurvedMesh")
 print("#CM# EXISTS %d" % (obj is not None))
+print("#CM# MESH_OBJECTS %d" % len([o for o in doc.Objects if o.TypeId == "Fem::FemMeshObject"]))
 if obj is not None:
     m = obj.FemMesh
     print("#CM# TYPE %s" % obj.TypeId)
@@ -256,7 +257,7 @@ TEST_F(FreecadMacro, TwoSolidsNeedAName) {
   EXPECT_EQ(as_int(inspect(doc, "Box"), "EXISTS"), 0);
 
   // Named by argument: only the cylinder gets a mesh.
-  const auto named = run_macro(doc, "--object Cyl");
+  const auto named = run_macro(doc, "--object Cyl --size 2");
   ASSERT_EQ(named.exit_code, 0) << named.output;
   const Tagged cyl = inspect(doc, "Cyl");
   ASSERT_EQ(as_int(cyl, "EXISTS"), 1);
@@ -265,13 +266,21 @@ TEST_F(FreecadMacro, TwoSolidsNeedAName) {
   EXPECT_EQ(as_int(inspect(doc, "Box"), "EXISTS"), 0);
 
   // Named by environment, linear order.
-  const auto linear = run_macro(doc, "--order 1", "CURVEMESH_OBJECT=Box");
+  const auto linear = run_macro(doc, "--order 1", "CURVEMESH_OBJECT=Box CURVEMESH_SIZE=2");
   ASSERT_EQ(linear.exit_code, 0) << linear.output;
   const Tagged box = inspect(doc, "Box");
   ASSERT_EQ(as_int(box, "EXISTS"), 1);
   EXPECT_GT(as_int(box, "VOLUMES"), 0);
   EXPECT_EQ(as_int(box, "NODES_PER_VOLUME_4"), as_int(box, "VOLUMES"));
   EXPECT_EQ(as_int(box, "INVERTED"), 0);
+  EXPECT_EQ(as_int(box, "MESH_OBJECTS"), 2);
+
+  // Running again updates the same object.
+  const auto again = run_macro(doc, "--object Box --order 2 --size 2");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  const Tagged box2 = inspect(doc, "Box");
+  EXPECT_EQ(as_int(box2, "MESH_OBJECTS"), 2);
+  EXPECT_EQ(as_int(box2, "NODES_PER_VOLUME_10"), as_int(box2, "VOLUMES"));
 }
 
 TEST_F(FreecadMacro, MesherErrorIsReportedWithCurvemeshsMessage) {
