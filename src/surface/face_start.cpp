@@ -13,8 +13,6 @@
 #include <gp_Pnt2d.hxx>
 
 #include <algorithm>
-#include <cstdio>
-#include <cstdlib>
 #include <map>
 #include <queue>
 
@@ -222,9 +220,7 @@ FaceMesh face_start_mesh(const OcctModel& m, int face_id, const FaceGeometry& ge
       const bool constrained[3] = {f->is_constrained(2), f->is_constrained(0), f->is_constrained(1)};
       if (tri_length_excess(geom, out, size, t, constrained, c) > 1.5) add.push_back(c);
     }
-    const size_t n_long = add.size();
     add_star_repairs(cdt_triangles(), out, add);
-    if (std::getenv("CM_DEBUG") && std::atoi(std::getenv("CM_DEBUG")) == face_id) fprintf(stderr, "round %d: %zu long, %zu star\n", round, n_long, add.size() - n_long);
     if (add.empty()) break;
     for (const Eigen::Vector2d& q : add) {
       CDT::Locate_type lt;
@@ -243,11 +239,6 @@ FaceMesh face_start_mesh(const OcctModel& m, int face_id, const FaceGeometry& ge
     if (inside[f->info().component])
       out.tris.push_back({f->vertex(0)->info().id, f->vertex(1)->info().id, f->vertex(2)->info().id});
   if (out.tris.empty()) fail(face_id, "no triangle inside the face's boundary");
-  if (std::getenv("CM_DEBUG") && std::atoi(std::getenv("CM_DEBUG")) == face_id) {
-    for (size_t i = 0; i < out.uv.size(); ++i) fprintf(stderr, "F%d v%zu uv %g %g g %d\n", face_id, i, out.uv[i].x(), out.uv[i].y(), out.global[i]);
-    for (auto& t : out.tris) fprintf(stderr, "F%d t %d %d %d\n", face_id, t[0], t[1], t[2]);
-    for (auto& sg : b.segments) fprintf(stderr, "F%d s %d %d\n", face_id, sg.first, sg.second);
-  }
   return out;
 }
 
