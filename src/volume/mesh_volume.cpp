@@ -145,6 +145,8 @@ TetMesh mesh_volume(const SurfaceMesh& surface, const std::vector<std::vector<in
   if (!options.keep_surface) fail("keep_surface = false is not supported (curving needs -Y)");
   if (options.optimisation_level < 0 || options.optimisation_level > 10)
     fail("optimisation_level must be in 0..10");
+  if (options.split_min_boundary_faces < 1 || options.split_min_boundary_faces > 5)
+    fail("split_min_boundary_faces must be in 1..5");
   if (!(options.max_volume >= 0) || !std::isfinite(options.max_volume))
     fail("max_volume must be finite and >= 0");
   const TriIndex tri_index = check_surface(surface, face_solids);
@@ -294,8 +296,24 @@ TetMesh mesh_volume(const SurfaceMesh& surface, const std::vector<std::vector<in
   m.curve_segments = surface.curve_segments;
   m.segment_curve = surface.segment_curve;
 
+  int split = 0;
+  if (options.split_boundary_tets) {
+    const BoundaryTetCounts before = count_boundary_tets(m);
+    m = split_tets_with_boundary_faces(m, options.split_min_boundary_faces, true, &split);
+    if (log.enabled(LogLevel::verbose)) {
+      std::ostringstream v;
+      v << "volume: tets with 0..4 boundary faces: " << before.by_faces[0] << " " << before.by_faces[1] << " "
+        << before.by_faces[2] << " " << before.by_faces[3] << " " << before.by_faces[4] << ", "
+        << before.all_edges_on_boundary << " with all edges on the boundary; " << split
+        << " split at their centroid, now " << count_boundary_tets(m).all_edges_on_boundary
+        << " with all edges on the boundary";
+      log.verbose(v.str());
+    }
+  }
+
   std::ostringstream os;
-  os << "volume: " << nkept << " tets, " << nv << " vertices (" << (nv - nvs) << " interior), "
+  os << "volume: " << m.tets.rows() << " tets, " << m.vertices.rows() << " vertices (" << (m.vertices.rows() - nvs)
+     << " interior, " << split << " boundary tets split), "
      << std::count_if(region_solid.begin(), region_solid.end(), [](int s) { return s > 0; })
      << " regions kept of " << nr << ", TetGen -" << tetgen_switches(options) << ", "
      << clock.seconds() << " s (TetGen " << tetgen_seconds << " s)";

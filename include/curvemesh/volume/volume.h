@@ -34,6 +34,13 @@ struct VolumeOptions {
   /// No Steiner points on the boundary (TetGen -Y). Must stay true for the curving stage, which
   /// relies on the boundary triangles being exactly the surface triangles; false is rejected.
   bool keep_surface = true;
+  /// After TetGen, split every tet with >= split_min_boundary_faces faces on the boundary (or with
+  /// all 6 edges on boundary triangles) at its centroid (split_tets_with_boundary_faces). Such a
+  /// tet, typically at a CAD ridge or corner, has all (or all but one) of its 10 P2 nodes
+  /// prescribed by the boundary, so the curving elasticity cannot help it and it limits θ. The
+  /// split leaves the boundary and the surface vertices unchanged.
+  bool split_boundary_tets = true;
+  int split_min_boundary_faces = 2;  // 1..5 (5: only the all-edges rule)
 };
 
 /// The TetGen switch string used for `options` (for logs; numeric values are set exactly
@@ -52,7 +59,8 @@ std::string tetgen_switches(const VolumeOptions& options);
 ///
 /// Output TetMesh:
 ///  - vertices: the #Vs surface vertices first, in the input order and bit-identical, then the
-///    interior Steiner points in TetGen's order;
+///    interior Steiner points in TetGen's order, then (options.split_boundary_tets, the default)
+///    the centroids of split_tets_with_boundary_faces;
 ///  - tets: positively oriented (signed volume > 0 checked for every tet); tet_region = solid id;
 ///  - boundary_triangles / boundary_face: surface.triangles / triangle_face, unchanged;
 ///  - curve_segments / segment_curve: copied; vertex_on: surface classification for the first
@@ -71,6 +79,29 @@ std::string tetgen_switches(const VolumeOptions& options);
 /// TetGen and _exit()s).
 TetMesh mesh_volume(const SurfaceMesh& surface, const std::vector<std::vector<int>>& face_solids,
                     const VolumeOptions& options, const Log& log);
+
+/// How many tets have 0..4 faces among mesh.boundary_triangles, and how many have all 6 edges on
+/// boundary triangles (all 10 P2 nodes prescribed by the boundary: "fully prescribed").
+struct BoundaryTetCounts {
+  long long by_faces[5] = {0, 0, 0, 0, 0};
+  long long all_edges_on_boundary = 0;
+};
+BoundaryTetCounts count_boundary_tets(const TetMesh& mesh);
+
+/// Centroid split of boundary tets. Every tet with at least `min_boundary_faces` (1..5) faces among
+/// mesh.boundary_triangles, or, if `split_all_edges_on_boundary`, with all 6 edges on boundary
+/// triangles, is replaced by the 4 tets joining its faces to a new vertex at its centroid (child j
+/// = the parent with corner j replaced by the centroid: positively oriented, a quarter of the
+/// parent's volume, keeps the parent's face j; child 0 keeps the parent's row, children 1..3 are
+/// appended after the last input tet, in parent order). New vertices are appended in parent order,
+/// classified dim 3 / entity = the parent's region (1 if no regions), param 0. Everything else
+/// (surface vertices, boundary triangles, curve segments) is unchanged, so the boundary and the
+/// conformity of the mesh are kept. The children have interior edges, so none of them is fully
+/// prescribed. Deterministic. `split_count` (optional) receives the number of split tets.
+/// Throws Error(Stage::volume) on bad indices or a child of non-positive volume (degenerate
+/// parent); Error(Stage::volume, ExitCode::usage) if min_boundary_faces is out of range.
+TetMesh split_tets_with_boundary_faces(const TetMesh& mesh, int min_boundary_faces = 2,
+                                       bool split_all_edges_on_boundary = true, int* split_count = nullptr);
 
 /// Sum of the signed tet volumes (the enclosed volume for a positively oriented mesh).
 double mesh_volume_sum(const Points& vertices, const Tets& tets);
