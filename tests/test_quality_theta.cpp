@@ -37,7 +37,55 @@ void random_problem(std::mt19937& rng, int count, double move, Points& p0, Point
     }
 }
 
+// The documented floor of one element: alpha * min(min N(0), min N(1)) if min N(1) > 0, else
+// alpha * min N(0).
+double element_floor(const Tet10Nodes& a, const Tet10Nodes& b, double alpha) {
+  const double m0 = min_coefficient(a), m1 = min_coefficient(a + b);
+  return alpha * (m1 > 0 ? std::min(m0, m1) : m0);
+}
+
+// Straight tet (Bézier control points = Lagrange points of a linear map) and the displacement that
+// scales its z coordinates by `zscale` (all 20 coefficients scale by zscale at θ = 1).
+void straight_squash(double zscale, Points& p0, Points& u, Tets10& tets) {
+  Eigen::Matrix<double, 4, 3> corners;
+  corners << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0.2, 0.3, 1;
+  p0.resize(10, 3);
+  p0.topRows(4) = corners;
+  for (int k = 0; k < 6; ++k) p0.row(4 + k) = 0.5 * (corners.row(kTetEdge[k][0]) + corners.row(kTetEdge[k][1]));
+  u = Points::Zero(10, 3);
+  u.col(2) = (zscale - 1) * p0.col(2);
+  tets.resize(1, 10);
+  for (int i = 0; i < 10; ++i) tets(0, i) = i;
+}
+
 }  // namespace
+
+TEST(QualityTheta, ValidThinTargetIsReachedInOneStep) {
+  Points p0, u;
+  Tets10 tets;
+  // Squashed to 10% of its height: N(θ) = N(0) (1 - 0.9 θ), min N(1) = 0.1 min N(0) > 0.
+  straight_squash(0.1, p0, u, tets);
+  const double m0 = min_coefficient(gather_tet(p0, tets, 0));
+  ASSERT_GT(m0, 0);
+  EXPECT_NEAR(min_coefficient(gather_tet(p0 + u, tets, 0)), 0.1 * m0, 1e-12 * m0);
+  // With alpha = 0.5 the old rule (floor 0.5 N(0)) would stop at θ = 0.5 / 0.9; the floor is now
+  // 0.5 * 0.1 N(0), never reached on [0, 1].
+  EXPECT_EQ(certified_theta(p0, u, tets, 0.5), 1.0);
+  // An inverted target (z scaled by -0.5: min N(1) < 0) keeps the floor alpha * min N(0):
+  // N(θ) = N(0) (1 - 1.5 θ) = 0.5 N(0) at θ = 1/3.
+  straight_squash(-0.5, p0, u, tets);
+  const double theta = certified_theta(p0, u, tets, 0.5);
+  EXPECT_LE(theta, 1.0 / 3);
+  EXPECT_NEAR(theta, 1.0 / 3, 1e-9);
+  // Same squash, but only down to 60%: min N(1) = 0.6 N(0) > alpha N(0) = 0.5 N(0), θ = 1 anyway.
+  straight_squash(0.6, p0, u, tets);
+  EXPECT_EQ(certified_theta(p0, u, tets, 0.5), 1.0);
+  // Squash to 10% with t_max > 1: the floor 0.05 N(0) is crossed at θ = 0.95 / 0.9.
+  straight_squash(0.1, p0, u, tets);
+  const double beyond = certified_theta(p0, u, tets, 0.5, 2.0);
+  EXPECT_NEAR(beyond, 0.95 / 0.9, 1e-9);
+  EXPECT_LE(beyond, 0.95 / 0.9);
+}
 
 TEST(QualityTheta, CubicsMatchRecomputedCoefficients) {
   std::mt19937 rng(1);
@@ -70,7 +118,8 @@ TEST(QualityTheta, FloorHoldsAtThetaAndBreaksJustBeyond) {
     ASSERT_LE(r.theta, 1);
     for (int e = 0; e < 30; ++e) {
       const Tet10Nodes a = gather_tet(p0, tets, e), b = gather_tet(u, tets, e);
-      const double floor = alpha * min_coefficient(a);
+      const double floor = element_floor(a, b, alpha);
+      ASSERT_GT(floor, 0);
       ASSERT_GE(min_coefficient(a + r.theta * b), floor * (1 - 1e-12)) << trial << " " << e;
     }
     if (r.theta < 1) {
@@ -78,7 +127,7 @@ TEST(QualityTheta, FloorHoldsAtThetaAndBreaksJustBeyond) {
       ASSERT_GE(r.limiting_element, 0);
       const Tet10Nodes a = gather_tet(p0, tets, r.limiting_element), b = gather_tet(u, tets, r.limiting_element);
       const double beyond = r.theta + 1e-8;
-      ASSERT_LT(min_coefficient(a + beyond * b), alpha * min_coefficient(a)) << trial;
+      ASSERT_LT(min_coefficient(a + beyond * b), element_floor(a, b, alpha)) << trial;
     } else {
       ASSERT_EQ(r.limiting_element, -1);
     }

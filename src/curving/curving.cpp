@@ -128,6 +128,11 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   Points x = straight_control_points(mesh.vertices, net.edges.edges);
   const Prescription p = prescribe(mesh, net, x, targets);
   report.sub_tets = static_cast<int>(net.sub_tets.rows());
+  for (Eigen::Index t = 0; t < net.tet_nodes.rows(); ++t) {
+    bool all = true;
+    for (int k = 0; k < 10 && all; ++k) all = p.fixed[net.tet_nodes(t, k)] != 0;
+    report.fully_prescribed_elements += all;
+  }
   report.min_sub_volume_initial = net.sub_tets.rows() ? tet_volumes(x, net.sub_tets).minCoeff() : 0;
   const double tolerance = options.gap_tolerance_rel * report.diagonal;
 
@@ -204,7 +209,8 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     std::ostringstream os;
     os << "curving (" << curve_mode_name(options.mode) << ", " << theta_criterion_name(options.criterion)
        << "): " << report.iterations << " iterations, " << report.stop_reason << ", gap " << report.boundary_gap_max
-       << ", " << report.sub_tets << " sub-tets, " << report.seconds << " s";
+       << ", " << report.sub_tets << " sub-tets (" << report.fully_prescribed_elements
+       << " elements fully prescribed), " << report.seconds << " s";
     log.info(os.str());
   }
   if (!report.converged && !options.allow_partial) {

@@ -82,9 +82,20 @@ Vector3d face_target(const TetMesh& mesh, const CadModel& model, int face, int a
   const double limit = jump * (xb - xa).norm();
   // Endpoint uvs. The second is taken near the first, so a seam crossing is unwrapped when the
   // vertex lies on the seam edge or is projected with that hint.
+  // A vertex inside this face has unambiguous uv: take it first, then the other (on a seam, a
+  // pole, or projected) near it. Otherwise a seam vertex could take the far copy of its u and the
+  // uv midpoint would lie on the other side of the face (e.g. next to a sphere's pole).
   Vector2d ua, ub;
-  vertex_uv(mesh, model, face, a, nullptr, &ua);
-  vertex_uv(mesh, model, face, b, &ua, &ub);
+  const auto& on = mesh.vertex_on;
+  const bool b_first = on.dim.size() > std::max(a, b) && !(on.dim(a) == 2 && on.entity(a) == face) &&
+                       on.dim(b) == 2 && on.entity(b) == face;
+  if (b_first) {
+    vertex_uv(mesh, model, face, b, nullptr, &ub);
+    vertex_uv(mesh, model, face, a, &ub, &ua);
+  } else {
+    vertex_uv(mesh, model, face, a, nullptr, &ua);
+    vertex_uv(mesh, model, face, b, &ua, &ub);
+  }
   const Vector2d guess = 0.5 * (ua + ub);
   auto accept = [&](const FacePoint& fp) { return (fp.point - mid).norm() <= limit; };
   FacePoint best = project_to_face(model, face, mid, &guess);

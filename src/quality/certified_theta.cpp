@@ -48,7 +48,11 @@ double tet_certified_theta(const std::array<Cubic, 20>& cubics, double alpha, do
   double m0 = std::numeric_limits<double>::infinity();
   for (const Cubic& c : cubics) m0 = std::min(m0, c[0]);
   if (!(m0 > 0)) return t_max;
-  const double floor = alpha * m0;
+  // The full step's own minimum: if the element is valid at θ = 1, a floor above that minimum
+  // would forbid ever reaching the target shape (θ could only converge geometrically).
+  double m1 = std::numeric_limits<double>::infinity();
+  for (const Cubic& c : cubics) m1 = std::min(m1, c[0] + c[1] + c[2] + c[3]);
+  const double floor = alpha * (m1 > 0 ? std::min(m0, m1) : m0);
   double theta = t_max;
   for (const Cubic& c : cubics) {
     // Cheap exclusion: |c1 θ + c2 θ² + c3 θ³| < c0 - floor on [0, θ] means no crossing.

@@ -77,6 +77,9 @@ struct CurvingReport {
   int limiting_element = -1;         // tet that limited θ0 in the last iteration (-1: none)
   int free_dofs = 0;
   int sub_tets = 0;
+  /// Elements whose 10 control points are all prescribed (every edge on a boundary triangle): the
+  /// elasticity cannot move them (volume/volume.h's split_tets_with_boundary_faces removes them).
+  int fully_prescribed_elements = 0;
   double seconds = 0;             // total wall time
   double solve_seconds = 0;       // assembly + factorisation + solves
   double theta_seconds = 0;       // θ searches

@@ -5,7 +5,11 @@
 // All coefficients > 0 certify the element valid (see certify.h), so with alpha ≥ 0 the returned θ
 // keeps every element that was certified at θ = 0 certified (by its first 20 coefficients alone).
 //
-// The floor is per element: N_γ(θ) ≥ alpha · min_γ N_γ(0) of THAT element. det J scales with the
+// The floor is per element: N_γ(θ) ≥ alpha · m of THAT element, with m = min(min_γ N_γ(0),
+// min_γ N_γ(1)) when min_γ N_γ(1) > 0 (the element after the full step θ = 1 is certified valid),
+// else m = min_γ N_γ(0). Taking the full step's minimum into account lets an element whose target
+// shape is legitimately thinner than alpha times its current one reach θ = 1 in one step instead
+// of only geometrically; the floor stays > 0, so every θ returned keeps the element certified. det J scales with the
 // element's volume, so a global floor (alpha · min over the mesh) would be meaningless for large
 // elements (they could collapse to a tiny fraction of their size) and the smallest element would
 // set it; the per-element floor is scale-invariant and bounds each element's own degradation.
@@ -25,7 +29,7 @@ namespace curvemesh {
 /// `control0`, `displacement`: 10 by 3, Bézier control points and their displacement.
 std::array<Cubic, 20> tet_coefficient_cubics(const Tet10Nodes& control0, const Tet10Nodes& displacement);
 
-/// Largest θ in [0, t_max] for one element with every N_γ(θ) ≥ alpha · min_γ N_γ(0) (computed
+/// Largest θ in [0, t_max] for one element with every N_γ(θ) ≥ the floor above (computed
 /// values strictly above the floor up to θ); t_max when the floor is never reached; t_max too
 /// when min_γ N_γ(0) ≤ 0 (skipped, see above).
 double tet_certified_theta(const std::array<Cubic, 20>& cubics, double alpha, double t_max);
