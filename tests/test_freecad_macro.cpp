@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 
@@ -120,6 +122,55 @@ print("#CM# RESULTS %d" % len(results))
 if results:
     d = results[0].DisplacementLengths
     print("#CM# DISPLACEMENT %d %.17g" % (all(math.isfinite(x) for x in d), max(d)))
+)PY";
+
+// GUI run under Xvfb: two solids, the cylinder selected, the options dialog accepted by a timer
+// with size 1.5. Results go to RESULT (the GUI's stdout is not ours to parse).
+constexpr const char* kGuiCheck = R"PY(
+import FreeCAD as App, FreeCADGui as Gui, os
+from PySide2 import QtCore, QtWidgets
+out = open(RESULT, "w")
+def log(text):
+    out.write("#CM# " + text + "\n")
+    out.flush()
+doc = App.newDocument("G")
+doc.addObject("Part::Box", "Box")
+cylinder = doc.addObject("Part::Cylinder", "Cyl")
+cylinder.Placement.Base = App.Vector(20, 0, 0)
+doc.recompute()
+Gui.Selection.clearSelection()
+Gui.Selection.addSelection(cylinder)
+def accept_dialog():
+    dialog = QtWidgets.QApplication.activeModalWidget()
+    if dialog is None or not hasattr(dialog, "accept"):
+        QtCore.QTimer.singleShot(200, accept_dialog)
+        return
+    log("DIALOG " + dialog.windowTitle().replace(" ", "_"))
+    dialog.findChildren(QtWidgets.QDoubleSpinBox)[0].setValue(1.5)
+    dialog.accept()
+    QtCore.QTimer.singleShot(500, close_message_box)
+def close_message_box():  # an error box would block the run
+    box = QtWidgets.QApplication.activeModalWidget()
+    if isinstance(box, QtWidgets.QMessageBox):
+        log("MESSAGE_BOX " + box.text().replace(" ", "_"))
+        box.accept()
+    QtCore.QTimer.singleShot(500, close_message_box)
+QtCore.QTimer.singleShot(300, accept_dialog)
+try:
+    exec(open(MACRO).read(), {"__file__": MACRO, "__name__": "__main__"})
+    for name in ("Box", "Cyl"):
+        o = doc.getObject(name + "_CurvedMesh")
+        if o is None:
+            log("MESH %s 0 0 -" % name)
+        else:
+            m = o.FemMesh
+            tens = sum(len(m.getElementNodes(v)) == 10 for v in m.Volumes)
+            log("MESH %s %d %d %s" % (name, m.VolumeCount, tens, o.Part.Name))
+except BaseException as error:
+    log("EXCEPTION " + repr(error).replace(" ", "_"))
+log("DONE")
+out.close()
+QtCore.QTimer.singleShot(100, lambda: os._exit(0))
 )PY";
 
 /// "CM KEY values..." lines as KEY -> list of value strings (later keys with the same name
@@ -257,7 +308,7 @@ TEST_F(FreecadMacro, TwoSolidsNeedAName) {
   EXPECT_EQ(as_int(inspect(doc, "Box"), "EXISTS"), 0);
 
   // Named by argument: only the cylinder gets a mesh.
-  const auto named = run_macro(doc, "--object Cyl --size 2");
+  const auto named = run_macro(doc, "--object Cyl --size 1.5");
   ASSERT_EQ(named.exit_code, 0) << named.output;
   const Tagged cyl = inspect(doc, "Cyl");
   ASSERT_EQ(as_int(cyl, "EXISTS"), 1);
@@ -306,6 +357,34 @@ TEST_F(FreecadMacro, UsageErrorsExitOne) {
   run = run_macro(doc, "", "CURVEMESH_BIN=" + shell_quote(dir_ + "/missing"));
   EXPECT_EQ(run.exit_code, 1) << run.output;
   EXPECT_NE(run.output.find("(from CURVEMESH_BIN) is not an executable file"), std::string::npos) << run.output;
+}
+
+TEST_F(FreecadMacro, GuiUsesTheSelectionAndTheDialog) {
+  if (!have_program("xvfb-run") || !have_program("freecad")) GTEST_SKIP() << "xvfb-run or freecad missing";
+  const std::string script = dir_ + "/gui_check.FCMacro", result = dir_ + "/gui_result.txt";
+  std::ofstream(script) << "RESULT = '" << result << "'\nMACRO = '" << kMacro << "'\n" << kGuiCheck;
+  const auto run = run_command("cd " + shell_quote(dir_) + " && " + freecad_env(dir_) +
+                               "QTWEBENGINE_DISABLE_SANDBOX=1 CURVEMESH_BIN=" + shell_quote(curvemesh_binary()) +
+                               " timeout 90 xvfb-run -a freecad " + shell_quote(script));
+  std::ifstream in(result);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const Tagged t = parse(text);
+  ASSERT_TRUE(t.one.count("DONE")) << text << run.output;
+  EXPECT_FALSE(t.one.count("EXCEPTION")) << text;
+  EXPECT_FALSE(t.one.count("MESSAGE_BOX")) << text << run.output;
+  EXPECT_EQ(t.one.at("DIALOG").at(0), "Curved_mesh_of_Cyl");
+  std::map<std::string, std::vector<std::string>> mesh;
+  for (const auto& line : tagged_lines(text, "#CM# MESH ")) {
+    std::istringstream fields(line);
+    std::string name, value;
+    fields >> name;
+    while (fields >> value) mesh[name].push_back(value);
+  }
+  ASSERT_EQ(mesh["Cyl"].size(), 3u) << text;
+  EXPECT_GT(std::stoi(mesh["Cyl"][0]), 0);
+  EXPECT_EQ(mesh["Cyl"][1], mesh["Cyl"][0]) << "all tets have 10 nodes";
+  EXPECT_EQ(mesh["Cyl"][2], "Cyl");
+  EXPECT_EQ(mesh["Box"].at(0), "0") << "only the selected solid is meshed";
 }
 
 }  // namespace
