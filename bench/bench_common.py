@@ -1,0 +1,120 @@
+"""Small helpers shared by bench/compare_gmsh.py and bench/scaling.py (run with /usr/bin/python3).
+
+run_timed() runs one whole process under /usr/bin/time -v, with a timeout, and returns its exit
+code, wall time (s), peak resident memory (kB) and output. certify() runs curvemesh-check on a .msh.
+machine_info() describes the machine for the results files.
+"""
+import json
+import os
+import re
+import signal
+import statistics
+import subprocess
+import time
+
+REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def default_binary(name):
+    """build-bench/bin/NAME, else build/bin/NAME, relative to the repository."""
+    for build in ("build-bench", "build"):
+        path = os.path.join(REPO, build, "bin", name)
+        if os.access(path, os.X_OK):
+            return path
+    return os.path.join(REPO, "build", "bin", name)
+
+
+def run_timed(cmd, timeout, cwd=None):
+    """Runs cmd (list) under /usr/bin/time -v in its own process group; kills the group on timeout.
+
+    Returns dict: rc (None on timeout), timed_out, wall_s, max_rss_kb, output (stdout+stderr text).
+    """
+    time_file = os.path.join(cwd or ".", ".time-%d.txt" % os.getpid())
+    start = time.perf_counter()
+    proc = subprocess.Popen(["/usr/bin/time", "-v", "-o", time_file] + list(cmd), cwd=cwd,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            errors="replace", start_new_session=True)
+    timed_out = False
+    try:
+        output, _ = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        output, _ = proc.communicate()
+        timed_out = True
+    wall = time.perf_counter() - start
+    rss = None
+    if os.path.exists(time_file):
+        with open(time_file) as f:
+            match = re.search(r"Maximum resident set size \(kbytes\): (\d+)", f.read())
+        rss = int(match.group(1)) if match else None
+        os.remove(time_file)
+    return {"rc": None if timed_out else proc.returncode, "timed_out": timed_out,
+            "wall_s": wall, "max_rss_kb": rss, "output": output}
+
+
+def read_json(path):
+    """The parsed JSON file, or None when it is missing or unreadable."""
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def certify(check_bin, mesh_path, timeout=600):
+    """curvemesh-check on mesh_path. Returns dict tets, invalid, undecided, min_sj (None if unreadable)."""
+    report = mesh_path + ".check.json"
+    if os.path.exists(report):
+        os.remove(report)
+    run = run_timed([check_bin, mesh_path, "--report", report, "-q"], timeout)
+    data = read_json(report)
+    if data is None:
+        return {"tets": None, "invalid": None, "undecided": None, "min_sj": None,
+                "check_error": last_line(run["output"])}
+    quality = data.get("quality", {})
+    return {"tets": data.get("mesh", {}).get("tetrahedra"),
+            "invalid": quality.get("certified_invalid"),
+            "undecided": quality.get("undecided"),
+            "min_sj": quality.get("min_scaled_jacobian")}
+
+
+def last_line(text):
+    lines = [line.strip() for line in (text or "").splitlines() if line.strip()]
+    return lines[-1] if lines else ""
+
+
+def median(values):
+    values = [v for v in values if v is not None]
+    return statistics.median(values) if values else None
+
+
+def machine_info(binary, commit=None):
+    """nproc, CPU model, memory, load average, date, git commit (dict of strings).
+
+    commit: label of the sources the binary was built from; default: the repository's HEAD.
+    """
+    def sh(cmd):
+        try:
+            return subprocess.run(cmd, shell=True, capture_output=True, text=True, cwd=REPO).stdout.strip()
+        except OSError:
+            return ""
+    return {
+        "nproc": sh("nproc"),
+        "cpu": sh("lscpu | sed -n 's/^Model name: *//p'"),
+        "memory": sh("free -h | awk '/^Mem:/{print $2}'"),
+        "date": sh("date -u '+%Y-%m-%d %H:%M UTC'"),
+        "uptime": sh("uptime"),
+        "commit": commit or (sh("git rev-parse --short HEAD") +
+                             (" (uncommitted changes in the tree)" if sh("git status --porcelain -uno") else "")),
+        "binary": binary,
+        "gmsh": sh("gmsh -version 2>&1"),
+    }
+
+
+def machine_markdown(info):
+    return "\n".join([
+        "- Machine: %s cores (`nproc`), %s, %s RAM" % (info["nproc"], info["cpu"], info["memory"]),
+        "- Date: %s; curvemesh `%s` built from git commit %s; Gmsh %s" % (
+            info["date"], info["binary"], info["commit"], info["gmsh"]),
+        "- Load at start (`uptime`): %s" % info["uptime"],
+    ])
