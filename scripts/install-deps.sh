@@ -12,7 +12,7 @@ build_packages=(
   libtet1.5-dev libeigen3-dev libcgal-dev libsuitesparse-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev
 )
-test_packages=(gmsh python3-gmsh python3-meshio python3-numpy calculix-ccx freecad-python3 librsvg2-bin time)
+test_packages=(gmsh python3-gmsh python3-meshio python3-numpy calculix-ccx freecad-python3 xvfb xauth librsvg2-bin time)
 
 wanted=("${build_packages[@]}")
 if [[ "${1:-}" == "--test" ]]; then
