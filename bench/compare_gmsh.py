@@ -15,8 +15,8 @@ For each corpus file (default: every file in --corpus except bad_*):
   4. every mesh (curvemesh's and Gmsh's) is certified by curvemesh-check (invalid count, min S_J);
   5. each mesher is timed as a whole process; the wall time is the median of --repeats runs
      (a run that fails or times out is not repeated).
-Face-only files that curvemesh had to sew are given to Gmsh with Geometry.OCCSewFaces=1 and
-Geometry.OCCMakeSolids=1. Failures are table rows with the exit code and message.
+IGES files and files that curvemesh had to sew are given to Gmsh with Geometry.OCCSewFaces=1 and
+Geometry.OCCMakeSolids=1 (the corpus's IGES files hold faces only; without sewing Gmsh meshes nothing). Failures are table rows with the exit code and message.
 Writes the markdown table to --out and the raw figures to the same name with .json.
 """
 import argparse
@@ -186,7 +186,7 @@ def bench_file(args, path):
     ours = bench_ours(args, path, work)
     print("   ours: %s" % {k: ours.get(k) for k in ("tets", "invalid", "min_sj", "wall_s", "error")}, flush=True)
     row = {"file": name, "ours": ours, "gmsh": {}}
-    sew = ours["sewn"]
+    sew = ours["sewn"] or name.lower().endswith((".igs", ".iges"))
     diag = gmsh_diagonal(path, sew)
     ours_size = ours["size"] or (0.05 * ours["diag"] if ours["diag"] else None)
     if diag and ours_size and ours["diag"]:
@@ -218,7 +218,10 @@ def fmt(value, spec="%s"):
 
 def cells(result):
     if result.get("tets") is None and result.get("error"):
-        return ["FAIL", "", "", ""]
+        error = result["error"]
+        code = "timeout" if error.startswith("timeout") else error.split(":")[0]
+        walls = result.get("walls") or []
+        return ["FAIL (%s)" % code, "", "", fmt(walls[-1] if walls and code != "timeout" else None, "%.2f")]
     return [fmt(result.get("tets")), fmt(result.get("invalid")), fmt(result.get("min_sj"), "%.3f"),
             fmt(result.get("wall_s"), "%.2f")]
 
