@@ -100,12 +100,14 @@ TEST(VolumeSplit, MeshVolumeSplitsRidgeTetsByDefault) {
   const BoundaryTetCounts ca = count_boundary_tets(a), cb = count_boundary_tets(b);
   const long long to_split = ca.by_faces[2] + ca.by_faces[3] + ca.by_faces[4];
   ASSERT_GT(to_split, 0);  // a cube's edges and corners always have such tets
-  // Tets with 0 or 1 boundary face and all edges on the boundary are split too.
-  int n2 = 0;
-  split_tets_with_boundary_faces(a, 2, true, &n2);
-  EXPECT_GE(n2, to_split);
-  EXPECT_EQ(b.tets.rows(), a.tets.rows() + 3LL * n2);
-  EXPECT_EQ(b.vertices.rows(), a.vertices.rows() + n2);
+  // mesh_volume = ridge edge splits, then centroid splits of what still has 2+ boundary faces.
+  int ridges = 0, centroids = 0;
+  const TetMesh r = split_ridge_edges(a, &ridges);
+  const TetMesh c = split_tets_with_boundary_faces(r, 2, true, &centroids);
+  EXPECT_GT(ridges, 0);
+  EXPECT_EQ(b.tets, c.tets);
+  EXPECT_EQ(b.vertices, c.vertices);
+  EXPECT_EQ(b.vertices.rows(), a.vertices.rows() + ridges + centroids);
   EXPECT_EQ(b.vertices.topRows(a.vertices.rows()), a.vertices);
   EXPECT_EQ(cb.by_faces[2] + cb.by_faces[3] + cb.by_faces[4], 0);
   EXPECT_EQ(cb.all_edges_on_boundary, 0);
@@ -130,6 +132,37 @@ TEST(VolumeSplit, MeshVolumeSplitsRidgeTetsByDefault) {
   const Pair q = cube_pair(4, 0.002);
   EXPECT_EQ(q.split.tets, b.tets);
   EXPECT_EQ(q.split.vertices, b.vertices);
+}
+
+TEST(VolumeSplit, RidgeEdgesAreHalved) {
+  const Pair p = cube_pair(3, 0.01);
+  const TetMesh& a = p.unsplit;
+  int n = 0;
+  const TetMesh r = split_ridge_edges(a, &n);
+  ASSERT_GT(n, 0);
+  const Eigen::Index nv = a.vertices.rows();
+  ASSERT_EQ(r.vertices.rows(), nv + n);
+  EXPECT_EQ(r.vertices.topRows(nv), a.vertices);
+  EXPECT_GE(r.tets.rows(), a.tets.rows() + n);  // each split edge cuts at least one tet in two
+  EXPECT_EQ(r.boundary_triangles, a.boundary_triangles);
+  EXPECT_EQ(boundary_faces(r.tets, r.tet_region), canonical_triangles(p.surface.triangles));
+  const Eigen::VectorXd v = tet_volumes(r.vertices, r.tets);
+  EXPECT_GT(v.minCoeff(), 0.0);
+  EXPECT_NEAR(v.sum(), 1.0, 1e-12);
+  // New vertices: midpoints of interior edges, so strictly inside the cube, dim 3.
+  for (Eigen::Index k = nv; k < r.vertices.rows(); ++k) {
+    EXPECT_EQ(r.vertex_on.dim(k), 3);
+    EXPECT_TRUE((r.vertices.row(k).array() > 0).all() && (r.vertices.row(k).array() < 1).all()) << k;
+  }
+  // No ridge tet with an interior opposite edge is left: splitting again does nothing.
+  int again = -1;
+  split_ridge_edges(r, &again);
+  EXPECT_EQ(again, 0);
+  // Each boundary face still belongs to one tet: the face count held by tets is unchanged.
+  const BoundaryTetCounts cr = count_boundary_tets(r);
+  long long faces = 0;
+  for (int f = 1; f <= 4; ++f) faces += f * cr.by_faces[f];
+  EXPECT_EQ(faces, p.surface.triangles.rows());
 }
 
 TEST(VolumeSplit, ChildrenAreQuartersOfTheirParent) {

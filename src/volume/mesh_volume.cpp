@@ -299,12 +299,15 @@ TetMesh mesh_volume(const SurfaceMesh& surface, const std::vector<std::vector<in
   int split = 0;
   if (options.split_boundary_tets) {
     const BoundaryTetCounts before = count_boundary_tets(m);
+    int ridges = 0;
+    if (options.split_min_boundary_faces <= 2) m = split_ridge_edges(m, &ridges);
     m = split_tets_with_boundary_faces(m, options.split_min_boundary_faces, true, &split);
     if (log.enabled(LogLevel::verbose)) {
       std::ostringstream v;
       v << "volume: tets with 0..4 boundary faces: " << before.by_faces[0] << " " << before.by_faces[1] << " "
         << before.by_faces[2] << " " << before.by_faces[3] << " " << before.by_faces[4] << ", "
-        << before.all_edges_on_boundary << " with all edges on the boundary; " << split
+        << before.all_edges_on_boundary << " with all edges on the boundary; " << ridges << " ridge edges split, "
+        << split
         << " split at their centroid, now " << count_boundary_tets(m).all_edges_on_boundary
         << " with all edges on the boundary";
       log.verbose(v.str());

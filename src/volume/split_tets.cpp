@@ -129,4 +129,94 @@ TetMesh split_tets_with_boundary_faces(const TetMesh& mesh, int min_boundary_fac
   return out;
 }
 
+TetMesh split_ridge_edges(const TetMesh& mesh, int* split_count) {
+  const Eigen::Index nt = mesh.tets.rows(), nv = mesh.vertices.rows();
+  CURVEMESH_VERIFY(nt == 0 || (mesh.tets.minCoeff() >= 0 && mesh.tets.maxCoeff() < nv), Stage::volume,
+                   ExitCode::meshing, "split_ridge_edges: vertex index out of range");
+  const bool regions = mesh.tet_region.size() == nt;
+  const BoundaryKeys b = boundary_keys(mesh);
+  // The edge opposite the shared edge of the two boundary faces of each ridge tet.
+  std::vector<Key2> marked;
+  for (Eigen::Index t = 0; t < nt; ++t) {
+    int on[4], n = 0;
+    for (int j = 0; j < 4; ++j) {
+      const auto& f = kTetFaceOut[j];
+      on[j] = contains(b.faces, sorted3(mesh.tets(t, f[0]), mesh.tets(t, f[1]), mesh.tets(t, f[2])));
+      n += on[j];
+    }
+    if (n != 2) continue;
+    // Faces j, k on the boundary share the edge of the other two corners; the opposite edge joins
+    // corners j and k.
+    int c[2], m = 0;
+    for (int j = 0; j < 4; ++j)
+      if (on[j]) c[m++] = j;
+    const Key2 e = sorted2(mesh.tets(t, c[0]), mesh.tets(t, c[1]));
+    if (!contains(b.edges, e)) marked.push_back(e);
+  }
+  std::sort(marked.begin(), marked.end());
+  marked.erase(std::unique(marked.begin(), marked.end()), marked.end());
+  if (split_count) *split_count = static_cast<int>(marked.size());
+  if (marked.empty()) return mesh;
+
+  std::vector<std::array<int, 4>> tets(nt);
+  std::vector<int> region(nt, 1);
+  for (Eigen::Index t = 0; t < nt; ++t) {
+    for (int j = 0; j < 4; ++j) tets[t][j] = mesh.tets(t, j);
+    if (regions) region[t] = mesh.tet_region(t);
+  }
+  std::vector<std::vector<int>> vt(nv + marked.size());
+  for (int t = 0; t < static_cast<int>(nt); ++t)
+    for (int j = 0; j < 4; ++j) vt[tets[t][j]].push_back(t);
+  Points vertices = mesh.vertices;
+  vertices.conservativeResize(nv + marked.size(), 3);
+  std::vector<int> vregion(marked.size(), 1);
+  // Each marked edge is split in turn: every tet (a, b, c, d) around it becomes (m, b, c, d) and
+  // (a, m, c, d), both positively oriented halves. Later edges see the updated mesh.
+  for (size_t k = 0; k < marked.size(); ++k) {
+    const int a = marked[k][0], bv = marked[k][1], m = static_cast<int>(nv + k);
+    vertices.row(m) = 0.5 * (mesh.vertices.row(a) + mesh.vertices.row(bv));
+    std::vector<int> around;
+    for (int t : vt[a])
+      if (std::find(tets[t].begin(), tets[t].end(), bv) != tets[t].end()) around.push_back(t);
+    CURVEMESH_VERIFY(!around.empty(), Stage::volume, ExitCode::meshing, "split_ridge_edges: lost edge");
+    vregion[k] = region[around.front()];
+    for (int t : around) {
+      const int child = static_cast<int>(tets.size());
+      std::array<int, 4> half = tets[t];
+      for (int& v : tets[t])
+        if (v == bv) v = m;  // t keeps a
+      for (int& v : half)
+        if (v == a) v = m;  // the new tet keeps b
+      tets.push_back(half);
+      region.push_back(region[t]);
+      auto& lb = vt[bv];
+      lb.erase(std::find(lb.begin(), lb.end(), t));
+      vt[m].push_back(t);
+      for (int v : half) vt[v].push_back(child);
+    }
+  }
+  TetMesh out = mesh;
+  out.vertices = vertices;
+  out.tets.resize(tets.size(), 4);
+  for (size_t t = 0; t < tets.size(); ++t)
+    for (int j = 0; j < 4; ++j) out.tets(t, j) = tets[t][j];
+  if (regions) out.tet_region = Eigen::Map<const Tags>(region.data(), region.size());
+  if (mesh.vertex_on.dim.size() == nv) {
+    const Eigen::Index n = out.vertices.rows();
+    out.vertex_on.dim.conservativeResize(n);
+    out.vertex_on.entity.conservativeResize(n);
+    out.vertex_on.param.conservativeResize(n, 2);
+    for (size_t k = 0; k < marked.size(); ++k) {
+      out.vertex_on.dim(nv + k) = 3;
+      out.vertex_on.entity(nv + k) = regions ? vregion[k] : 1;
+      out.vertex_on.param.row(nv + k).setZero();
+    }
+  }
+  const Eigen::VectorXd vol = tet_volumes(out.vertices, out.tets);
+  for (Eigen::Index t = 0; t < out.tets.rows(); ++t)
+    CURVEMESH_VERIFY(vol(t) > 0, Stage::volume, ExitCode::meshing,
+                     "split_ridge_edges: tet " << t << " has non-positive volume " << vol(t));
+  return out;
+}
+
 }  // namespace curvemesh

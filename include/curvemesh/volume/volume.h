@@ -34,11 +34,12 @@ struct VolumeOptions {
   /// No Steiner points on the boundary (TetGen -Y). Must stay true for the curving stage, which
   /// relies on the boundary triangles being exactly the surface triangles; false is rejected.
   bool keep_surface = true;
-  /// After TetGen, split every tet with >= split_min_boundary_faces faces on the boundary (or with
-  /// all 6 edges on boundary triangles) at its centroid (split_tets_with_boundary_faces). Such a
-  /// tet, typically at a CAD ridge or corner, has all (or all but one) of its 10 P2 nodes
-  /// prescribed by the boundary, so the curving elasticity cannot help it and it limits θ. The
-  /// split leaves the boundary and the surface vertices unchanged.
+  /// After TetGen, first split_ridge_edges (when split_min_boundary_faces <= 2), then split every
+  /// tet still having >= split_min_boundary_faces faces on the boundary (or all 6 edges on boundary
+  /// triangles) at its centroid (split_tets_with_boundary_faces). Such a tet, typically at a CAD
+  /// ridge or corner, has all (or all but one) of its 10 P2 nodes prescribed by the boundary, so
+  /// the curving elasticity cannot help it and it limits θ. The splits leave the boundary and the
+  /// surface vertices unchanged.
   bool split_boundary_tets = true;
   int split_min_boundary_faces = 2;  // 1..5 (5: only the all-edges rule)
 };
@@ -102,6 +103,18 @@ BoundaryTetCounts count_boundary_tets(const TetMesh& mesh);
 /// parent); Error(Stage::volume, ExitCode::usage) if min_boundary_faces is out of range.
 TetMesh split_tets_with_boundary_faces(const TetMesh& mesh, int min_boundary_faces = 2,
                                        bool split_all_edges_on_boundary = true, int* split_count = nullptr);
+
+/// Midpoint split of ridge edges. For every tet with exactly 2 faces among mesh.boundary_triangles
+/// (a tet at a CAD ridge: its only edge off those faces is the one joining the two corners that
+/// are not on the shared edge), if that edge is not on a boundary triangle, a vertex is inserted
+/// at its midpoint and every tet around the edge is cut in two. Each half of a ridge tet keeps one
+/// boundary face and has 4 free P2 nodes, and its height over that face is half the parent's (a
+/// centroid split gives a quarter, plus a child whose two boundary edges bulge into it).
+/// Edges are processed in sorted (min, max) vertex order; new vertices are appended in that order
+/// (dim 3, entity = region of a tet around the edge, param 0); a cut tet keeps its row for the
+/// half with the smaller edge vertex, the other half is appended. Boundary, surface vertices and
+/// curve segments unchanged. Deterministic. `split_count` (optional): number of split edges.
+TetMesh split_ridge_edges(const TetMesh& mesh, int* split_count = nullptr);
 
 /// Sum of the signed tet volumes (the enclosed volume for a positively oriented mesh).
 double mesh_volume_sum(const Points& vertices, const Tets& tets);
