@@ -14,7 +14,7 @@ For each corpus file (default: every file in --corpus except bad_*):
   3. `gmsh F -3 -order 2 -clmax H -nt 1 -o out.msh`, plain, with Mesh.HighOrderOptimize 2 and 3;
   4. every mesh (curvemesh's and Gmsh's) is certified by curvemesh-check (invalid count, min S_J);
   5. each mesher is timed as a whole process; the wall time is the median of --repeats runs
-     (a run that fails or times out is not repeated).
+     (a run that fails, times out, or takes more than --repeat-limit = 60 s is not repeated).
 IGES files and files that curvemesh had to sew are given to Gmsh with Geometry.OCCSewFaces=1 and
 Geometry.OCCMakeSolids=1 (the corpus's IGES files hold faces only; without sewing Gmsh meshes nothing). Failures are table rows with the exit code and message.
 Writes the markdown table to --out and the raw figures to the same name with .json.
@@ -45,6 +45,7 @@ def parse_args():
     p.add_argument("--curvemesh", default=default_binary("curvemesh"))
     p.add_argument("--check", default=default_binary("curvemesh-check"))
     p.add_argument("--timeout", type=float, default=300.0, help="seconds per mesher run")
+    p.add_argument("--repeat-limit", type=float, default=60.0, help="a run longer than this is not repeated")
     p.add_argument("--search-steps", type=int, default=4)
     p.add_argument("--commit", help="git commit the binary was built from (default: the repository HEAD)")
     p.add_argument("--work", default="/tmp/curvemesh-bench-gmsh", help="scratch folder for meshes")
@@ -127,7 +128,7 @@ def timed_repeats(args, make_run):
     for _ in range(args.repeats):
         run = make_run()
         runs.append(run)
-        if run["timed_out"] or run["rc"] != 0:
+        if run["timed_out"] or run["rc"] != 0 or run["wall_s"] > args.repeat_limit:
             break
     return runs, median([r["wall_s"] for r in runs if not r["timed_out"] and r["rc"] == 0])
 
@@ -239,8 +240,9 @@ def markdown(rows, info, args):
     head += ["ours/plain", "ours/HO2", "ours/HO3"]
     lines = ["# curvemesh vs Gmsh on the real-world corpus", "",
              "Produced by `/usr/bin/python3 bench/compare_gmsh.py` (see bench/README.md). Wall times are whole "
-             "processes, median of %d runs; `inv` = tets certified invalid by curvemesh-check "
-             "(Bezier bounds of det J; undecided tets are listed in the JSON). Ratios < 1: curvemesh faster." % args.repeats,
+             "processes, median of %d runs (1 when a run took > %.0f s); `inv` = tets certified invalid by curvemesh-check "
+             "(Bezier bounds of det J; undecided tets are listed in the JSON). Ratios < 1: curvemesh faster." % (
+                 args.repeats, args.repeat_limit),
              "", machine_markdown(info), "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     notes = []
     for row in rows:
