@@ -11,15 +11,15 @@ namespace {
 
 using io::testing::temp_dir;
 
-struct Run {
+struct FreshDirRun {
   CommandResult result;
   int files_left = 0;
 };
 
 // Runs curvemesh with `arguments` and an output in a fresh directory.
-Run run_into_fresh_dir(const std::string& name, const std::string& arguments, const std::string& output_name) {
+FreshDirRun run_into_fresh_dir(const std::string& name, const std::string& arguments, const std::string& output_name) {
   const std::string dir = temp_dir("cli_" + name);
-  Run run;
+  FreshDirRun run;
   run.result = run_command(curvemesh_binary() + " " + arguments + " -o " + shell_quote(dir + "/" + output_name) +
                            " --report " + shell_quote(dir + "/report.json"));
   run.files_left = count_files(dir);
@@ -49,7 +49,7 @@ TEST(Cli, VersionAndHelpExitZero) {
 }
 
 TEST(Cli, MissingInputExits3WithNoOutput) {
-  const Run run = run_into_fresh_dir("missing", "/nonexistent/part.step", "out.msh");
+  const FreshDirRun run = run_into_fresh_dir("missing", "/nonexistent/part.step", "out.msh");
   EXPECT_EQ(run.result.exit_code, 3) << run.result.output;
   expect_one_line_error(run.result);
   EXPECT_EQ(run.files_left, 0);
@@ -61,7 +61,7 @@ TEST(Cli, GarbageAndEmptyInputsExit3) {
   std::ofstream(garbage) << "this is not a STEP file\n\x01\x02\x03";
   std::ofstream{empty};
   for (const std::string& input : {garbage, empty}) {
-    const Run run = run_into_fresh_dir("garbage", shell_quote(input), "out.msh");
+    const FreshDirRun run = run_into_fresh_dir("garbage", shell_quote(input), "out.msh");
     EXPECT_EQ(run.result.exit_code, 3) << input << ": " << run.result.output;
     expect_one_line_error(run.result);
     EXPECT_EQ(run.files_left, 0) << input;
@@ -69,7 +69,7 @@ TEST(Cli, GarbageAndEmptyInputsExit3) {
 }
 
 TEST(Cli, UnknownOutputExtensionIsUsageError) {
-  const Run run = run_into_fresh_dir("ext", shell_quote(sample("bracket.step")), "out.xyz");
+  const FreshDirRun run = run_into_fresh_dir("ext", shell_quote(sample("bracket.step")), "out.xyz");
   EXPECT_EQ(run.result.exit_code, 2) << run.result.output;
   expect_one_line_error(run.result);
   EXPECT_EQ(run.files_left, 0);
@@ -84,14 +84,14 @@ TEST(Cli, UnwritableOutputExits3) {
 
 TEST(Cli, AbsurdSizesAreUsageErrors) {
   for (const std::string size : {"-1", "0.000000001", "1e9", "nan"}) {
-    const Run run = run_into_fresh_dir("size", shell_quote(sample("bracket.step")) + " --size " + size, "out.msh");
+    const FreshDirRun run = run_into_fresh_dir("size", shell_quote(sample("bracket.step")) + " --size " + size, "out.msh");
     EXPECT_EQ(run.result.exit_code, 2) << "size " << size << ": " << run.result.output;
     EXPECT_EQ(run.files_left, 0) << "size " << size;
   }
 }
 
 TEST(Cli, BadOrderIsUsageError) {
-  const Run run = run_into_fresh_dir("order", shell_quote(sample("bracket.step")) + " --order 3", "out.msh");
+  const FreshDirRun run = run_into_fresh_dir("order", shell_quote(sample("bracket.step")) + " --order 3", "out.msh");
   EXPECT_EQ(run.result.exit_code, 2) << run.result.output;
 }
 
@@ -104,7 +104,7 @@ TEST(Cli, SurfaceOnlyCorpusFilesExit3) {
     const std::string name = entry.path().filename().string();
     if (name.rfind("bad_", 0) != 0) continue;
     ++seen;
-    const Run run = run_into_fresh_dir("bad", shell_quote(entry.path().string()), "out.msh");
+    const FreshDirRun run = run_into_fresh_dir("bad", shell_quote(entry.path().string()), "out.msh");
     EXPECT_EQ(run.result.exit_code, 3) << name << ": " << run.result.output;
     expect_one_line_error(run.result);
     EXPECT_NE(run.result.output.find("free edge"), std::string::npos) << name << ": " << run.result.output;
