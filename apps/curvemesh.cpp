@@ -10,18 +10,18 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
-#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <map>
-#include <unistd.h>
 
+#include "app_support.h"
 #include "curvemesh/core/error.h"
 #include "curvemesh/io/write_mesh.h"
 #include "curvemesh/pipeline/pipeline.h"
 #include "curvemesh/pipeline/report.h"
 #include "curvemesh/pipeline/version.h"
+#include "curvemesh/quality/histogram_svg.h"
 
 namespace cm = curvemesh;
 
@@ -30,40 +30,24 @@ namespace {
 struct CliArguments {
   std::string output;
   std::string report;
+  std::string plot;
   bool verbose = false;
   bool quiet = false;
   std::string msh_version = "4.1";
   bool binary = false;
 };
 
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
-
-// Fails early (before any meshing) on an output that cannot be written.
-void check_output_path(const std::string& path, const char* what, bool must_be_mesh) {
-  if (must_be_mesh) {
-    const auto supported = cm::io::supported_extensions();
-    const std::string ext = lower_extension(path);
-    if (std::find(supported.begin(), supported.end(), ext) == supported.end()) {
-      std::string list;
-      for (const auto& e : supported) list += (list.empty() ? "" : " ") + e;
-      throw cm::Error(cm::Stage::cli, cm::ExitCode::usage,
-                      std::string("unsupported ") + what + " extension '" + ext + "' (use one of: " + list + ")");
-    }
+// Fails early (before any meshing) on an output that cannot be written or has no writer.
+void check_mesh_output(const std::string& path) {
+  const auto supported = cm::io::supported_extensions();
+  const std::string ext = cm::app::lower_extension(path);
+  if (std::find(supported.begin(), supported.end(), ext) == supported.end()) {
+    std::string list;
+    for (const auto& e : supported) list += (list.empty() ? "" : " ") + e;
+    throw cm::Error(cm::Stage::cli, cm::ExitCode::usage,
+                    "unsupported output extension '" + ext + "' (use one of: " + list + ")");
   }
-  std::filesystem::path dir = std::filesystem::path(path).parent_path();
-  if (dir.empty()) dir = ".";
-  std::error_code ec;
-  if (!std::filesystem::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0)
-    throw cm::Error(cm::Stage::cli, cm::ExitCode::input,
-                    std::string("cannot write ") + what + " '" + path + "': directory '" + dir.string() +
-                        "' does not exist or is not writable");
-  if (std::filesystem::is_directory(path, ec))
-    throw cm::Error(cm::Stage::cli, cm::ExitCode::input,
-                    std::string("cannot write ") + what + " '" + path + "': it is a directory");
+  cm::app::check_writable(path, "output");
 }
 
 void print_timings(const cm::StageTimings& t) {
@@ -86,6 +70,7 @@ int run(int argc, char** argv) {
   app.add_option("--order", options.order, "1: linear tets; 2: curved 10-node tets (default)")
       ->check(CLI::IsMember({1, 2}));
   app.add_option("--report", cli.report, "write a JSON report of the run");
+  app.add_option("--plot", cli.plot, "draw the scaled-Jacobian histogram (order 2): .svg, or .png (rsvg-convert)");
   app.add_option("--threads", options.threads, "worker threads (0 = all cores); results do not depend on it")
       ->check(CLI::Range(0, 1024));
   app.add_flag("-v,--verbose", cli.verbose, "show details and stage timings");
@@ -111,7 +96,7 @@ int run(int argc, char** argv) {
   std::map<std::string, cm::ThetaCriterion> criteria{{"paper", cm::ThetaCriterion::paper},
                                                      {"certified", cm::ThetaCriterion::certified}};
   curving->add_option("--theta", options.curving.criterion,
-                      "step criterion: paper (sub-tet volumes) or certified (Bezier det J)")
+                      "step criterion: certified (Bezier det J coefficients, default) or paper (sub-tet volumes)")
       ->transform(CLI::CheckedTransformer(criteria));
   curving->add_option("--alpha", options.curving.alpha, "theta margin (default 0.9)")->check(CLI::Range(0.0, 1.0));
   curving->add_option("--max-iterations", options.curving.max_iterations, "elasticity solves at most (default 50)")
@@ -133,8 +118,13 @@ int run(int argc, char** argv) {
 
   cm::Log log;
   log.level = cli.quiet ? cm::LogLevel::quiet : (cli.verbose ? cm::LogLevel::verbose : cm::LogLevel::info);
-  check_output_path(cli.output, "output", true);
-  if (!cli.report.empty()) check_output_path(cli.report, "report", false);
+  check_mesh_output(cli.output);
+  if (!cli.report.empty()) cm::app::check_writable(cli.report, "report");
+  std::string plot_converter;
+  if (!cli.plot.empty()) {
+    plot_converter = cm::app::check_plot_path(cli.plot);
+    cm::app::check_writable(cli.plot, "plot");
+  }
 
   cm::PipelineResult result = cm::run_pipeline_unchecked(options, log);
   const auto uncertified = cm::certification_error(result);
@@ -150,6 +140,11 @@ int run(int argc, char** argv) {
     result.timings.write = watch.seconds();
     result.timings.total += result.timings.write;
     log.info("write: " + cli.output);
+  }
+  if (!cli.plot.empty() && result.quality) {
+    const std::string title = "Scaled Jacobian: " + std::filesystem::path(options.input).filename().string();
+    cm::app::write_plot(cli.plot, cm::histogram_svg(result.quality->histogram, title), plot_converter);
+    log.info("plot: " + cli.plot);
   }
   if (!cli.report.empty()) cm::write_report(cli.report, cm::report_json(result, uncertified ? "" : cli.output));
   if (cli.verbose) print_timings(result.timings);

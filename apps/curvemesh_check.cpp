@@ -36,6 +36,7 @@
 #include "curvemesh/pipeline/report.h"
 #include "curvemesh/pipeline/version.h"
 #include "curvemesh/quality/certify.h"
+#include "app_support.h"
 #include "curvemesh/quality/histogram_svg.h"
 #include "curvemesh/quality/nearest_face.h"
 #include "curvemesh/quality/report.h"
@@ -53,35 +54,6 @@ struct Arguments {
   int threads = 0;
   bool quiet = false;
 };
-
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
-
-void check_writable(const std::string& path, const char* what) {
-  std::filesystem::path dir = std::filesystem::path(path).parent_path();
-  if (dir.empty()) dir = ".";
-  std::error_code ec;
-  if (!std::filesystem::is_directory(dir, ec) || ::access(dir.c_str(), W_OK) != 0 ||
-      std::filesystem::is_directory(path, ec))
-    throw cm::Error(cm::Stage::cli, cm::ExitCode::input,
-                    std::string("cannot write ") + what + " '" + path + "': not a writable file location");
-}
-
-// The full path of `name` on $PATH, or "" when absent.
-std::string find_program(const std::string& name) {
-  const char* path = std::getenv("PATH");
-  std::string dirs = path ? path : "/usr/bin:/bin";
-  for (std::size_t start = 0; start <= dirs.size();) {
-    const std::size_t end = std::min(dirs.find(':', start), dirs.size());
-    const std::string candidate = (end > start ? dirs.substr(start, end - start) : ".") + "/" + name;
-    if (::access(candidate.c_str(), X_OK) == 0) return candidate;
-    start = end + 1;
-  }
-  return "";
-}
 
 // A straight P2 mesh from 4-node tets: one mid-edge node per distinct edge.
 cm::Tets10 straight_p2(const cm::io::IndexMatrix& tets4, cm::Points& nodes) {
@@ -137,34 +109,6 @@ cm::TriangleNodes boundary_of(const cm::io::IndexMatrix& tets, int order) {
   return out;
 }
 
-// SVG -> PNG through rsvg-convert (Debian librsvg2-bin); the PNG appears atomically at `path`.
-void write_png(const std::string& path, const std::string& svg, const std::string& converter) {
-  const std::filesystem::path tmp = std::filesystem::temp_directory_path();
-  std::string svg_path = (tmp / "curvemesh-check-XXXXXX.svg").string();
-  const int fd = ::mkstemps(svg_path.data(), 4);
-  if (fd < 0) throw cm::Error(cm::Stage::io, cm::ExitCode::input, "cannot create a temporary SVG in " + tmp.string());
-  ::close(fd);
-  const std::string png_path = svg_path.substr(0, svg_path.size() - 4) + ".png";
-  struct Cleanup {
-    std::string a, b;
-    ~Cleanup() { std::remove(a.c_str()), std::remove(b.c_str()); }
-  } cleanup{svg_path, png_path};
-  cm::io::write_file_atomically(svg_path, [&](cm::io::AtomicFile& f) { f.write(svg); });
-  std::vector<std::string> args{converter, "-f", "png", "-o", png_path, svg_path};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  int status = 0;
-  if (::posix_spawn(&pid, converter.c_str(), nullptr, nullptr, argv.data(), environ) != 0 ||
-      ::waitpid(pid, &status, 0) < 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw cm::Error(cm::Stage::io, cm::ExitCode::input, "rsvg-convert failed to write the PNG for '" + path + "'");
-  std::ifstream in(png_path, std::ios::binary);
-  const std::string png((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (png.size() < 8) throw cm::Error(cm::Stage::io, cm::ExitCode::input, "rsvg-convert wrote no PNG");
-  cm::io::write_file_atomically(path, [&](cm::io::AtomicFile& f) { f.write(png); });
-}
-
 std::vector<long> elements_with(const cm::CertificationResult& c, cm::ElementStatus status) {
   std::vector<long> out;
   for (std::size_t t = 0; t < c.status.size(); ++t)
@@ -194,16 +138,10 @@ int run(int argc, char** argv) {
 
   std::string converter;
   if (!a.plot.empty()) {
-    const std::string ext = lower_extension(a.plot);
-    if (ext != ".svg" && ext != ".png")
-      throw cm::Error(cm::Stage::cli, cm::ExitCode::usage, "--plot '" + a.plot + "': use a .svg or .png file");
-    if (ext == ".png" && (converter = find_program("rsvg-convert")).empty())
-      throw cm::Error(cm::Stage::cli, cm::ExitCode::usage,
-                      "--plot " + a.plot + ": PNG output needs rsvg-convert (Debian package librsvg2-bin); "
-                      "use a .svg file or install it");
-    check_writable(a.plot, "plot");
+    converter = cm::app::check_plot_path(a.plot);
+    cm::app::check_writable(a.plot, "plot");
   }
-  if (!a.report.empty()) check_writable(a.report, "report");
+  if (!a.report.empty()) cm::app::check_writable(a.report, "report");
 
   cm::Log log;
   log.level = a.quiet ? cm::LogLevel::quiet : cm::LogLevel::info;
@@ -273,10 +211,7 @@ int run(int argc, char** argv) {
   if (!a.plot.empty()) {
     const std::string svg =
         cm::histogram_svg(quality.histogram, "Scaled Jacobian: " + std::filesystem::path(a.mesh).filename().string());
-    if (converter.empty())
-      cm::io::write_file_atomically(a.plot, [&](cm::io::AtomicFile& f) { f.write(svg); });
-    else
-      write_png(a.plot, svg, converter);
+    cm::app::write_plot(a.plot, svg, converter);
     log.info("plot: " + a.plot);
   }
 

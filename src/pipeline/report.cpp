@@ -47,6 +47,7 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                          {"boundary_gap_rel", c.boundary_gap_rel},
                          {"criterion", theta_criterion_name(c.criterion)},
                          {"mode", curve_mode_name(c.mode)},
+                         {"fully_prescribed_elements", c.fully_prescribed_elements},
                          {"solve_seconds", c.solve_seconds},
                          {"theta_seconds", c.theta_seconds}};
   }

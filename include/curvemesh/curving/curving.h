@@ -50,7 +50,7 @@ struct CurvingOptions {
   /// mesh vertices) of its target. Once θ0 = 1 the points are set exactly onto their targets, so
   /// this only matters when θ0 < 1 forever.
   double gap_tolerance_rel = 1e-12;
-  ThetaCriterion criterion = ThetaCriterion::paper;
+  ThetaCriterion criterion = ThetaCriterion::certified;  // measured no worse than paper (see README)
   OmegaReference omega_reference = OmegaReference::per_iteration;
   CurveMode mode = CurveMode::elastic;
   bool allow_partial = false;  // if not converged: return the partial mesh instead of throwing
@@ -68,7 +68,7 @@ struct CurvingReport {
   double boundary_gap_max = 0;    // max |target - control point| over boundary control points
   double boundary_gap_rel = 0;    // the same divided by the bbox diagonal
   double diagonal = 0;            // bbox diagonal of the mesh vertices
-  ThetaCriterion criterion = ThetaCriterion::paper;
+  ThetaCriterion criterion = ThetaCriterion::certified;
   OmegaReference omega_reference = OmegaReference::per_iteration;
   CurveMode mode = CurveMode::elastic;
   std::string stop_reason;        // "converged", "stalled", "max_iterations", "boundary_only"
