@@ -95,6 +95,14 @@ double tri_length_excess(const FaceGeometry& geom, const FaceMesh& m, const Face
     if (!constrained[i]) {  // a long boundary segment is the edge discretisation's business
       worst = std::max(worst, surface_edge_length(geom, m, t[i], t[(i + 1) % 3]) / h);
     }
+  // The centroid of a sliver lies almost on its long side: inserting it only makes more slivers
+  // (a cascade along nearly straight boundary polylines). Leave those to the remesher.
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d& a = m.x[t[i]];
+    const Eigen::Vector3d ab = m.x[t[(i + 1) % 3]] - a;
+    const double s = std::clamp(ab.dot(xc - a) / std::max(ab.squaredNorm(), 1e-300), 0.0, 1.0);
+    if ((a + s * ab - xc).norm() < 0.2 * h) return 0;
+  }
   return worst;
 }
 
@@ -137,6 +145,23 @@ void add_star_repairs(const std::vector<std::array<int, 3>>& tris, const FaceMes
   }
   for (size_t t = 0; t < tris.size(); ++t)
     if (flagged[t]) add.push_back((m.uv[tris[t][0]] + m.uv[tris[t][1]] + m.uv[tris[t][2]]) / 3);
+}
+
+// Every boundary segment must border exactly one face triangle (two when the face holds the
+// same CAD edge twice on the same nodes, e.g. an edge inside the face).
+void check_boundary_used(int face_id, const Boundary& b, const FaceMesh& m) {
+  std::map<std::pair<int, int>, int> count;
+  for (const auto& T : m.tris)
+    for (int i = 0; i < 3; ++i) ++count[std::minmax(T[i], T[(i + 1) % 3])];
+  std::map<std::pair<int, int>, int> want;
+  for (const auto& [a, c] : b.segments) ++want[std::minmax(a, c)];
+  for (const auto& [s, n] : want) {
+    const auto it = count.find(s);
+    const int have = it == count.end() ? 0 : it->second;
+    if (have != n && !(n == 1 && have == 1))
+      fail(face_id, "boundary segment (" + std::to_string(m.global[s.first]) + "," + std::to_string(m.global[s.second]) +
+                        ") borders " + std::to_string(have) + " triangle(s) of the face, expected " + std::to_string(n));
+  }
 }
 
 }  // namespace
@@ -227,6 +252,10 @@ FaceMesh face_start_mesh(const OcctModel& m, int face_id, const FaceGeometry& ge
       int li;
       CDT::Face_handle fh = cdt.locate(P(q), lt, li);
       if (lt != CDT::FACE) continue;  // on a vertex or an edge (possibly a constraint): skip
+      // A centroid of a sliver may round into a neighbouring region outside the face: an
+      // interior vertex there would mark that whole region inside.
+      const int comp = fh->info().component;
+      if (comp >= 0 && !inside[comp]) continue;
       CDT::Vertex_handle v = cdt.insert(P(q), fh);
       if (v->info().id != -1) continue;
       const Eigen::Vector3d x = geom.point(q);
@@ -239,6 +268,7 @@ FaceMesh face_start_mesh(const OcctModel& m, int face_id, const FaceGeometry& ge
     if (inside[f->info().component])
       out.tris.push_back({f->vertex(0)->info().id, f->vertex(1)->info().id, f->vertex(2)->info().id});
   if (out.tris.empty()) fail(face_id, "no triangle inside the face's boundary");
+  check_boundary_used(face_id, b, out);
   return out;
 }
 
