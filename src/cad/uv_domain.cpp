@@ -35,6 +35,33 @@ double point_segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a
   return (a + s * ab - p).norm();
 }
 
+// Consecutive pcurves of a wire meet only within the edge tolerance, so a ray through a vertex
+// (points with the vertex's exact u or v are common) may slip through the gap and flip the
+// parity. Snaps curve end points that are closer than a small tolerance to one common point.
+void close_gaps(UvDomain& dom, double scale) {
+  struct End { size_t segment; bool at_b; };
+  std::vector<End> ends;
+  std::vector<size_t> first(dom.curves.size(), SIZE_MAX), last(dom.curves.size(), 0);
+  for (size_t k = 0; k < dom.segments.size(); ++k) {
+    const size_t c = static_cast<size_t>(dom.segments[k].curve);
+    first[c] = std::min(first[c], k);
+    last[c] = std::max(last[c], k);
+  }
+  for (size_t c = 0; c < dom.curves.size(); ++c)
+    if (first[c] != SIZE_MAX) ends.push_back({first[c], false}), ends.push_back({last[c], true});
+  auto point = [&](const End& e) -> Eigen::Vector2d& {
+    return e.at_b ? dom.segments[e.segment].b : dom.segments[e.segment].a;
+  };
+  const double tol = 1e-6 * scale;
+  std::vector<char> done(ends.size(), 0);
+  for (size_t i = 0; i < ends.size(); ++i) {
+    if (done[i]) continue;
+    const Eigen::Vector2d p = point(ends[i]);
+    for (size_t j = i + 1; j < ends.size(); ++j)
+      if (!done[j] && (point(ends[j]) - p).norm() <= tol) point(ends[j]) = p, done[j] = 1;
+  }
+}
+
 }  // namespace
 
 UvDomain build_uv_domain(const TopoDS_Face& face_any) {
@@ -72,6 +99,7 @@ UvDomain build_uv_domain(const TopoDS_Face& face_any) {
       prev = s.b;
     }
   }
+  close_gaps(dom, scale);
   return dom;
 }
 
