@@ -40,6 +40,21 @@ struct Boundary {
   std::vector<std::pair<int, int>> segments;  // local vertex ids
 };
 
+// The pcurve image S(pcurve(t)) and the 3D curve point C(t) agree only within the edge's
+// tolerance, and often differ along the surface (parametrisations that are not "same parameter").
+// Then a face would join boundary nodes to interior points through a gap of that size, and
+// lengths measured through S never shrink below it. Moves the node's (u,v) to the foot of C(t)
+// on the surface when that is a small, local correction.
+Eigen::Vector2d consistent_uv(const FaceGeometry& geom, const Eigen::Vector2d& uv, const Eigen::Vector3d& x) {
+  const double gap = (geom.point(uv) - x).norm();
+  if (!(gap > 1e-12 * geom.scale.norm())) return uv;
+  const Eigen::Vector2d q = geom.project(x, uv);
+  if (!q.allFinite()) return uv;
+  const double gap_q = (geom.point(q) - x).norm();
+  if (!(gap_q < 0.5 * gap) || (q - uv).cwiseProduct(geom.scale).norm() > 3 * gap) return uv;
+  return q;
+}
+
 Boundary collect_boundary(const OcctModel& m, int face_id, const FaceGeometry& geom,
                           const std::vector<EdgeMesh>& edges, const GlobalVertices& g,
                           FaceMesh& out) {
@@ -58,7 +73,7 @@ Boundary collect_boundary(const OcctModel& m, int face_id, const FaceGeometry& g
     std::vector<Eigen::Vector2d> uv(em.t.size());
     for (size_t k = 0; k < em.t.size(); ++k) {
       const gp_Pnt2d q = pc.Value(em.t[k]);
-      uv[k] = {q.X(), q.Y()};
+      uv[k] = consistent_uv(geom, {q.X(), q.Y()}, g.x[em.global[k]]);
       if (k > 0 && !em.degenerated) shortest = std::min(shortest, (g.x[em.global[k]] - g.x[em.global[k - 1]]).norm());
     }
     occurrences.push_back({id, std::move(uv)});
