@@ -117,4 +117,4 @@ def machine_markdown(info):
         "- Date: %s; curvemesh `%s` built from git commit %s; Gmsh %s" % (
             info["date"], info["binary"], info["commit"], info["gmsh"]),
         "- Load at start (`uptime`): %s" % info["uptime"],
-    ])
+    ] + (["- Resumed: %s" % info["resumed"]] if info.get("resumed") else []))

@@ -17,7 +17,8 @@ For each corpus file (default: every file in --corpus except bad_*):
      (a run that fails, times out, or takes more than --repeat-limit = 60 s is not repeated).
 IGES files and files that curvemesh had to sew are given to Gmsh with Geometry.OCCSewFaces=1 and
 Geometry.OCCMakeSolids=1 (the corpus's IGES files hold faces only; without sewing Gmsh meshes nothing). Failures are table rows with the exit code and message.
-Writes the markdown table to --out and the raw figures to the same name with .json.
+Writes the markdown table to --out and the raw figures to the same name with .json (rewritten after
+every file; --resume keeps the rows already there and measures only the other files).
 """
 import argparse
 import json
@@ -46,6 +47,8 @@ def parse_args():
     p.add_argument("--check", default=default_binary("curvemesh-check"))
     p.add_argument("--timeout", type=float, default=300.0, help="seconds per mesher run")
     p.add_argument("--repeat-limit", type=float, default=60.0, help="a run longer than this is not repeated")
+    p.add_argument("--resume", action="store_true",
+                   help="keep the rows already in the .json next to --out and skip those files")
     p.add_argument("--search-steps", type=int, default=4)
     p.add_argument("--commit", help="git commit the binary was built from (default: the repository HEAD)")
     p.add_argument("--work", default="/tmp/curvemesh-bench-gmsh", help="scratch folder for meshes")
@@ -272,9 +275,15 @@ def main():
     args = parse_args()
     os.makedirs(args.work, exist_ok=True)
     info = machine_info(args.curvemesh, args.commit)
-    rows = []
     json_path = os.path.splitext(args.out)[0] + ".json"
+    rows = (read_json(json_path) or {}).get("rows", []) if args.resume else []
+    if rows:
+        info["resumed"] = "rows %s measured by an earlier run (same options unless noted)" % ", ".join(
+            r["file"] for r in rows)
+    done = {r["file"] for r in rows}
     for path in corpus_files(args):
+        if os.path.basename(path) in done:
+            continue
         rows.append(bench_file(args, path))
         with open(json_path, "w") as f:  # after every file, so a long run keeps what it has
             json.dump({"machine": info, "rows": rows}, f, indent=1)
