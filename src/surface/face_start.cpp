@@ -37,7 +37,8 @@ using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predi
 
 // Boundary nodes of the face in uv, merged per CAD vertex; segments between them.
 struct Boundary {
-  std::vector<std::pair<int, int>> segments;  // local vertex ids
+  std::vector<std::pair<int, int>> segments;  // local vertex ids, along the curve parameter
+  std::vector<char> material_left;            // per segment: the face lies left of it in (u,v)
 };
 
 // The pcurve image S(pcurve(t)) and the 3D curve point C(t) agree only within the edge's
@@ -61,7 +62,8 @@ Boundary collect_boundary(const OcctModel& m, int face_id, const FaceGeometry& g
   Boundary b;
   std::multimap<int, int> by_global;  // global id -> local ids
   const TopoDS_Face& face = geom.face();
-  std::vector<std::pair<int, std::vector<Eigen::Vector2d>>> occurrences;
+  struct Occurrence { int id; bool forward; std::vector<Eigen::Vector2d> uv; };
+  std::vector<Occurrence> occurrences;
   double shortest = std::numeric_limits<double>::max();
   for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More(); ex.Next()) {
     const TopoDS_Edge e = TopoDS::Edge(ex.Current());
@@ -76,7 +78,7 @@ Boundary collect_boundary(const OcctModel& m, int face_id, const FaceGeometry& g
       uv[k] = consistent_uv(geom, {q.X(), q.Y()}, g.x[em.global[k]]);
       if (k > 0 && !em.degenerated) shortest = std::min(shortest, (g.x[em.global[k]] - g.x[em.global[k - 1]]).norm());
     }
-    occurrences.push_back({id, std::move(uv)});
+    occurrences.push_back({id, e.Orientation() == TopAbs_FORWARD, std::move(uv)});
   }
   const double merge_tol = 0.3 * shortest;
   auto local = [&](int gid, const Eigen::Vector2d& q, double h) {
@@ -88,12 +90,12 @@ Boundary collect_boundary(const OcctModel& m, int face_id, const FaceGeometry& g
     by_global.insert({gid, l});
     return l;
   };
-  for (const auto& [id, uv] : occurrences) {
+  for (const auto& [id, forward, uv] : occurrences) {
     const EdgeMesh& em = edges[id - 1];
     int prev = -1;
     for (size_t k = 0; k < uv.size(); ++k) {
       const int l = local(em.global[k], uv[k], em.h[k]);
-      if (prev >= 0 && prev != l) b.segments.push_back({prev, l});
+      if (prev >= 0 && prev != l) b.segments.push_back({prev, l}), b.material_left.push_back(forward);
       prev = l;
     }
   }
@@ -203,6 +205,14 @@ FaceMesh face_start_mesh(const OcctModel& m, int face_id, const FaceGeometry& ge
 
   BRepTopAdaptor_FClass2d classifier(geom.face(), 1e-9 * (geom.uv_box[1] - geom.uv_box[0] + geom.uv_box[3] - geom.uv_box[2]));
   const int n_boundary = int(out.uv.size());
+  // Side votes: a triangle holding directed edge (a,b) lies left of it; +1 when that is the
+  // face's side of a boundary segment, -1 when it is the outside.
+  std::map<std::pair<int, int>, int> side_vote;
+  for (size_t k = 0; k < b.segments.size(); ++k) {
+    const auto [a, c] = b.segments[k];
+    side_vote[{a, c}] += b.material_left[k] ? 1 : -1;
+    side_vote[{c, a}] += b.material_left[k] ? -1 : 1;
+  }
   std::vector<char> inside;
   auto mark = [&]() {  // components of faces separated by constraints; in/out per component
     for (auto f = cdt.all_faces_begin(); f != cdt.all_faces_end(); ++f) f->info().component = -1;
@@ -211,6 +221,7 @@ FaceMesh face_start_mesh(const OcctModel& m, int face_id, const FaceGeometry& ge
     for (auto seed = cdt.finite_faces_begin(); seed != cdt.finite_faces_end(); ++seed) {
       if (seed->info().component != -1) continue;
       bool infinite = false, interior_vertex = false;
+      long votes = 0;
       double best_area = -1;
       Eigen::Vector2d best_c(0, 0);
       std::queue<CDT::Face_handle> q;
@@ -226,14 +237,21 @@ FaceMesh face_start_mesh(const OcctModel& m, int face_id, const FaceGeometry& ge
                                      ((bb - a).cwiseProduct(geom.scale)).y() * ((c - a).cwiseProduct(geom.scale)).x());
         if (area > best_area) best_area = area, best_c = (a + bb + c) / 3;
         for (int i = 0; i < 3; ++i) {
-          if (f->is_constrained(i)) continue;
+          if (f->is_constrained(i)) {
+            auto it = side_vote.find({f->vertex((i + 1) % 3)->info().id, f->vertex((i + 2) % 3)->info().id});
+            if (it != side_vote.end()) votes += it->second;
+            continue;
+          }
           CDT::Face_handle n = f->neighbor(i);
           if (cdt.is_infinite(n)) { infinite = true; continue; }
           if (n->info().component == -1) n->info().component = comp, q.push(n);
         }
       }
+      // The orientation of the boundary decides; the classifier only when it cannot (a
+      // discretised loop can cut the true boundary, so centroids may lie outside the CAD face).
       bool in = false;
-      if (interior_vertex) in = true;
+      if (votes != 0) in = votes > 0;
+      else if (interior_vertex) in = true;
       else if (!infinite) in = classifier.Perform(gp_Pnt2d(best_c.x(), best_c.y())) == TopAbs_IN;
       inside.push_back(in);
       ++comp;
