@@ -16,10 +16,13 @@
 
 namespace curvemesh::testing {
 
+/// Boundary nodes closer to the CAD than this (relative to the diagonal) count as on it.
+inline constexpr double kOnCad = 1e-9;
+
 /// One file's outcome.
 struct RegressionRow {
   std::string file;
-  std::string verdict = "crash";  // certified | partial | invalid | error:<exit code>
+  std::string verdict = "crash";  // certified | partial | off_cad | invalid | error:<exit code>
   std::string message;
   long tets = 0;
   int iterations = 0;
@@ -42,9 +45,10 @@ inline int verdict_rank(const std::string& verdict) {
   if (verdict == "certified") return 0;
   if (verdict == "error:3") return 1;  // a clean rejection of bad input
   if (verdict == "partial") return 2;  // certified but the boundary did not fully reach the CAD
-  if (verdict == "invalid") return 3;  // some element not certified valid
-  if (verdict.rfind("error:", 0) == 0) return 4;
-  return 5;
+  if (verdict == "off_cad") return 3;  // certified, but boundary nodes are not on the CAD
+  if (verdict == "invalid") return 4;  // some element not certified valid
+  if (verdict.rfind("error:", 0) == 0) return 5;
+  return 6;
 }
 
 /// What tests/regression_expected.tsv records for a file: "<file>\t<verdict>[\t<options>]" lines,
@@ -102,7 +106,8 @@ inline RegressionRow regression_row(const std::string& file, const PipelineResul
   }
   const bool valid = row.invalid == 0 && row.undecided == 0;
   const bool converged = result.curving && result.curving->report.converged;
-  row.verdict = !valid ? "invalid" : converged ? "certified" : "partial";
+  const bool on_cad = result.fidelity && result.fidelity->max_node_distance_rel < kOnCad;
+  row.verdict = !valid ? "invalid" : !converged ? "partial" : !on_cad ? "off_cad" : "certified";
   return row;
 }
 

@@ -63,8 +63,9 @@ TEST_P(Corpus, MeshesCurvesAndCertifiesOrFailsCleanly) {
     const double linear_volume = mesh_volume_sum(result.volume.vertices, result.volume.tets);
     EXPECT_NEAR(linear_volume / info.volume, 1.0, 0.05) << name;
     if (row.verdict == "certified") {
-      EXPECT_LT(result.fidelity->max_node_distance_rel, 1e-9) << name;
-      EXPECT_LE(result.fidelity->max_curved_deviation_rel, result.fidelity->max_straight_deviation_rel * 1.0001)
+      EXPECT_LT(result.fidelity->max_node_distance_rel, kOnCad) << name;
+      // Flat models: both deviations are round-off.
+      EXPECT_LE(result.fidelity->max_curved_deviation_rel, result.fidelity->max_straight_deviation_rel * 1.0001 + 1e-12)
           << name << ": curving did not bring the boundary closer to the CAD";
     }
   } catch (const Error& e) {
