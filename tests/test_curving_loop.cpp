@@ -132,7 +132,7 @@ TEST(CurvingLoop, SphereInBoxElasticIsValidWhereBoundaryOnlyInverts) {
 
 TEST(CurvingLoop, LargeBulgeNeedsSeveralIterationsAndIsValid) {
   const TetMesh mesh = test::cube_mesh(4);
-  const BoundaryTargets targets = bulge_targets(mesh, 0.15);  // 0.6 h deep at the face centre
+  const BoundaryTargets targets = bulge_targets(mesh, 0.2);  // 0.8 h deep at the face centre
   CurvingOptions options;
   options.mode = CurveMode::boundary_only;
   EXPECT_GT(test::count_inverted_by_sampling(curve_mesh(mesh, targets, options, silent_log()).mesh), 0);
@@ -159,7 +159,7 @@ TEST(CurvingLoop, LargeBulgeNeedsSeveralIterationsAndIsValid) {
 
 TEST(CurvingLoop, NotConvergedThrowsOrReturnsPartial) {
   const TetMesh mesh = test::cube_mesh(4);
-  const BoundaryTargets targets = bulge_targets(mesh, 0.15);
+  const BoundaryTargets targets = bulge_targets(mesh, 0.2);
   CurvingOptions options;
   options.max_iterations = 2;
   try {
@@ -178,6 +178,7 @@ TEST(CurvingLoop, NotConvergedThrowsOrReturnsPartial) {
   EXPECT_NEAR(r.report.boundary_gap_rel, r.report.boundary_gap_max / std::sqrt(3.0), 1e-15);
   EXPECT_EQ(test::count_inverted_by_sampling(r.mesh), 0);  // partial meshes are valid too
   // The strict reading (ω_min of the initial net for every iteration) stalls on this case.
+  options.criterion = ThetaCriterion::paper;  // ω_min only exists for that criterion
   options.omega_reference = OmegaReference::initial;
   options.max_iterations = 50;
   const CurvingResult strict = curve_mesh(mesh, targets, options, silent_log());

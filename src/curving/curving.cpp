@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "curvemesh/core/error.h"
+#include "curvemesh/curving/band.h"
 #include "curvemesh/curving/control_net.h"
 #include "curvemesh/curving/theta.h"
 #include "curvemesh/quality/certified_theta.h"
@@ -86,18 +88,65 @@ QuadraticTetMesh make_quadratic_mesh(const TetMesh& mesh, const ControlNet& net,
   return out;
 }
 
+// The elements the elasticity moves: their ids, sub-tets and control-net nodes, and the nodes it
+// holds fixed (the prescribed ones and those shared with elements outside the band).
+struct Band {
+  int layers = 0;             // 0: whole mesh
+  std::vector<int> elements;  // increasing tet ids
+  Tets sub_tets;              // 8 per element, in the order of `elements` (empty when whole)
+  Tets10 tet_nodes;           // one row per element (empty when whole)
+  std::vector<char> fixed;    // #N
+  bool whole = false;         // every element: the net's arrays are used instead
+};
+
+Band make_band(const ControlNet& net, const std::vector<char>& moving, const std::vector<char>& prescribed,
+               int layers) {
+  Band b;
+  const std::vector<char> in_band = band_elements(net.tet_nodes, net.num_nodes(), moving, layers);
+  for (size_t t = 0; t < in_band.size(); ++t)
+    if (in_band[t]) b.elements.push_back(static_cast<int>(t));
+  b.whole = b.elements.size() == in_band.size();
+  b.layers = b.whole ? 0 : layers;
+  if (b.whole) {
+    b.fixed = prescribed;
+    return b;
+  }
+  b.fixed = band_fixed_nodes(net.tet_nodes, in_band, prescribed);
+  const Eigen::Index n = static_cast<Eigen::Index>(b.elements.size());
+  b.sub_tets.resize(8 * n, 4);
+  b.tet_nodes.resize(n, 10);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const int t = b.elements[i];
+    b.sub_tets.middleRows(8 * i, 8) = net.sub_tets.middleRows(8 * static_cast<Eigen::Index>(t), 8);
+    b.tet_nodes.row(i) = net.tet_nodes.row(t);
+  }
+  return b;
+}
+
+// True when element t uses a node the band holds fixed but the problem does not: the band's
+// artificial boundary is what limits the step there.
+bool at_band_edge(const ControlNet& net, const Band& band, const std::vector<char>& prescribed, int t) {
+  if (band.whole || t < 0) return false;
+  for (int k = 0; k < 10; ++k) {
+    const int node = net.tet_nodes(t, k);
+    if (band.fixed[node] && !prescribed[node]) return true;
+  }
+  return false;
+}
+
 // Criterion certified: quality's certified_theta (every Bézier coefficient of det J of every
 // element stays >= alpha * its minimum on the current net), and the sub-tets of the control net
 // keep a positive volume (> kSubTetFloor * the current smallest), because the next stiffness is
-// assembled on them.
-double certified_step(const ControlNet& net, const Points& x, const Points& u, const CurvingOptions& options,
-                      int* limiting) {
+// assembled on them. Only the band's elements move, so only they are checked.
+double certified_step(const Tets& sub_tets, const Tets10& tet_nodes, const std::vector<int>* ids, const Points& x,
+                      const Points& u, const CurvingOptions& options, int* limiting) {
   constexpr double kSubTetFloor = 1e-3;
-  const double floor = kSubTetFloor * tet_volumes(x, net.sub_tets).minCoeff();
+  const double floor = kSubTetFloor * tet_volumes(x, sub_tets).minCoeff();
   int sub = -1;
-  const double theta_sub = paper_theta(x, u, net.sub_tets, floor, 1.0, options.threads, &sub);
-  const CertifiedTheta c = certified_theta_detail(x, u, net.tet_nodes, options.alpha, theta_sub, options.threads);
-  *limiting = c.limiting_element >= 0 ? c.limiting_element : (sub >= 0 ? sub / 8 : -1);
+  const double theta_sub = paper_theta(x, u, sub_tets, floor, 1.0, options.threads, &sub);
+  const CertifiedTheta c = certified_theta_detail(x, u, tet_nodes, options.alpha, theta_sub, options.threads);
+  const int local = c.limiting_element >= 0 ? c.limiting_element : (sub >= 0 ? sub / 8 : -1);
+  *limiting = local >= 0 && ids ? (*ids)[local] : local;
   return std::min(c.theta, theta_sub);
 }
 
@@ -126,7 +175,22 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
 
   const ControlNet net = build_control_net(mesh);
   Points x = straight_control_points(mesh.vertices, net.edges.edges);
-  const Prescription p = prescribe(mesh, net, x, targets);
+  Prescription p = prescribe(mesh, net, x, targets);
+  const double tolerance = options.gap_tolerance_rel * report.diagonal;
+  // Targets within tolerance of the start (e.g. on planes) are reached now: they do not drive the
+  // elasticity and do not widen the band.
+  std::vector<char> moving(net.num_nodes(), 0);
+  {
+    std::vector<int> kept;
+    for (int node : p.moving)
+      if ((p.target.row(node) - x.row(node)).norm() > tolerance) {
+        moving[node] = 1;
+        kept.push_back(node);
+      } else {
+        x.row(node) = p.target.row(node);
+      }
+    p.moving.swap(kept);
+  }
   report.sub_tets = static_cast<int>(net.sub_tets.rows());
   for (Eigen::Index t = 0; t < net.tet_nodes.rows(); ++t) {
     bool all = true;
@@ -134,7 +198,6 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     report.fully_prescribed_elements += all;
   }
   report.min_sub_volume_initial = net.sub_tets.rows() ? tet_volumes(x, net.sub_tets).minCoeff() : 0;
-  const double tolerance = options.gap_tolerance_rel * report.diagonal;
 
   if (options.mode == CurveMode::boundary_only) {
     for (int node : p.moving) x.row(node) = p.target.row(node);
@@ -143,8 +206,17 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   } else {
     ElasticityOptions eopt = options.elasticity;
     eopt.threads = options.threads;
-    ElasticitySolver elastic(net.sub_tets, net.num_nodes(), p.fixed, eopt);
-    report.free_dofs = elastic.free_dofs();
+    Band band;
+    std::unique_ptr<ElasticitySolver> elastic;
+    auto set_band = [&](int layers) {
+      elastic.reset();
+      band = make_band(net, moving, p.fixed, layers);
+      elastic = std::make_unique<ElasticitySolver>(band.whole ? net.sub_tets : band.sub_tets, net.num_nodes(),
+                                                   band.fixed, eopt);
+      report.band_elements = static_cast<int>(band.elements.size());
+      report.free_dofs = elastic->free_dofs();
+    };
+    set_band(options.band_layers);
     double level = options.alpha * report.min_sub_volume_initial;
     Points g = Points::Zero(x.rows(), 3);
     Points previous;
@@ -161,20 +233,22 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       Stopwatch watch;
       ElasticitySolveStats stats;
       // The remaining boundary data is (1 - θ) times the previous one: so is a good first guess.
-      const Points u = elastic.solve(x, g, &stats, previous.rows() ? &previous : nullptr);
+      const Points u = elastic->solve(x, g, &stats, previous.rows() ? &previous : nullptr);
       report.solve_seconds += watch.seconds();
       watch = Stopwatch();
       int limiting = -1;
       double theta;
+      const Tets& band_sub = band.whole ? net.sub_tets : band.sub_tets;
+      const std::vector<int>* band_ids = band.whole ? nullptr : &band.elements;
       if (options.criterion == ThetaCriterion::paper) {
         if (options.omega_reference == OmegaReference::per_iteration && report.iterations > 0)
           level = options.alpha * tet_volumes(x, net.sub_tets).minCoeff();
-        theta = paper_theta(x, u, net.sub_tets, level, 1.0, options.threads, &limiting);
+        theta = paper_theta(x, u, band_sub, level, 1.0, options.threads, &limiting);
+        if (limiting >= 0) limiting = band_ids ? (*band_ids)[limiting / 8] : limiting / 8;  // sub-tet -> tet
       } else {
-        theta = certified_step(net, x, u, options, &limiting);
+        theta = certified_step(band_sub, band.whole ? net.tet_nodes : band.tet_nodes, band_ids, x, u, options, &limiting);
       }
       report.theta_seconds += watch.seconds();
-      if (options.criterion == ThetaCriterion::paper && limiting >= 0) limiting /= 8;  // sub-tet -> tet
       report.limiting_element = limiting;
       ++report.iterations;
       report.theta.push_back(theta);
@@ -185,7 +259,8 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
            << stats.factor_seconds << "+" << stats.solve_seconds << "s"
            << (stats.used_cholmod ? " cholmod" : " cg") << (stats.used_cholmod ? "" : " iterations=")
            << (stats.used_cholmod ? std::string() : std::to_string(stats.cg_iterations)) << (limiting >= 0 ? " limited by element " : "")
-           << (limiting >= 0 ? std::to_string(limiting) : std::string());
+           << (limiting >= 0 ? std::to_string(limiting) : std::string()) << " band "
+           << report.band_elements << " elements";
         log.verbose(os.str());
       }
       if (theta < options.min_theta) {
@@ -197,6 +272,8 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       previous = (1.0 - theta) * u;
       if (theta >= 1.0)
         for (int node : p.moving) x.row(node) = p.target.row(node);  // exactly on target
+      else if (at_band_edge(net, band, p.fixed, limiting))
+        set_band(2 * band.layers);  // the band's edge limits the step: widen it (whole mesh at most)
     }
   }
   report.boundary_gap_max = max_gap(x, p);
@@ -209,7 +286,8 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     std::ostringstream os;
     os << "curving (" << curve_mode_name(options.mode) << ", " << theta_criterion_name(options.criterion)
        << "): " << report.iterations << " iterations, " << report.stop_reason << ", gap " << report.boundary_gap_max
-       << ", " << report.sub_tets << " sub-tets (" << report.fully_prescribed_elements
+       << ", " << report.sub_tets << " sub-tets (band: " << report.band_elements << " of " << net.tet_nodes.rows()
+       << " elements, " << report.free_dofs << " free DOFs; " << report.fully_prescribed_elements
        << " elements fully prescribed), " << report.seconds << " s";
     log.info(os.str());
   }

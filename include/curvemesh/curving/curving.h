@@ -59,6 +59,9 @@ struct CurvingOptions {
   /// overridden by `threads` below.
   ElasticityOptions elasticity;
   int threads = 0;  // 0 = hardware concurrency; results do not depend on it
+  /// The elasticity is solved on the elements within band_layers element layers of the boundary
+  /// nodes that move (curving/band.h); the other nodes keep a zero displacement. 0 = whole mesh.
+  int band_layers = 3;
 };
 
 struct CurvingReport {
@@ -77,6 +80,7 @@ struct CurvingReport {
   int limiting_element = -1;         // tet that limited θ0 in the last iteration (-1: none)
   int free_dofs = 0;
   int sub_tets = 0;
+  int band_elements = 0;          // elements in the elasticity band (all when band_layers = 0)
   /// Elements whose 10 control points are all prescribed (every edge on a boundary triangle): the
   /// elasticity cannot move them (volume/volume.h's split_tets_with_boundary_faces removes them).
   int fully_prescribed_elements = 0;

@@ -1,0 +1,127 @@
+// curving/band: element layers around the moving nodes, the nodes held fixed outside, and the
+// curving loop restricted to the band (zero motion outside it, still valid).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "curvemesh/curving/band.h"
+#include "curvemesh/curving/control_net.h"
+#include "curvemesh/curving/curving.h"
+#include "curvemesh/quality/certify.h"
+#include "curving_test_meshes.h"
+
+namespace curvemesh {
+namespace {
+
+// Elements sharing at least one control node with an element in `set` (or in it).
+std::vector<char> grow(const Tets10& nodes, int num_nodes, const std::vector<char>& set) {
+  std::vector<char> marked(num_nodes, 0), out(set.size(), 0);
+  for (Eigen::Index t = 0; t < nodes.rows(); ++t)
+    if (set[t])
+      for (int k = 0; k < 10; ++k) marked[nodes(t, k)] = 1;
+  for (Eigen::Index t = 0; t < nodes.rows(); ++t)
+    for (int k = 0; k < 10; ++k) out[t] = out[t] || marked[nodes(t, k)];
+  return out;
+}
+
+TEST(CurvingBand, LayersGrowByNodeAdjacency) {
+  const TetMesh mesh = test::cube_mesh(6);
+  const ControlNet net = build_control_net(mesh);
+  std::vector<char> moving(net.num_nodes(), 0);
+  moving[net.tet_nodes(0, 7)] = 1;  // one edge node of element 0
+  const std::vector<char> one = band_elements(net.tet_nodes, net.num_nodes(), moving, 1);
+  int count1 = 0;
+  for (Eigen::Index t = 0; t < net.tet_nodes.rows(); ++t) {
+    bool uses = false;
+    for (int k = 0; k < 10; ++k) uses = uses || moving[net.tet_nodes(t, k)];
+    EXPECT_EQ(one[t] != 0, uses) << t;
+    count1 += one[t];
+  }
+  EXPECT_GE(count1, 2);  // an edge is shared by several elements
+  const std::vector<char> three = band_elements(net.tet_nodes, net.num_nodes(), moving, 3);
+  EXPECT_EQ(three, grow(net.tet_nodes, net.num_nodes(), grow(net.tet_nodes, net.num_nodes(), one)));
+  const std::vector<char> all = band_elements(net.tet_nodes, net.num_nodes(), moving, 0);
+  EXPECT_EQ(std::count(all.begin(), all.end(), 1), net.tet_nodes.rows());
+  // Nothing moves: empty band.
+  const std::vector<char> none = band_elements(net.tet_nodes, net.num_nodes(), std::vector<char>(net.num_nodes(), 0), 3);
+  EXPECT_EQ(std::count(none.begin(), none.end(), 1), 0);
+
+  // Fixed nodes: every node of an element outside the band; band nodes keep their flag.
+  std::vector<char> fixed(net.num_nodes(), 0);
+  fixed[net.tet_nodes(0, 0)] = 1;
+  const std::vector<char> f = band_fixed_nodes(net.tet_nodes, three, fixed);
+  for (Eigen::Index t = 0; t < net.tet_nodes.rows(); ++t)
+    for (int k = 0; k < 10; ++k)
+      if (!three[t]) EXPECT_EQ(f[net.tet_nodes(t, k)], 1);
+  int free_count = 0;
+  for (int i = 0; i < net.num_nodes(); ++i) {
+    if (fixed[i]) EXPECT_EQ(f[i], 1);
+    free_count += !f[i];
+  }
+  EXPECT_GT(free_count, 0);
+}
+
+// Top face z = 1 of the unit cube pushed in by amplitude·sin·sin (edges of that face only).
+BoundaryTargets bulge(const TetMesh& mesh, double amplitude) {
+  std::vector<std::array<int, 2>> edges;
+  for (Eigen::Index f = 0; f < mesh.boundary_triangles.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      int a = mesh.boundary_triangles(f, kTriEdge[k][0]), b = mesh.boundary_triangles(f, kTriEdge[k][1]);
+      if (mesh.vertices(a, 2) < 1 - 1e-12 || mesh.vertices(b, 2) < 1 - 1e-12) continue;
+      edges.push_back({std::min(a, b), std::max(a, b)});
+    }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  BoundaryTargets t;
+  t.edges.resize(edges.size(), 2);
+  t.midpoints.resize(edges.size(), 3);
+  t.dim = Tags::Constant(edges.size(), 2);
+  t.entity = Tags::Constant(edges.size(), 1);
+  for (size_t e = 0; e < edges.size(); ++e) {
+    t.edges.row(e) << edges[e][0], edges[e][1];
+    Eigen::RowVector3d m = 0.5 * (mesh.vertices.row(edges[e][0]) + mesh.vertices.row(edges[e][1]));
+    m.z() -= amplitude * std::sin(M_PI * m.x()) * std::sin(M_PI * m.y());
+    t.midpoints.row(e) = m;
+  }
+  return t;
+}
+
+TEST(CurvingBand, CurvingMovesOnlyTheBandAndStaysValid) {
+  const int n = 8;
+  const TetMesh mesh = test::cube_mesh(n);
+  const BoundaryTargets targets = bulge(mesh, 0.6 / n);
+  CurvingOptions options;
+  options.band_layers = 2;
+  const CurvingResult r = curve_mesh(mesh, targets, options, silent_log());
+  ASSERT_TRUE(r.report.converged);
+  EXPECT_GT(r.report.band_elements, 0);
+  EXPECT_LT(r.report.band_elements, mesh.tets.rows());
+  const CertificationResult c = certify(r.mesh.nodes, r.mesh.tets);
+  EXPECT_EQ(c.valid, static_cast<int>(r.mesh.tets.rows()));
+  // Nodes farther than 2 layers of cells (each ≤ sqrt(3)/n across) from the top face stay put.
+  const ControlNet net = build_control_net(mesh);
+  const Points straight = straight_control_points(mesh.vertices, net.edges.edges);
+  double far_motion = 0;
+  int far_nodes = 0;
+  for (int i = 0; i < net.num_nodes(); ++i)
+    if (straight(i, 2) < 1 - 2.0 * std::sqrt(3.0) / n - 1e-9) {
+      far_motion = std::max(far_motion, (r.control_points.row(i) - straight.row(i)).norm());
+      ++far_nodes;
+    }
+  EXPECT_GT(far_nodes, 0);
+  EXPECT_EQ(far_motion, 0.0);
+  // The whole-mesh solve moves those nodes too, and is valid as well.
+  options.band_layers = 0;
+  const CurvingResult whole = curve_mesh(mesh, targets, options, silent_log());
+  ASSERT_TRUE(whole.report.converged);
+  EXPECT_EQ(whole.report.band_elements, mesh.tets.rows());
+  EXPECT_EQ(certify(whole.mesh.nodes, whole.mesh.tets).valid, static_cast<int>(mesh.tets.rows()));
+  double whole_far = 0;
+  for (int i = 0; i < net.num_nodes(); ++i)
+    if (straight(i, 2) < 1 - 2.0 * std::sqrt(3.0) / n - 1e-9)
+      whole_far = std::max(whole_far, (whole.control_points.row(i) - straight.row(i)).norm());
+  EXPECT_GT(whole_far, 0.0);
+}
+
+}  // namespace
+}  // namespace curvemesh
