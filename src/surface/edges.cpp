@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "curvemesh/core/error.h"
@@ -56,6 +57,18 @@ struct EdgeSizer {
   std::vector<BRepAdaptor_Curve2d> pcurves;
   Eigen::Vector3d x0, x1;
   double h0, h1;
+  const std::vector<std::pair<double, double>>* cap = nullptr;  // (t, h) samples, sorted by t
+
+  double cap_at(double t) const {
+    if (!cap || cap->empty()) return std::numeric_limits<double>::infinity();
+    const auto& c = *cap;
+    auto it = std::lower_bound(c.begin(), c.end(), std::make_pair(t, -1.0));
+    if (it == c.begin()) return c.front().second;
+    if (it == c.end()) return c.back().second;
+    const auto& [ta, ha] = *(it - 1);
+    const auto& [tb, hb] = *it;
+    return tb > ta ? ha + (hb - ha) * (t - ta) / (tb - ta) : std::min(ha, hb);
+  }
 
   double operator()(double t, Eigen::Vector3d& x, double& speed) const {
     gp_Pnt P;
@@ -69,6 +82,7 @@ struct EdgeSizer {
       const gp_Pnt2d q = pcurves[i].Value(t);
       h = std::min(h, curvature_size(faces[i]->max_curvature({q.X(), q.Y()}), p));
     }
+    h = std::min(h, cap_at(t));
     h = std::min(h, h0 + p.gradation * (x - x0).norm());
     h = std::min(h, h1 + p.gradation * (x - x1).norm());
     return h;
@@ -107,7 +121,8 @@ std::vector<double> equidistribute(const EdgeSizer& s, double first, double last
 
 }  // namespace
 
-std::vector<EdgeMesh> discretise_edges(const OcctModel& m, const SizeParams& p, GlobalVertices& g) {
+std::vector<EdgeMesh> discretise_edges(const OcctModel& m, const SizeParams& p, GlobalVertices& g,
+                                       const EdgeCaps* caps) {
   const int ne = m.edges.Extent(), nv = m.vertices.Extent();
   std::vector<EdgeTopo> topo(ne + 1);
   for (int e = 1; e <= ne; ++e) topo[e] = edge_topology(m, e);
@@ -146,7 +161,7 @@ std::vector<EdgeMesh> discretise_edges(const OcctModel& m, const SizeParams& p, 
     const TopoDS_Edge edge = TopoDS::Edge(m.edges(e).Oriented(TopAbs_FORWARD));
     try {
       EdgeSizer s{p, BRepAdaptor_Curve(edge), {}, {}, g.x[t.v0 - 1], g.x[t.v1 - 1],
-                  vertex_h[t.v0], vertex_h[t.v1]};
+                  vertex_h[t.v0], vertex_h[t.v1], caps ? &(*caps)[e - 1] : nullptr};
       const int fi = edge_faces.FindIndex(edge);
       if (fi > 0 && p.segments_per_circle > 0) {
         for (TopTools_ListOfShape::Iterator it(edge_faces(fi)); it.More(); it.Next()) {

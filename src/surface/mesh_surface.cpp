@@ -110,7 +110,13 @@ SurfaceMesh mesh_surface(const CadModel& model, const SurfaceOptions& options, c
   Stopwatch clock;
 
   sd::GlobalVertices g;
-  const std::vector<sd::EdgeMesh> edges = sd::discretise_edges(m, p, g);
+  std::vector<sd::EdgeMesh> edges = sd::discretise_edges(m, p, g);
+  for (int pass = 0; pass < 2; ++pass) {  // narrow faces: edges as fine as the faces are wide
+    const sd::EdgeCaps caps = sd::thin_face_caps(m, edges, g, p);
+    if (caps.empty()) break;
+    g = sd::GlobalVertices();
+    edges = sd::discretise_edges(m, p, g, &caps);
+  }
   sd::SegmentSet segments;
   for (const auto& em : edges)
     if (!em.degenerated)

@@ -84,7 +84,18 @@ struct GlobalVertices {
 
 /// Discretises every CAD edge (index = edge id - 1) with sizes from the options, the curvature of
 /// the curve and of its faces, and grading from short edges at its vertices.
-std::vector<EdgeMesh> discretise_edges(const OcctModel& model, const SizeParams& p, GlobalVertices& g);
+/// Optional per-edge caps on the size: (curve parameter t, h) samples sorted by t, interpolated
+/// linearly (index = edge id - 1; an empty list means no cap).
+using EdgeCaps = std::vector<std::vector<std::pair<double, double>>>;
+std::vector<EdgeMesh> discretise_edges(const OcctModel& model, const SizeParams& p, GlobalVertices& g,
+                                       const EdgeCaps* caps = nullptr);
+
+/// Thin-face caps: at every edge node, 1.5 x the distance across the face to a facing part of
+/// its boundary (another edge, seen roughly at right angles), so that narrow strips get edges
+/// short enough for well-shaped triangles across them. Lists every capped edge; returns an
+/// empty vector when no node is much coarser than its cap (nothing to re-discretise).
+EdgeCaps thin_face_caps(const OcctModel& model, const std::vector<EdgeMesh>& edges, const GlobalVertices& g,
+                        const SizeParams& p);
 
 /// Mesh size inside one face: min(size, curvature size, min over boundary nodes b of
 /// h_b + gradation * |x - x_b|).
