@@ -58,6 +58,7 @@ struct EdgeSizer {
   Eigen::Vector3d x0, x1;
   double h0, h1;
   const std::vector<std::pair<double, double>>* cap = nullptr;  // (t, h) samples, sorted by t
+  double factor = 1;                                            // scales the size of this edge
 
   double cap_at(double t) const {
     if (!cap || cap->empty()) return std::numeric_limits<double>::infinity();
@@ -82,7 +83,7 @@ struct EdgeSizer {
       const gp_Pnt2d q = pcurves[i].Value(t);
       h = std::min(h, curvature_size(faces[i]->max_curvature({q.X(), q.Y()}), p));
     }
-    h = std::min(h, cap_at(t));
+    h = std::min(h * factor, cap_at(t));
     h = std::min(h, h0 + p.gradation * (x - x0).norm());
     h = std::min(h, h1 + p.gradation * (x - x1).norm());
     return h;
@@ -122,7 +123,7 @@ std::vector<double> equidistribute(const EdgeSizer& s, double first, double last
 }  // namespace
 
 std::vector<EdgeMesh> discretise_edges(const OcctModel& m, const SizeParams& p, GlobalVertices& g,
-                                       const EdgeCaps* caps) {
+                                       const EdgeCaps* caps, const std::vector<double>* factors) {
   const int ne = m.edges.Extent(), nv = m.vertices.Extent();
   std::vector<EdgeTopo> topo(ne + 1);
   for (int e = 1; e <= ne; ++e) topo[e] = edge_topology(m, e);
@@ -161,7 +162,8 @@ std::vector<EdgeMesh> discretise_edges(const OcctModel& m, const SizeParams& p, 
     const TopoDS_Edge edge = TopoDS::Edge(m.edges(e).Oriented(TopAbs_FORWARD));
     try {
       EdgeSizer s{p, BRepAdaptor_Curve(edge), {}, {}, g.x[t.v0 - 1], g.x[t.v1 - 1],
-                  vertex_h[t.v0], vertex_h[t.v1], caps ? &(*caps)[e - 1] : nullptr};
+                  vertex_h[t.v0], vertex_h[t.v1], caps ? &(*caps)[e - 1] : nullptr,
+                  factors ? (*factors)[e - 1] : 1.0};
       const int fi = edge_faces.FindIndex(edge);
       if (fi > 0 && p.segments_per_circle > 0) {
         for (TopTools_ListOfShape::Iterator it(edge_faces(fi)); it.More(); it.Next()) {

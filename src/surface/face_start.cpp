@@ -38,6 +38,7 @@ using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predi
 // Boundary nodes of the face in uv, merged per CAD vertex; segments between them.
 struct Boundary {
   std::vector<std::pair<int, int>> segments;  // local vertex ids, along the curve parameter
+  std::vector<int> edge;                      // per segment: CAD edge id
   std::vector<char> material_left;            // per segment: the face lies left of it in (u,v)
 };
 
@@ -95,7 +96,7 @@ Boundary collect_boundary(const OcctModel& m, int face_id, const FaceGeometry& g
     int prev = -1;
     for (size_t k = 0; k < uv.size(); ++k) {
       const int l = local(em.global[k], uv[k], em.h[k]);
-      if (prev >= 0 && prev != l) b.segments.push_back({prev, l}), b.material_left.push_back(forward);
+      if (prev >= 0 && prev != l) b.segments.push_back({prev, l}), b.material_left.push_back(forward), b.edge.push_back(id);
       prev = l;
     }
   }
@@ -181,6 +182,28 @@ void check_boundary_used(int face_id, const Boundary& b, const FaceMesh& m) {
   }
 }
 
+// The edges of the segments that cross another segment in scaled (u,v) (quadratic: rare path).
+CrossingEdges crossing_edges(int face_id, const Boundary& b, const FaceMesh& m, const FaceGeometry& geom) {
+  auto P = [&](int v) { return K::Point_2(m.uv[v].x() * geom.scale.x(), m.uv[v].y() * geom.scale.y()); };
+  CrossingEdges c;
+  c.face = face_id;
+  const size_t n = b.segments.size();
+  std::vector<K::Segment_2> seg(n);
+  std::vector<CGAL::Bbox_2> box(n);
+  for (size_t i = 0; i < n; ++i) seg[i] = {P(b.segments[i].first), P(b.segments[i].second)}, box[i] = seg[i].bbox();
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j) {
+      if (!CGAL::do_overlap(box[i], box[j])) continue;
+      const auto [a, bb] = b.segments[i];
+      const auto [cc, d] = b.segments[j];
+      if (a == cc || a == d || bb == cc || bb == d) continue;  // neighbours share an end
+      if (CGAL::do_intersect(seg[i], seg[j])) c.edges.push_back(b.edge[i]), c.edges.push_back(b.edge[j]);
+    }
+  std::sort(c.edges.begin(), c.edges.end());
+  c.edges.erase(std::unique(c.edges.begin(), c.edges.end()), c.edges.end());
+  return c;
+}
+
 }  // namespace
 
 FaceMesh face_start_mesh(const OcctModel& m, int face_id, const FaceGeometry& geom,
@@ -201,7 +224,7 @@ FaceMesh face_start_mesh(const OcctModel& m, int face_id, const FaceGeometry& ge
   }
   for (const auto& [a, c] : b.segments) cdt.insert_constraint(vh[a], vh[c]);
   if (cdt.number_of_vertices() != out.uv.size())
-    fail(face_id, "edge polylines intersect in the (u,v) domain");
+    throw crossing_edges(face_id, b, out, geom);
 
   BRepTopAdaptor_FClass2d classifier(geom.face(), 1e-9 * (geom.uv_box[1] - geom.uv_box[0] + geom.uv_box[3] - geom.uv_box[2]));
   const int n_boundary = int(out.uv.size());

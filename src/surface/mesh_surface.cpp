@@ -18,6 +18,7 @@ struct FaceResult {
   sd::FaceMesh mesh;
   bool flip = false;
   std::exception_ptr error;
+  std::vector<int> crossing;  // edges to refine (CrossingEdges)
 };
 
 // +1 when counter-clockwise uv triangles already point along face_normal, else flip.
@@ -44,9 +45,10 @@ void mesh_one_face(const CadModel& model, int f, const sd::SizeParams& p, const 
     r.mesh = sd::face_start_mesh(m, f, geom, edges, g, size);
     if (o.remesh) sd::remesh_face(r.mesh, geom, size, segments, o.remesh_iterations);
     r.flip = needs_flip(model, f, r.mesh);
-  } catch (const Standard_Failure& e) {
+  } catch (const sd::CrossingEdges& c) {
+    r.crossing = c.edges;
     r.error = std::make_exception_ptr(Error(Stage::surface, ExitCode::meshing,
-        "face " + std::to_string(f) + ": OpenCASCADE failure: " + e.GetMessageString()));
+        "face " + std::to_string(f) + ": edge polylines intersect in the (u,v) domain"));
   } catch (const Error&) {
     r.error = std::current_exception();
   } catch (const std::exception& e) {
@@ -109,32 +111,44 @@ SurfaceMesh mesh_surface(const CadModel& model, const SurfaceOptions& options, c
   const sd::SizeParams p = sd::resolve_size_params(options);
   Stopwatch clock;
 
-  sd::GlobalVertices g;
-  std::vector<sd::EdgeMesh> edges = sd::discretise_edges(m, p, g);
-  for (int pass = 0; pass < 2; ++pass) {  // narrow faces: edges as fine as the faces are wide
-    const sd::EdgeCaps caps = sd::thin_face_caps(m, edges, g, p);
-    if (caps.empty()) break;
-    g = sd::GlobalVertices();
-    edges = sd::discretise_edges(m, p, g, &caps);
-  }
-  sd::SegmentSet segments;
-  for (const auto& em : edges)
-    if (!em.degenerated)
-      for (size_t k = 1; k < em.global.size(); ++k) segments.insert(sd::segment_key(em.global[k - 1], em.global[k]));
-  log.verbose("surface: " + std::to_string(edges.size()) + " edges, " + std::to_string(g.x.size()) +
-              " boundary nodes in " + std::to_string(clock.seconds()) + " s");
-
+  // Edges whose polylines cross in some face are refined (halved) and everything is meshed again.
   const int nf = m.faces.Extent();
-  std::vector<FaceResult> results(nf);
-  std::atomic<int> next{1};
-  auto worker = [&]() {
-    for (int f = next++; f <= nf; f = next++) mesh_one_face(model, f, p, options, edges, g, segments, results[f - 1]);
-  };
-  const unsigned nthreads = std::max(1u, std::min(std::thread::hardware_concurrency(), 8u));
-  std::vector<std::thread> pool;
-  for (unsigned i = 1; i < nthreads; ++i) pool.emplace_back(worker);
-  worker();
-  for (auto& t : pool) t.join();
+  std::vector<double> factors(m.edges.Extent(), 1.0);
+  sd::GlobalVertices g;
+  std::vector<sd::EdgeMesh> edges;
+  std::vector<FaceResult> results;
+  for (int attempt = 0;; ++attempt) {
+    g = sd::GlobalVertices();
+    edges = sd::discretise_edges(m, p, g, nullptr, &factors);
+    for (int pass = 0; pass < 2; ++pass) {  // narrow faces: edges as fine as the faces are wide
+      const sd::EdgeCaps caps = sd::thin_face_caps(m, edges, g, p);
+      if (caps.empty()) break;
+      g = sd::GlobalVertices();
+      edges = sd::discretise_edges(m, p, g, &caps, &factors);
+    }
+    sd::SegmentSet segments;
+    for (const auto& em : edges)
+      if (!em.degenerated)
+        for (size_t k = 1; k < em.global.size(); ++k) segments.insert(sd::segment_key(em.global[k - 1], em.global[k]));
+    log.verbose("surface: " + std::to_string(edges.size()) + " edges, " + std::to_string(g.x.size()) +
+                " boundary nodes in " + std::to_string(clock.seconds()) + " s");
+
+    results.assign(nf, FaceResult());
+    std::atomic<int> next{1};
+    auto worker = [&]() {
+      for (int f = next++; f <= nf; f = next++) mesh_one_face(model, f, p, options, edges, g, segments, results[f - 1]);
+    };
+    const unsigned nthreads = std::max(1u, std::min(std::thread::hardware_concurrency(), 8u));
+    std::vector<std::thread> pool;
+    for (unsigned i = 1; i < nthreads; ++i) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
+    bool refine = false;
+    for (const FaceResult& r : results)
+      for (int e : r.crossing) factors[e - 1] *= 0.5, refine = true;
+    if (!refine || attempt == 4) break;
+    log.verbose("surface: edge polylines cross in some face; refining those edges");
+  }
   for (const FaceResult& r : results)
     if (r.error) std::rethrow_exception(r.error);
 

@@ -87,8 +87,9 @@ struct GlobalVertices {
 /// Optional per-edge caps on the size: (curve parameter t, h) samples sorted by t, interpolated
 /// linearly (index = edge id - 1; an empty list means no cap).
 using EdgeCaps = std::vector<std::vector<std::pair<double, double>>>;
+/// `factors` (optional, index = edge id - 1) scale the size of single edges (< 1 refines them).
 std::vector<EdgeMesh> discretise_edges(const OcctModel& model, const SizeParams& p, GlobalVertices& g,
-                                       const EdgeCaps* caps = nullptr);
+                                       const EdgeCaps* caps = nullptr, const std::vector<double>* factors = nullptr);
 
 /// Thin-face caps: at every edge node, 1.5 x the distance across the face to a facing part of
 /// its boundary (another edge, seen roughly at right angles), so that narrow strips get edges
@@ -125,6 +126,13 @@ struct FaceMesh {
     uv.push_back(q); x.push_back(p); h.push_back(size); global.push_back(gid);
     return int(uv.size()) - 1;
   }
+};
+
+/// Thrown by face_start_mesh when the polylines of some edges cross in the face's (u,v) domain
+/// (too coarse for the face's curvature in uv): refine those edges and mesh again.
+struct CrossingEdges {
+  int face = 0;
+  std::vector<int> edges;  // CAD edge ids with a crossing segment
 };
 
 /// Start triangulation of face `face_id`: boundary nodes from `edges`, constrained Delaunay in
