@@ -73,7 +73,7 @@ TEST(CurvingElasticity, SolversAgreeAndThreadCountDoesNotMatter) {
     const Eigen::RowVector3d x = p.nodes.row(i);
     prescribed.row(i) << 0.05 * std::sin(3 * x.y()), 0.04 * x.x() * x.z(), -0.03 * std::cos(2 * x.x() + x.y());
   }
-  for (Stiffness stiffness : {Stiffness::uniform, Stiffness::inverse_volume}) {
+  for (Stiffness stiffness : {Stiffness::uniform, Stiffness::inverse_volume, Stiffness::inverse_sqrt_volume}) {
     ElasticityOptions options;
     options.stiffness = stiffness;
     options.solver = LinearSolver::cholmod;
@@ -96,6 +96,16 @@ TEST(CurvingElasticity, SolversAgreeAndThreadCountDoesNotMatter) {
       const Points ucg = cg.solve(p.nodes, prescribed, &stats);
       EXPECT_GT(stats.cg_iterations, 0);
       EXPECT_LT((ucg - u1).cwiseAbs().maxCoeff(), 1e-8);
+      // A loose solve continued by refine reaches the same solution, in fewer added iterations.
+      ElasticitySolveStats loose_stats, more_stats;
+      const Points loose = cg.solve(p.nodes, prescribed, &loose_stats, nullptr, 1e-2);
+      EXPECT_LE(loose_stats.cg_error, 1e-2);
+      EXPECT_GT((loose - u1).cwiseAbs().maxCoeff(), 1e-8);
+      const Points refined = cg.refine(loose, 1e-12, &more_stats);
+      EXPECT_LE(more_stats.cg_error, 1e-12);
+      EXPECT_LT((refined - u1).cwiseAbs().maxCoeff(), 1e-8);
+      EXPECT_GT(more_stats.cg_iterations, 0);
+      EXPECT_LT(more_stats.cg_iterations, stats.cg_iterations + 5);
       if (pre == CgPreconditioner::block_jacobi) {
         ElasticityOptions one_thread = options;
         one_thread.threads = 1;

@@ -137,7 +137,8 @@ bool at_band_edge(const ControlNet& net, const Band& band, const std::vector<cha
 // Criterion certified: quality's certified_theta (every Bézier coefficient of det J of every
 // element stays >= alpha * its minimum on the current net), and the sub-tets of the control net
 // keep a positive volume (> kSubTetFloor * the current smallest), because the next stiffness is
-// assembled on them. Only the band's elements move, so only they are checked.
+// assembled on them: > kSubTetFloor * the current smallest one. Only the band's elements move, so
+// only they are checked.
 double certified_step(const Tets& sub_tets, const Tets10& tet_nodes, const std::vector<int>* ids, const Points& x,
                       const Points& u, const CurvingOptions& options, int* limiting) {
   constexpr double kSubTetFloor = 1e-3;
@@ -173,7 +174,9 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   report.mode = options.mode;
   report.diagonal = bbox_diagonal(mesh.vertices);
 
+  Stopwatch phase;
   const ControlNet net = build_control_net(mesh);
+  const double net_seconds = phase.seconds();
   Points x = straight_control_points(mesh.vertices, net.edges.edges);
   Prescription p = prescribe(mesh, net, x, targets);
   const double tolerance = options.gap_tolerance_rel * report.diagonal;
@@ -216,7 +219,14 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       report.band_elements = static_cast<int>(band.elements.size());
       report.free_dofs = elastic->free_dofs();
     };
+    phase = Stopwatch();
     set_band(options.band_layers);
+    if (log.enabled(LogLevel::verbose)) {
+      std::ostringstream os;
+      os << "curving: control net " << net_seconds << " s, band of " << report.band_elements << " elements ("
+         << options.band_layers << " layers) and solver setup " << phase.seconds() << " s";
+      log.verbose(os.str());
+    }
     double level = options.alpha * report.min_sub_volume_initial;
     Points g = Points::Zero(x.rows(), 3);
     Points previous;
@@ -232,23 +242,45 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       for (int node : p.moving) g.row(node) = p.target.row(node) - x.row(node);
       Stopwatch watch;
       ElasticitySolveStats stats;
+      const double final_tolerance = options.elasticity.cg_tolerance;
+      const bool trial = options.trial_cg_tolerance > final_tolerance;
       // The remaining boundary data is (1 - θ) times the previous one: so is a good first guess.
-      const Points u = elastic->solve(x, g, &stats, previous.rows() ? &previous : nullptr);
+      Points u = elastic->solve(x, g, &stats, previous.rows() ? &previous : nullptr,
+                                trial ? options.trial_cg_tolerance : 0);
       report.solve_seconds += watch.seconds();
-      watch = Stopwatch();
-      int limiting = -1;
-      double theta;
       const Tets& band_sub = band.whole ? net.sub_tets : band.sub_tets;
       const std::vector<int>* band_ids = band.whole ? nullptr : &band.elements;
-      if (options.criterion == ThetaCriterion::paper) {
-        if (options.omega_reference == OmegaReference::per_iteration && report.iterations > 0)
-          level = options.alpha * tet_volumes(x, net.sub_tets).minCoeff();
-        theta = paper_theta(x, u, band_sub, level, 1.0, options.threads, &limiting);
-        if (limiting >= 0) limiting = band_ids ? (*band_ids)[limiting / 8] : limiting / 8;  // sub-tet -> tet
-      } else {
-        theta = certified_step(band_sub, band.whole ? net.tet_nodes : band.tet_nodes, band_ids, x, u, options, &limiting);
+      int limiting = -1;
+      auto step = [&](const Points& d) {
+        Stopwatch w;
+        double t;
+        if (options.criterion == ThetaCriterion::paper) {
+          t = paper_theta(x, d, band_sub, level, 1.0, options.threads, &limiting);
+          if (limiting >= 0) limiting = band_ids ? (*band_ids)[limiting / 8] : limiting / 8;  // sub-tet -> tet
+        } else {
+          t = certified_step(band_sub, band.whole ? net.tet_nodes : band.tet_nodes, band_ids, x, d, options,
+                             &limiting);
+        }
+        report.theta_seconds += w.seconds();
+        return t;
+      };
+      if (options.criterion == ThetaCriterion::paper && options.omega_reference == OmegaReference::per_iteration &&
+          report.iterations > 0)
+        level = options.alpha * tet_volumes(x, net.sub_tets).minCoeff();
+      double theta = step(u);
+      if (trial && theta < 1.0 && !stats.used_cholmod) {
+        // The loose solve does not reach the targets in one step: a smoother (converged)
+        // displacement is needed, the CG continues from where it stopped.
+        watch = Stopwatch();
+        ElasticitySolveStats more;
+        u = elastic->refine(u, final_tolerance, &more);
+        report.solve_seconds += watch.seconds();
+        stats.solve_seconds += more.solve_seconds;
+        stats.factor_seconds += more.factor_seconds;
+        stats.cg_iterations += more.cg_iterations;
+        stats.cg_error = more.cg_error;
+        theta = step(u);
       }
-      report.theta_seconds += watch.seconds();
       report.limiting_element = limiting;
       ++report.iterations;
       report.theta.push_back(theta);
@@ -272,16 +304,24 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       previous = (1.0 - theta) * u;
       if (theta >= 1.0)
         for (int node : p.moving) x.row(node) = p.target.row(node);  // exactly on target
-      else if (at_band_edge(net, band, p.fixed, limiting))
-        set_band(2 * band.layers);  // the band's edge limits the step: widen it (whole mesh at most)
+      else if (!band.whole && (at_band_edge(net, band, p.fixed, limiting) ||
+                               (report.theta.size() > 1 && theta <= report.theta[report.theta.size() - 2])))
+        set_band(2 * band.layers);  // the band limits the step or the loop slows down: widen it
     }
   }
   report.boundary_gap_max = max_gap(x, p);
   report.boundary_gap_rel = report.diagonal > 0 ? report.boundary_gap_max / report.diagonal : 0;
   report.min_sub_volume_final = net.sub_tets.rows() ? tet_volumes(x, net.sub_tets).minCoeff() : 0;
+  phase = Stopwatch();
   result.mesh = make_quadratic_mesh(mesh, net, x);
   result.control_points = std::move(x);
   report.seconds = total.seconds();
+  if (log.enabled(LogLevel::verbose)) {
+    std::ostringstream os;
+    os << "curving: solves " << report.solve_seconds << " s, theta " << report.theta_seconds << " s, output "
+       << phase.seconds() << " s";
+    log.verbose(os.str());
+  }
   {
     std::ostringstream os;
     os << "curving (" << curve_mode_name(options.mode) << ", " << theta_criterion_name(options.criterion)

@@ -35,8 +35,12 @@ struct ElasticitySolver::Impl {
   bool use_cholmod = false;
   std::unique_ptr<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>> cholmod;
   bool analyzed = false;
+  Eigen::VectorXd rhs;     // of the last solve (kept for refine)
+  bool assembled = false;
 
   void build_pattern();
+  // Iterative solve of matrix x = rhs from x (in/out) down to `tolerance`.
+  void iterate(Eigen::VectorXd& x, double tolerance, ElasticitySolveStats& stats);
   void assemble(const Points& nodes, const Points& prescribed, Eigen::VectorXd* rhs);
 };
 
@@ -107,7 +111,7 @@ void ElasticitySolver::Impl::assemble(const Points& nodes, const Points& prescri
   double lambda, mu;
   lame_coefficients(options.young, options.poisson, &lambda, &mu);
   double mean_volume = 1.0;
-  if (options.stiffness == Stiffness::inverse_volume && tets.rows() > 0) {
+  if (options.stiffness != Stiffness::uniform && tets.rows() > 0) {
     double sum = 0;
     for (Eigen::Index t = 0; t < tets.rows(); ++t) {
       const Eigen::RowVector3d x0 = nodes.row(tets(t, 0));
@@ -139,7 +143,9 @@ void ElasticitySolver::Impl::assemble(const Points& nodes, const Points& prescri
         g.row(0) = -(g.row(1) + g.row(2) + g.row(3));
         const double vol = det / 6.0;
         // inverse_volume: E_K = E * mean / vol, so E_K * vol = E * mean.
-        const double scale = options.stiffness == Stiffness::inverse_volume ? mean_volume : vol;
+        const double scale = options.stiffness == Stiffness::inverse_volume        ? mean_volume
+                             : options.stiffness == Stiffness::inverse_sqrt_volume ? std::sqrt(mean_volume * vol)
+                                                                                   : vol;
         const double lam = lambda * scale, m = mu * scale;
         int la = 0;
         while (tets(t, la) != node) ++la;
@@ -272,8 +278,47 @@ int block_jacobi_cg(const SparseMatrix& a, const std::vector<int>& diag_pos, con
 
 }  // namespace
 
+void ElasticitySolver::Impl::iterate(Eigen::VectorXd& x, double tolerance, ElasticitySolveStats& stats) {
+  Stopwatch watch;
+  if (options.cg_preconditioner == CgPreconditioner::block_jacobi) {
+    std::vector<int> diag_pos(free_nodes.size());
+    for (size_t f = 0; f < free_nodes.size(); ++f) {
+      const int* nbf = nb.data() + nb_start[f];
+      const int deg = nb_start[f + 1] - nb_start[f];
+      diag_pos[f] = 3 * static_cast<int>(std::lower_bound(nbf, nbf + deg, static_cast<int>(f)) - nbf);
+    }
+    stats.cg_iterations += block_jacobi_cg(matrix, diag_pos, rhs, x, tolerance, options.cg_max_iterations,
+                                           options.threads, &stats.cg_error);
+    stats.solve_seconds += watch.seconds();
+    CURVEMESH_VERIFY(stats.cg_error <= tolerance || stats.cg_error < 1e-3, Stage::curving, ExitCode::curving,
+                     "elasticity: CG did not converge (residual " << stats.cg_error << ")");
+    return;
+  }
+  auto run = [&](auto& cg) {
+    cg.setTolerance(tolerance);
+    cg.setMaxIterations(options.cg_max_iterations);
+    cg.compute(matrix);
+    stats.factor_seconds += watch.seconds();
+    watch = Stopwatch();
+    x = cg.solveWithGuess(rhs, x);
+    stats.solve_seconds += watch.seconds();
+    stats.cg_iterations += static_cast<int>(cg.iterations());
+    stats.cg_error = cg.error();
+    CURVEMESH_VERIFY(cg.info() == Eigen::Success || cg.error() < 1e3 * tolerance, Stage::curving, ExitCode::curving,
+                     "elasticity: CG did not converge (residual " << cg.error() << ")");
+  };
+  if (options.cg_preconditioner == CgPreconditioner::incomplete_cholesky) {
+    Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower | Eigen::Upper,
+                             Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<int>>> cg;
+    run(cg);
+  } else {
+    Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>> cg;
+    run(cg);
+  }
+}
+
 Points ElasticitySolver::solve(const Points& nodes, const Points& prescribed, ElasticitySolveStats* stats,
-                               const Points* guess) {
+                               const Points* guess, double tolerance) {
   Impl& s = *impl_;
   CURVEMESH_VERIFY(nodes.rows() == s.num_nodes && prescribed.rows() == s.num_nodes, Stage::curving,
                    ExitCode::curving, "elasticity: node arrays do not match the mesh");
@@ -283,17 +328,17 @@ Points ElasticitySolver::solve(const Points& nodes, const Points& prescribed, El
   local.used_cholmod = s.use_cholmod;
   Points displacement = prescribed;
   for (int f : s.free_nodes) displacement.row(f).setZero();
+  s.assembled = true;
   if (s.free_nodes.empty()) {
     if (stats) *stats = local;
     return displacement;
   }
   Stopwatch watch;
-  Eigen::VectorXd rhs;
-  s.assemble(nodes, prescribed, &rhs);
+  s.assemble(nodes, prescribed, &s.rhs);
   local.assembly_seconds = watch.seconds();
   Eigen::VectorXd x;
-  if (rhs.squaredNorm() == 0) {
-    x.setZero(rhs.size());
+  if (s.rhs.squaredNorm() == 0) {
+    x.setZero(s.rhs.size());
   } else if (s.use_cholmod) {
     watch = Stopwatch();
     if (!s.analyzed) {
@@ -306,57 +351,37 @@ Points ElasticitySolver::solve(const Points& nodes, const Points& prescribed, El
                      "elasticity: CHOLMOD factorisation failed (matrix not positive definite)");
     local.factor_seconds = watch.seconds();
     watch = Stopwatch();
-    x = s.cholmod->solve(rhs);
+    x = s.cholmod->solve(s.rhs);
     local.solve_seconds = watch.seconds();
-  } else if (s.options.cg_preconditioner == CgPreconditioner::block_jacobi) {
-    watch = Stopwatch();
-    x.setZero(rhs.size());
+  } else {
+    x.setZero(s.rhs.size());
     if (guess)
       for (size_t f = 0; f < s.free_nodes.size(); ++f) x.segment<3>(3 * f) = guess->row(s.free_nodes[f]).transpose();
-    std::vector<int> diag_pos(s.free_nodes.size());
-    for (size_t f = 0; f < s.free_nodes.size(); ++f) {
-      const int* nbf = s.nb.data() + s.nb_start[f];
-      const int deg = s.nb_start[f + 1] - s.nb_start[f];
-      diag_pos[f] = 3 * static_cast<int>(std::lower_bound(nbf, nbf + deg, static_cast<int>(f)) - nbf);
-    }
-    local.cg_iterations = block_jacobi_cg(s.matrix, diag_pos, rhs, x, s.options.cg_tolerance,
-                                          s.options.cg_max_iterations, s.options.threads, &local.cg_error);
-    local.solve_seconds = watch.seconds();
-    CURVEMESH_VERIFY(local.cg_error <= s.options.cg_tolerance || local.cg_error < 1e-3, Stage::curving,
-                     ExitCode::curving, "elasticity: CG did not converge (residual " << local.cg_error << ")");
-  } else if (s.options.cg_preconditioner == CgPreconditioner::incomplete_cholesky) {
-    watch = Stopwatch();
-    Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower | Eigen::Upper,
-                             Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::AMDOrdering<int>>> cg;
-    cg.setTolerance(s.options.cg_tolerance);
-    cg.setMaxIterations(s.options.cg_max_iterations);
-    cg.compute(s.matrix);
-    local.factor_seconds = watch.seconds();
-    watch = Stopwatch();
-    x = cg.solve(rhs);
-    local.solve_seconds = watch.seconds();
-    local.cg_iterations = static_cast<int>(cg.iterations());
-    local.cg_error = cg.error();
-    CURVEMESH_VERIFY(cg.info() == Eigen::Success || cg.error() < 1e3 * s.options.cg_tolerance, Stage::curving,
-                     ExitCode::curving, "elasticity: CG did not converge (residual " << cg.error() << ")");
-  } else {
-    watch = Stopwatch();
-    Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower | Eigen::Upper, Eigen::DiagonalPreconditioner<double>> cg;
-    cg.setTolerance(s.options.cg_tolerance);
-    cg.setMaxIterations(s.options.cg_max_iterations);
-    cg.compute(s.matrix);
-    local.factor_seconds = watch.seconds();
-    watch = Stopwatch();
-    x = cg.solve(rhs);
-    local.solve_seconds = watch.seconds();
-    local.cg_iterations = static_cast<int>(cg.iterations());
-    local.cg_error = cg.error();
-    CURVEMESH_VERIFY(cg.info() == Eigen::Success || cg.error() < 1e3 * s.options.cg_tolerance, Stage::curving,
-                     ExitCode::curving, "elasticity: CG did not converge (residual " << cg.error() << ")");
+    s.iterate(x, tolerance > 0 ? tolerance : s.options.cg_tolerance, local);
   }
   for (size_t f = 0; f < s.free_nodes.size(); ++f) displacement.row(s.free_nodes[f]) = x.segment<3>(3 * f).transpose();
   if (stats) *stats = local;
   return displacement;
+}
+
+Points ElasticitySolver::refine(const Points& displacement, double tolerance, ElasticitySolveStats* stats) {
+  Impl& s = *impl_;
+  CURVEMESH_VERIFY(s.assembled, Stage::curving, ExitCode::curving, "elasticity: refine before any solve");
+  CURVEMESH_VERIFY(displacement.rows() == s.num_nodes, Stage::curving, ExitCode::curving,
+                   "elasticity: displacement does not match the mesh");
+  ElasticitySolveStats local;
+  local.free_dofs = free_dofs();
+  local.nonzeros = s.matrix.nonZeros();
+  local.used_cholmod = s.use_cholmod;
+  Points out = displacement;
+  if (!s.use_cholmod && !s.free_nodes.empty() && s.rhs.squaredNorm() > 0) {
+    Eigen::VectorXd x(s.rhs.size());
+    for (size_t f = 0; f < s.free_nodes.size(); ++f) x.segment<3>(3 * f) = displacement.row(s.free_nodes[f]).transpose();
+    s.iterate(x, tolerance, local);
+    for (size_t f = 0; f < s.free_nodes.size(); ++f) out.row(s.free_nodes[f]) = x.segment<3>(3 * f).transpose();
+  }
+  if (stats) *stats = local;
+  return out;
 }
 
 }  // namespace curvemesh

@@ -62,6 +62,11 @@ struct CurvingOptions {
   /// The elasticity is solved on the elements within band_layers element layers of the boundary
   /// nodes that move (curving/band.h); the other nodes keep a zero displacement. 0 = whole mesh.
   int band_layers = 3;
+  /// Each iteration first solves the elasticity to this relative CG residual; only if that θ0 < 1
+  /// the CG continues to elasticity.cg_tolerance (from where it stopped) and θ0 is recomputed: a
+  /// step that reaches the targets is certified valid whatever the residual, a partial step needs
+  /// the smooth (converged) displacement. <= elasticity.cg_tolerance: always solve to it.
+  double trial_cg_tolerance = 1e-3;
 };
 
 struct CurvingReport {

@@ -13,7 +13,8 @@ namespace curvemesh {
 /// uniform: E_K = young everywhere (the paper).
 /// inverse_volume: E_K = young * mean_volume / vol_K ("Jacobian stiffening": small elements,
 ///   typically the thin ones near the boundary, resist deformation and the large ones absorb it).
-enum class Stiffness { uniform, inverse_volume };
+/// inverse_sqrt_volume: E_K = young * sqrt(mean_volume / vol_K) (in between).
+enum class Stiffness { uniform, inverse_volume, inverse_sqrt_volume };
 
 /// Sparse solver for the SPD system on the free DOFs.
 /// cholmod: CHOLMOD supernodal LLT; the symbolic factorisation is computed once and reused.
@@ -70,8 +71,15 @@ class ElasticitySolver {
   /// `prescribed` (#N by 3, other rows ignored). Throws Error(Stage::curving) if a tet has
   /// non-positive volume or the solver fails.
   /// `guess` (optional, #N by 3): initial displacement of the free nodes for conjugate_gradient.
+  /// `tolerance` > 0 overrides options.cg_tolerance for this solve.
   Points solve(const Points& nodes, const Points& prescribed, ElasticitySolveStats* stats = nullptr,
-               const Points* guess = nullptr);
+               const Points* guess = nullptr, double tolerance = 0);
+
+  /// Continues the last solve from `displacement` (#N by 3, its result) down to `tolerance`
+  /// (conjugate_gradient; the same matrix and right-hand side, nothing is re-assembled). With
+  /// cholmod the solution is already exact and is returned as is. Throws Error(Stage::curving)
+  /// when called before any solve.
+  Points refine(const Points& displacement, double tolerance, ElasticitySolveStats* stats = nullptr);
 
   int free_dofs() const;
 
