@@ -49,26 +49,40 @@ int opposite_node(int n) {
 }  // namespace
 
 MeshEdges mesh_edges(const Tets& tets, const Tris& tris) {
+  // Bucket the 6 #T edge slots by their smaller vertex (counting sort), then sort each small bucket
+  // by the larger vertex: O(#T) instead of one global sort, same lexicographic numbering.
   const Eigen::Index nt = tets.rows();
-  std::vector<std::pair<std::uint64_t, int>> keys(static_cast<size_t>(nt) * 6);
+  const int nv = nt > 0 ? tets.maxCoeff() + 1 : 0;
+  std::vector<int> start(static_cast<size_t>(nv) + 1, 0);
   for (Eigen::Index t = 0; t < nt; ++t)
-    for (int k = 0; k < 6; ++k)
-      keys[6 * t + k] = {edge_key(tets(t, kTetEdge[k][0]), tets(t, kTetEdge[k][1])), static_cast<int>(6 * t + k)};
-  std::sort(keys.begin(), keys.end());
-
+    for (int k = 0; k < 6; ++k) ++start[std::min(tets(t, kTetEdge[k][0]), tets(t, kTetEdge[k][1])) + 1];
+  for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<std::pair<int, int>> slots(static_cast<size_t>(nt) * 6);  // (larger vertex, slot)
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (Eigen::Index t = 0; t < nt; ++t)
+      for (int k = 0; k < 6; ++k) {
+        const int a = tets(t, kTetEdge[k][0]), b = tets(t, kTetEdge[k][1]);
+        slots[fill[std::min(a, b)]++] = {std::max(a, b), static_cast<int>(6 * t + k)};
+      }
+  }
   MeshEdges out;
   out.tet_edges.resize(nt, 6);
-  std::vector<std::uint64_t> unique;
-  unique.reserve(keys.size() / 5 + 1);
-  for (size_t i = 0; i < keys.size(); ++i) {
-    if (i == 0 || keys[i].first != keys[i - 1].first) unique.push_back(keys[i].first);
-    const int slot = keys[i].second;
-    out.tet_edges(slot / 6, slot % 6) = static_cast<int>(unique.size() - 1);
+  std::vector<std::pair<int, int>> unique;  // (a, b)
+  unique.reserve(slots.size() / 5 + 1);
+  for (int a = 0; a < nv; ++a) {
+    std::sort(slots.begin() + start[a], slots.begin() + start[a + 1]);
+    for (int i = start[a]; i < start[a + 1]; ++i) {
+      if (i == start[a] || slots[i].first != slots[i - 1].first) unique.emplace_back(a, slots[i].first);
+      out.tet_edges(slots[i].second / 6, slots[i].second % 6) = static_cast<int>(unique.size() - 1);
+    }
   }
+  slots.clear();
+  slots.shrink_to_fit();
   out.edges.resize(static_cast<Eigen::Index>(unique.size()), 2);
   for (size_t e = 0; e < unique.size(); ++e) {
-    out.edges(e, 0) = static_cast<int>(unique[e] >> 32);
-    out.edges(e, 1) = static_cast<int>(unique[e] & 0xffffffffu);
+    out.edges(e, 0) = unique[e].first;
+    out.edges(e, 1) = unique[e].second;
   }
   out.tri_edges.resize(tris.rows(), 3);
   for (Eigen::Index f = 0; f < tris.rows(); ++f)
@@ -160,10 +174,12 @@ Eigen::Matrix<int, 4, 3, Eigen::RowMajor> local_sub_tris() {
   return s;
 }
 
-ControlNet build_control_net(const TetMesh& mesh, const Points& control_points) {
+namespace {
+
+ControlNet build_with_edges(const TetMesh& mesh, MeshEdges edges, const Points& control_points) {
   ControlNet net;
   net.num_vertices = static_cast<int>(mesh.vertices.rows());
-  net.edges = mesh_edges(mesh.tets, mesh.boundary_triangles);
+  net.edges = std::move(edges);
   CURVEMESH_VERIFY(control_points.rows() == net.num_nodes(), Stage::curving, ExitCode::curving,
                    "control net: " << control_points.rows() << " control points for " << net.num_nodes() << " nodes");
   const Eigen::Index nt = mesh.tets.rows(), nf = mesh.boundary_triangles.rows();
@@ -195,9 +211,16 @@ ControlNet build_control_net(const TetMesh& mesh, const Points& control_points) 
   return net;
 }
 
+}  // namespace
+
+ControlNet build_control_net(const TetMesh& mesh, const Points& control_points) {
+  return build_with_edges(mesh, mesh_edges(mesh.tets, mesh.boundary_triangles), control_points);
+}
+
 ControlNet build_control_net(const TetMesh& mesh) {
-  const MeshEdges e = mesh_edges(mesh.tets, mesh.boundary_triangles);
-  return build_control_net(mesh, straight_control_points(mesh.vertices, e.edges));
+  MeshEdges e = mesh_edges(mesh.tets, mesh.boundary_triangles);
+  const Points straight = straight_control_points(mesh.vertices, e.edges);
+  return build_with_edges(mesh, std::move(e), straight);
 }
 
 }  // namespace curvemesh
