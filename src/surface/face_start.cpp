@@ -48,8 +48,12 @@ struct Boundary {
 // lengths measured through S never shrink below it. Moves the node's (u,v) to the foot of C(t)
 // on the surface when that is a small, local correction.
 Eigen::Vector2d consistent_uv(const FaceGeometry& geom, const Eigen::Vector2d& uv, const Eigen::Vector3d& x) {
+  // Only real gaps: rounding-level corrections would break the exact collinearity of nodes on
+  // straight pcurves (iso-lines), and the constrained triangulation would get zero-area slivers.
+  const double extent = std::max((geom.uv_box[1] - geom.uv_box[0]) * geom.scale.x(),
+                                 (geom.uv_box[3] - geom.uv_box[2]) * geom.scale.y());
   const double gap = (geom.point(uv) - x).norm();
-  if (!(gap > 1e-12 * geom.scale.norm())) return uv;
+  if (!(gap > 1e-7 * extent)) return uv;
   const Eigen::Vector2d q = geom.project(x, uv);
   if (!q.allFinite()) return uv;
   const double gap_q = (geom.point(q) - x).norm();

@@ -46,10 +46,11 @@ EdgeCaps thin_face_caps(const OcctModel& m, const std::vector<EdgeMesh>& edges, 
           if (box[o - 1].exteriorDistance(x) >= best / 1.5) continue;
           const EdgeMesh& om = edges[o - 1];
           for (size_t j = 1; j < om.global.size(); ++j) {
+            if (om.global[j - 1] == em.global[k] || om.global[j] == em.global[k]) continue;  // a corner
             const Eigen::Vector3d &a = g.x[om.global[j - 1]], &b = g.x[om.global[j]];
             Eigen::Vector3d foot;
             const double d = segment_distance(x, a, b, foot);
-            if (!(d > 0) || 1.5 * d >= best) continue;
+            if (!(d > 1e-6 * tan.norm()) || 1.5 * d >= best) continue;
             const Eigen::Vector3d r = foot - x;
             if (std::abs(r.dot(tan)) > kFacing * d * tan.norm()) continue;
             if (std::abs(r.dot(b - a)) > kFacing * d * (b - a).norm()) continue;
