@@ -125,3 +125,47 @@ TEST(CurvingBand, CurvingMovesOnlyTheBandAndStaysValid) {
 
 }  // namespace
 }  // namespace curvemesh
+
+namespace curvemesh {
+namespace {
+
+// Two edges of one boundary triangle leaving corner v: their targets are swapped past each other
+// (the curved triangle folds at v, as when two CAD curves are tangent there). The targets are
+// pulled back until the corner Jacobian keeps face_corner_floor of the straight one.
+TEST(CurvingBand, FoldedFaceCornerTargetsArePulledBack) {
+  const TetMesh mesh = test::cube_mesh(3);
+  const Eigen::Index f = 0;
+  const int v = mesh.boundary_triangles(f, 0), b = mesh.boundary_triangles(f, 1), c = mesh.boundary_triangles(f, 2);
+  BoundaryTargets t;
+  t.edges.resize(2, 2);
+  t.edges << std::min(v, b), std::max(v, b), std::min(v, c), std::max(v, c);
+  const Eigen::RowVector3d xv = mesh.vertices.row(v), xb = mesh.vertices.row(b), xc = mesh.vertices.row(c);
+  // In-plane moves of the mid-nodes toward each other's side by 0.4 of the opposite chord.
+  t.midpoints.resize(2, 3);
+  t.midpoints.row(0) = 0.5 * (xv + xb) + 0.4 * (xc - xb);
+  t.midpoints.row(1) = 0.5 * (xv + xc) + 0.4 * (xb - xc);
+  t.dim = Tags::Constant(2, 2);
+  t.entity = Tags::Ones(2);
+  auto corner = [&](const Points& control) {  // (P_vb - v) x (P_vc - v) . n0 / straight value
+    const MeshEdges e = mesh_edges(mesh.tets, mesh.boundary_triangles);
+    const int nv = static_cast<int>(mesh.vertices.rows());
+    const Eigen::RowVector3d pb = control.row(nv + find_edge(e.edges, v, b)), pc = control.row(nv + find_edge(e.edges, v, c));
+    const Eigen::RowVector3d n0 = (xb - xv).cross(xc - xv);
+    return (pb - xv).cross(pc - xv).dot(n0) / (0.25 * n0.squaredNorm());
+  };
+  CurvingOptions options;
+  options.allow_partial = true;
+  options.face_corner_floor = 0;
+  const CurvingResult raw = curve_mesh(mesh, t, options, silent_log());
+  EXPECT_EQ(raw.report.relaxed_edges, 0);
+  EXPECT_LT(corner(raw.control_points), 0.1);  // the targets themselves fold the corner
+  options.face_corner_floor = 0.1;
+  const CurvingResult r = curve_mesh(mesh, t, options, silent_log());
+  EXPECT_EQ(r.report.relaxed_edges, 2);
+  ASSERT_TRUE(r.report.converged);
+  EXPECT_NEAR(corner(r.control_points), 0.1, 1e-6);
+  EXPECT_EQ(certify(r.mesh.nodes, r.mesh.tets).valid, static_cast<int>(mesh.tets.rows()));
+}
+
+}  // namespace
+}  // namespace curvemesh

@@ -45,6 +45,57 @@ Prescription prescribe(const TetMesh& mesh, const ControlNet& net, const Points&
   return p;
 }
 
+// A boundary triangle whose curved edges leave a corner along (nearly) the same tangent (two CAD
+// curves tangent at a CAD vertex: a zero-angle face corner) has a face corner Jacobian near zero or
+// negative, and so has every element on it whatever the interior nodes do. Such edges are curved
+// only partway: the largest common factor s of the two edges' displacements keeps the corner value
+// (P_ab - a) x (P_ac - a) . n0 >= floor * its straight value (n0: straight normal). Returns how many
+// edge targets were pulled back.
+int relax_face_corners(const ControlNet& net, const Points& straight, double floor, Prescription* p) {
+  if (floor <= 0) return 0;
+  std::vector<double> factor(net.num_nodes(), 1.0);
+  // Corner k of a 6-node triangle and its two edge nodes, counter-clockwise.
+  constexpr int kCorner[3][3] = {{0, 3, 5}, {1, 4, 3}, {2, 5, 4}};
+  for (int pass = 0; pass < 3; ++pass)
+    for (Eigen::Index f = 0; f < net.tri_nodes.rows(); ++f) {
+      const Eigen::RowVector3d a0 = straight.row(net.tri_nodes(f, 0)), b0 = straight.row(net.tri_nodes(f, 1)),
+                               c0 = straight.row(net.tri_nodes(f, 2));
+      const Eigen::RowVector3d n0 = (b0 - a0).cross(c0 - a0);
+      const double reference = 0.25 * n0.squaredNorm();  // corner value of the straight triangle
+      if (!(reference > 0)) continue;
+      for (const auto& corner : kCorner) {
+        const int v = net.tri_nodes(f, corner[0]), e1 = net.tri_nodes(f, corner[1]), e2 = net.tri_nodes(f, corner[2]);
+        const Eigen::RowVector3d d1 = p->target.row(e1) - straight.row(e1), d2 = p->target.row(e2) - straight.row(e2);
+        const Eigen::RowVector3d u1 = straight.row(e1) - straight.row(v), u2 = straight.row(e2) - straight.row(v);
+        auto value = [&](double s) {
+          return (u1 + s * factor[e1] * d1).cross(u2 + s * factor[e2] * d2).dot(n0);
+        };
+        if (value(1.0) >= floor * reference) continue;
+        double lo = 0, hi = 1;  // value(lo) >= floor * reference > value(hi)
+        for (int k = 1; k <= 32; ++k)
+          if (value(k / 32.0) < floor * reference) {
+            hi = k / 32.0;
+            break;
+          } else {
+            lo = k / 32.0;
+          }
+        for (int it = 0; it < 40; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          (value(mid) >= floor * reference ? lo : hi) = mid;
+        }
+        factor[e1] *= lo;
+        factor[e2] *= lo;
+      }
+    }
+  int relaxed = 0;
+  for (int node : p->moving)
+    if (factor[node] < 1.0) {
+      p->target.row(node) = straight.row(node) + factor[node] * (p->target.row(node) - straight.row(node));
+      ++relaxed;
+    }
+  return relaxed;
+}
+
 double max_gap(const Points& x, const Prescription& p) {
   double gap = 0;
   for (int node : p.moving) gap = std::max(gap, (p.target.row(node) - x.row(node)).norm());
@@ -179,6 +230,14 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   const double net_seconds = phase.seconds();
   Points x = straight_control_points(mesh.vertices, net.edges.edges);
   Prescription p = prescribe(mesh, net, x, targets);
+  report.relaxed_edges = relax_face_corners(net, x, options.face_corner_floor, &p);
+  if (report.relaxed_edges > 0) {
+    std::ostringstream os;
+    os << "curving: " << report.relaxed_edges << " boundary edge(s) curved only partway: their curved triangle's "
+       << "corner Jacobian would drop below " << options.face_corner_floor
+       << " of the straight one (CAD curves tangent at a vertex)";
+    log.info(os.str());
+  }
   const double tolerance = options.gap_tolerance_rel * report.diagonal;
   // Targets within tolerance of the start (e.g. on planes) are reached now: they do not drive the
   // elasticity and do not widen the band.

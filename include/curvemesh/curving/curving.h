@@ -67,6 +67,11 @@ struct CurvingOptions {
   /// step that reaches the targets is certified valid whatever the residual, a partial step needs
   /// the smooth (converged) displacement. <= elasticity.cg_tolerance: always solve to it.
   double trial_cg_tolerance = 1e-3;
+  /// A boundary edge target that would bring a corner Jacobian of its curved boundary triangle
+  /// below face_corner_floor times the straight one (two CAD curves tangent at a CAD vertex, so
+  /// no interior motion can make the elements there valid with margin) is pulled back toward the
+  /// straight midpoint just enough (report.relaxed_edges; logged as a warning). 0 disables.
+  double face_corner_floor = 0.1;
 };
 
 struct CurvingReport {
@@ -85,6 +90,7 @@ struct CurvingReport {
   int limiting_element = -1;         // tet that limited θ0 in the last iteration (-1: none)
   int free_dofs = 0;
   int sub_tets = 0;
+  int relaxed_edges = 0;          // boundary targets pulled back (see face_corner_floor)
   int band_elements = 0;          // elements in the elasticity band (all when band_layers = 0)
   /// Elements whose 10 control points are all prescribed (every edge on a boundary triangle): the
   /// elasticity cannot move them (volume/volume.h's split_tets_with_boundary_faces removes them).
