@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "curvemesh/core/error.h"
+#include "curving/parallel.h"
 
 namespace curvemesh {
 namespace {
@@ -186,7 +187,8 @@ ControlNet build_with_edges(const TetMesh& mesh, MeshEdges edges, const Points& 
   net.tet_nodes.resize(nt, 10);
   net.sub_tets.resize(8 * nt, 4);
   const Eigen::Matrix<int, 8, 4, Eigen::RowMajor> local[3] = {local_sub_tets(0), local_sub_tets(1), local_sub_tets(2)};
-  for (Eigen::Index t = 0; t < nt; ++t) {
+  detail::parallel_chunks(nt, 0, [&](long long begin, long long end) {
+  for (Eigen::Index t = begin; t < end; ++t) {
     for (int k = 0; k < 4; ++k) net.tet_nodes(t, k) = mesh.tets(t, k);
     for (int k = 0; k < 6; ++k) net.tet_nodes(t, 4 + k) = net.num_vertices + net.edges.tet_edges(t, k);
     int best = 0;
@@ -199,6 +201,7 @@ ControlNet build_with_edges(const TetMesh& mesh, MeshEdges edges, const Points& 
     for (int r = 0; r < 8; ++r)
       for (int c = 0; c < 4; ++c) net.sub_tets(8 * t + r, c) = net.tet_nodes(t, local[best](r, c));
   }
+  });
   net.tri_nodes.resize(nf, 6);
   net.sub_tris.resize(4 * nf, 3);
   const auto ltri = local_sub_tris();

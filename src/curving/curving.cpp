@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
+#include <mutex>
 #include <sstream>
 
 #include "curvemesh/core/error.h"
@@ -94,6 +96,21 @@ int relax_face_corners(const ControlNet& net, const Points& straight, double flo
       ++relaxed;
     }
   return relaxed;
+}
+
+// Smallest volume of `tets` (+inf when empty), without a per-tet array (a min does not depend on
+// the order, so neither on the thread count).
+double min_volume(const Points& x, const Tets& tets, int threads) {
+  std::mutex mutex;
+  double result = std::numeric_limits<double>::infinity();
+  detail::parallel_chunks(tets.rows(), threads, [&](long long lo, long long hi) {
+    double m = std::numeric_limits<double>::infinity();
+    for (long long t = lo; t < hi; ++t)
+      m = std::min(m, tet_volume(x.row(tets(t, 0)), x.row(tets(t, 1)), x.row(tets(t, 2)), x.row(tets(t, 3))));
+    std::lock_guard<std::mutex> lock(mutex);
+    result = std::min(result, m);
+  });
+  return result;
 }
 
 double max_gap(const Points& x, const Prescription& p) {
@@ -193,7 +210,7 @@ bool at_band_edge(const ControlNet& net, const Band& band, const std::vector<cha
 double certified_step(const Tets& sub_tets, const Tets10& tet_nodes, const std::vector<int>* ids, const Points& x,
                       const Points& u, const CurvingOptions& options, int* limiting) {
   constexpr double kSubTetFloor = 1e-3;
-  const double floor = kSubTetFloor * tet_volumes(x, sub_tets).minCoeff();
+  const double floor = kSubTetFloor * min_volume(x, sub_tets, options.threads);
   int sub = -1;
   const double theta_sub = paper_theta(x, u, sub_tets, floor, 1.0, options.threads, &sub);
   const CertifiedTheta c = certified_theta_detail(x, u, tet_nodes, options.alpha, theta_sub, options.threads);
@@ -259,7 +276,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     for (int k = 0; k < 10 && all; ++k) all = p.fixed[net.tet_nodes(t, k)] != 0;
     report.fully_prescribed_elements += all;
   }
-  report.min_sub_volume_initial = net.sub_tets.rows() ? tet_volumes(x, net.sub_tets).minCoeff() : 0;
+  report.min_sub_volume_initial = net.sub_tets.rows() ? min_volume(x, net.sub_tets, options.threads) : 0;
 
   if (options.mode == CurveMode::boundary_only) {
     for (int node : p.moving) x.row(node) = p.target.row(node);
@@ -325,7 +342,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       };
       if (options.criterion == ThetaCriterion::paper && options.omega_reference == OmegaReference::per_iteration &&
           report.iterations > 0)
-        level = options.alpha * tet_volumes(x, net.sub_tets).minCoeff();
+        level = options.alpha * min_volume(x, net.sub_tets, options.threads);
       double theta = step(u);
       if (trial && theta < 1.0 && !stats.used_cholmod) {
         // The loose solve does not reach the targets in one step: a smoother (converged)
@@ -370,7 +387,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   }
   report.boundary_gap_max = max_gap(x, p);
   report.boundary_gap_rel = report.diagonal > 0 ? report.boundary_gap_max / report.diagonal : 0;
-  report.min_sub_volume_final = net.sub_tets.rows() ? tet_volumes(x, net.sub_tets).minCoeff() : 0;
+  report.min_sub_volume_final = net.sub_tets.rows() ? min_volume(x, net.sub_tets, options.threads) : 0;
   phase = Stopwatch();
   result.mesh = make_quadratic_mesh(mesh, net, x);
   result.control_points = std::move(x);
