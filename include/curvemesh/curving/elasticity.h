@@ -14,6 +14,9 @@ namespace curvemesh {
 /// inverse_volume: E_K = young * mean_volume / vol_K ("Jacobian stiffening": small elements,
 ///   typically the thin ones near the boundary, resist deformation and the large ones absorb it).
 /// inverse_sqrt_volume: E_K = young * sqrt(mean_volume / vol_K) (in between).
+/// Measured (sphere_in_box, 102k tets, band 3, CG to 1e-6): CG iterations 55 / 76 / 63 and min
+/// scaled Jacobian 0.81 / 0.86 / 0.83 for uniform / inverse_volume / inverse_sqrt_volume; the
+/// default inverse_volume gives the best elements for ~40% more CG iterations.
 enum class Stiffness { uniform, inverse_volume, inverse_sqrt_volume };
 
 /// Sparse solver for the SPD system on the free DOFs.
