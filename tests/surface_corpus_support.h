@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,8 @@ struct Expect {
   double min_angle_deg = 10.0;
   double sew_tolerance_rel = 1e-6;
 };
+
+inline void PrintTo(const Expect& x, std::ostream* os) { *os << x.file; }
 
 inline std::string test_name(const std::string& file) {
   std::string n = file;
