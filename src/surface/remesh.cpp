@@ -196,6 +196,16 @@ class Remesher {
     const int c = opposite(m_.tris[t1], a, b), d = opposite(m_.tris[t2], a, b);
     if (same_global(c, d)) return false;
     const Eigen::Vector2d q = 0.5 * (m_.uv[a] + m_.uv[b]);
+    // An edge of a (u,v) sliver, e.g. a chord between boundary nodes of a straight pcurve: its
+    // midpoint would sit on the face boundary and fold the 3D surface there.
+    for (const auto& [p0, p1, p2] : {std::array<Eigen::Vector2d, 3>{m_.uv[a], q, m_.uv[c]},
+                                     std::array<Eigen::Vector2d, 3>{q, m_.uv[b], m_.uv[c]},
+                                     std::array<Eigen::Vector2d, 3>{m_.uv[b], q, m_.uv[d]},
+                                     std::array<Eigen::Vector2d, 3>{q, m_.uv[a], m_.uv[d]}}) {
+      const double l2 = ((p1 - p0).cwiseProduct(geom_.scale)).squaredNorm() + ((p2 - p1).cwiseProduct(geom_.scale)).squaredNorm() +
+                        ((p0 - p2).cwiseProduct(geom_.scale)).squaredNorm();
+      if (!(orient(p0, p1, p2) > 1e-6 * l2)) return false;
+    }
     const Eigen::Vector3d x = geom_.point(q);
     const int v = m_.add(q, x, size_(q, x), -1);
     vt_.emplace_back();
