@@ -10,12 +10,12 @@ using surface_corpus::Expect;
 // Listed: the smallest angle the CAD forces (tiny edges, sharp corners, helical thread ends).
 const std::vector<Expect> kExceptions = {
     {"as1_assembly_18solids.stp", 1.0, 5.0},
-    {"block_533f.stp", 1.0, 2.0},         // 7e-5 x diagonal edges
+    {"block_533f.stp", 1.0, 0.0},         // 7e-5 x diagonal edges; one near-zero angle on face 514
     {"box_sides_10solids.step", 1.0, 5.0},
     {"crankshaft_fillets.stp", 1.0, 2.0},
     {"hammer_45f.iges", 1.0, 3.0, 1e-4},  // sewn at 1e-4 x diagonal
     {"impeller_laufrad.stp", 1.0, 5.0},
-    {"m6_screw_thread.step", 1.0, 0.0},   // thread run-out: near-degenerate B-spline corners
+    {"m6_screw_thread.step", 1.0, 0.5},   // thread run-out: near-degenerate B-spline corners
     {"model1_trimmed_28f.igs", 1.0, 10.0},
     {"periodic_bspline.step", 1.0, 10.0},
     {"rocket_nurbs_249f.stp", 1.5, 1.0},  // 2.7e-4 x diagonal edges
