@@ -101,6 +101,13 @@ int run(int argc, char** argv) {
   curving->add_option("--alpha", options.curving.alpha, "theta margin (default 0.9)")->check(CLI::Range(0.0, 1.0));
   curving->add_option("--max-iterations", options.curving.max_iterations, "elasticity solves at most (default 50)")
       ->check(CLI::Range(1, 100000));
+  curving->add_option("--band-layers", options.curving.band_layers,
+                      "solve the elasticity on this many element layers around the moving boundary (0 = whole mesh)")
+      ->check(CLI::Range(0, 1000));
+  curving->add_option("--face-corner-floor", options.curving.face_corner_floor,
+                      "pull back boundary targets that would fold a boundary triangle's corner below this fraction "
+                      "of its straight Jacobian (0 = never; such nodes then leave the CAD, and the report counts them)")
+      ->check(CLI::Range(0.0, 1.0));
   curving->add_flag("--allow-partial", options.curving.allow_partial,
                     "keep a mesh whose boundary did not fully reach the CAD (still certified)");
 

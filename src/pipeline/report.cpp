@@ -48,6 +48,8 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                          {"criterion", theta_criterion_name(c.criterion)},
                          {"mode", curve_mode_name(c.mode)},
                          {"fully_prescribed_elements", c.fully_prescribed_elements},
+                         {"relaxed_edges", c.relaxed_edges},
+                         {"band_elements", c.band_elements},
                          {"solve_seconds", c.solve_seconds},
                          {"theta_seconds", c.theta_seconds}};
   }

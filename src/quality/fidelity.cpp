@@ -89,12 +89,20 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
     }
   });
 
-  const double diag = model.info.bbox_diagonal > 0 ? model.info.bbox_diagonal : 1.0;
-  for (Eigen::Index i = 0; i < nn; ++i) {
-    if (mesh.node_dim(i) < 0 || mesh.node_dim(i) > 2) continue;
+  std::vector<int> measured;
+  for (Eigen::Index i = 0; i < nn; ++i)
+    if (mesh.node_dim(i) >= 0 && mesh.node_dim(i) <= 2) measured.push_back(static_cast<int>(i));
+  summarize_fidelity(r, measured, model.info.bbox_diagonal);
+  return r;
+}
+
+void summarize_fidelity(FidelityReport& r, const std::vector<int>& measured, double diagonal) {
+  const double diag = diagonal > 0 ? diagonal : 1.0;
+  const Eigen::Index nf = r.triangle_curved_deviation.size();
+  for (const int i : measured) {
     ++r.nodes_checked;
     if (r.node_distance(i) > r.max_node_distance || r.worst_node < 0)
-      r.max_node_distance = r.node_distance(i), r.worst_node = static_cast<int>(i);
+      r.max_node_distance = r.node_distance(i), r.worst_node = i;
   }
   r.triangles_checked = nf;
   double sum_curved = 0, sum_straight = 0;
@@ -112,7 +120,6 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
     r.mean_curved_deviation_rel = sum_curved / nf / diag;
     r.mean_straight_deviation_rel = sum_straight / nf / diag;
   }
-  return r;
 }
 
 }  // namespace curvemesh

@@ -139,28 +139,7 @@ FidelityReport nearest_face_fidelity(const CadModel& model, const Points& nodes,
     }
   });
 
-  const double diag = model.info.bbox_diagonal > 0 ? model.info.bbox_diagonal : 1.0;
-  for (const int i : measured) {
-    ++r.nodes_checked;
-    if (r.node_distance(i) > r.max_node_distance || r.worst_node < 0)
-      r.max_node_distance = r.node_distance(i), r.worst_node = i;
-  }
-  r.triangles_checked = nf;
-  double sum_curved = 0, sum_straight = 0;
-  for (Eigen::Index f = 0; f < nf; ++f) {
-    if (r.triangle_curved_deviation(f) > r.max_curved_deviation || r.worst_triangle < 0)
-      r.max_curved_deviation = r.triangle_curved_deviation(f), r.worst_triangle = static_cast<int>(f);
-    r.max_straight_deviation = std::max(r.max_straight_deviation, r.triangle_straight_deviation(f));
-    sum_curved += r.triangle_curved_deviation(f);
-    sum_straight += r.triangle_straight_deviation(f);
-  }
-  r.max_node_distance_rel = r.max_node_distance / diag;
-  r.max_curved_deviation_rel = r.max_curved_deviation / diag;
-  r.max_straight_deviation_rel = r.max_straight_deviation / diag;
-  if (nf > 0) {
-    r.mean_curved_deviation_rel = sum_curved / nf / diag;
-    r.mean_straight_deviation_rel = sum_straight / nf / diag;
-  }
+  summarize_fidelity(r, measured, model.info.bbox_diagonal);
   return r;
 }
 

@@ -8,6 +8,8 @@
 // bounding-box diagonal.
 #pragma once
 
+#include <vector>
+
 #include <Eigen/Core>
 
 #include "curvemesh/cad/cad.h"
@@ -42,6 +44,10 @@ struct FidelityReport {
 /// Throws Error(Stage::quality, ExitCode::curving) on inconsistent sizes or CAD ids out of range.
 FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh& mesh,
                                   const FidelityOptions& options = {});
+
+/// Fills the counts, maxima, means and worst ids of `report` from its per-node (node_distance) and
+/// per-triangle arrays; only the nodes listed in `measured` count. `diagonal` scales the *_rel fields.
+void summarize_fidelity(FidelityReport& report, const std::vector<int>& measured, double diagonal);
 
 /// The barycentric sample points used above: #S by 3, interior points of the degree-n lattice.
 Eigen::Matrix<double, Eigen::Dynamic, 3> triangle_sample_points(int degree);
