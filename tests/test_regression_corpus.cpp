@@ -17,6 +17,7 @@
 
 #include "curvemesh/core/error.h"
 #include "curvemesh/pipeline/pipeline.h"
+#include "curvemesh/quality/curved_volume.h"
 #include "curvemesh/volume/volume.h"
 #include "regression_support.h"
 
@@ -59,9 +60,16 @@ TEST_P(Corpus, MeshesCurvesAndCertifiesOrFailsCleanly) {
     row = regression_row(name, result);
     const CadInfo& info = result.cad.info;
     ASSERT_TRUE(result.curving && result.quality && result.fidelity);
-    // The linear mesh fills the CAD volume up to the chordal error of the surface.
-    const double linear_volume = mesh_volume_sum(result.volume.vertices, result.volume.tets);
-    EXPECT_NEAR(linear_volume / info.volume, 1.0, 0.05) << name;
+    // The linear mesh fills the CAD volume up to the chordal error of the surface (8 segments per
+    // circle lose up to 1 - sin(pi/4) * 8 / (2 pi) = 10% of a round section); the curved mesh is closer.
+    const double linear_error = std::abs(mesh_volume_sum(result.volume.vertices, result.volume.tets) / info.volume - 1);
+    EXPECT_LT(linear_error, 0.11) << name;
+    if (row.verdict == "certified") {
+      const auto& curved = result.curving->mesh;
+      const double curved_error = std::abs(mesh_curved_volume(curved.nodes, curved.tets) / info.volume - 1);
+      EXPECT_LT(curved_error, 0.01) << name << ": curved volume off the CAD volume";
+      EXPECT_LE(curved_error, linear_error + 1e-9) << name;
+    }
     if (row.verdict == "certified") {
       EXPECT_LT(result.fidelity->max_node_distance_rel, kOnCad) << name;
       // Flat models: both deviations are round-off.
