@@ -71,12 +71,7 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
       double curved = 0, straight = 0;
       for (Eigen::Index s = 0; s < samples.rows(); ++s) {
         const Eigen::Vector3d l = samples.row(s).transpose();
-        Eigen::Vector3d flat = Eigen::Vector3d::Zero(), bent = Eigen::Vector3d::Zero();
-        for (int i = 0; i < 3; ++i) {
-          flat += l(i) * x.row(i).transpose();
-          bent += l(i) * (2 * l(i) - 1) * x.row(i).transpose();
-        }
-        for (int k = 0; k < 3; ++k) bent += 4 * l(kTriEdge[k][0]) * l(kTriEdge[k][1]) * x.row(3 + k).transpose();
+        const Eigen::Vector3d flat = straight_triangle_point(x, l), bent = p2_triangle_point(x, l);
         const FacePoint pc = project_to_face(model, face, bent, have_guess ? &guess : nullptr);
         guess = pc.uv;
         have_guess = true;
@@ -94,6 +89,17 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
     if (mesh.node_dim(i) >= 0 && mesh.node_dim(i) <= 2) measured.push_back(static_cast<int>(i));
   summarize_fidelity(r, measured, model.info.bbox_diagonal);
   return r;
+}
+
+Eigen::Vector3d p2_triangle_point(const Eigen::Matrix<double, 6, 3>& x, const Eigen::Vector3d& l) {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 3; ++i) p += l(i) * (2 * l(i) - 1) * x.row(i).transpose();
+  for (int k = 0; k < 3; ++k) p += 4 * l(kTriEdge[k][0]) * l(kTriEdge[k][1]) * x.row(3 + k).transpose();
+  return p;
+}
+
+Eigen::Vector3d straight_triangle_point(const Eigen::Matrix<double, 6, 3>& x, const Eigen::Vector3d& l) {
+  return (l(0) * x.row(0) + l(1) * x.row(1) + l(2) * x.row(2)).transpose();
 }
 
 void summarize_fidelity(FidelityReport& r, const std::vector<int>& measured, double diagonal) {

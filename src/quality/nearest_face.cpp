@@ -123,12 +123,7 @@ FidelityReport nearest_face_fidelity(const CadModel& model, const Points& nodes,
       double curved = 0, straight = 0;
       for (Eigen::Index s = 0; s < samples.rows(); ++s) {
         const Eigen::Vector3d l = samples.row(s).transpose();
-        Eigen::Vector3d flat = Eigen::Vector3d::Zero(), bent = Eigen::Vector3d::Zero();
-        for (int i = 0; i < 3; ++i) {
-          flat += l(i) * x.row(i).transpose();
-          bent += l(i) * (2 * l(i) - 1) * x.row(i).transpose();
-        }
-        for (int k = 0; k < 3; ++k) bent += 4 * l(kTriEdge[k][0]) * l(kTriEdge[k][1]) * x.row(3 + k).transpose();
+        const Eigen::Vector3d flat = straight_triangle_point(x, l), bent = p2_triangle_point(x, l);
         const NearestFacePoint ps = nearest_face_point(model, boxes, flat, hint);
         hint = ps.face;
         straight = std::max(straight, ps.distance);

@@ -45,6 +45,11 @@ struct FidelityReport {
 FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh& mesh,
                                   const FidelityOptions& options = {});
 
+/// Point at barycentric `lambda` of the P2 triangle with Lagrange nodes `x` (6 by 3, internal order).
+Eigen::Vector3d p2_triangle_point(const Eigen::Matrix<double, 6, 3>& x, const Eigen::Vector3d& lambda);
+/// Point at barycentric `lambda` of the straight triangle through the corners x.row(0..2).
+Eigen::Vector3d straight_triangle_point(const Eigen::Matrix<double, 6, 3>& x, const Eigen::Vector3d& lambda);
+
 /// Fills the counts, maxima, means and worst ids of `report` from its per-node (node_distance) and
 /// per-triangle arrays; only the nodes listed in `measured` count. `diagonal` scales the *_rel fields.
 void summarize_fidelity(FidelityReport& report, const std::vector<int>& measured, double diagonal);
