@@ -139,7 +139,8 @@ TEST(CheckCli, LinearTetsAreCheckedAsStraight) {
 class CheckPlot : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = work_dir("plot");
+    // One folder per test: ctest runs the tests of this fixture in parallel processes.
+    dir_ = work_dir(std::string("plot_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     auto nodes = curved_valid_tet10();
     const auto bad = inverted_tet10();
     nodes.insert(nodes.end(), bad.begin(), bad.end());
