@@ -108,6 +108,10 @@ int run(int argc, char** argv) {
                       "pull back boundary targets that would fold a boundary triangle's corner below this fraction "
                       "of its straight Jacobian (0 = never; such nodes then leave the CAD, and the report counts them)")
       ->check(CLI::Range(0.0, 1.0));
+  curving->add_option("--curvature-retries", options.curvature_retries,
+                      "if curving does not converge, mesh the surface again with 1.5x the segments per circle and "
+                      "retry, at most N times (default 2; 0 = fail at once)")
+      ->check(CLI::Range(0, 10));
   curving->add_flag("--allow-partial", options.curving.allow_partial,
                     "keep a mesh whose boundary did not fully reach the CAD (still certified)");
 

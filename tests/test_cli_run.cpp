@@ -85,6 +85,26 @@ TEST(CliRun, DefaultSampleCurvedCertifiedAndReadByGmsh) {
   EXPECT_EQ(face_groups, r["cad"]["faces"].get<long>());
 }
 
+// wing_in_box's leading edge (radius ~0.5 against a size of 5.7) is too coarse at 8 segments per
+// circle: the loop slows down, and the pipeline meshes the surface again at 12, where it converges.
+// Without retries the same file exits 5 and writes nothing.
+TEST(CliRun, CurvingRetriesOnAFinerSurfaceWhenItDoesNotConverge) {
+  const SampleRun run = run_sample("wing_in_box.step", "", "wing_retry");
+  ASSERT_EQ(run.result.exit_code, 0) << run.result.output;
+  const auto& r = run.report;
+  EXPECT_EQ(r["surface"]["attempts"].get<int>(), 2);
+  EXPECT_EQ(r["surface"]["segments_per_circle"].get<int>(), 12);
+  EXPECT_TRUE(r["curving"]["converged"].get<bool>());
+  EXPECT_EQ(r["quality"]["certified_valid"].get<long>(), r["mesh"]["tetrahedra"].get<long>());
+  EXPECT_LT(r["geometry"]["max_boundary_node_distance_rel"].get<double>(), 1e-9);
+  EXPECT_NE(run.result.output.find("meshing again with 12"), std::string::npos) << run.result.output;
+
+  const SampleRun once = run_sample("wing_in_box.step", "--curvature-retries 0 --max-iterations 15", "wing_no_retry");
+  EXPECT_EQ(once.result.exit_code, 5) << once.result.output;
+  EXPECT_NE(once.result.output.find("did not converge"), std::string::npos) << once.result.output;
+  EXPECT_FALSE(std::ifstream(once.mesh).good());
+}
+
 TEST(CliRun, LinearOrderWritesFourNodeTets) {
   const SampleRun run = run_sample("two_boxes.step", "--order 1", "linear");
   ASSERT_EQ(run.result.exit_code, 0) << run.result.output;

@@ -134,5 +134,26 @@ TEST(CurvingElasticity, InvertedElementIsRejected) {
   EXPECT_THROW(elastic.solve(nodes, prescribed), Error);
 }
 
+// With a reference shape, the tets that flattened or inverted are assembled on it: the solve goes
+// through, and the prescribed data still reaches the free nodes.
+TEST(CurvingElasticity, InvertedTetsUseTheirReferenceShape) {
+  Problem p = cube_problem(2);
+  Points prescribed = Points::Zero(p.nodes.rows(), 3);
+  ElasticitySolver elastic(p.net.sub_tets, p.net.num_nodes(), p.fixed, ElasticityOptions{});
+  elastic.set_reference_shape(p.nodes, 0.01);
+  Points nodes = p.nodes;
+  for (Eigen::Index i = 0; i < nodes.rows(); ++i)
+    if (!p.fixed[i]) nodes(i, 0) += 5.0;
+  prescribed(0, 0) = 1e-3;
+  Points u;
+  ASSERT_NO_THROW(u = elastic.solve(nodes, prescribed));
+  EXPECT_TRUE(u.allFinite());
+  double interior_max = 0;
+  for (Eigen::Index i = 0; i < u.rows(); ++i)
+    if (!p.fixed[i]) interior_max = std::max(interior_max, u.row(i).norm());
+  EXPECT_GT(interior_max, 0.0);
+  EXPECT_LT(interior_max, 1e-2);
+}
+
 }  // namespace
 }  // namespace curvemesh

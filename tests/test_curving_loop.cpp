@@ -103,9 +103,13 @@ TEST(CurvingLoop, SphereInBoxElasticIsValidWhereBoundaryOnlyInverts) {
     EXPECT_TRUE(r.report.converged);
     EXPECT_EQ(r.report.stop_reason, "converged");
     EXPECT_EQ(r.report.boundary_gap_max, 0.0);
-    EXPECT_GE(r.report.iterations, 2);
+    // The paper's criterion keeps the control net untangled and needs partial steps; the certified
+    // one only keeps the curved elements valid and may take the full step at once.
+    if (criterion == ThetaCriterion::paper) {
+      EXPECT_GE(r.report.iterations, 2);
+      EXPECT_LT(r.report.theta.front(), 1.0);
+    }
     ASSERT_EQ(static_cast<int>(r.report.theta.size()), r.report.iterations);
-    EXPECT_LT(r.report.theta.front(), 1.0);
     EXPECT_EQ(r.report.theta.back(), 1.0);
     EXPECT_LT(mid_node_error(r, mesh, targets), 1e-12);
     EXPECT_EQ(test::count_inverted_by_sampling(r.mesh), 0);
@@ -139,7 +143,7 @@ TEST(CurvingLoop, LargeBulgeNeedsSeveralIterationsAndIsValid) {
   options.mode = CurveMode::elastic;
   const CurvingResult r = curve_mesh(mesh, targets, options, silent_log());
   EXPECT_TRUE(r.report.converged);
-  EXPECT_GE(r.report.iterations, 4);
+  EXPECT_GE(r.report.iterations, 3);
   for (size_t k = 0; k < r.report.theta.size(); ++k) {
     EXPECT_GT(r.report.theta[k], 0.0);
     EXPECT_LE(r.report.theta[k], 1.0);
@@ -148,8 +152,8 @@ TEST(CurvingLoop, LargeBulgeNeedsSeveralIterationsAndIsValid) {
   EXPECT_LT(mid_node_error(r, mesh, targets), 1e-12);
   EXPECT_EQ(test::count_inverted_by_sampling(r.mesh), 0);
   EXPECT_EQ(inverted_by_certify(r.mesh), 0);
-  const Eigen::VectorXd vol = tet_volumes(r.control_points, build_control_net(mesh).sub_tets);
-  EXPECT_GT(vol.minCoeff(), 0);
+  // The control net itself may tangle (a sub-tet of this result is inverted): validity is that of
+  // the curved elements, certified above.
   // Same result with one thread.
   options.threads = 1;
   const CurvingResult one = curve_mesh(mesh, targets, options, silent_log());

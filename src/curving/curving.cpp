@@ -203,20 +203,14 @@ bool at_band_edge(const ControlNet& net, const Band& band, const std::vector<cha
 }
 
 // Criterion certified: quality's certified_theta (every Bézier coefficient of det J of every
-// element stays >= alpha * its minimum on the current net), and the sub-tets of the control net
-// keep a positive volume (> kSubTetFloor * the current smallest), because the next stiffness is
-// assembled on them: > kSubTetFloor * the current smallest one. Only the band's elements move, so
-// only they are checked.
-double certified_step(const Tets& sub_tets, const Tets10& tet_nodes, const std::vector<int>* ids, const Points& x,
-                      const Points& u, const CurvingOptions& options, int* limiting) {
-  constexpr double kSubTetFloor = 1e-3;
-  const double floor = kSubTetFloor * min_volume(x, sub_tets, options.threads);
-  int sub = -1;
-  const double theta_sub = paper_theta(x, u, sub_tets, floor, 1.0, options.threads, &sub);
-  const CertifiedTheta c = certified_theta_detail(x, u, tet_nodes, options.alpha, theta_sub, options.threads);
-  const int local = c.limiting_element >= 0 ? c.limiting_element : (sub >= 0 ? sub / 8 : -1);
-  *limiting = local >= 0 && ids ? (*ids)[local] : local;
-  return std::min(c.theta, theta_sub);
+// element stays >= alpha * its minimum on the current net). Only the band's elements move, so only
+// they are checked. The control net's sub-tets are not constrained: a valid curved element may
+// have a tangled net (the elasticity then assembles those sub-tets on their straight shape).
+double certified_step(const Tets10& tet_nodes, const std::vector<int>* ids, const Points& x, const Points& u,
+                      const CurvingOptions& options, int* limiting) {
+  const CertifiedTheta c = certified_theta_detail(x, u, tet_nodes, options.alpha, 1.0, options.threads);
+  *limiting = c.limiting_element >= 0 && ids ? (*ids)[c.limiting_element] : c.limiting_element;
+  return c.theta;
 }
 
 double bbox_diagonal(const Points& v) {
@@ -285,6 +279,9 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   } else {
     ElasticityOptions eopt = options.elasticity;
     eopt.threads = options.threads;
+    // Sub-tets flattened below this fraction of their straight volume get their straight stiffness.
+    constexpr double kReferenceFraction = 0.01;
+    const Points straight = x;
     Band band;
     std::unique_ptr<ElasticitySolver> elastic;
     auto set_band = [&](int layers) {
@@ -292,6 +289,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       band = make_band(net, moving, p.fixed, layers);
       elastic = std::make_unique<ElasticitySolver>(band.whole ? net.sub_tets : band.sub_tets, net.num_nodes(),
                                                    band.fixed, eopt);
+      elastic->set_reference_shape(straight, kReferenceFraction);
       report.band_elements = static_cast<int>(band.elements.size());
       report.free_dofs = elastic->free_dofs();
     };
@@ -307,6 +305,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     Points g = Points::Zero(x.rows(), 3);
     Points previous;
     report.stop_reason = "max_iterations";
+    std::vector<double> gaps;  // at the start of each iteration
     for (;;) {
       const double gap = max_gap(x, p);
       if (gap <= tolerance) {
@@ -315,6 +314,12 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
         break;
       }
       if (report.iterations >= options.max_iterations) break;
+      gaps.push_back(gap);
+      const int window = options.slow_window;
+      if (window > 0 && static_cast<int>(gaps.size()) > window && gap > 0.5 * gaps[gaps.size() - 1 - window]) {
+        report.stop_reason = "slow";
+        break;
+      }
       for (int node : p.moving) g.row(node) = p.target.row(node) - x.row(node);
       Stopwatch watch;
       ElasticitySolveStats stats;
@@ -334,8 +339,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
           t = paper_theta(x, d, band_sub, level, 1.0, options.threads, &limiting);
           if (limiting >= 0) limiting = band_ids ? (*band_ids)[limiting / 8] : limiting / 8;  // sub-tet -> tet
         } else {
-          t = certified_step(band_sub, band.whole ? net.tet_nodes : band.tet_nodes, band_ids, x, d, options,
-                             &limiting);
+          t = certified_step(band.whole ? net.tet_nodes : band.tet_nodes, band_ids, x, d, options, &limiting);
         }
         report.theta_seconds += w.seconds();
         return t;

@@ -37,6 +37,8 @@ struct ElasticitySolver::Impl {
   bool analyzed = false;
   Eigen::VectorXd rhs;     // of the last solve (kept for refine)
   bool assembled = false;
+  Points reference;        // set_reference_shape (empty: none)
+  double reference_fraction = 0;
 
   void build_pattern();
   // Iterative solve of matrix x = rhs from x (in/out) down to `tolerance`.
@@ -115,7 +117,7 @@ void ElasticitySolver::Impl::assemble(const Points& nodes, const Points& prescri
     double sum = 0;
     for (Eigen::Index t = 0; t < tets.rows(); ++t) {
       const Eigen::RowVector3d x0 = nodes.row(tets(t, 0));
-      sum += (nodes.row(tets(t, 1)) - x0).cross(nodes.row(tets(t, 2)) - x0).dot(nodes.row(tets(t, 3)) - x0) / 6.0;
+      sum += std::abs((nodes.row(tets(t, 1)) - x0).cross(nodes.row(tets(t, 2)) - x0).dot(nodes.row(tets(t, 3)) - x0)) / 6.0;
     }
     mean_volume = sum / static_cast<double>(tets.rows());
   }
@@ -130,10 +132,24 @@ void ElasticitySolver::Impl::assemble(const Points& nodes, const Points& prescri
       for (int c = 0; c < 3; ++c) std::fill(values + outer[3 * f + c], values + outer[3 * f + c] + 3 * deg, 0.0);
       for (long long i = inc_start[f]; i < inc_start[f + 1]; ++i) {
         const int t = inc_tet[i];
-        Eigen::Matrix3d jac;
-        const Eigen::Vector3d x0 = nodes.row(tets(t, 0)).transpose();
-        for (int k = 0; k < 3; ++k) jac.row(k) = nodes.row(tets(t, k + 1)) - x0.transpose();
-        const double det = jac.determinant();
+        // The current shape, or the reference shape when the current one is flat or inverted
+        // (a valid curved element can have a tangled control net; its stiffness still has to be
+        // positive definite).
+        auto edge_matrix = [&](const Points& x) {
+          Eigen::Matrix3d m;
+          for (int k = 0; k < 3; ++k) m.row(k) = x.row(tets(t, k + 1)) - x.row(tets(t, 0));
+          return m;
+        };
+        Eigen::Matrix3d jac = edge_matrix(nodes);
+        double det = jac.determinant();
+        if (reference.rows() > 0) {
+          const Eigen::Matrix3d jac_ref = edge_matrix(reference);
+          const double det_ref = jac_ref.determinant();
+          if (!(det > reference_fraction * det_ref)) {
+            jac = jac_ref;
+            det = det_ref;
+          }
+        }
         CURVEMESH_VERIFY(det > 0, Stage::curving, ExitCode::curving,
                          "elasticity: element " << t << " has non-positive volume " << det / 6.0);
         // Rows of jac are edge vectors; grad of barycentric k+1 = column k of jac^{-1}.
@@ -195,6 +211,13 @@ ElasticitySolver::ElasticitySolver(const Tets& tets, int num_nodes, const std::v
 }
 
 ElasticitySolver::~ElasticitySolver() = default;
+
+void ElasticitySolver::set_reference_shape(const Points& reference, double fraction) {
+  CURVEMESH_VERIFY(reference.rows() == impl_->num_nodes && fraction >= 0 && fraction < 1, Stage::curving,
+                   ExitCode::curving, "elasticity: reference shape does not match the mesh");
+  impl_->reference = reference;
+  impl_->reference_fraction = fraction;
+}
 
 int ElasticitySolver::free_dofs() const { return 3 * static_cast<int>(impl_->free_nodes.size()); }
 

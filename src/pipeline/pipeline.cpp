@@ -79,31 +79,48 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
   result.size = resolve_size(options, info);
   SurfaceOptions surface_options = options.surface;
   if (surface_options.size <= 0) surface_options.size = result.size;
-  result.surface = timed(t.surface, [&] { return mesh_surface(result.cad, surface_options, log); });
-  result.surface_quality = surface_quality(result.surface, nullptr);
-  log.info("surface: " + std::to_string(result.surface.triangles.rows()) + " triangles, min angle " +
-           fixed(result.surface_quality.min_angle_deg, 1) + " deg, " +
-           fixed(result.surface_quality.pct_below_20deg, 2) + "% below 20 deg [" + fixed(t.surface, 2) + " s]");
-
   VolumeOptions volume_options = options.volume;
   if (volume_options.max_volume <= 0)
     volume_options.max_volume = std::pow(result.size, 3) / (6 * std::sqrt(2.0));
   const auto solids_of_faces = all_face_solids(result.cad);
-  result.volume = timed(t.volume, [&] { return mesh_volume(result.surface, solids_of_faces, volume_options, log); });
-  log.info("volume: " + std::to_string(result.volume.vertices.rows()) + " vertices, " +
-           std::to_string(result.volume.tets.rows()) + " tetrahedra [" + fixed(t.volume, 2) + " s]");
-
-  if (options.order == 2) {
+  for (int attempt = 0;; ++attempt) {
+    result.attempts = attempt + 1;
+    result.segments_per_circle = surface_options.segments_per_circle;
+    result.surface = timed(t.surface, [&] { return mesh_surface(result.cad, surface_options, log); });
+    result.surface_quality = surface_quality(result.surface, nullptr);
+    log.info("surface: " + std::to_string(result.surface.triangles.rows()) + " triangles, min angle " +
+             fixed(result.surface_quality.min_angle_deg, 1) + " deg, " +
+             fixed(result.surface_quality.pct_below_20deg, 2) + "% below 20 deg [" + fixed(t.surface, 2) + " s]");
+    result.volume = timed(t.volume, [&] { return mesh_volume(result.surface, solids_of_faces, volume_options, log); });
+    log.info("volume: " + std::to_string(result.volume.vertices.rows()) + " vertices, " +
+             std::to_string(result.volume.tets.rows()) + " tetrahedra [" + fixed(t.volume, 2) + " s]");
+    if (options.order != 2) break;
+    const bool can_retry = attempt < options.curvature_retries && surface_options.segments_per_circle > 0;
     CurvingOptions curving_options = options.curving;
     curving_options.threads = options.threads;
+    if (can_retry) {
+      curving_options.slow_window = 10;
+      curving_options.allow_partial = true;
+    }
     result.curving = timed(t.curving, [&] {
       const BoundaryTargets targets = compute_boundary_targets(result.volume, result.cad, log);
       return curve_mesh(result.volume, targets, curving_options, log);
     });
     const CurvingReport& c = result.curving->report;
+    if (!c.converged && can_retry) {
+      const int finer = static_cast<int>(std::ceil(1.5 * surface_options.segments_per_circle));
+      log.info("curving: did not converge (" + c.stop_reason + ") with " +
+               std::to_string(surface_options.segments_per_circle) + " segments per circle; meshing again with " +
+               std::to_string(finer));
+      surface_options.segments_per_circle = finer;
+      continue;
+    }
     log.info("curving: " + std::to_string(c.iterations) + " iteration(s), " + c.stop_reason +
              ", boundary gap " + fixed(c.boundary_gap_rel, 15) + " x diagonal [" + fixed(t.curving, 2) + " s]");
+    break;
+  }
 
+  if (options.order == 2) {
     CertifyOptions certify_options = options.certify;
     certify_options.threads = options.threads;
     result.certification = timed(t.quality, [&] {

@@ -29,7 +29,9 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                        {"vertices", result.surface.vertices.rows()},
                        {"min_angle_deg", sq.min_angle_deg},
                        {"pct_below_20deg", sq.pct_below_20deg},
-                       {"pct_below_10deg", sq.pct_below_10deg}};
+                       {"pct_below_10deg", sq.pct_below_10deg},
+                       {"segments_per_circle", result.segments_per_circle},
+                       {"attempts", result.attempts}};
   const bool curved = result.curving.has_value();
   report["mesh"] = {{"nodes", curved ? result.curving->mesh.nodes.rows() : result.volume.vertices.rows()},
                     {"tetrahedra", result.volume.tets.rows()},

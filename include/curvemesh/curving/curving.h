@@ -72,6 +72,9 @@ struct CurvingOptions {
   /// no interior motion can make the elements there valid with margin) is pulled back toward the
   /// straight midpoint just enough (report.relaxed_edges; logged as a warning). 0 disables.
   double face_corner_floor = 0.1;
+  /// > 0: stop early (stop_reason "slow") when the boundary gap did not halve over the last
+  /// slow_window iterations. The pipeline uses it when it can still retry on a finer surface.
+  int slow_window = 0;
 };
 
 struct CurvingReport {
@@ -84,7 +87,7 @@ struct CurvingReport {
   ThetaCriterion criterion = ThetaCriterion::certified;
   OmegaReference omega_reference = OmegaReference::per_iteration;
   CurveMode mode = CurveMode::elastic;
-  std::string stop_reason;        // "converged", "stalled", "max_iterations", "boundary_only"
+  std::string stop_reason;        // "converged", "stalled", "slow", "max_iterations", "boundary_only"
   double min_sub_volume_initial = 0;  // ω_min
   double min_sub_volume_final = 0;    // smallest sub-tet volume of the final control net
   int limiting_element = -1;         // tet that limited θ0 in the last iteration (-1: none)

@@ -84,6 +84,12 @@ class ElasticitySolver {
   /// when called before any solve.
   Points refine(const Points& displacement, double tolerance, ElasticitySolveStats* stats = nullptr);
 
+  /// From now on, a tet whose current volume is <= fraction x its volume at `reference` (#N by 3,
+  /// every tet positive there) is assembled on its reference shape instead of throwing: the
+  /// curving loop certifies the curved elements, not their control net, whose sub-tets may
+  /// flatten or invert while the element stays valid.
+  void set_reference_shape(const Points& reference, double fraction);
+
   int free_dofs() const;
 
  private:

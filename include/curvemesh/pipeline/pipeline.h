@@ -33,6 +33,12 @@ struct PipelineOptions {
   SurfaceOptions surface;              // size/min_size are filled from `size` when 0
   VolumeOptions volume;                // max_volume is filled from `size` when 0
   CurvingOptions curving;
+  /// When curving does not converge (order 2), the surface is meshed again with 1.5 times the
+  /// segments per circle, then the volume, and curving is retried, at most this many times. A
+  /// finer curvature sizing makes the curved faces' tangent planes tilt less at their corners, so
+  /// the flat tets along them have to deform less. Attempts that can still be retried stop as soon
+  /// as the loop slows down (CurvingOptions::slow_window = 10). 0: fail at once.
+  int curvature_retries = 2;
   CertifyOptions certify;
   FidelityOptions fidelity;
 };
@@ -49,6 +55,8 @@ struct PipelineResult {
   CadModel cad;
   SurfaceMesh surface;
   SurfaceQuality surface_quality;
+  int segments_per_circle = 0;         // curvature sizing of the surface kept (after retries)
+  int attempts = 1;                    // surface -> volume -> curving runs (1 + retries used)
   TetMesh volume;
   std::optional<CurvingResult> curving;          // order 2 only
   std::optional<CertificationResult> certification;
