@@ -108,6 +108,14 @@ inline RegressionRow regression_row(const std::string& file, const PipelineResul
   const bool converged = result.curving && result.curving->report.converged;
   const bool on_cad = result.fidelity && result.fidelity->max_node_distance_rel < kOnCad;
   row.verdict = !valid ? "invalid" : !converged ? "partial" : !on_cad ? "off_cad" : "certified";
+  std::ostringstream why;
+  if (!on_cad && result.fidelity)
+    why << "boundary nodes up to " << result.fidelity->max_node_distance_rel << " x diagonal off the CAD ("
+        << (result.curving ? result.curving->report.relaxed_edges : 0) << " edges held back at tangent CAD corners)";
+  if (result.attempts > 1)
+    why << (why.tellp() > 0 ? "; " : "") << "surface meshed " << result.attempts << " times, kept "
+        << result.segments_per_circle << " segments per circle";
+  row.message = why.str();
   return row;
 }
 
