@@ -202,6 +202,10 @@ CurveLocal newton_edge(const OcctEdgeData& d, const Vector3d& p, double t, doubl
   return out;
 }
 
+// Distances up to this fraction of the diagonal count as "on the entity" (round-off of the
+// surface stage's projections is ~1e-14).
+constexpr double kOnCurveRel = 1e-10;
+
 EdgePoint project_edge_impl(const OcctModel& m, int edge, const Vector3d& p, const double* t_guess) {
   const OcctEdgeData& d = edge_of(m, edge);
   if (d.curve.IsNull()) {  // degenerate: the edge is its vertex
@@ -218,7 +222,9 @@ EdgePoint project_edge_impl(const OcctModel& m, int edge, const Vector3d& p, con
   double t0 = t_guess ? *t_guess
                       : d.t0 + (d.t1 - d.t0) * nearest_seed(d.seed_xyz, p) / (d.seed_xyz.rows() - 1);
   CurveLocal local = newton_edge(d, p, t0, tol);
-  if (local.converged) return local.ep;
+  // Without a guess, a converged Newton step that stays away from the curve may be a local
+  // minimum (the nearest sample on another turn of a helix): check it against all extrema.
+  if (local.converged && (t_guess || local.ep.distance <= kOnCurveRel * m.diagonal)) return local.ep;
   EdgePoint best = local.ep;
   GeomAPI_ProjectPointOnCurve proj(G(p), d.curve, d.t0, d.t1);
   for (int i = 1; i <= proj.NbPoints(); ++i)
@@ -305,7 +311,9 @@ FacePoint project_to_face(const CadModel& model, int face, const Vector3d& p, co
       const Vector2d seed = d.seed_uv.row(nearest_seed(d.seed_xyz, p)).transpose();
       from_seed = newton_face(d, p, seed, tol);
       seed_in = from_seed.converged && on_face(d, from_seed.fp.uv);
-      if (seed_in && !uv_guess) return from_seed.fp;
+      // Without a guess, a point on the face must come back at distance ~0; a larger one may be a
+      // local minimum next to the right one (the nearest sample on another turn of a thread).
+      if (seed_in && !uv_guess && from_seed.fp.distance <= kOnCurveRel * m.diagonal) return from_seed.fp;
     }
     // The local minimum is off the trimmed face: the nearest point is on the boundary, or at
     // another interior minimum (the sample's), or somewhere only a global search finds.
@@ -313,7 +321,7 @@ FacePoint project_to_face(const CadModel& model, int face, const Vector3d& p, co
     FacePoint best = project_face_boundary(m, face, p, near.uv);
     if (seed_in && from_seed.fp.distance < best.distance) best = from_seed.fp;
     const bool any_converged = from_seed.converged || (uv_guess && from_guess.converged);
-    if (!any_converged || !std::isfinite(best.distance)) {
+    if (!any_converged || !std::isfinite(best.distance) || (!uv_guess && best.distance > kOnCurveRel * m.diagonal)) {
       const FacePoint global = project_face_extrema(d, p);
       if (global.distance < best.distance) best = global;
     }
