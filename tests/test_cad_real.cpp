@@ -102,6 +102,28 @@ void check_queries(const CadModel& m, const std::string& name) {
   std::cout << "[cad-real] " << name << ": uv test vs FClass2d: " << disagree << " of " << compared << " differ\n";
 }
 
+// Points of every edge project back onto it at distance ~0 without a parameter guess (the nearest
+// sample may lie on another turn of a helix: m6_screw_thread's threads).
+void check_points_on_edges(const CadModel& m, const std::string& name) {
+  const double tolerance = 1e-9 * m.info.bbox_diagonal;
+  int checked = 0;
+  for (int e = 1; e <= m.info.edges; ++e) {
+    const Eigen::Vector2d range = edge_range(m, e);
+    for (int k = 0; k < 64; ++k) {
+      Eigen::Vector3d p;
+      try {
+        p = edge_point(m, e, range(0) + (range(1) - range(0)) * (k + 0.381966) / 64.0);  // off the samples
+      } catch (const Error&) {
+        break;  // degenerate edge: no curve to sample
+      }
+      const double d = project_to_edge(m, e, p).distance;
+      EXPECT_LT(d, tolerance) << name << ": edge " << e << " sample " << k;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 0) << name;
+}
+
 class CadReal : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(CadReal, Loads) {
@@ -129,6 +151,7 @@ TEST_P(CadReal, Loads) {
   EXPECT_GT(m.info.min_edge_length, 0);
   const double load_seconds = clock.seconds();
   check_queries(m, name);
+  check_points_on_edges(m, name);
   std::cout << "[cad-real] " << name << ": " << m.info.solids << " solids, " << m.info.faces << " faces, units "
             << m.info.units << (m.info.sewn ? ", sewn" : "") << ", volume " << m.info.volume << ", load "
             << load_seconds << " s, queries " << clock.seconds() - load_seconds << " s\n";
