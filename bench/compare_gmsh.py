@@ -49,7 +49,7 @@ def parse_args():
     p.add_argument("--repeat-limit", type=float, default=60.0, help="a run longer than this is not repeated")
     p.add_argument("--resume", action="store_true",
                    help="keep the rows already in the .json next to --out and skip those files")
-    p.add_argument("--search-steps", type=int, default=4)
+    p.add_argument("--search-steps", type=int, default=8)
     p.add_argument("--commit", help="git commit the binary was built from (default: the repository HEAD)")
     p.add_argument("--work", default="/tmp/curvemesh-bench-gmsh", help="scratch folder for meshes")
     return p.parse_args()
