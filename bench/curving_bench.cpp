@@ -23,26 +23,7 @@ int main(int argc, char** argv) {
   const int threads = argc > 4 ? std::atoi(argv[4]) : 0;
   Stopwatch build;
   const TetMesh mesh = test::cube_mesh(n);
-  BoundaryTargets t;
-  std::vector<std::array<int, 2>> edges;
-  for (Eigen::Index f = 0; f < mesh.boundary_triangles.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      int a = mesh.boundary_triangles(f, kTriEdge[k][0]), b = mesh.boundary_triangles(f, kTriEdge[k][1]);
-      if (mesh.vertices(a, 2) < 1 - 1e-12 || mesh.vertices(b, 2) < 1 - 1e-12) continue;
-      edges.push_back({std::min(a, b), std::max(a, b)});
-    }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  t.edges.resize(edges.size(), 2);
-  t.midpoints.resize(edges.size(), 3);
-  t.dim = Tags::Constant(edges.size(), 2);
-  t.entity = Tags::Ones(edges.size());
-  for (size_t e = 0; e < edges.size(); ++e) {
-    t.edges.row(e) << edges[e][0], edges[e][1];
-    Eigen::RowVector3d m = 0.5 * (mesh.vertices.row(edges[e][0]) + mesh.vertices.row(edges[e][1]));
-    m.z() -= amplitude * std::sin(M_PI * m.x()) * std::sin(M_PI * m.y());
-    t.midpoints.row(e) = m;
-  }
+  const BoundaryTargets t = test::top_face_bulge_targets(mesh, amplitude);
   std::fprintf(stderr, "mesh: %ld tets, %ld vertices, built in %.2f s\n", (long)mesh.tets.rows(),
                (long)mesh.vertices.rows(), build.seconds());
   CurvingOptions options;

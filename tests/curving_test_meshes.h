@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "curvemesh/core/mesh.h"
+#include "curvemesh/curving/curving.h"  // BoundaryTargets
 
 namespace curvemesh::test {
 
@@ -188,6 +189,45 @@ inline int count_inverted_by_sampling(const QuadraticTetMesh& m, int k = 10) {
     bad += inverted ? 1 : 0;
   }
   return bad;
+}
+
+/// Targets for the unique edges (a, b) of the boundary triangles f with keep(f, a, b): mid-node
+/// target(straight midpoint), tagged dim 2, CAD face `face`.
+inline BoundaryTargets boundary_edge_targets(
+    const TetMesh& mesh, int face, const std::function<bool(Eigen::Index, int, int)>& keep,
+    const std::function<Eigen::RowVector3d(const Eigen::RowVector3d&)>& target) {
+  std::vector<std::array<int, 2>> edges;
+  for (Eigen::Index f = 0; f < mesh.boundary_triangles.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = mesh.boundary_triangles(f, kTriEdge[k][0]), b = mesh.boundary_triangles(f, kTriEdge[k][1]);
+      if (keep(f, a, b)) edges.push_back({std::min(a, b), std::max(a, b)});
+    }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  BoundaryTargets t;
+  t.edges.resize(edges.size(), 2);
+  t.midpoints.resize(edges.size(), 3);
+  t.dim = Tags::Constant(edges.size(), 2);
+  t.entity = Tags::Constant(edges.size(), face);
+  for (size_t e = 0; e < edges.size(); ++e) {
+    t.edges.row(e) << edges[e][0], edges[e][1];
+    t.midpoints.row(e) = target(0.5 * (mesh.vertices.row(edges[e][0]) + mesh.vertices.row(edges[e][1])));
+  }
+  return t;
+}
+
+/// Targets for the edges of the top face z = 1 of the unit cube: mid-nodes pushed down (into the
+/// solid) by amplitude · sin(pi x) · sin(pi y), tagged CAD face 1.
+inline BoundaryTargets top_face_bulge_targets(const TetMesh& mesh, double amplitude) {
+  constexpr double kPi = 3.14159265358979323846;
+  return boundary_edge_targets(
+      mesh, 1,
+      [&](Eigen::Index, int a, int b) { return mesh.vertices(a, 2) >= 1 - 1e-12 && mesh.vertices(b, 2) >= 1 - 1e-12; },
+      [&](const Eigen::RowVector3d& mid) {
+        Eigen::RowVector3d m = mid;
+        m.z() -= amplitude * std::sin(kPi * m.x()) * std::sin(kPi * m.y());
+        return m;
+      });
 }
 
 }  // namespace curvemesh::test

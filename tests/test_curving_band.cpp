@@ -61,35 +61,10 @@ TEST(CurvingBand, LayersGrowByNodeAdjacency) {
   EXPECT_GT(free_count, 0);
 }
 
-// Top face z = 1 of the unit cube pushed in by amplitude·sin·sin (edges of that face only).
-BoundaryTargets bulge(const TetMesh& mesh, double amplitude) {
-  std::vector<std::array<int, 2>> edges;
-  for (Eigen::Index f = 0; f < mesh.boundary_triangles.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      int a = mesh.boundary_triangles(f, kTriEdge[k][0]), b = mesh.boundary_triangles(f, kTriEdge[k][1]);
-      if (mesh.vertices(a, 2) < 1 - 1e-12 || mesh.vertices(b, 2) < 1 - 1e-12) continue;
-      edges.push_back({std::min(a, b), std::max(a, b)});
-    }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  BoundaryTargets t;
-  t.edges.resize(edges.size(), 2);
-  t.midpoints.resize(edges.size(), 3);
-  t.dim = Tags::Constant(edges.size(), 2);
-  t.entity = Tags::Constant(edges.size(), 1);
-  for (size_t e = 0; e < edges.size(); ++e) {
-    t.edges.row(e) << edges[e][0], edges[e][1];
-    Eigen::RowVector3d m = 0.5 * (mesh.vertices.row(edges[e][0]) + mesh.vertices.row(edges[e][1]));
-    m.z() -= amplitude * std::sin(M_PI * m.x()) * std::sin(M_PI * m.y());
-    t.midpoints.row(e) = m;
-  }
-  return t;
-}
-
 TEST(CurvingBand, CurvingMovesOnlyTheBandAndStaysValid) {
   const int n = 8;
   const TetMesh mesh = test::cube_mesh(n);
-  const BoundaryTargets targets = bulge(mesh, 0.6 / n);
+  const BoundaryTargets targets = test::top_face_bulge_targets(mesh, 0.6 / n);
   CurvingOptions options;
   options.band_layers = 2;
   const CurvingResult r = curve_mesh(mesh, targets, options, silent_log());

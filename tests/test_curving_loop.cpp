@@ -13,58 +13,11 @@
 namespace curvemesh {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // Mid-node targets of the face-2 edges: the straight midpoint projected radially onto the sphere.
 BoundaryTargets sphere_targets(const TetMesh& mesh, double radius) {
-  std::vector<std::array<int, 2>> edges;
-  for (Eigen::Index f = 0; f < mesh.boundary_triangles.rows(); ++f) {
-    if (mesh.boundary_face(f) != 2) continue;
-    for (int k = 0; k < 3; ++k) {
-      int a = mesh.boundary_triangles(f, kTriEdge[k][0]), b = mesh.boundary_triangles(f, kTriEdge[k][1]);
-      if (a > b) std::swap(a, b);
-      edges.push_back({a, b});
-    }
-  }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  BoundaryTargets t;
-  t.edges.resize(edges.size(), 2);
-  t.midpoints.resize(edges.size(), 3);
-  t.dim = Tags::Constant(edges.size(), 2);
-  t.entity = Tags::Constant(edges.size(), 2);
-  for (size_t e = 0; e < edges.size(); ++e) {
-    t.edges.row(e) << edges[e][0], edges[e][1];
-    const Eigen::RowVector3d m = 0.5 * (mesh.vertices.row(edges[e][0]) + mesh.vertices.row(edges[e][1]));
-    t.midpoints.row(e) = radius * m.normalized();
-  }
-  return t;
-}
-
-// Top face z = 1 of the unit cube: mid-nodes pushed down (into the solid) by amplitude·sin·sin.
-BoundaryTargets bulge_targets(const TetMesh& mesh, double amplitude) {
-  BoundaryTargets t;
-  std::vector<std::array<int, 2>> edges;
-  for (Eigen::Index f = 0; f < mesh.boundary_triangles.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      int a = mesh.boundary_triangles(f, kTriEdge[k][0]), b = mesh.boundary_triangles(f, kTriEdge[k][1]);
-      if (mesh.vertices(a, 2) < 1 - 1e-12 || mesh.vertices(b, 2) < 1 - 1e-12) continue;
-      if (a > b) std::swap(a, b);
-      edges.push_back({a, b});
-    }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  t.edges.resize(edges.size(), 2);
-  t.midpoints.resize(edges.size(), 3);
-  t.dim = Tags::Constant(edges.size(), 2);
-  t.entity = Tags::Constant(edges.size(), 1);
-  for (size_t e = 0; e < edges.size(); ++e) {
-    t.edges.row(e) << edges[e][0], edges[e][1];
-    Eigen::RowVector3d m = 0.5 * (mesh.vertices.row(edges[e][0]) + mesh.vertices.row(edges[e][1]));
-    m.z() -= amplitude * std::sin(kPi * m.x()) * std::sin(kPi * m.y());
-    t.midpoints.row(e) = m;
-  }
-  return t;
+  return test::boundary_edge_targets(
+      mesh, 2, [&](Eigen::Index f, int, int) { return mesh.boundary_face(f) == 2; },
+      [&](const Eigen::RowVector3d& m) -> Eigen::RowVector3d { return radius * m.normalized(); });
 }
 
 double mid_node_error(const CurvingResult& r, const TetMesh& mesh, const BoundaryTargets& t) {
@@ -136,7 +89,7 @@ TEST(CurvingLoop, SphereInBoxElasticIsValidWhereBoundaryOnlyInverts) {
 
 TEST(CurvingLoop, LargeBulgeNeedsSeveralIterationsAndIsValid) {
   const TetMesh mesh = test::cube_mesh(4);
-  const BoundaryTargets targets = bulge_targets(mesh, 0.2);  // 0.8 h deep at the face centre
+  const BoundaryTargets targets = test::top_face_bulge_targets(mesh, 0.2);  // 0.8 h deep at the face centre
   CurvingOptions options;
   options.mode = CurveMode::boundary_only;
   EXPECT_GT(test::count_inverted_by_sampling(curve_mesh(mesh, targets, options, silent_log()).mesh), 0);
@@ -163,7 +116,7 @@ TEST(CurvingLoop, LargeBulgeNeedsSeveralIterationsAndIsValid) {
 
 TEST(CurvingLoop, NotConvergedThrowsOrReturnsPartial) {
   const TetMesh mesh = test::cube_mesh(4);
-  const BoundaryTargets targets = bulge_targets(mesh, 0.2);
+  const BoundaryTargets targets = test::top_face_bulge_targets(mesh, 0.2);
   CurvingOptions options;
   options.max_iterations = 2;
   try {
