@@ -38,6 +38,7 @@ struct ElasticitySolver::Impl {
   Eigen::VectorXd rhs;     // of the last solve (kept for refine)
   bool assembled = false;
   Points reference;        // set_reference_shape (empty: none)
+  Eigen::VectorXd reference_det;  // #tets, det of each tet's edge matrix at `reference`
   double reference_fraction = 0;
 
   void build_pattern();
@@ -142,13 +143,9 @@ void ElasticitySolver::Impl::assemble(const Points& nodes, const Points& prescri
         };
         Eigen::Matrix3d jac = edge_matrix(nodes);
         double det = jac.determinant();
-        if (reference.rows() > 0) {
-          const Eigen::Matrix3d jac_ref = edge_matrix(reference);
-          const double det_ref = jac_ref.determinant();
-          if (!(det > reference_fraction * det_ref)) {
-            jac = jac_ref;
-            det = det_ref;
-          }
+        if (reference.rows() > 0 && !(det > reference_fraction * reference_det(t))) {
+          jac = edge_matrix(reference);
+          det = reference_det(t);
         }
         CURVEMESH_VERIFY(det > 0, Stage::curving, ExitCode::curving,
                          "elasticity: element " << t << " has non-positive volume " << det / 6.0);
@@ -215,8 +212,16 @@ ElasticitySolver::~ElasticitySolver() = default;
 void ElasticitySolver::set_reference_shape(const Points& reference, double fraction) {
   CURVEMESH_VERIFY(reference.rows() == impl_->num_nodes && fraction >= 0 && fraction < 1, Stage::curving,
                    ExitCode::curving, "elasticity: reference shape does not match the mesh");
-  impl_->reference = reference;
-  impl_->reference_fraction = fraction;
+  Impl& s = *impl_;
+  s.reference = reference;
+  s.reference_fraction = fraction;
+  s.reference_det.resize(s.tets.rows());
+  for (Eigen::Index t = 0; t < s.tets.rows(); ++t) {
+    const Eigen::RowVector3d x0 = reference.row(s.tets(t, 0));
+    Eigen::Matrix3d m;
+    for (int k = 0; k < 3; ++k) m.row(k) = reference.row(s.tets(t, k + 1)) - x0;
+    s.reference_det(t) = m.determinant();
+  }
 }
 
 int ElasticitySolver::free_dofs() const { return 3 * static_cast<int>(impl_->free_nodes.size()); }
