@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <random>
 
@@ -102,6 +103,47 @@ void check_queries(const CadModel& m, const std::string& name) {
   std::cout << "[cad-real] " << name << ": uv test vs FClass2d: " << disagree << " of " << compared << " differ\n";
 }
 
+// Rays between the end points of two pcurves that nearly meet (a wire vertex with a gap between
+// its pcurves, up to 4.5e-3 of the uv range on crankshaft_fillets) are where ray casting can slip
+// through the boundary: points on them are classified as OCCT's face classifier does.
+void check_uv_rays_through_wire_gaps(const CadModel& m, const std::string& name) {
+  int compared = 0, disagree = 0;
+  for (int f = 1; f <= m.info.faces; ++f) {
+    const auto& d = m.occt->face_data[f - 1];
+    std::vector<Eigen::Vector2d> ends;
+    for (const auto& c : d.domain->curves)
+      for (double t : {c.t0, c.t1}) ends.emplace_back(c.curve->Value(t).X(), c.curve->Value(t).Y());
+    const double scale = std::max(d.u1 - d.u0, d.v1 - d.v0);
+    for (size_t i = 0; i < ends.size(); ++i)
+      for (size_t j = i + 1; j < ends.size(); ++j) {
+        const double gap = (ends[i] - ends[j]).norm();
+        if (gap < 1e-7 * scale || gap > 1e-2 * scale) continue;
+        const Eigen::Vector2d mid = 0.5 * (ends[i] + ends[j]);
+        for (int k = 0; k < 16; ++k)  // off the uv box, whose sides are often boundary
+          for (const Eigen::Vector2d& uv : {Eigen::Vector2d(d.u0 + (d.u1 - d.u0) * (k + 0.5) / 16.0, mid.y()),
+                                            Eigen::Vector2d(mid.x(), d.v0 + (d.v1 - d.v0) * (k + 0.5) / 16.0)}) {
+            // Away from the boundary: on it (iso-line edges through the vertex) both answers are right.
+            double clearance = std::numeric_limits<double>::infinity();
+            for (const auto& seg : d.domain->segments) {
+              const Eigen::Vector2d ab = seg.b - seg.a;
+              const double t = ab.squaredNorm() > 0 ? std::clamp((uv - seg.a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+              clearance = std::min(clearance, (seg.a + t * ab - uv).norm());
+            }
+            // Near the gap, or in a strip no wider than it, the answer depends on how each
+            // classifier closes the gap.
+            if (clearance < std::max(1e-3 * scale, gap) || (uv - mid).norm() < 10 * gap) continue;
+            const cad_detail::UvState ours = cad_detail::classify_uv(*d.domain, uv);
+            const TopAbs_State occt = d.classifier->Perform(gp_Pnt2d(uv.x(), uv.y()), Standard_False);
+            if (ours == cad_detail::UvState::unknown || occt == TopAbs_ON) continue;
+            ++compared;
+            disagree += (ours == cad_detail::UvState::in) != (occt == TopAbs_IN);
+          }
+      }
+  }
+  EXPECT_EQ(disagree, 0) << name << ": " << disagree << " of " << compared << " points on rays through wire gaps";
+  std::cout << "[cad-real] " << name << ": rays through wire gaps: " << disagree << " of " << compared << " differ\n";
+}
+
 // Points of every edge project back onto it at distance ~0 without a parameter guess (the nearest
 // sample may lie on another turn of a helix: m6_screw_thread's threads).
 void check_points_on_edges(const CadModel& m, const std::string& name) {
@@ -152,6 +194,7 @@ TEST_P(CadReal, Loads) {
   const double load_seconds = clock.seconds();
   check_queries(m, name);
   check_points_on_edges(m, name);
+  check_uv_rays_through_wire_gaps(m, name);
   std::cout << "[cad-real] " << name << ": " << m.info.solids << " solids, " << m.info.faces << " faces, units "
             << m.info.units << (m.info.sewn ? ", sewn" : "") << ", volume " << m.info.volume << ", load "
             << load_seconds << " s, queries " << clock.seconds() - load_seconds << " s\n";

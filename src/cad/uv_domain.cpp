@@ -53,12 +53,35 @@ void close_gaps(UvDomain& dom, double scale) {
     return e.at_b ? dom.segments[e.segment].b : dom.segments[e.segment].a;
   };
   const double tol = 1e-6 * scale;
-  std::vector<char> done(ends.size(), 0);
+  std::vector<char> done(ends.size(), 0), matched(ends.size(), 0);
   for (size_t i = 0; i < ends.size(); ++i) {
     if (done[i]) continue;
     const Eigen::Vector2d p = point(ends[i]);
     for (size_t j = i + 1; j < ends.size(); ++j)
-      if (!done[j] && (point(ends[j]) - p).norm() <= tol) point(ends[j]) = p, done[j] = 1;
+      if (!done[j] && (point(ends[j]) - p).norm() <= tol) point(ends[j]) = p, done[j] = 1, matched[i] = matched[j] = 1;
+  }
+  // Ends still alone: the pcurves of a sloppy wire miss each other by more than that (seen:
+  // 4.5e-3 of the uv range, crankshaft_fillets face 55). Bridge each to the nearest other lone end
+  // so that the polygon is closed; points near a bridge are left to the exact classifier.
+  std::vector<size_t> lone;
+  for (size_t i = 0; i < ends.size(); ++i)
+    if (!matched[i]) lone.push_back(i);
+  std::vector<char> bridged(ends.size(), 0);
+  for (size_t a : lone) {
+    if (bridged[a]) continue;
+    size_t best = SIZE_MAX;
+    double best_d = std::numeric_limits<double>::infinity();
+    for (size_t b : lone)
+      if (b != a && !bridged[b] && (point(ends[b]) - point(ends[a])).norm() < best_d)
+        best = b, best_d = (point(ends[b]) - point(ends[a])).norm();
+    if (best == SIZE_MAX) continue;
+    bridged[a] = bridged[best] = 1;
+    UvSegment s;
+    s.a = point(ends[a]);
+    s.b = point(ends[best]);
+    s.band = best_d;
+    s.curve = -1;
+    dom.segments.push_back(s);
   }
 }
 
@@ -123,6 +146,7 @@ UvState classify_uv(const UvDomain& dom, const Eigen::Vector2d& p) {
   if (nearest < 0) return inside ? UvState::in : UvState::out;
   // In the band: the side of the true pcurve at the nearest boundary point decides.
   const UvSegment& s = dom.segments[nearest];
+  if (s.curve < 0) return UvState::unknown;  // next to a bridge over a gap of the wire
   const UvCurve& c = dom.curves[s.curve];
   double t = 0.5 * (s.ta + s.tb);
   const double lo = std::min(c.t0, c.t1), hi = std::max(c.t0, c.t1);

@@ -25,7 +25,7 @@ struct UvSegment {
   Eigen::Vector2d a, b;
   double ta = 0, tb = 0;  // curve parameters of a and b
   double band = 0;        // the pcurve stays within `band` of the segment
-  int curve = 0;          // index into UvDomain::curves
+  int curve = 0;          // index into UvDomain::curves; -1: a bridge closing a gap of the wire
 };
 
 enum class UvState { in, out, unknown };
