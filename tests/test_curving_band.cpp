@@ -104,41 +104,68 @@ TEST(CurvingBand, CurvingMovesOnlyTheBandAndStaysValid) {
 namespace curvemesh {
 namespace {
 
-// Two edges of one boundary triangle leaving corner v: their targets are swapped past each other
-// (the curved triangle folds at v, as when two CAD curves are tangent there). The targets are
-// pulled back until the corner Jacobian keeps face_corner_floor of the straight one.
-TEST(CurvingBand, FoldedFaceCornerTargetsArePulledBack) {
-  const TetMesh mesh = test::cube_mesh(3);
-  const Eigen::Index f = 0;
-  const int v = mesh.boundary_triangles(f, 0), b = mesh.boundary_triangles(f, 1), c = mesh.boundary_triangles(f, 2);
-  BoundaryTargets t;
-  t.edges.resize(2, 2);
-  t.edges << std::min(v, b), std::max(v, b), std::min(v, c), std::max(v, c);
-  const Eigen::RowVector3d xv = mesh.vertices.row(v), xb = mesh.vertices.row(b), xc = mesh.vertices.row(c);
-  // In-plane moves of the mid-nodes toward each other's side by 0.4 of the opposite chord.
-  t.midpoints.resize(2, 3);
-  t.midpoints.row(0) = 0.5 * (xv + xb) + 0.4 * (xc - xb);
-  t.midpoints.row(1) = 0.5 * (xv + xc) + 0.4 * (xb - xc);
-  t.dim = Tags::Constant(2, 2);
-  t.entity = Tags::Ones(2);
-  auto corner = [&](const Points& control) {  // (P_vb - v) x (P_vc - v) . n0 / straight value
+struct CornerCase {
+  TetMesh mesh = test::cube_mesh(3);
+  int v = 0, b = 0, c = 0;
+  BoundaryTargets targets;
+  // (P_vb - v) x (P_vc - v) . n0 / straight value of the curved triangle's corner at v.
+  double corner(const Points& control) const {
     const MeshEdges e = mesh_edges(mesh.tets, mesh.boundary_triangles);
     const int nv = static_cast<int>(mesh.vertices.rows());
+    const Eigen::RowVector3d xv = mesh.vertices.row(v), xb = mesh.vertices.row(b), xc = mesh.vertices.row(c);
     const Eigen::RowVector3d pb = control.row(nv + find_edge(e.edges, v, b)), pc = control.row(nv + find_edge(e.edges, v, c));
     const Eigen::RowVector3d n0 = (xb - xv).cross(xc - xv);
     return (pb - xv).cross(pc - xv).dot(n0) / (0.25 * n0.squaredNorm());
-  };
+  }
+};
+
+// Two edges of boundary triangle 0 leaving its corner v, with mid-node targets moved in the plane
+// toward each other's side by `shift` of the opposite chord: the corner value becomes 1 - 8 shift.
+CornerCase corner_case(double shift) {
+  CornerCase k;
+  const Eigen::Index f = 0;
+  k.v = k.mesh.boundary_triangles(f, 0), k.b = k.mesh.boundary_triangles(f, 1), k.c = k.mesh.boundary_triangles(f, 2);
+  BoundaryTargets& t = k.targets;
+  t.edges.resize(2, 2);
+  t.edges << std::min(k.v, k.b), std::max(k.v, k.b), std::min(k.v, k.c), std::max(k.v, k.c);
+  const Eigen::RowVector3d xv = k.mesh.vertices.row(k.v), xb = k.mesh.vertices.row(k.b), xc = k.mesh.vertices.row(k.c);
+  t.midpoints.resize(2, 3);
+  t.midpoints.row(0) = 0.5 * (xv + xb) + shift * (xc - xb);
+  t.midpoints.row(1) = 0.5 * (xv + xc) + shift * (xb - xc);
+  t.dim = Tags::Constant(2, 2);
+  t.entity = Tags::Ones(2);
+  return k;
+}
+
+// A corner that only gets thin (0 < value < face_corner_floor) stays exact when the loop converges.
+TEST(CurvingBand, ThinFaceCornerTargetsStayExact) {
+  const CornerCase k = corner_case(0.11875);  // corner value 0.05
+  CurvingOptions options;
+  options.face_corner_floor = 0.1;
+  const CurvingResult r = curve_mesh(k.mesh, k.targets, options, silent_log());
+  ASSERT_TRUE(r.report.converged);
+  EXPECT_EQ(r.report.relaxed_edges, 0);
+  EXPECT_EQ(r.report.boundary_gap_max, 0);
+  EXPECT_NEAR(k.corner(r.control_points), 0.05, 1e-9);
+  EXPECT_EQ(certify(r.mesh.nodes, r.mesh.tets).valid, static_cast<int>(k.mesh.tets.rows()));
+}
+
+// The targets swapped past each other fold the curved triangle at v (as when two CAD curves are
+// tangent there): they are pulled back until the corner keeps face_corner_floor of the straight one.
+TEST(CurvingBand, FoldedFaceCornerTargetsArePulledBack) {
+  const CornerCase k = corner_case(0.4);  // corner value -2.2
+  const TetMesh& mesh = k.mesh;
   CurvingOptions options;
   options.allow_partial = true;
   options.face_corner_floor = 0;
-  const CurvingResult raw = curve_mesh(mesh, t, options, silent_log());
+  const CurvingResult raw = curve_mesh(mesh, k.targets, options, silent_log());
   EXPECT_EQ(raw.report.relaxed_edges, 0);
-  EXPECT_LT(corner(raw.control_points), 0.1);  // the targets themselves fold the corner
+  EXPECT_LT(k.corner(raw.control_points), 0.1);
   options.face_corner_floor = 0.1;
-  const CurvingResult r = curve_mesh(mesh, t, options, silent_log());
+  const CurvingResult r = curve_mesh(mesh, k.targets, options, silent_log());
   EXPECT_EQ(r.report.relaxed_edges, 2);
   ASSERT_TRUE(r.report.converged);
-  EXPECT_NEAR(corner(r.control_points), 0.1, 1e-6);
+  EXPECT_NEAR(k.corner(r.control_points), 0.1, 1e-6);
   EXPECT_EQ(certify(r.mesh.nodes, r.mesh.tets).valid, static_cast<int>(mesh.tets.rows()));
 }
 

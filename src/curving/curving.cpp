@@ -51,9 +51,12 @@ Prescription prescribe(const TetMesh& mesh, const ControlNet& net, const Points&
 // curves tangent at a CAD vertex: a zero-angle face corner) has a face corner Jacobian near zero or
 // negative, and so has every element on it whatever the interior nodes do. Such edges are curved
 // only partway: the largest common factor s of the two edges' displacements keeps the corner value
-// (P_ab - a) x (P_ac - a) . n0 >= floor * its straight value (n0: straight normal). Returns how many
-// edge targets were pulled back.
-int relax_face_corners(const ControlNet& net, const Points& straight, double floor, Prescription* p) {
+// (P_ab - a) x (P_ac - a) . n0 >= floor * its straight value (n0: straight normal).
+// folds_only: only corners whose value at the full targets is <= 0 (the curved triangle itself
+// folds there) are considered; the others are left exact. Returns how many edge targets were
+// pulled back; `corners` gets the corner vertices where that happened.
+int relax_face_corners(const ControlNet& net, const Points& straight, double floor, bool folds_only, Prescription* p,
+                       std::vector<int>* corners) {
   if (floor <= 0) return 0;
   std::vector<double> factor(net.num_nodes(), 1.0);
   // Corner k of a 6-node triangle and its two edge nodes, counter-clockwise.
@@ -72,7 +75,7 @@ int relax_face_corners(const ControlNet& net, const Points& straight, double flo
         auto value = [&](double s) {
           return (u1 + s * factor[e1] * d1).cross(u2 + s * factor[e2] * d2).dot(n0);
         };
-        if (value(1.0) >= floor * reference) continue;
+        if (value(1.0) >= floor * reference || (folds_only && value(1.0) > 0)) continue;
         double lo = 0, hi = 1;  // value(lo) >= floor * reference > value(hi)
         for (int k = 1; k <= 32; ++k)
           if (value(k / 32.0) < floor * reference) {
@@ -87,6 +90,7 @@ int relax_face_corners(const ControlNet& net, const Points& straight, double flo
         }
         factor[e1] *= lo;
         factor[e2] *= lo;
+        corners->push_back(v);
       }
     }
   int relaxed = 0;
@@ -241,13 +245,37 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   const double net_seconds = phase.seconds();
   Points x = straight_control_points(mesh.vertices, net.edges.edges);
   Prescription p = prescribe(mesh, net, x, targets);
-  report.relaxed_edges = relax_face_corners(net, x, options.face_corner_floor, &p);
+  // Folded corners are pulled back now; thin ones (0 < value < floor) only if the loop needs it
+  // (below): most meshes converge with them exact.
+  const Points exact_targets = p.target;
+  const std::vector<int> target_nodes = p.moving;
+  std::vector<int> fold_corners, thin_corners;
+  auto count_corners = [&](std::vector<int> corners, int* at_cad_vertices) {
+    std::sort(corners.begin(), corners.end());
+    corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+    *at_cad_vertices = 0;
+    for (int v : corners)
+      *at_cad_vertices += mesh.vertex_on.dim.size() == mesh.vertices.rows() && mesh.vertex_on.dim(v) == 0;
+    return static_cast<int>(corners.size());
+  };
+  report.relaxed_edges = relax_face_corners(net, x, options.face_corner_floor, true, &p, &fold_corners);
   if (report.relaxed_edges > 0) {
+    int at_cad_vertices = 0;
+    const int corners = count_corners(fold_corners, &at_cad_vertices);
     std::ostringstream os;
-    os << "curving: " << report.relaxed_edges << " boundary edge(s) curved only partway: their curved triangle's "
-       << "corner Jacobian would drop below " << options.face_corner_floor
-       << " of the straight one (CAD curves tangent at a vertex)";
+    os << "curving: " << report.relaxed_edges << " boundary edge(s) curved only partway: at full curvature their "
+       << "curved boundary triangles fold at " << corners << " corner(s) (" << at_cad_vertices
+       << " at CAD vertices, where CAD curves meet tangentially); pulled back to " << options.face_corner_floor
+       << " of the straight corner Jacobian";
     log.info(os.str());
+  }
+  std::vector<std::pair<int, Eigen::RowVector3d>> thin_corner_targets;  // node, pulled-back target
+  {
+    Prescription thin = p;
+    if (relax_face_corners(net, x, options.face_corner_floor, false, &thin, &thin_corners) > 0)
+      for (int node : p.moving)
+        if ((thin.target.row(node) - p.target.row(node)).norm() > 1e-12 * report.diagonal)
+          thin_corner_targets.emplace_back(node, thin.target.row(node));
   }
   const double tolerance = options.gap_tolerance_rel * report.diagonal;
   // Targets within tolerance of the start (e.g. on planes) are reached now: they do not drive the
@@ -306,6 +334,18 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     Points previous;
     report.stop_reason = "max_iterations";
     std::vector<double> gaps;  // at the start of each iteration
+    // The loop slows down or stalls: pull back the thin face corners too.
+    auto relax_thin_corners = [&] {
+      for (const auto& [node, target] : thin_corner_targets) p.target.row(node) = target;
+      report.relaxed_edges += static_cast<int>(thin_corner_targets.size());
+      std::ostringstream os;
+      os << "curving: iteration " << report.iterations << ": the loop slows down; " << thin_corner_targets.size()
+         << " more boundary edge(s) curved only partway (their curved triangle's corner Jacobian would drop below "
+         << options.face_corner_floor << " of the straight one)";
+      log.info(os.str());
+      thin_corner_targets.clear();
+      fold_corners.insert(fold_corners.end(), thin_corners.begin(), thin_corners.end());
+    };
     for (;;) {
       const double gap = max_gap(x, p);
       if (gap <= tolerance) {
@@ -315,8 +355,16 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       }
       if (report.iterations >= options.max_iterations) break;
       gaps.push_back(gap);
+      auto slower_than = [&](int window) {
+        return window > 0 && static_cast<int>(gaps.size()) > window && gap > 0.5 * gaps[gaps.size() - 1 - window];
+      };
+      constexpr int kThinCornerWindow = 10;
+      if (!thin_corner_targets.empty() && slower_than(kThinCornerWindow)) {
+        relax_thin_corners();
+        gaps.assign(1, gap);
+      }
       const int window = options.slow_window;
-      if (window > 0 && static_cast<int>(gaps.size()) > window && gap > 0.5 * gaps[gaps.size() - 1 - window]) {
+      if (slower_than(window)) {
         report.stop_reason = "slow";
         break;
       }
@@ -376,6 +424,11 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
         log.verbose(os.str());
       }
       if (theta < options.min_theta) {
+        if (!thin_corner_targets.empty()) {
+          relax_thin_corners();
+          gaps.clear();
+          continue;
+        }
         report.stop_reason = "stalled";
         break;
       }
@@ -389,6 +442,9 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
         set_band(2 * band.layers);  // the band limits the step or the loop slows down: widen it
     }
   }
+  for (int node : target_nodes)
+    if (p.target.row(node) != exact_targets.row(node)) report.relaxed_nodes.push_back(node);
+  report.relaxed_corners = count_corners(fold_corners, &report.relaxed_corners_at_cad_vertices);
   report.boundary_gap_max = max_gap(x, p);
   report.boundary_gap_rel = report.diagonal > 0 ? report.boundary_gap_max / report.diagonal : 0;
   report.min_sub_volume_final = net.sub_tets.rows() ? min_volume(x, net.sub_tets, options.threads) : 0;

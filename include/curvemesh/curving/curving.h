@@ -67,10 +67,14 @@ struct CurvingOptions {
   /// step that reaches the targets is certified valid whatever the residual, a partial step needs
   /// the smooth (converged) displacement. <= elasticity.cg_tolerance: always solve to it.
   double trial_cg_tolerance = 1e-3;
-  /// A boundary edge target that would bring a corner Jacobian of its curved boundary triangle
-  /// below face_corner_floor times the straight one (two CAD curves tangent at a CAD vertex, so
-  /// no interior motion can make the elements there valid with margin) is pulled back toward the
-  /// straight midpoint just enough (report.relaxed_edges; logged as a warning). 0 disables.
+  /// Face corners of curved boundary triangles (the corner Jacobian (P_ab - a) x (P_ac - a) . n0,
+  /// against the straight one). Where the full targets fold a corner (value <= 0: two CAD curves
+  /// tangent at a CAD vertex; no interior motion can make the element there valid), its two edge
+  /// targets are pulled back toward the straight midpoints until the corner keeps
+  /// face_corner_floor of the straight value, before the loop. Corners that only get thin
+  /// (0 < value < floor) stay exact, and are pulled back the same way only if the loop slows down
+  /// (gap not halved in 10 iterations) or stalls: measured on the corpus, as1 and crankshaft then
+  /// converge on the CAD in the same iterations. report.relaxed_edges counts both. 0 disables.
   double face_corner_floor = 0.1;
   /// > 0: stop early (stop_reason "slow") when the boundary gap did not halve over the last
   /// slow_window iterations. The pipeline uses it when it can still retry on a finer surface.
@@ -94,6 +98,9 @@ struct CurvingReport {
   int free_dofs = 0;
   int sub_tets = 0;
   int relaxed_edges = 0;          // boundary targets pulled back (see face_corner_floor)
+  std::vector<int> relaxed_nodes; // their output nodes (#V + edge), increasing
+  int relaxed_corners = 0;        // face corners (mesh vertices) they were pulled back at
+  int relaxed_corners_at_cad_vertices = 0;  // of those, corners on a CAD vertex (mesh.vertex_on dim 0)
   int band_elements = 0;          // elements in the elasticity band (all when band_layers = 0)
   /// Elements whose 10 control points are all prescribed (every edge on a boundary triangle): the
   /// elasticity cannot move them (volume/volume.h's split_tets_with_boundary_faces removes them).
