@@ -7,6 +7,8 @@
 //
 // Exit codes: 0 ok, 2 usage, 3 input unreadable/missing/no closed solid or output not writable,
 // 4 meshing failed, 5 curving failed or the curved mesh is not certified valid.
+// With --report, a failed run still writes the report, with an "error" object (stage, exit_code,
+// message); the mesh file is written only when the mesh is certified.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -65,8 +67,12 @@ int run(int argc, char** argv) {
 
   app.add_option("input", options.input, "STEP (.step/.stp) or IGES (.iges/.igs) file")->required();
   app.add_option("-o,--output", cli.output, "output mesh: .msh .vtu .inp .unv .mesh")->required();
-  app.add_option("--size", options.size,
-                 "target edge length in model units (default: 0.05 x bounding-box diagonal)");
+  auto* size = app.add_option("--size", options.size,
+                               "target edge length in model units (default: 0.05 x bounding-box diagonal)");
+  app.add_option("--relative-size", options.default_size_fraction,
+                 "target edge length as a fraction of the bounding-box diagonal (default 0.05)")
+      ->check(CLI::Range(1e-6, 2.0))
+      ->excludes(size);
   app.add_option("--order", options.order, "1: linear tets; 2: curved 10-node tets (default)")
       ->check(CLI::IsMember({1, 2}));
   app.add_option("--report", cli.report, "write a JSON report of the run");
@@ -137,7 +143,13 @@ int run(int argc, char** argv) {
     cm::app::check_writable(cli.plot, "plot");
   }
 
-  cm::PipelineResult result = cm::run_pipeline_unchecked(options, log);
+  cm::PipelineResult result;
+  try {
+    result = cm::run_pipeline_unchecked(options, log);
+  } catch (const cm::Error& e) {
+    if (!cli.report.empty()) cm::write_report(cli.report, cm::error_report_json(options.input, e));
+    throw;
+  }
   const auto uncertified = cm::certification_error(result);
   if (!uncertified) {
     cm::io::WriteOptions write_options;
@@ -157,7 +169,11 @@ int run(int argc, char** argv) {
     cm::app::write_plot(cli.plot, cm::histogram_svg(result.quality->histogram, title), plot_converter);
     log.info("plot: " + cli.plot);
   }
-  if (!cli.report.empty()) cm::write_report(cli.report, cm::report_json(result, uncertified ? "" : cli.output));
+  if (!cli.report.empty()) {
+    nlohmann::json report = cm::report_json(result, uncertified ? "" : cli.output);
+    if (uncertified) report["error"] = cm::error_json(*uncertified);
+    cm::write_report(cli.report, report);
+  }
   if (cli.verbose) print_timings(result.timings);
   if (uncertified) throw *uncertified;
   return 0;

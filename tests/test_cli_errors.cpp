@@ -1,7 +1,9 @@
 // Bad input and bad options: a clear one-line error, the documented exit code, and no output file.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 #include "cli_support.h"
 #include "io_test_support.h"
@@ -13,7 +15,8 @@ using io::testing::temp_dir;
 
 struct FreshDirRun {
   CommandResult result;
-  int files_left = 0;
+  int files_left = 0;         // files other than the report (a mesh, a temporary)
+  int report_exit_code = -1;  // error.exit_code of the report; -1: no report or no error in it
 };
 
 // Runs curvemesh with `arguments` and an output in a fresh directory.
@@ -22,7 +25,12 @@ FreshDirRun run_into_fresh_dir(const std::string& name, const std::string& argum
   FreshDirRun run;
   run.result = run_command(curvemesh_binary() + " " + arguments + " -o " + shell_quote(dir + "/" + output_name) +
                            " --report " + shell_quote(dir + "/report.json"));
-  run.files_left = count_files(dir);
+  const std::string report = dir + "/report.json";
+  run.files_left = count_files(dir) - (std::filesystem::exists(report) ? 1 : 0);
+  if (std::filesystem::exists(report)) {
+    const nlohmann::json json = nlohmann::json::parse(std::ifstream(report));
+    if (json.contains("error")) run.report_exit_code = json["error"]["exit_code"].get<int>();
+  }
   return run;
 }
 
@@ -53,6 +61,7 @@ TEST(Cli, MissingInputExits3WithNoOutput) {
   EXPECT_EQ(run.result.exit_code, 3) << run.result.output;
   expect_one_line_error(run.result);
   EXPECT_EQ(run.files_left, 0);
+  EXPECT_EQ(run.report_exit_code, 3) << "the report names the failure";
 }
 
 TEST(Cli, GarbageAndEmptyInputsExit3) {
@@ -65,6 +74,7 @@ TEST(Cli, GarbageAndEmptyInputsExit3) {
     EXPECT_EQ(run.result.exit_code, 3) << input << ": " << run.result.output;
     expect_one_line_error(run.result);
     EXPECT_EQ(run.files_left, 0) << input;
+    EXPECT_EQ(run.report_exit_code, 3) << input;
   }
 }
 
@@ -109,6 +119,7 @@ TEST(Cli, SurfaceOnlyCorpusFilesExit3) {
     expect_one_line_error(run.result);
     EXPECT_NE(run.result.output.find("free edge"), std::string::npos) << name << ": " << run.result.output;
     EXPECT_EQ(run.files_left, 0) << name;
+    EXPECT_EQ(run.report_exit_code, 3) << name;
     std::printf("%s: exit %d, %s", name.c_str(), run.result.exit_code,
                 run.result.output.substr(run.result.output.rfind("curvemesh: error")).c_str());
   }

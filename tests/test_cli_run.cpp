@@ -37,7 +37,8 @@ SampleRun run_sample(const std::string& name, const std::string& options, const 
   run.mesh = dir + "/out.msh";
   run.result = run_command(curvemesh_binary() + " " + shell_quote(sample(name)) + " -o " + shell_quote(run.mesh) +
                            " --report " + shell_quote(dir + "/report.json") + " " + options);
-  if (run.result.exit_code == 0) run.report = nlohmann::json::parse(read_file(dir + "/report.json"));
+  // A failed run writes its report too (with an "error" object).
+  if (std::ifstream(dir + "/report.json").good()) run.report = nlohmann::json::parse(read_file(dir + "/report.json"));
   return run;
 }
 
@@ -103,6 +104,9 @@ TEST(CliRun, CurvingRetriesOnAFinerSurfaceWhenItDoesNotConverge) {
   EXPECT_EQ(once.result.exit_code, 5) << once.result.output;
   EXPECT_NE(once.result.output.find("did not converge"), std::string::npos) << once.result.output;
   EXPECT_FALSE(std::ifstream(once.mesh).good());
+  ASSERT_TRUE(once.report.contains("error")) << once.report.dump();
+  EXPECT_EQ(once.report["error"]["exit_code"].get<int>(), 5);
+  EXPECT_EQ(once.report["error"]["stage"].get<std::string>(), "curving");
 }
 
 TEST(CliRun, LinearOrderWritesFourNodeTets) {

@@ -51,6 +51,8 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                          {"mode", curve_mode_name(c.mode)},
                          {"fully_prescribed_elements", c.fully_prescribed_elements},
                          {"relaxed_edges", c.relaxed_edges},
+                         {"relaxed_corners", c.relaxed_corners},
+                         {"relaxed_corners_at_cad_vertices", c.relaxed_corners_at_cad_vertices},
                          {"band_elements", c.band_elements},
                          {"solve_seconds", c.solve_seconds},
                          {"theta_seconds", c.theta_seconds}};
@@ -62,6 +64,14 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                          {"curving", t.curving}, {"quality", t.quality}, {"write", t.write},
                          {"total", t.total}};
   return report;
+}
+
+nlohmann::json error_json(const Error& error) {
+  return {{"stage", stage_name(error.stage())}, {"exit_code", static_cast<int>(error.code())}, {"message", error.what()}};
+}
+
+nlohmann::json error_report_json(const std::string& input, const Error& error) {
+  return {{"input", input}, {"output", ""}, {"version", kVersion}, {"error", error_json(error)}};
 }
 
 nlohmann::json quality_json(const QualityReport& q) {

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "curvemesh/core/error.h"
 #include "curvemesh/pipeline/pipeline.h"
 
 namespace curvemesh {
@@ -13,13 +14,21 @@ namespace curvemesh {
 ///   cad {solids, faces, edges, vertices, bbox_diagonal, volume, sewn, free_edges, min_edge_length},
 ///   surface {triangles, min_angle_deg, pct_below_20deg, pct_below_10deg},
 ///   mesh {nodes, tetrahedra, order, size, volume},
-///   curving {iterations, theta[], converged, boundary_gap_max, boundary_gap_rel, criterion, mode}  (order 2)
+///   curving {iterations, theta[], converged, stop_reason, boundary_gap_max, boundary_gap_rel, criterion,
+///            mode, relaxed_edges, relaxed_corners, relaxed_corners_at_cad_vertices, ...}           (order 2)
 ///   quality {certified_valid, certified_invalid, undecided, min_scaled_jacobian,
 ///            mean_scaled_jacobian, min_det_ratio, histogram{label: count}}                         (order 2)
 ///   geometry {max_boundary_node_distance_rel, max_curved_face_deviation_rel,
 ///             max_straight_face_deviation_rel, mean_*}                                               (order 2)
 ///   timings_s {cad, surface, volume, curving, quality, write, total}.
 nlohmann::json report_json(const PipelineResult& result, const std::string& output);
+
+/// The report of a job that failed with `error` before it had a mesh to report:
+///   input, output (""), version, error {stage, exit_code, message}.
+/// A report_json(...) of a finished job whose mesh was not certified gets the same "error" key
+/// from the CLI.
+nlohmann::json error_report_json(const std::string& input, const Error& error);
+nlohmann::json error_json(const Error& error);
 
 /// The report's "quality" object (keys above); shared with curvemesh-check.
 nlohmann::json quality_json(const QualityReport& quality);
