@@ -61,3 +61,21 @@ TEST(QualityReport, EmptyMesh) {
   EXPECT_EQ(r.min_scaled_jacobian, 1);
   EXPECT_EQ(r.histogram.size(), 11u);
 }
+
+// An element whose straight corner tet is flat (curving moves interior vertices, so this happens
+// to valid curved elements too) is counted apart, and the det ratio min is over the others.
+TEST(QualityReport, FlatStraightCornerTetsAreLeftOutOfTheDetRatio) {
+  std::mt19937 rng(3);
+  Tet10Nodes straight = qtest::random_curved_tet(rng, 0.0), flat = straight;
+  for (int i = 0; i < 10; ++i) flat(i, 2) = 0;  // every node in the plane z = 0
+  Points nodes(20, 3);
+  Tets10 tets(2, 10);
+  for (int i = 0; i < 10; ++i) {
+    nodes.row(i) = straight.row(i), tets(0, i) = i;
+    nodes.row(10 + i) = flat.row(i), tets(1, i) = 10 + i;
+  }
+  const QualityReport r = quality_report(certify(nodes, tets));
+  EXPECT_EQ(r.straight_nonpositive, 1);
+  EXPECT_NEAR(r.min_det_ratio, 1.0, 1e-12);
+  EXPECT_NE(summary_line(r).find("1 with a non-positive straight corner tet"), std::string::npos) << summary_line(r);
+}

@@ -83,6 +83,7 @@ nlohmann::json quality_json(const QualityReport& q) {
           {"min_scaled_jacobian", q.min_scaled_jacobian},
           {"mean_scaled_jacobian", q.mean_scaled_jacobian},
           {"min_det_ratio", q.min_det_ratio},
+          {"straight_nonpositive", q.straight_nonpositive},
           {"histogram", histogram}};
 }
 

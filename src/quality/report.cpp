@@ -51,7 +51,14 @@ QualityReport quality_report(const CertificationResult& result) {
   r.min_scaled_jacobian = s.minCoeff();
   r.mean_scaled_jacobian = s.mean();
   r.min_det_ratio = std::numeric_limits<double>::infinity();
-  for (Eigen::Index t = 0; t < s.size(); ++t) r.min_det_ratio = std::min(r.min_det_ratio, det_ratio(result, t));
+  for (Eigen::Index t = 0; t < s.size(); ++t) {
+    const double ratio = det_ratio(result, t);
+    if (std::isfinite(ratio))
+      r.min_det_ratio = std::min(r.min_det_ratio, ratio);
+    else
+      ++r.straight_nonpositive;
+  }
+  if (!std::isfinite(r.min_det_ratio)) r.min_det_ratio = 1;
   return r;
 }
 
@@ -61,7 +68,10 @@ std::string summary_line(const QualityReport& r) {
                 "%ld tets: %ld valid, %ld invalid, %ld undecided; scaled Jacobian min %.3g mean %.3g; det ratio min %.3g",
                 r.certified_valid + r.certified_invalid + r.undecided, r.certified_valid, r.certified_invalid,
                 r.undecided, r.min_scaled_jacobian, r.mean_scaled_jacobian, r.min_det_ratio);
-  return line;
+  std::string out = line;
+  if (r.straight_nonpositive > 0)
+    out += " (" + std::to_string(r.straight_nonpositive) + " with a non-positive straight corner tet, left out)";
+  return out;
 }
 
 }  // namespace curvemesh

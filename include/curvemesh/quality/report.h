@@ -25,7 +25,12 @@ struct QualityReport {
   double min_scaled_jacobian = 0;   // over all elements (1 for an empty mesh)
   double mean_scaled_jacobian = 0;  // arithmetic mean (1 for an empty mesh)
   Histogram histogram;              // of the per-element scaled Jacobian
-  double min_det_ratio = 0;         // min over elements of min det J / det J_straight (1 if empty)
+  /// min over elements of min det J / det J_straight, det J_straight of the straight tet through
+  /// the element's corners (1 if no element has a positive one). The curving moves interior
+  /// vertices, so a valid curved element may have a flat or inverted straight tet: those are
+  /// counted in straight_nonpositive and left out of the min.
+  double min_det_ratio = 0;
+  long straight_nonpositive = 0;
 };
 
 /// Per-element scaled Jacobians (see scaled_jacobian in certify.h), #T.
