@@ -27,6 +27,28 @@ TEST(CadModel, BoxFacts) {
   for (int f = 1; f <= 6; ++f) EXPECT_EQ(face_solids(m, f), std::vector<int>{1});
 }
 
+TEST(CadModel, FaceCornerAngles) {
+  const CadModel box = model_of(cadtest::box(0, 0, 0, 2, 3, 4));
+  for (int f = 1; f <= 6; ++f) {
+    int corners = 0;
+    for (int v = 1; v <= 8; ++v) {
+      const double angle = face_corner_angle_deg(box, f, v);
+      if (angle < 180) {
+        EXPECT_NEAR(angle, 90, 1e-9) << "face " << f << " vertex " << v;
+        ++corners;
+      }
+    }
+    EXPECT_EQ(corners, 4) << "face " << f;
+  }
+  // A cylinder's side: the circle leaves its vertex both ways (180 deg), the seam at 90 deg.
+  const CadModel cylinder = model_of(cadtest::cylinder(1.5, 4));
+  double smallest = 180;
+  for (int f = 1; f <= cylinder.info.faces; ++f)
+    for (int v = 1; v <= cylinder.info.vertices; ++v) smallest = std::min(smallest, face_corner_angle_deg(cylinder, f, v));
+  EXPECT_NEAR(smallest, 90, 1e-9);
+  EXPECT_THROW(face_corner_angle_deg(box, 1, 9), Error);
+}
+
 TEST(CadModel, BoxNormalsPointOut) {
   const CadModel m = model_of(cadtest::box(0, 0, 0, 2, 3, 4));
   const Vector3d c(1, 1.5, 2);

@@ -6,6 +6,9 @@
 #include <GeomAPI_ProjectPointOnSurf.hxx>
 #include <GeomLProp_SLProps.hxx>
 #include <Standard_Failure.hxx>
+#include <TopExp.hxx>
+#include <TopExp_Explorer.hxx>
+#include <TopTools_MapOfShape.hxx>
 #include <TopoDS.hxx>
 #include <TopoDS_Edge.hxx>
 #include <TopoDS_Face.hxx>
@@ -17,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 #include "cad/uv_domain.h"
 #include "curvemesh/cad/occt_model.h"
@@ -405,6 +409,42 @@ Vector3d vertex_point(const CadModel& model, int vertex) {
   CURVEMESH_VERIFY(vertex >= 1 && vertex <= m.vertices.Extent(), Stage::cad, ExitCode::meshing,
                    "cad: no vertex " << vertex);
   return E(BRep_Tool::Pnt(TopoDS::Vertex(m.vertices(vertex))));
+}
+
+double face_corner_angle_deg(const CadModel& model, int face, int vertex) {
+  const OcctModel& m = occt_of(model);
+  face_of(m, face);
+  CURVEMESH_VERIFY(vertex >= 1 && vertex <= m.vertices.Extent(), Stage::cad, ExitCode::meshing,
+                   "cad: no vertex " << vertex);
+  const TopoDS_Vertex& v = TopoDS::Vertex(m.vertices(vertex));
+  std::vector<Vector3d> leaving;  // unit tangents of the edges leaving v
+  TopTools_MapOfShape seen;
+  try {
+    for (TopExp_Explorer ex(m.faces(face), TopAbs_EDGE); ex.More(); ex.Next()) {
+      const TopoDS_Edge& edge = TopoDS::Edge(ex.Current());
+      if (BRep_Tool::Degenerated(edge) || !seen.Add(edge.Oriented(TopAbs_FORWARD))) continue;
+      double t0 = 0, t1 = 0;
+      const Handle(Geom_Curve) curve = BRep_Tool::Curve(edge, t0, t1);
+      if (curve.IsNull()) continue;
+      TopoDS_Vertex first, last;
+      TopExp::Vertices(TopoDS::Edge(edge.Oriented(TopAbs_FORWARD)), first, last);
+      for (const auto& [end, t, sign] : {std::tuple{first, t0, 1.0}, std::tuple{last, t1, -1.0}}) {
+        if (end.IsNull() || !end.IsSame(v)) continue;
+        gp_Pnt p;
+        gp_Vec d1;
+        curve->D1(t, p, d1);
+        const Vector3d d = sign * E(d1);
+        if (d.norm() > 0) leaving.push_back(d.normalized());
+      }
+    }
+  } catch (const Standard_Failure& e) {
+    rethrow(e, "corner angle failed on face", face);
+  }
+  double smallest = 180;
+  for (size_t i = 0; i < leaving.size(); ++i)
+    for (size_t j = i + 1; j < leaving.size(); ++j)
+      smallest = std::min(smallest, std::acos(std::clamp(leaving[i].dot(leaving[j]), -1.0, 1.0)) * 180 / M_PI);
+  return smallest;
 }
 
 std::vector<int> face_solids(const CadModel& model, int face) {

@@ -97,6 +97,11 @@ Eigen::Vector2d edge_range(const CadModel& model, int edge);
 /// Position of CAD vertex `vertex` (1-based).
 Eigen::Vector3d vertex_point(const CadModel& model, int vertex);
 
+/// Smallest angle (degrees) at CAD vertex `vertex` between two boundary edges of face `face` that
+/// leave it, from their 3D tangents there: 0 where two curves meet tangentially (a cusp of the
+/// face), 180 when fewer than two edges of the face leave the vertex. A seam edge counts once.
+double face_corner_angle_deg(const CadModel& model, int face, int vertex);
+
 /// The solids (1-based) that face `face` bounds: one for an outer face, two for an interface.
 std::vector<int> face_solids(const CadModel& model, int face);
 
