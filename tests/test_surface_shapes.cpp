@@ -13,6 +13,7 @@
 
 #include "curvemesh/core/error.h"
 #include <cstdio>
+#include <limits>
 
 using namespace curvemesh;
 using surface_checks::check_surface;
@@ -138,3 +139,29 @@ TEST(SurfaceShapes, CurvatureRefinesSmallRadius) {
   EXPECT_GE(max_segments, o.segments_per_circle);
 }
 
+
+TEST(SurfaceShapes, SizePointsRefineLocally) {
+  // A size point at one corner of a box: edges near it follow h + gradation * distance, the far
+  // corner keeps the global size, and the mesh stays exact and well shaped.
+  const CadModel m = model_of(BRepPrimAPI_MakeBox(2.0, 2.0, 2.0).Shape());
+  SurfaceOptions o;
+  o.size = 0.5;
+  o.size_points.push_back({Eigen::Vector3d(0, 0, 0), 0.02});
+  const SurfaceMesh s = mesh_surface(m, o, silent_log());
+  expect_quality(check_surface(s, m, 1e-12), 20, 2);
+  double near_longest = 0, far_shortest = std::numeric_limits<double>::infinity();
+  for (Eigen::Index t = 0; t < s.triangles.rows(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = s.vertices.row(s.triangles(t, k)), b = s.vertices.row(s.triangles(t, (k + 1) % 3));
+      const double length = (a - b).norm(), distance = std::min(a.norm(), b.norm());
+      if (distance < 0.05) near_longest = std::max(near_longest, length);
+      if (std::min((a - Eigen::Vector3d(2, 2, 2)).norm(), (b - Eigen::Vector3d(2, 2, 2)).norm()) < 0.3)
+        far_shortest = std::min(far_shortest, length);
+    }
+  // Within 0.05 of the point the size bound is 0.02 + 0.35 * 0.05 < 0.04; edges come out within
+  // ~1.5 x the size field.
+  EXPECT_LT(near_longest, 1.5 * (0.02 + 0.35 * 0.05 + 0.04));
+  EXPECT_GT(far_shortest, 0.2);
+  o.size_points.back().h = 0;
+  EXPECT_THROW(mesh_surface(m, o, silent_log()), Error);
+}

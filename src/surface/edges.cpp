@@ -83,7 +83,7 @@ struct EdgeSizer {
       const gp_Pnt2d q = pcurves[i].Value(t);
       h = std::min(h, curvature_size(faces[i]->max_curvature({q.X(), q.Y()}), p));
     }
-    h = std::min(h * factor, cap_at(t));
+    h = std::min({h * factor, cap_at(t), p.point_size(x)});
     h = std::min(h, h0 + p.gradation * (x - x0).norm());
     h = std::min(h, h1 + p.gradation * (x - x1).norm());
     return h;

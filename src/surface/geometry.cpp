@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "curvemesh/core/error.h"
 #include "surface/surface_internal.h"
 
 namespace curvemesh::surface_detail {
@@ -21,6 +22,10 @@ SizeParams resolve_size_params(const SurfaceOptions& o) {
   p.min_size = o.min_size > 0 ? std::min(o.min_size, o.size) : o.size / 20;
   p.gradation = o.gradation > 0 ? o.gradation : 0.35;
   p.segments_per_circle = o.segments_per_circle;
+  for (const SizePoint& point : o.size_points)
+    CURVEMESH_VERIFY(point.h > 0 && point.x.allFinite(), Stage::surface, ExitCode::usage,
+                     "surface: a size point needs a finite position and h > 0, got h = " << point.h);
+  p.points = o.size_points;
   return p;
 }
 
@@ -96,7 +101,7 @@ void FaceSize::finalize() {
 }
 
 double FaceSize::operator()(const Eigen::Vector2d& uv, const Eigen::Vector3d& x) const {
-  double h = std::min(p_.size, curvature_size(geom_.max_curvature(uv), p_));
+  double h = std::min({p_.size, curvature_size(geom_.max_curvature(uv), p_), p_.point_size(x)});
   for (const Source& s : sources_) {
     if (s.h >= h) break;  // sorted by h: no later source can lower h
     h = std::min(h, s.h + p_.gradation * (x - s.x).norm());

@@ -12,10 +12,12 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <unordered_set>
 #include <utility>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -30,6 +32,13 @@ struct SizeParams {
   double min_size = 0.05;
   double gradation = 0.35;
   int segments_per_circle = 8;
+  std::vector<SizePoint> points;  // SurfaceOptions::size_points
+  /// min over the size points of h + gradation * |x - point| (+inf without points).
+  double point_size(const Eigen::Vector3d& x) const {
+    double h = std::numeric_limits<double>::infinity();
+    for (const SizePoint& s : points) h = std::min(h, s.h + gradation * (x - s.x).norm());
+    return h;
+  }
 };
 
 SizeParams resolve_size_params(const SurfaceOptions& options);

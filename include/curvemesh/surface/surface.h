@@ -8,11 +8,19 @@
 // ids into a SurfaceMesh (core/mesh.h) whose vertices are exactly on their CAD entity.
 #pragma once
 
+#include <vector>
+
 #include "curvemesh/cad/cad.h"
 #include "curvemesh/core/log.h"
 #include "curvemesh/core/mesh.h"
 
 namespace curvemesh {
+
+/// A local size bound: near `x` the mesh size is at most h + gradation * |point - x|.
+struct SizePoint {
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();
+  double h = 0;
+};
 
 /// Sizing of the surface mesh. Lengths are in model units.
 struct SurfaceOptions {
@@ -27,6 +35,9 @@ struct SurfaceOptions {
   int segments_per_circle = 8;
   /// Growth of the size away from small features: h(x) <= h(y) + gradation * |x - y|.
   double gradation = 0.35;
+  /// Local refinement (h > 0 each; min_size does not apply to them). The pipeline adds one where
+  /// the curving had to hold a boundary edge back (a folded face corner).
+  std::vector<SizePoint> size_points;
   /// Isotropic remeshing of every face after the parametric start triangulation.
   bool remesh = true;
   /// Iterations of split / collapse / flip / relax.
