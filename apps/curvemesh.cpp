@@ -116,7 +116,8 @@ int run(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1.0));
   curving->add_option("--curvature-retries", options.curvature_retries,
                       "if curving does not converge, mesh the surface again with 1.5x the segments per circle and "
-                      "retry, at most N times (default 2; 0 = fail at once)")
+                      "retry; if it held edges back at folded corners that are not CAD cusps, mesh again refined "
+                      "there; at most N times in all (default 2; 0 = fail at once)")
       ->check(CLI::Range(0, 10));
   curving->add_flag("--allow-partial", options.curving.allow_partial,
                     "keep a mesh whose boundary did not fully reach the CAD (still certified)");

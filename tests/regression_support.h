@@ -22,7 +22,7 @@ inline constexpr double kOnCad = 1e-9;
 /// One file's outcome.
 struct RegressionRow {
   std::string file;
-  std::string verdict = "crash";  // certified | partial | off_cad | invalid | error:<exit code>
+  std::string verdict = "crash";  // certified | held_back | partial | off_cad | invalid | error:<exit code>
   std::string message;
   long tets = 0;
   int iterations = 0;
@@ -43,12 +43,13 @@ inline std::string lower_extension(const std::string& path) {
 /// or better; a file expected "certified" regresses on anything else.
 inline int verdict_rank(const std::string& verdict) {
   if (verdict == "certified") return 0;
-  if (verdict == "error:3") return 1;  // a clean rejection of bad input
-  if (verdict == "partial") return 2;  // certified but the boundary did not fully reach the CAD
-  if (verdict == "off_cad") return 3;  // certified, but boundary nodes are not on the CAD
-  if (verdict == "invalid") return 4;  // some element not certified valid
-  if (verdict.rfind("error:", 0) == 0) return 5;
-  return 6;
+  if (verdict == "error:3") return 1;    // a clean rejection of bad input
+  if (verdict == "held_back") return 2;  // certified; the only nodes off the CAD are held back at folded face corners
+  if (verdict == "partial") return 3;    // certified but the boundary did not fully reach the CAD
+  if (verdict == "off_cad") return 4;    // certified, but other boundary nodes are not on the CAD
+  if (verdict == "invalid") return 5;    // some element not certified valid
+  if (verdict.rfind("error:", 0) == 0) return 6;
+  return 7;
 }
 
 /// What tests/regression_expected.tsv records for a file: "<file>\t<verdict>[\t<options>]" lines,
@@ -107,11 +108,30 @@ inline RegressionRow regression_row(const std::string& file, const PipelineResul
   const bool valid = row.invalid == 0 && row.undecided == 0;
   const bool converged = result.curving && result.curving->report.converged;
   const bool on_cad = result.fidelity && result.fidelity->max_node_distance_rel < kOnCad;
-  row.verdict = !valid ? "invalid" : !converged ? "partial" : !on_cad ? "off_cad" : "certified";
+  // held_back: every node off the CAD is one the curving pulled back at a folded face corner.
+  bool only_held_back = false;
+  if (!on_cad && result.fidelity && result.curving) {
+    const std::vector<int>& held = result.curving->report.relaxed_nodes;
+    const Eigen::VectorXd& distance = result.fidelity->node_distance;
+    const double limit = kOnCad * result.cad.info.bbox_diagonal;
+    only_held_back = true;
+    for (Eigen::Index n = 0; n < distance.size() && only_held_back; ++n)
+      only_held_back = distance(n) < limit || std::binary_search(held.begin(), held.end(), static_cast<int>(n));
+  }
+  row.verdict = !valid ? "invalid" : !converged ? "partial" : on_cad ? "certified" : only_held_back ? "held_back" : "off_cad";
   std::ostringstream why;
-  if (!on_cad && result.fidelity)
-    why << "boundary nodes up to " << result.fidelity->max_node_distance_rel << " x diagonal off the CAD ("
-        << (result.curving ? result.curving->report.relaxed_edges : 0) << " edges held back at tangent CAD corners)";
+  if (!on_cad && result.fidelity) {
+    why << "boundary nodes up to " << result.fidelity->max_node_distance_rel << " x diagonal off the CAD";
+    if (result.curving) {
+      const CurvingReport& c = result.curving->report;
+      double widest = 0;  // of the CAD corner angles at the folded corners
+      for (const auto& [vertex, face] : c.relaxed_cad_corners)
+        widest = std::max(widest, face_corner_angle_deg(result.cad, face, vertex));
+      why << " (" << c.relaxed_edges << " edges held back at " << c.relaxed_corners << " folded face corners, "
+          << c.relaxed_cad_corners.size() << " (vertex, face) of them at CAD vertices, CAD corner angles <= " << widest
+          << " deg" << (only_held_back ? "; no other node is off the CAD)" : "; other nodes are off the CAD too)");
+    }
+  }
   if (result.attempts > 1)
     why << (why.tellp() > 0 ? "; " : "") << "surface meshed " << result.attempts << " times, kept "
         << result.segments_per_circle << " segments per circle";

@@ -156,7 +156,8 @@ TEST_F(CheckPlot, ReportHasTheMainCliQualityKeys) {
   std::vector<std::string> keys;
   for (const auto& [k, v] : j["quality"].items()) keys.push_back(k);
   EXPECT_EQ(keys, (std::vector<std::string>{"certified_invalid", "certified_valid", "histogram", "mean_scaled_jacobian",
-                                            "min_det_ratio", "min_scaled_jacobian", "undecided"}));
+                                            "min_det_ratio", "min_scaled_jacobian", "straight_nonpositive",
+                                            "undecided"}));
   EXPECT_EQ(j["quality"]["certified_invalid"], 1);
   EXPECT_EQ(j["quality"]["certified_valid"], 1);
   EXPECT_EQ(j["quality"]["histogram"].size(), 11u);

@@ -54,9 +54,9 @@ Prescription prescribe(const TetMesh& mesh, const ControlNet& net, const Points&
 // (P_ab - a) x (P_ac - a) . n0 >= floor * its straight value (n0: straight normal).
 // folds_only: only corners whose value at the full targets is <= 0 (the curved triangle itself
 // folds there) are considered; the others are left exact. Returns how many edge targets were
-// pulled back; `corners` gets the corner vertices where that happened.
+// pulled back; `corners` gets the (corner vertex, boundary triangle) pairs where that happened.
 int relax_face_corners(const ControlNet& net, const Points& straight, double floor, bool folds_only, Prescription* p,
-                       std::vector<int>* corners) {
+                       std::vector<std::pair<int, int>>* corners) {
   if (floor <= 0) return 0;
   std::vector<double> factor(net.num_nodes(), 1.0);
   // Corner k of a 6-node triangle and its two edge nodes, counter-clockwise.
@@ -90,7 +90,7 @@ int relax_face_corners(const ControlNet& net, const Points& straight, double flo
         }
         factor[e1] *= lo;
         factor[e2] *= lo;
-        corners->push_back(v);
+        corners->emplace_back(v, static_cast<int>(f));
       }
     }
   int relaxed = 0;
@@ -249,24 +249,35 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   // (below): most meshes converge with them exact.
   const Points exact_targets = p.target;
   const std::vector<int> target_nodes = p.moving;
-  std::vector<int> fold_corners, thin_corners;
-  auto count_corners = [&](std::vector<int> corners, int* at_cad_vertices) {
-    std::sort(corners.begin(), corners.end());
-    corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
-    *at_cad_vertices = 0;
-    for (int v : corners)
-      *at_cad_vertices += mesh.vertex_on.dim.size() == mesh.vertices.rows() && mesh.vertex_on.dim(v) == 0;
-    return static_cast<int>(corners.size());
+  std::vector<std::pair<int, int>> fold_corners, thin_corners;  // (mesh vertex, boundary triangle)
+  // Distinct corner vertices; *at_cad gets the (CAD vertex, CAD face) pairs of those on a CAD vertex.
+  auto count_corners = [&](const std::vector<std::pair<int, int>>& corners, std::vector<std::pair<int, int>>* at_cad,
+                           std::vector<int>* distinct = nullptr) {
+    std::vector<int> local;
+    std::vector<int>& vertices = distinct ? *distinct : local;
+    vertices.clear();
+    at_cad->clear();
+    const bool tagged = mesh.vertex_on.dim.size() == mesh.vertices.rows() &&
+                        mesh.boundary_face.size() == mesh.boundary_triangles.rows();
+    for (const auto& [v, f] : corners) {
+      vertices.push_back(v);
+      if (tagged && mesh.vertex_on.dim(v) == 0) at_cad->emplace_back(mesh.vertex_on.entity(v), mesh.boundary_face(f));
+    }
+    std::sort(vertices.begin(), vertices.end());
+    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+    std::sort(at_cad->begin(), at_cad->end());
+    at_cad->erase(std::unique(at_cad->begin(), at_cad->end()), at_cad->end());
+    return static_cast<int>(vertices.size());
   };
   report.relaxed_edges = relax_face_corners(net, x, options.face_corner_floor, true, &p, &fold_corners);
   if (report.relaxed_edges > 0) {
-    int at_cad_vertices = 0;
-    const int corners = count_corners(fold_corners, &at_cad_vertices);
+    std::vector<std::pair<int, int>> at_cad;
+    const int corners = count_corners(fold_corners, &at_cad);
     std::ostringstream os;
     os << "curving: " << report.relaxed_edges << " boundary edge(s) curved only partway: at full curvature their "
-       << "curved boundary triangles fold at " << corners << " corner(s) (" << at_cad_vertices
-       << " at CAD vertices, where CAD curves meet tangentially); pulled back to " << options.face_corner_floor
-       << " of the straight corner Jacobian";
+       << "curved boundary triangles fold at " << corners << " corner(s), " << at_cad.size()
+       << " (CAD vertex, face) corner(s) among them (typically two CAD curves meeting tangentially); pulled back to "
+       << options.face_corner_floor << " of the straight corner Jacobian";
     log.info(os.str());
   }
   std::vector<std::pair<int, Eigen::RowVector3d>> thin_corner_targets;  // node, pulled-back target
@@ -444,7 +455,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   }
   for (int node : target_nodes)
     if (p.target.row(node) != exact_targets.row(node)) report.relaxed_nodes.push_back(node);
-  report.relaxed_corners = count_corners(fold_corners, &report.relaxed_corners_at_cad_vertices);
+  report.relaxed_corners = count_corners(fold_corners, &report.relaxed_cad_corners, &report.relaxed_corner_vertices);
   report.boundary_gap_max = max_gap(x, p);
   report.boundary_gap_rel = report.diagonal > 0 ? report.boundary_gap_max / report.diagonal : 0;
   report.min_sub_volume_final = net.sub_tets.rows() ? min_volume(x, net.sub_tets, options.threads) : 0;

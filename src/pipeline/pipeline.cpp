@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <limits>
+#include <optional>
 #include <sstream>
 
 #include "curvemesh/core/error.h"
@@ -30,6 +32,35 @@ auto timed(double& seconds, Fn&& stage) {
   auto value = stage();
   seconds += watch.seconds();
   return value;
+}
+
+// Folded face corners (curving held their edges back) that a finer surface can remove: every one
+// but those at a CAD vertex where two of the face's curves meet at less than kCuspAngleDeg, which
+// fold at any size. Each gets a size point of half its shortest boundary edge.
+constexpr double kCuspAngleDeg = 5;
+
+std::vector<SizePoint> refinement_at_folded_corners(const TetMesh& volume, const CadModel& cad,
+                                                    const CurvingReport& curving) {
+  std::vector<double> shortest(volume.vertices.rows(), std::numeric_limits<double>::infinity());
+  const Tris& tris = volume.boundary_triangles;
+  for (Eigen::Index f = 0; f < tris.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = tris(f, k), b = tris(f, (k + 1) % 3);
+      const double length = (volume.vertices.row(a) - volume.vertices.row(b)).norm();
+      shortest[a] = std::min(shortest[a], length);
+      shortest[b] = std::min(shortest[b], length);
+    }
+  std::vector<SizePoint> points;
+  for (int v : curving.relaxed_corner_vertices) {
+    if (volume.vertex_on.dim.size() == volume.vertices.rows() && volume.vertex_on.dim(v) == 0) {
+      bool cusp = false;
+      for (const auto& [vertex, face] : curving.relaxed_cad_corners)
+        cusp = cusp || (vertex == volume.vertex_on.entity(v) && face_corner_angle_deg(cad, face, vertex) < kCuspAngleDeg);
+      if (cusp) continue;
+    }
+    if (std::isfinite(shortest[v])) points.push_back({volume.vertices.row(v).transpose(), 0.5 * shortest[v]});
+  }
+  return points;
 }
 
 }  // namespace
@@ -83,6 +114,15 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
   if (volume_options.max_volume <= 0)
     volume_options.max_volume = std::pow(result.size, 3) / (6 * std::sqrt(2.0));
   const auto solids_of_faces = all_face_solids(result.cad);
+  // The last converged attempt with held-back edges, kept while a locally refined one is tried.
+  struct Attempt {
+    SurfaceMesh surface;
+    SurfaceQuality surface_quality;
+    TetMesh volume;
+    CurvingResult curving;
+    int segments_per_circle = 0, attempts = 0;
+  };
+  std::optional<Attempt> kept;
   for (int attempt = 0;; ++attempt) {
     result.attempts = attempt + 1;
     result.segments_per_circle = surface_options.segments_per_circle;
@@ -98,7 +138,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     const bool can_retry = attempt < options.curvature_retries && surface_options.segments_per_circle > 0;
     CurvingOptions curving_options = options.curving;
     curving_options.threads = options.threads;
-    if (can_retry) {
+    if (can_retry || kept) {  // a failed attempt is retried, or falls back to the kept one
       curving_options.slow_window = 10;
       curving_options.allow_partial = true;
     }
@@ -107,6 +147,19 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
       return curve_mesh(result.volume, targets, curving_options, log);
     });
     const CurvingReport& c = result.curving->report;
+    if (kept && (!c.converged || c.relaxed_edges >= kept->curving.report.relaxed_edges)) {
+      log.info("curving: the locally refined attempt " +
+               (c.converged ? "holds back " + std::to_string(c.relaxed_edges) + " edge(s)" : "did not converge (" + c.stop_reason + ")") +
+               "; keeping attempt " + std::to_string(kept->attempts) + " (" +
+               std::to_string(kept->curving.report.relaxed_edges) + " held back)");
+      result.surface = std::move(kept->surface);
+      result.surface_quality = kept->surface_quality;
+      result.volume = std::move(kept->volume);
+      result.curving = std::move(kept->curving);
+      result.segments_per_circle = kept->segments_per_circle;
+      result.attempts = kept->attempts;
+      break;
+    }
     if (!c.converged && can_retry) {
       const int finer = static_cast<int>(std::ceil(1.5 * surface_options.segments_per_circle));
       log.info("curving: did not converge (" + c.stop_reason + ") with " +
@@ -117,6 +170,17 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     }
     log.info("curving: " + std::to_string(c.iterations) + " iteration(s), " + c.stop_reason +
              ", boundary gap " + fixed(c.boundary_gap_rel, 15) + " x diagonal [" + fixed(t.curving, 2) + " s]");
+    if (c.converged && attempt < options.curvature_retries) {
+      std::vector<SizePoint> points = refinement_at_folded_corners(result.volume, result.cad, c);
+      if (!points.empty()) {
+        log.info("curving: " + std::to_string(points.size()) + " folded face corner(s) not at a CAD cusp; meshing "
+                 "again, refined there");
+        kept = Attempt{result.surface, result.surface_quality, result.volume, *result.curving,
+                       result.segments_per_circle, result.attempts};
+        surface_options.size_points.insert(surface_options.size_points.end(), points.begin(), points.end());
+        continue;
+      }
+    }
     break;
   }
 

@@ -52,7 +52,7 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                          {"fully_prescribed_elements", c.fully_prescribed_elements},
                          {"relaxed_edges", c.relaxed_edges},
                          {"relaxed_corners", c.relaxed_corners},
-                         {"relaxed_corners_at_cad_vertices", c.relaxed_corners_at_cad_vertices},
+                         {"relaxed_cad_corners", c.relaxed_cad_corners},
                          {"band_elements", c.band_elements},
                          {"solve_seconds", c.solve_seconds},
                          {"theta_seconds", c.theta_seconds}};

@@ -16,6 +16,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "curvemesh/core/log.h"
@@ -100,7 +101,10 @@ struct CurvingReport {
   int relaxed_edges = 0;          // boundary targets pulled back (see face_corner_floor)
   std::vector<int> relaxed_nodes; // their output nodes (#V + edge), increasing
   int relaxed_corners = 0;        // face corners (mesh vertices) they were pulled back at
-  int relaxed_corners_at_cad_vertices = 0;  // of those, corners on a CAD vertex (mesh.vertex_on dim 0)
+  std::vector<int> relaxed_corner_vertices;  // those mesh vertices, increasing
+  /// Of those, the ones on a CAD vertex (mesh.vertex_on dim 0): (CAD vertex, CAD face of the
+  /// folded triangle), sorted.
+  std::vector<std::pair<int, int>> relaxed_cad_corners;
   int band_elements = 0;          // elements in the elasticity band (all when band_layers = 0)
   /// Elements whose 10 control points are all prescribed (every edge on a boundary triangle): the
   /// elasticity cannot move them (volume/volume.h's split_tets_with_boundary_faces removes them).

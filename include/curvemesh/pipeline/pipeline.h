@@ -38,6 +38,10 @@ struct PipelineOptions {
   /// finer curvature sizing makes the curved faces' tangent planes tilt less at their corners, so
   /// the flat tets along them have to deform less. Attempts that can still be retried stop as soon
   /// as the loop slows down (CurvingOptions::slow_window = 10). 0: fail at once.
+  /// The same budget serves a converged attempt that held boundary edges back at folded face
+  /// corners other than CAD cusps (two curves of a face meeting at < 5 deg): the surface is meshed
+  /// again with a size point of half the local edge length at each such corner. A refined attempt
+  /// that holds back no fewer edges, or does not converge, is dropped for the previous one.
   int curvature_retries = 2;
   CertifyOptions certify;
   FidelityOptions fidelity;

@@ -15,9 +15,9 @@ namespace curvemesh {
 ///   surface {triangles, min_angle_deg, pct_below_20deg, pct_below_10deg},
 ///   mesh {nodes, tetrahedra, order, size, volume},
 ///   curving {iterations, theta[], converged, stop_reason, boundary_gap_max, boundary_gap_rel, criterion,
-///            mode, relaxed_edges, relaxed_corners, relaxed_corners_at_cad_vertices, ...}           (order 2)
+///            mode, relaxed_edges, relaxed_corners, relaxed_cad_corners [[vertex, face]], ...}           (order 2)
 ///   quality {certified_valid, certified_invalid, undecided, min_scaled_jacobian,
-///            mean_scaled_jacobian, min_det_ratio, histogram{label: count}}                         (order 2)
+///            mean_scaled_jacobian, min_det_ratio, straight_nonpositive, histogram{label: count}}                         (order 2)
 ///   geometry {max_boundary_node_distance_rel, max_curved_face_deviation_rel,
 ///             max_straight_face_deviation_rel, mean_*}                                               (order 2)
 ///   timings_s {cad, surface, volume, curving, quality, write, total}.
