@@ -63,6 +63,21 @@ std::vector<SizePoint> refinement_at_folded_corners(const TetMesh& volume, const
   return points;
 }
 
+// Size points at the corners of the element that limited the last curving step: a quarter of its
+// shortest edge (measured on hammer_45f: the loop crawled at theta ~ 0.1 on a tet spanning two
+// ridge curves at a CAD vertex; refined there it converges).
+std::vector<SizePoint> refinement_at_limiting_element(const TetMesh& volume, int element) {
+  if (element < 0 || element >= volume.tets.rows()) return {};
+  double shortest = std::numeric_limits<double>::infinity();
+  for (int a = 0; a < 4; ++a)
+    for (int b = a + 1; b < 4; ++b)
+      shortest = std::min(shortest, (volume.vertices.row(volume.tets(element, a)) -
+                                     volume.vertices.row(volume.tets(element, b))).norm());
+  std::vector<SizePoint> points;
+  for (int k = 0; k < 4; ++k) points.push_back({volume.vertices.row(volume.tets(element, k)).transpose(), 0.25 * shortest});
+  return points;
+}
+
 }  // namespace
 
 double resolve_size(const PipelineOptions& options, const CadInfo& info) {
@@ -162,10 +177,12 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     }
     if (!c.converged && can_retry) {
       const int finer = static_cast<int>(std::ceil(1.5 * surface_options.segments_per_circle));
+      const std::vector<SizePoint> points = refinement_at_limiting_element(result.volume, c.limiting_element);
       log.info("curving: did not converge (" + c.stop_reason + ") with " +
                std::to_string(surface_options.segments_per_circle) + " segments per circle; meshing again with " +
-               std::to_string(finer));
+               std::to_string(finer) + (points.empty() ? "" : ", refined at the element that limited the step"));
       surface_options.segments_per_circle = finer;
+      surface_options.size_points.insert(surface_options.size_points.end(), points.begin(), points.end());
       continue;
     }
     log.info("curving: " + std::to_string(c.iterations) + " iteration(s), " + c.stop_reason +
