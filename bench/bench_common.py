@@ -13,6 +13,29 @@ import subprocess
 import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+CAD_EXTENSIONS = (".step", ".stp", ".iges", ".igs")
+
+
+def corpus_files(corpus, files=None):
+    """Paths of `files` (names in corpus, or paths), or of every STEP/IGES file in corpus but bad_*."""
+    if files:
+        return [f if os.path.isabs(f) else os.path.join(corpus, f) for f in files]
+    names = sorted(n for n in os.listdir(corpus) if n.lower().endswith(CAD_EXTENSIONS) and not n.startswith("bad_"))
+    return [os.path.join(corpus, n) for n in names]
+
+
+def curvemesh_file_options(path):
+    """Extra curvemesh options a corpus file needs, from tests/regression_expected.tsv's third column
+    (sew_tolerance_rel=R becomes --sew-tolerance R)."""
+    name = os.path.basename(path)
+    with open(os.path.join(REPO, "tests", "regression_expected.tsv")) as f:
+        for line in f:
+            fields = line.rstrip("\n").split("\t")
+            if line.startswith("#") or len(fields) < 3 or fields[0] != name:
+                continue
+            options = dict(kv.split("=", 1) for kv in fields[2].split())
+            return ["--sew-tolerance", options["sew_tolerance_rel"]] if "sew_tolerance_rel" in options else []
+    return []
 
 
 def default_binary(name):
@@ -50,6 +73,17 @@ def run_timed(cmd, timeout, cwd=None):
         os.remove(time_file)
     return {"rc": None if timed_out else proc.returncode, "timed_out": timed_out,
             "wall_s": wall, "max_rss_kb": rss, "output": output}
+
+
+def write_results(out, markdown_text, data):
+    """Writes markdown_text to `out` and data as JSON next to it (same name, .json); returns that path.
+    Called after every file, so that a long run keeps what it has."""
+    json_path = os.path.splitext(out)[0] + ".json"
+    with open(json_path, "w") as f:
+        json.dump(data, f, indent=1)
+    with open(out, "w") as f:
+        f.write(markdown_text)
+    return json_path
 
 
 def read_json(path):

@@ -21,17 +21,15 @@ Writes the markdown table to --out and the raw figures to the same name with .js
 every file; --resume keeps the rows already there and measures only the other files).
 """
 import argparse
-import json
 import os
 import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_common import (certify, default_binary, last_line, machine_info, machine_markdown,  # noqa: E402
-                          median, read_json, run_timed)
+from bench_common import (certify, corpus_files, curvemesh_file_options, default_binary,  # noqa: E402
+                          last_line, machine_info, machine_markdown, median, read_json, run_timed,
+                          write_results)
 
-# Per-file curvemesh options, as in tests/regression_expected.tsv.
-OURS_EXTRA = {"hammer_45f.iges": ["--sew-tolerance", "1e-4"]}
 GMSH_VARIANTS = [("plain", []), ("ho2", ["-setnumber", "Mesh.HighOrderOptimize", "2"]),
                  ("ho3", ["-setnumber", "Mesh.HighOrderOptimize", "3"])]
 GMSH_SEW = ["-setnumber", "Geometry.OCCSewFaces", "1", "-setnumber", "Geometry.OCCMakeSolids", "1"]
@@ -55,14 +53,6 @@ def parse_args():
     return p.parse_args()
 
 
-def corpus_files(args):
-    if args.files:
-        return [f if os.path.isabs(f) else os.path.join(args.corpus, f) for f in args.files]
-    names = sorted(n for n in os.listdir(args.corpus)
-                   if n.lower().endswith((".step", ".stp", ".iges", ".igs")) and not n.startswith("bad_"))
-    return [os.path.join(args.corpus, n) for n in names]
-
-
 def failure_message(run, output_lines_with=("error", "Error")):
     """'timeout', or the exit code and the first error line of the output."""
     if run["timed_out"]:
@@ -74,7 +64,7 @@ def failure_message(run, output_lines_with=("error", "Error")):
 
 def run_ours(args, path, work, report):
     out = os.path.join(work, "ours.msh")
-    cmd = [args.curvemesh, path, "-o", out, "--report", report, "-q"] + OURS_EXTRA.get(os.path.basename(path), [])
+    cmd = [args.curvemesh, path, "-o", out, "--report", report, "-q"] + curvemesh_file_options(path)
     return run_timed(cmd, args.timeout), out
 
 
@@ -160,7 +150,7 @@ def linear_count(args, path, work):
     """Tet count of a linear (--order 1) curvemesh run, to match Gmsh when curving failed; or None."""
     report = os.path.join(work, "ours-linear.json")
     cmd = [args.curvemesh, path, "-o", os.path.join(work, "ours-linear.msh"), "--report", report, "-q",
-           "--order", "1"] + OURS_EXTRA.get(os.path.basename(path), [])
+           "--order", "1"] + curvemesh_file_options(path)
     run = run_timed(cmd, args.timeout)
     data = read_json(report) if run["rc"] == 0 else None
     return data["mesh"]["tetrahedra"] if data else None
@@ -281,14 +271,11 @@ def main():
         info["resumed"] = "rows %s measured by an earlier run (same options unless noted)" % ", ".join(
             r["file"] for r in rows)
     done = {r["file"] for r in rows}
-    for path in corpus_files(args):
+    for path in corpus_files(args.corpus, args.files):
         if os.path.basename(path) in done:
             continue
         rows.append(bench_file(args, path))
-        with open(json_path, "w") as f:  # after every file, so a long run keeps what it has
-            json.dump({"machine": info, "rows": rows}, f, indent=1)
-        with open(args.out, "w") as f:
-            f.write(markdown(rows, info, args))
+        write_results(args.out, markdown(rows, info, args), {"machine": info, "rows": rows})
     print("wrote %s and %s" % (args.out, json_path))
 
 

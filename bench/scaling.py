@@ -16,13 +16,13 @@ a run that exceeds --timeout (or a failed size search) the larger targets are sk
 squares on log-log over the successful runs. Writes --out (markdown) and the same name .json.
 """
 import argparse
-import json
 import math
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_common import REPO, default_binary, last_line, machine_info, machine_markdown, read_json, run_timed  # noqa: E402
+from bench_common import (REPO, default_binary, last_line, machine_info, machine_markdown, read_json,  # noqa: E402
+                          run_timed, write_results)
 
 STAGES = ["cad", "surface", "volume", "curving", "quality", "write", "total"]
 
@@ -158,10 +158,8 @@ def main():
         ok = [r for r in rows if not r.get("error") and r.get("timings_s")]
         fits = {s: fit_exponent([(r["tets"], r["timings_s"][s]) for r in ok if r["timings_s"].get(s, 0) > 0])
                 for s in ("total", "surface", "volume", "curving")}
-        with open(json_path, "w") as f:
-            json.dump({"machine": info, "input": args.input, "rows": rows, "fits": fits}, f, indent=1)
-        with open(args.out, "w") as f:
-            f.write(markdown(rows, fits, info, args))
+        write_results(args.out, markdown(rows, fits, info, args),
+                      {"machine": info, "input": args.input, "rows": rows, "fits": fits})
         if row.get("timed_out") or found["tets"] is None:
             print("  stopping: larger targets skipped", flush=True)
             break
