@@ -138,6 +138,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     int segments_per_circle = 0, attempts = 0;
   };
   std::optional<Attempt> kept;
+  std::vector<SizePoint> fold_points = surface_options.size_points;  // the caller's and those at folds
   for (int attempt = 0;; ++attempt) {
     result.attempts = attempt + 1;
     result.segments_per_circle = surface_options.segments_per_circle;
@@ -177,11 +178,16 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     }
     if (!c.converged && can_retry) {
       const int finer = static_cast<int>(std::ceil(1.5 * surface_options.segments_per_circle));
-      const std::vector<SizePoint> points = refinement_at_limiting_element(result.volume, c.limiting_element);
+      // Only the first retry refines at the limiting element; a second one tries the finer
+      // curvature sizing alone (measured: block_533f converges at 18 segments per circle, but not
+      // with the size points of both earlier attempts).
+      const std::vector<SizePoint> points =
+          attempt == 0 ? refinement_at_limiting_element(result.volume, c.limiting_element) : std::vector<SizePoint>{};
       log.info("curving: did not converge (" + c.stop_reason + ") with " +
                std::to_string(surface_options.segments_per_circle) + " segments per circle; meshing again with " +
                std::to_string(finer) + (points.empty() ? "" : ", refined at the element that limited the step"));
       surface_options.segments_per_circle = finer;
+      surface_options.size_points = fold_points;
       surface_options.size_points.insert(surface_options.size_points.end(), points.begin(), points.end());
       continue;
     }
@@ -194,6 +200,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
                  "again, refined there");
         kept = Attempt{result.surface, result.surface_quality, result.volume, *result.curving,
                        result.segments_per_circle, result.attempts};
+        fold_points.insert(fold_points.end(), points.begin(), points.end());
         surface_options.size_points.insert(surface_options.size_points.end(), points.begin(), points.end());
         continue;
       }

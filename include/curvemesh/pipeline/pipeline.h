@@ -34,8 +34,9 @@ struct PipelineOptions {
   VolumeOptions volume;                // max_volume is filled from `size` when 0
   CurvingOptions curving;
   /// When curving does not converge (order 2), the surface is meshed again with 1.5 times the
-  /// segments per circle and refined at the corners of the element that limited the last step (a
-  /// quarter of its shortest edge), then the volume, and curving is retried, at most this many times. A
+  /// segments per circle and, at the first retry, refined at the corners of the element that limited
+  /// the last step (a quarter of its shortest edge), then the volume, and curving is retried, at
+  /// most this many times. A
   /// finer curvature sizing makes the curved faces' tangent planes tilt less at their corners, so
   /// the flat tets along them have to deform less. Attempts that can still be retried stop as soon
   /// as the loop slows down (CurvingOptions::slow_window = 10). 0: fail at once.

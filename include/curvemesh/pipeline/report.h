@@ -20,7 +20,8 @@ namespace curvemesh {
 ///            mean_scaled_jacobian, min_det_ratio, straight_nonpositive, histogram{label: count}}                         (order 2)
 ///   geometry {max_boundary_node_distance_rel, max_curved_face_deviation_rel,
 ///             max_straight_face_deviation_rel, mean_*}                                               (order 2)
-///   timings_s {cad, surface, volume, curving, quality, write, total}.
+///   timings_s {cad, surface, volume, curving, quality, write, total}: wall seconds; surface, volume
+///            and curving add up every attempt (surface.attempts > 1 after retries).
 nlohmann::json report_json(const PipelineResult& result, const std::string& output);
 
 /// The report of a job that failed with `error` before it had a mesh to report:
