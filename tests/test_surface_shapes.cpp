@@ -165,3 +165,25 @@ TEST(SurfaceShapes, SizePointsRefineLocally) {
   o.size_points.back().h = 0;
   EXPECT_THROW(mesh_surface(m, o, silent_log()), Error);
 }
+
+TEST(SurfaceShapes, SelfIntersectionsAreFound) {
+  const CadModel m = model_of(BRepPrimAPI_MakeBox(2.0, 2.0, 2.0).Shape());
+  SurfaceOptions o;
+  o.size = 0.5;
+  SurfaceMesh s = mesh_surface(m, o, silent_log());
+  EXPECT_TRUE(self_intersecting_triangles(s, m).empty());
+  // Push a vertex in the middle of the top face through the bottom one.
+  int top = -1;
+  for (Eigen::Index v = 0; v < s.vertices.rows(); ++v)
+    if (s.vertex_on.dim(v) == 2 && std::abs(s.vertices(v, 2) - 2.0) < 1e-12 && std::abs(s.vertices(v, 0) - 1.0) < 0.4 &&
+        std::abs(s.vertices(v, 1) - 1.0) < 0.4)
+      top = static_cast<int>(v);
+  ASSERT_GE(top, 0);
+  s.vertices(top, 2) = -1.0;
+  const std::vector<int> bad = self_intersecting_triangles(s, m);
+  EXPECT_FALSE(bad.empty());
+  int around = 0;  // the triangles at the moved vertex are among them
+  for (int t : bad)
+    for (int k = 0; k < 3; ++k) around += s.triangles(t, k) == top;
+  EXPECT_GT(around, 0);
+}

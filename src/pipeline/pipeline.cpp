@@ -78,6 +78,36 @@ std::vector<SizePoint> refinement_at_limiting_element(const TetMesh& volume, int
   return points;
 }
 
+// mesh_surface, then, while some triangles intersect others (TetGen would fail on them) and at
+// most kSelfIntersectionFixes times, again with size points of 0.3 x their longest edge at their
+// corners. The points are added to `options` and `kept_points` (later attempts keep them).
+constexpr int kSelfIntersectionFixes = 3;
+
+SurfaceMesh mesh_surface_without_self_intersections(const CadModel& cad, SurfaceOptions& options,
+                                                    std::vector<SizePoint>& kept_points, const Log& log) {
+  for (int fix = 0;; ++fix) {
+    SurfaceMesh surface = mesh_surface(cad, options, log);
+    const std::vector<int> bad = self_intersecting_triangles(surface, cad);
+    if (bad.empty() || fix == kSelfIntersectionFixes) {
+      if (!bad.empty())
+        log.info("surface: " + std::to_string(bad.size()) + " triangles still intersect others after " +
+                 std::to_string(fix) + " local refinements");
+      return surface;
+    }
+    std::vector<SizePoint> points;
+    for (int t : bad) {
+      double longest = 0;
+      for (int k = 0; k < 3; ++k)
+        longest = std::max(longest, (surface.vertices.row(surface.triangles(t, k)) -
+                                     surface.vertices.row(surface.triangles(t, (k + 1) % 3))).norm());
+      for (int k = 0; k < 3; ++k) points.push_back({surface.vertices.row(surface.triangles(t, k)).transpose(), 0.3 * longest});
+    }
+    log.info("surface: " + std::to_string(bad.size()) + " triangles intersect others; meshing again refined there");
+    options.size_points.insert(options.size_points.end(), points.begin(), points.end());
+    kept_points.insert(kept_points.end(), points.begin(), points.end());
+  }
+}
+
 }  // namespace
 
 double resolve_size(const PipelineOptions& options, const CadInfo& info) {
@@ -138,11 +168,12 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     int segments_per_circle = 0, attempts = 0;
   };
   std::optional<Attempt> kept;
-  std::vector<SizePoint> fold_points = surface_options.size_points;  // the caller's and those at folds
+  std::vector<SizePoint> fold_points = surface_options.size_points;  // the caller's, at folds, at self-intersections
   for (int attempt = 0;; ++attempt) {
     result.attempts = attempt + 1;
     result.segments_per_circle = surface_options.segments_per_circle;
-    result.surface = timed(t.surface, [&] { return mesh_surface(result.cad, surface_options, log); });
+    result.surface = timed(t.surface, [&] { return mesh_surface_without_self_intersections(result.cad, surface_options,
+                                                                                         fold_points, log); });
     result.surface_quality = surface_quality(result.surface, nullptr);
     log.info("surface: " + std::to_string(result.surface.triangles.rows()) + " triangles, min angle " +
              fixed(result.surface_quality.min_angle_deg, 1) + " deg, " +

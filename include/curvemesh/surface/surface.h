@@ -70,4 +70,10 @@ struct SurfaceQuality {
 /// (vertex_on) to compute max_vertex_distance.
 SurfaceQuality surface_quality(const SurfaceMesh& mesh, const CadModel* model);
 
+/// Triangles of `mesh` that intersect another triangle of the same solid's boundary (other than
+/// at their shared vertices and edges; CGAL's self_intersections on each solid's closed shell),
+/// increasing. TetGen cannot mesh such a surface (seen: periodic_bspline.step at >= 0.08 x its
+/// diagonal).
+std::vector<int> self_intersecting_triangles(const SurfaceMesh& mesh, const CadModel& model);
+
 }  // namespace curvemesh
