@@ -86,6 +86,17 @@ def write_results(out, markdown_text, data):
     return json_path
 
 
+def resumed_rows(out, info, redo=()):
+    """The rows of the .json next to `out` (an earlier run), noting in info["resumed"] those whose
+    file is not in `redo` (the ones measured again now)."""
+    rows = (read_json(os.path.splitext(out)[0] + ".json") or {}).get("rows", [])
+    kept = [r["file"] for r in rows if r["file"] not in redo]
+    if kept:
+        info["resumed"] = "rows %s measured by an earlier run (%s; same options unless noted)" % (
+            ", ".join(kept), (read_json(os.path.splitext(out)[0] + ".json") or {}).get("machine", {}).get("commit", "?"))
+    return rows
+
+
 def read_json(path):
     """The parsed JSON file, or None when it is missing or unreadable."""
     try:

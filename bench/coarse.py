@@ -24,7 +24,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_common import (REPO, corpus_files, curvemesh_file_options, default_binary, last_line,  # noqa: E402
-                          machine_info, machine_markdown, read_json, run_timed, write_results)
+                          machine_info, machine_markdown, read_json, resumed_rows, run_timed, write_results)
 
 
 def parse_args():
@@ -38,6 +38,8 @@ def parse_args():
     p.add_argument("--curvemesh", default=default_binary("curvemesh"))
     p.add_argument("--commit", help="git commit the binary was built from (default: the repository HEAD)")
     p.add_argument("--work", default="/tmp/curvemesh-bench-coarse", help="scratch folder for meshes")
+    p.add_argument("--resume", action="store_true",
+                   help="keep the rows of the .json next to --out; run only the files not in it, and --files again")
     return p.parse_args()
 
 
@@ -137,12 +139,21 @@ def main():
     else:
         paths = (corpus_files(args.corpus) if os.path.isdir(args.corpus) else []) + corpus_files(args.samples)
     rows = []
+    if args.resume:  # the earlier rows; files named by --files are measured again in place
+        redo = {os.path.basename(p) for p in (args.files or [])}
+        rows = resumed_rows(args.out, info, redo)
+        done = {r["file"] for r in rows} - redo
+        paths = [p for p in paths if os.path.basename(p) not in done]
     json_path = None
     for path in paths:
         row = bench_file(args, path)
         print("%s: %g x diag, naive invalid %s, elastic %s in %.1f s" % (
             row["file"], row["fraction"], row["naive_invalid"], verdict(row), row["wall_s"]), flush=True)
-        rows.append(row)
+        at = [i for i, r in enumerate(rows) if r["file"] == row["file"]]
+        if at:
+            rows[at[0]] = row
+        else:
+            rows.append(row)
         json_path = write_results(args.out, markdown(rows, info, args), {"machine": info, "rows": rows})
     print("wrote %s and %s" % (args.out, json_path))
 

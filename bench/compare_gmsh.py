@@ -27,8 +27,8 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_common import (certify, corpus_files, curvemesh_file_options, default_binary,  # noqa: E402
-                          last_line, machine_info, machine_markdown, median, read_json, run_timed,
-                          write_results)
+                          last_line, machine_info, machine_markdown, median, read_json, resumed_rows,
+                          run_timed, write_results)
 
 GMSH_VARIANTS = [("plain", []), ("ho2", ["-setnumber", "Mesh.HighOrderOptimize", "2"]),
                  ("ho3", ["-setnumber", "Mesh.HighOrderOptimize", "3"])]
@@ -266,10 +266,7 @@ def main():
     os.makedirs(args.work, exist_ok=True)
     info = machine_info(args.curvemesh, args.commit)
     json_path = os.path.splitext(args.out)[0] + ".json"
-    rows = (read_json(json_path) or {}).get("rows", []) if args.resume else []
-    if rows:
-        info["resumed"] = "rows %s measured by an earlier run (same options unless noted)" % ", ".join(
-            r["file"] for r in rows)
+    rows = resumed_rows(args.out, info) if args.resume else []
     done = {r["file"] for r in rows}
     for path in corpus_files(args.corpus, args.files):
         if os.path.basename(path) in done:
