@@ -39,8 +39,9 @@ def curvemesh_file_options(path):
 
 
 def default_binary(name):
-    """build-bench/bin/NAME, else build/bin/NAME, relative to the repository."""
-    for build in ("build-bench", "build"):
+    """build/bin/NAME (the README's build), else build-bench/bin/NAME, relative to the repository.
+    A stale build-bench must not win over the current build."""
+    for build in ("build", "build-bench"):
         path = os.path.join(REPO, build, "bin", name)
         if os.access(path, os.X_OK):
             return path
