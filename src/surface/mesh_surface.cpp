@@ -63,11 +63,7 @@ void mesh_one_face(const CadModel& model, int f, const sd::SizeParams& p, const 
 // 2-manifold with consistent orientation: each directed edge exactly once, never its twin twice.
 void check_closed(const SurfaceMesh& s, const OcctModel& m) {
   const int ns = m.solids.Extent();
-  std::vector<std::vector<int>> solid_tris(ns + 1);
-  for (int t = 0; t < s.triangles.rows(); ++t) {
-    const auto& fs = m.face_solids[s.triangle_face(t) - 1];
-    for (size_t k = 0; k < fs.size(); ++k) solid_tris[fs[k]].push_back(k == 0 ? t + 1 : -(t + 1));
-  }
+  const std::vector<std::vector<int>> solid_tris = sd::solid_shells(s, m);
   for (int solid = 1; solid <= ns; ++solid) {
     std::unordered_map<std::uint64_t, int> directed;  // (a,b) ordered key -> count
     directed.reserve(solid_tris[solid].size() * 4);
@@ -103,6 +99,15 @@ void check_closed(const SurfaceMesh& s, const OcctModel& m) {
 }
 
 }  // namespace
+
+std::vector<std::vector<int>> sd::solid_shells(const SurfaceMesh& s, const OcctModel& m) {
+  std::vector<std::vector<int>> shells(m.solids.Extent() + 1);
+  for (int t = 0; t < s.triangles.rows(); ++t) {
+    const auto& fs = m.face_solids[s.triangle_face(t) - 1];
+    for (size_t k = 0; k < fs.size(); ++k) shells[fs[k]].push_back(k == 0 ? t + 1 : -(t + 1));
+  }
+  return shells;
+}
 
 SurfaceMesh mesh_surface(const CadModel& model, const SurfaceOptions& options, const Log& log) {
   CURVEMESH_VERIFY(options.size > 0, Stage::surface, ExitCode::usage, "surface size must be > 0, got " << options.size);

@@ -5,36 +5,30 @@
 #include <CGAL/Surface_mesh.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <iterator>
 #include <unordered_map>
 #include <utility>
 #include <vector>
 
+#include "curvemesh/core/error.h"
 #include "curvemesh/surface/surface.h"
+#include "surface/surface_internal.h"
 
 namespace curvemesh {
 
 std::vector<int> self_intersecting_triangles(const SurfaceMesh& mesh, const CadModel& model) {
   using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
   using Shell = CGAL::Surface_mesh<Kernel::Point_3>;
-  // Per solid: its triangles, flipped (stored as -1 - t) where the face bounds it as its second solid.
-  std::vector<std::vector<int>> solid_triangles(model.info.solids + 1);
-  std::vector<std::vector<int>> solids_of_face(model.info.faces + 1);
-  for (int f = 1; f <= model.info.faces; ++f) solids_of_face[f] = face_solids(model, f);
-  for (Eigen::Index t = 0; t < mesh.triangles.rows(); ++t) {
-    const std::vector<int>& solids = solids_of_face[mesh.triangle_face(t)];
-    for (size_t k = 0; k < solids.size(); ++k)
-      if (solids[k] >= 1 && solids[k] <= model.info.solids)
-        solid_triangles[solids[k]].push_back(k == 0 ? static_cast<int>(t) : -1 - static_cast<int>(t));
-  }
+  CURVEMESH_VERIFY(model.occt, Stage::surface, ExitCode::meshing, "the CAD model is empty");
   std::vector<int> bad;
-  for (const std::vector<int>& triangles : solid_triangles) {
+  for (const std::vector<int>& triangles : surface_detail::solid_shells(mesh, *model.occt)) {
     if (triangles.empty()) continue;
     Shell shell;
     std::unordered_map<int, Shell::Vertex_index> vertex;
     std::vector<int> triangle_of;  // shell face index -> mesh triangle
     for (int entry : triangles) {
-      const int t = entry >= 0 ? entry : -1 - entry;
+      const int t = std::abs(entry) - 1;
       Shell::Vertex_index v[3];
       for (int k = 0; k < 3; ++k) {
         const int id = mesh.triangles(t, k);

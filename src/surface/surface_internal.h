@@ -26,6 +26,10 @@
 
 namespace curvemesh::surface_detail {
 
+/// Each solid's boundary triangles (index = solid id, 0 unused): t + 1 for triangle t oriented out
+/// of the solid, -(t + 1) where the solid is the second of its face's solids (an interface, flipped).
+std::vector<std::vector<int>> solid_shells(const SurfaceMesh& s, const OcctModel& m);
+
 /// Resolved sizing parameters (all > 0, model units).
 struct SizeParams {
   double size = 1;
