@@ -78,14 +78,17 @@ std::vector<SizePoint> refinement_at_limiting_element(const TetMesh& volume, int
   return points;
 }
 
-// mesh_surface, then, while some triangles intersect others (TetGen would fail on them) and at
-// most kSelfIntersectionFixes times, again with size points of 0.3 x their longest edge at their
-// corners. The points are added to `options` and `kept_points` (later attempts keep them).
+// mesh_surface with size points `kept` + `extra`, then, while some triangles intersect others
+// (TetGen would fail on them) and at most kSelfIntersectionFixes times, again with size points of
+// 0.3 x their longest edge at their corners, added to `kept` (later attempts keep them).
 constexpr int kSelfIntersectionFixes = 3;
 
-SurfaceMesh mesh_surface_without_self_intersections(const CadModel& cad, SurfaceOptions& options,
-                                                    std::vector<SizePoint>& kept_points, const Log& log) {
+SurfaceMesh mesh_surface_without_self_intersections(const CadModel& cad, SurfaceOptions options,
+                                                    std::vector<SizePoint>& kept, const std::vector<SizePoint>& extra,
+                                                    const Log& log) {
   for (int fix = 0;; ++fix) {
+    options.size_points = kept;
+    options.size_points.insert(options.size_points.end(), extra.begin(), extra.end());
     SurfaceMesh surface = mesh_surface(cad, options, log);
     const std::vector<int> bad = self_intersecting_triangles(surface, cad);
     if (bad.empty() || fix == kSelfIntersectionFixes) {
@@ -94,17 +97,14 @@ SurfaceMesh mesh_surface_without_self_intersections(const CadModel& cad, Surface
                  std::to_string(fix) + " local refinements");
       return surface;
     }
-    std::vector<SizePoint> points;
     for (int t : bad) {
       double longest = 0;
       for (int k = 0; k < 3; ++k)
         longest = std::max(longest, (surface.vertices.row(surface.triangles(t, k)) -
                                      surface.vertices.row(surface.triangles(t, (k + 1) % 3))).norm());
-      for (int k = 0; k < 3; ++k) points.push_back({surface.vertices.row(surface.triangles(t, k)).transpose(), 0.3 * longest});
+      for (int k = 0; k < 3; ++k) kept.push_back({surface.vertices.row(surface.triangles(t, k)).transpose(), 0.3 * longest});
     }
     log.info("surface: " + std::to_string(bad.size()) + " triangles intersect others; meshing again refined there");
-    options.size_points.insert(options.size_points.end(), points.begin(), points.end());
-    kept_points.insert(kept_points.end(), points.begin(), points.end());
   }
 }
 
@@ -168,12 +168,15 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     int segments_per_circle = 0, attempts = 0;
   };
   std::optional<Attempt> kept;
-  std::vector<SizePoint> fold_points = surface_options.size_points;  // the caller's, at folds, at self-intersections
+  // Size points: the caller's, at folded corners and at self-intersections, kept by every later
+  // attempt; and those at the element that limited the step, for the next attempt only.
+  std::vector<SizePoint> kept_points = surface_options.size_points, retry_points;
   for (int attempt = 0;; ++attempt) {
     result.attempts = attempt + 1;
     result.segments_per_circle = surface_options.segments_per_circle;
-    result.surface = timed(t.surface, [&] { return mesh_surface_without_self_intersections(result.cad, surface_options,
-                                                                                         fold_points, log); });
+    result.surface = timed(t.surface, [&] {
+      return mesh_surface_without_self_intersections(result.cad, surface_options, kept_points, retry_points, log);
+    });
     result.surface_quality = surface_quality(result.surface, nullptr);
     log.info("surface: " + std::to_string(result.surface.triangles.rows()) + " triangles, min angle " +
              fixed(result.surface_quality.min_angle_deg, 1) + " deg, " +
@@ -212,27 +215,24 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
       // Only the first retry refines at the limiting element; a second one tries the finer
       // curvature sizing alone (measured: block_533f converges at 18 segments per circle, but not
       // with the size points of both earlier attempts).
-      const std::vector<SizePoint> points =
+      retry_points =
           attempt == 0 ? refinement_at_limiting_element(result.volume, c.limiting_element) : std::vector<SizePoint>{};
       log.info("curving: did not converge (" + c.stop_reason + ") with " +
                std::to_string(surface_options.segments_per_circle) + " segments per circle; meshing again with " +
-               std::to_string(finer) + (points.empty() ? "" : ", refined at the element that limited the step"));
+               std::to_string(finer) + (retry_points.empty() ? "" : ", refined at the element that limited the step"));
       surface_options.segments_per_circle = finer;
-      surface_options.size_points = fold_points;
-      surface_options.size_points.insert(surface_options.size_points.end(), points.begin(), points.end());
       continue;
     }
     log.info("curving: " + std::to_string(c.iterations) + " iteration(s), " + c.stop_reason +
              ", boundary gap " + fixed(c.boundary_gap_rel, 15) + " x diagonal [" + fixed(t.curving, 2) + " s]");
     if (c.converged && attempt < options.curvature_retries) {
-      std::vector<SizePoint> points = refinement_at_folded_corners(result.volume, result.cad, c);
+      const std::vector<SizePoint> points = refinement_at_folded_corners(result.volume, result.cad, c);
       if (!points.empty()) {
         log.info("curving: " + std::to_string(points.size()) + " folded face corner(s) not at a CAD cusp; meshing "
                  "again, refined there");
         kept = Attempt{result.surface, result.surface_quality, result.volume, *result.curving,
                        result.segments_per_circle, result.attempts};
-        fold_points.insert(fold_points.end(), points.begin(), points.end());
-        surface_options.size_points.insert(surface_options.size_points.end(), points.begin(), points.end());
+        kept_points.insert(kept_points.end(), points.begin(), points.end());
         continue;
       }
     }
