@@ -127,7 +127,7 @@ inline RegressionRow regression_row(const std::string& file, const PipelineResul
       double widest = 0;  // of the CAD corner angles at the folded corners
       for (const auto& [vertex, face] : c.relaxed_cad_corners)
         widest = std::max(widest, face_corner_angle_deg(result.cad, face, vertex));
-      why << " (" << c.relaxed_edges << " edges held back at " << c.relaxed_corners << " folded face corners; "
+      why << " (" << c.relaxed_edges << " edges held back at " << c.relaxed_corner_vertices.size() << " folded face corners; "
           << c.relaxed_cad_corners.size() << " (CAD vertex, face) corners among them";
       if (!c.relaxed_cad_corners.empty()) why << ", CAD corner angles <= " << widest << " deg";
       why << (only_held_back ? "; no other node is off the CAD)" : "; other nodes are off the CAD too)");

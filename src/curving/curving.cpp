@@ -102,6 +102,24 @@ int relax_face_corners(const ControlNet& net, const Points& straight, double flo
   return relaxed;
 }
 
+// The distinct mesh vertices of `corners` ((mesh vertex, boundary triangle) pairs), increasing, and
+// the (CAD vertex, CAD face) pairs of those on a CAD vertex (mesh.vertex_on dim 0), sorted.
+void summarize_corners(const TetMesh& mesh, const std::vector<std::pair<int, int>>& corners, std::vector<int>* vertices,
+                       std::vector<std::pair<int, int>>* at_cad) {
+  vertices->clear();
+  at_cad->clear();
+  const bool tagged = mesh.vertex_on.dim.size() == mesh.vertices.rows() &&
+                      mesh.boundary_face.size() == mesh.boundary_triangles.rows();
+  for (const auto& [v, f] : corners) {
+    vertices->push_back(v);
+    if (tagged && mesh.vertex_on.dim(v) == 0) at_cad->emplace_back(mesh.vertex_on.entity(v), mesh.boundary_face(f));
+  }
+  std::sort(vertices->begin(), vertices->end());
+  vertices->erase(std::unique(vertices->begin(), vertices->end()), vertices->end());
+  std::sort(at_cad->begin(), at_cad->end());
+  at_cad->erase(std::unique(at_cad->begin(), at_cad->end()), at_cad->end());
+}
+
 // Smallest volume of `tets` (+inf when empty), without a per-tet array (a min does not depend on
 // the order, so neither on the thread count).
 double min_volume(const Points& x, const Tets& tets, int threads) {
@@ -250,32 +268,14 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   const Points exact_targets = p.target;
   const std::vector<int> target_nodes = p.moving;
   std::vector<std::pair<int, int>> fold_corners, thin_corners;  // (mesh vertex, boundary triangle)
-  // Distinct corner vertices; *at_cad gets the (CAD vertex, CAD face) pairs of those on a CAD vertex.
-  auto count_corners = [&](const std::vector<std::pair<int, int>>& corners, std::vector<std::pair<int, int>>* at_cad,
-                           std::vector<int>* distinct = nullptr) {
-    std::vector<int> local;
-    std::vector<int>& vertices = distinct ? *distinct : local;
-    vertices.clear();
-    at_cad->clear();
-    const bool tagged = mesh.vertex_on.dim.size() == mesh.vertices.rows() &&
-                        mesh.boundary_face.size() == mesh.boundary_triangles.rows();
-    for (const auto& [v, f] : corners) {
-      vertices.push_back(v);
-      if (tagged && mesh.vertex_on.dim(v) == 0) at_cad->emplace_back(mesh.vertex_on.entity(v), mesh.boundary_face(f));
-    }
-    std::sort(vertices.begin(), vertices.end());
-    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
-    std::sort(at_cad->begin(), at_cad->end());
-    at_cad->erase(std::unique(at_cad->begin(), at_cad->end()), at_cad->end());
-    return static_cast<int>(vertices.size());
-  };
   report.relaxed_edges = relax_face_corners(net, x, options.face_corner_floor, true, &p, &fold_corners);
   if (report.relaxed_edges > 0) {
+    std::vector<int> corners;
     std::vector<std::pair<int, int>> at_cad;
-    const int corners = count_corners(fold_corners, &at_cad);
+    summarize_corners(mesh, fold_corners, &corners, &at_cad);
     std::ostringstream os;
     os << "curving: " << report.relaxed_edges << " boundary edge(s) curved only partway: at full curvature their "
-       << "curved boundary triangles fold at " << corners << " corner(s), " << at_cad.size()
+       << "curved boundary triangles fold at " << corners.size() << " corner(s), " << at_cad.size()
        << " (CAD vertex, face) corner(s) among them (typically two CAD curves meeting tangentially); pulled back to "
        << options.face_corner_floor << " of the straight corner Jacobian";
     log.info(os.str());
@@ -455,7 +455,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   }
   for (int node : target_nodes)
     if (p.target.row(node) != exact_targets.row(node)) report.relaxed_nodes.push_back(node);
-  report.relaxed_corners = count_corners(fold_corners, &report.relaxed_cad_corners, &report.relaxed_corner_vertices);
+  summarize_corners(mesh, fold_corners, &report.relaxed_corner_vertices, &report.relaxed_cad_corners);
   report.boundary_gap_max = max_gap(x, p);
   report.boundary_gap_rel = report.diagonal > 0 ? report.boundary_gap_max / report.diagonal : 0;
   report.min_sub_volume_final = net.sub_tets.rows() ? min_volume(x, net.sub_tets, options.threads) : 0;

@@ -100,8 +100,7 @@ struct CurvingReport {
   int sub_tets = 0;
   int relaxed_edges = 0;          // boundary targets pulled back (see face_corner_floor)
   std::vector<int> relaxed_nodes; // their output nodes (#V + edge), increasing
-  int relaxed_corners = 0;        // face corners (mesh vertices) they were pulled back at
-  std::vector<int> relaxed_corner_vertices;  // those mesh vertices, increasing
+  std::vector<int> relaxed_corner_vertices;  // face corners (mesh vertices) they were pulled back at, increasing
   /// Of those, the ones on a CAD vertex (mesh.vertex_on dim 0): (CAD vertex, CAD face of the
   /// folded triangle), sorted.
   std::vector<std::pair<int, int>> relaxed_cad_corners;
