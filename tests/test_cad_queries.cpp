@@ -111,6 +111,26 @@ TEST(CadModel, SphericalVoidNormalsPointIntoTheVoid) {
   EXPECT_GT(spherical, 0);
 }
 
+// uv_on_face: on the top face of a box with a cylindrical hole, a point of the material is on the
+// face; the hole's centre and a point beyond the box, both on the face's plane, are not.
+TEST(CadModel, UvOnTrimmedFace) {
+  const TopoDS_Shape s = BRepAlgoAPI_Cut(cadtest::box(-1, -1, 0, 2, 2, 1), cadtest::cylinder(0.5, 1)).Shape();
+  const CadModel m = model_of(s);
+  int top = 0;
+  for (int f = 1; f <= m.info.faces && !top; ++f)
+    if (project_to_face(m, f, Vector3d(0.8, 0, 1)).distance < 1e-12) top = f;
+  ASSERT_GT(top, 0);
+  const Vector2d in = project_to_face(m, top, Vector3d(0.8, 0, 1)).uv;
+  const Vector2d rim = project_to_face(m, top, Vector3d(0.5, 0, 1)).uv;
+  const Vector2d centre = rim + (rim - in) * (0.5 / 0.3), beyond = in + (in - rim) * (0.5 / 0.3);  // the plane is affine in uv
+  ASSERT_LT((face_point(m, top, centre) - Vector3d(0, 0, 1)).norm(), 1e-9);
+  ASSERT_LT((face_point(m, top, beyond) - Vector3d(1.3, 0, 1)).norm(), 1e-9);
+  EXPECT_TRUE(uv_on_face(m, top, in));
+  EXPECT_TRUE(uv_on_face(m, top, rim));
+  EXPECT_FALSE(uv_on_face(m, top, centre));
+  EXPECT_FALSE(uv_on_face(m, top, beyond));
+}
+
 // Points on every face of a primitive project back onto themselves, with and without a guess;
 // points offset along the normal project at the offset distance.
 void check_on_surface_projection(const CadModel& m, double offset) {

@@ -211,5 +211,45 @@ TEST(CurvingTargets, CylinderHoleWithClosedCircleEdges) {
   EXPECT_EQ(certify(r.mesh.nodes, r.mesh.tets).valid, static_cast<int>(r.mesh.tets.rows()));
 }
 
+// A sphere target moved across its edge on the sphere (still on the CAD) folds a curved boundary
+// triangle; slide_folding_targets moves it back along the sphere until no triangle folds, and every
+// target stays on the sphere. Targets that fold nothing are not touched.
+TEST(CurvingTargets, FoldingTargetIsSlidAlongTheFace) {
+  const CadModel model = box_minus(BRepPrimAPI_MakeSphere(gp_Pnt(0, 0, 0), kRadius).Shape());
+  const int sphere = face_through(model, Eigen::Vector3d(kRadius, 0, 0));
+  ASSERT_GT(sphere, 0);
+  TetMesh mesh = test::sphere_in_box(6, kRadius, 3.0);
+  classify_on_cad(mesh, model, sphere);
+  BoundaryTargets t = compute_boundary_targets(mesh, model, silent_log());
+  for (double r : boundary_triangle_jacobian_ratios(mesh, t)) ASSERT_GT(r, 0);
+  const Points exact = t.midpoints;
+  int moved = -1;
+  for (Eigen::Index b = 0; b < t.edges.rows() && moved < 0; ++b) {
+    if (t.dim(b) != 2 || t.entity(b) != sphere) continue;
+    const Eigen::Vector3d xa = mesh.vertices.row(t.edges(b, 0)).transpose(), xb = mesh.vertices.row(t.edges(b, 1)).transpose();
+    const Eigen::Vector3d m = t.midpoints.row(b).transpose();
+    const Eigen::Vector3d across = m.normalized().cross(xb - xa);  // on the tangent plane, normal to the edge
+    t.midpoints.row(b) = (kRadius * (m + 0.45 * across).normalized()).transpose();
+    const std::vector<double> ratios = boundary_triangle_jacobian_ratios(mesh, t);
+    if (*std::min_element(ratios.begin(), ratios.end()) <= 0) moved = static_cast<int>(b);
+    else t.midpoints.row(b) = exact.row(b);
+  }
+  ASSERT_GE(moved, 0) << "no sphere target folds its triangle when moved across: this test needs another mesh";
+  const SlideStats stats = slide_folding_targets(mesh, model, SlideOptions{}, &t);
+  EXPECT_GE(stats.folded_before, 1);
+  EXPECT_EQ(stats.folded_after, 0);
+  EXPECT_GE(stats.slid, 1);
+  for (double r : boundary_triangle_jacobian_ratios(mesh, t)) EXPECT_GT(r, 0);
+  EXPECT_NEAR(t.midpoints.row(moved).norm(), kRadius, 1e-12);
+  EXPECT_GT((t.midpoints.row(moved) - exact.row(moved)).norm(), 0);
+  int changed = 0;
+  for (Eigen::Index b = 0; b < t.edges.rows(); ++b) {
+    if (t.midpoints.row(b) == exact.row(b) || b == moved) continue;
+    ++changed;
+    EXPECT_NEAR(t.midpoints.row(b).norm(), kRadius, 1e-12) << "slid target " << b << " left the sphere";
+  }
+  EXPECT_LE(changed, 4);  // only the folded triangles' other edges may move
+}
+
 }  // namespace
 }  // namespace curvemesh

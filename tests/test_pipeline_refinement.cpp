@@ -3,6 +3,7 @@
 
 #include <filesystem>
 
+#include "curvemesh/curving/targets.h"
 #include "curvemesh/pipeline/pipeline.h"
 
 namespace curvemesh {
@@ -47,6 +48,50 @@ TEST(PipelineRefinement, RetryRefinesAtTheLimitingElement) {
   ASSERT_TRUE(r.quality && r.fidelity && r.curving);
   EXPECT_EQ(r.attempts, 2);
   EXPECT_TRUE(r.curving->report.converged);
+  EXPECT_EQ(r.quality->certified_valid, r.volume.tets.rows());
+  EXPECT_LT(r.fidelity->max_node_distance_rel, 1e-9);
+}
+
+// t20_bspline_part.step has CAD vertices where a face's two curves meet tangentially (cusps). At
+// the parametric mid-nodes the curved triangles there fold (the curving holds 20 edges back); slid
+// along the CAD they do not, and the curved mesh is certified with every boundary node on the CAD.
+TEST(PipelineRefinement, CuspFoldsAreSlidAlongTheCad) {
+  const std::string path = corpus_file("t20_bspline_part.step");
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+  PipelineOptions options;
+  options.input = path;
+  PipelineOptions linear = options;
+  linear.order = 1;
+  const PipelineResult straight = run_pipeline(linear, silent_log());
+  const BoundaryTargets parametric = compute_boundary_targets(straight.volume, straight.cad, silent_log());
+  const std::vector<double> before = boundary_triangle_jacobian_ratios(straight.volume, parametric);
+  int folded_at_cusps = 0;
+  for (size_t f = 0; f < before.size(); ++f) {
+    if (before[f] > 0) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int v = straight.volume.boundary_triangles(f, k);
+      if (straight.volume.vertex_on.dim(v) == 0 &&
+          face_corner_angle_deg(straight.cad, straight.volume.boundary_face(f), straight.volume.vertex_on.entity(v)) < 1e-3)
+        ++folded_at_cusps;
+    }
+  }
+  EXPECT_GT(folded_at_cusps, 0) << "no fold at a cusp: this test needs another case";
+  BoundaryTargets slid = parametric;
+  const SlideStats stats = slide_folding_targets(straight.volume, straight.cad, SlideOptions{}, &slid);
+  EXPECT_GT(stats.folded_before, 0);
+  EXPECT_EQ(stats.folded_after, 0);
+  for (double r : boundary_triangle_jacobian_ratios(straight.volume, slid)) EXPECT_GT(r, 0);
+  for (Eigen::Index b = 0; b < slid.edges.rows(); ++b) {
+    const Eigen::Vector3d p = slid.midpoints.row(b).transpose();
+    const double d = slid.dim(b) == 1 ? project_to_edge(straight.cad, slid.entity(b), p).distance
+                                      : project_to_face(straight.cad, slid.entity(b), p).distance;
+    EXPECT_LT(d, 1e-9 * straight.cad.info.bbox_diagonal) << "target " << b << " off its CAD entity";
+  }
+  const PipelineResult r = run_pipeline(options, silent_log());
+  ASSERT_TRUE(r.quality && r.fidelity && r.curving);
+  EXPECT_TRUE(r.curving->report.converged);
+  EXPECT_EQ(r.curving->report.relaxed_edges, 0);
+  EXPECT_GT(r.curving->report.slid_targets, 0);
   EXPECT_EQ(r.quality->certified_valid, r.volume.tets.rows());
   EXPECT_LT(r.fidelity->max_node_distance_rel, 1e-9);
 }

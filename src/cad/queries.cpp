@@ -360,6 +360,24 @@ Vector3d face_point(const CadModel& model, int face, const Vector2d& uv) {
   }
 }
 
+bool uv_on_face(const CadModel& model, int face, const Vector2d& uv) {
+  const OcctFaceData& d = face_of(occt_of(model), face);
+  MaybeLock lock(d.lock);
+  try {
+    // Outside the parameter box (after a periodic shift towards its centre): not on the face.
+    auto outside = [](double a, double lo, double hi, double period) {
+      if (period > 0) a -= period * std::round((a - 0.5 * (lo + hi)) / period);
+      const double eps = 1e-12 * std::max(hi - lo, 1e-300);
+      return a < lo - eps || a > hi + eps;
+    };
+    if (outside(uv.x(), d.u0, d.u1, d.u_period) || outside(uv.y(), d.v0, d.v1, d.v_period)) return false;
+    const Vector2d fitted = fit_uv(d, uv);
+    return on_face(d, fitted);
+  } catch (const Standard_Failure& e) {
+    rethrow(e, "classification failed on face", face);
+  }
+}
+
 Vector3d face_normal(const CadModel& model, int face, const Vector2d& uv) {
   const OcctFaceData& d = face_of(occt_of(model), face);
   MaybeLock lock(d.lock);

@@ -8,6 +8,7 @@
 
 #include "curvemesh/core/error.h"
 #include "curvemesh/curving/control_net.h"
+#include "curving/cad_params.h"
 #include "curving/parallel.h"
 
 namespace curvemesh {
@@ -22,25 +23,12 @@ struct Counters {
 
 Vector3d vertex_xyz(const TetMesh& mesh, int v) { return mesh.vertices.row(v).transpose(); }
 
-// Curve parameter of vertex v on CAD edge `edge`.
-double vertex_t(const TetMesh& mesh, const CadModel& model, int edge, int v) {
-  const auto& on = mesh.vertex_on;
-  if (on.dim.size() > v && on.dim(v) == 1 && on.entity(v) == edge) return on.param(v, 0);
-  return project_to_edge(model, edge, vertex_xyz(mesh, v)).t;
-}
-
 Vector3d curve_target(const TetMesh& mesh, const CadModel& model, int edge, int a, int b, double jump,
                       Counters& count) {
   const Vector3d xa = vertex_xyz(mesh, a), xb = vertex_xyz(mesh, b), mid = 0.5 * (xa + xb);
   const double limit = jump * (xb - xa).norm();
-  double ta = vertex_t(mesh, model, edge, a), tb = vertex_t(mesh, model, edge, b);
-  const Vector2d range = edge_range(model, edge);
-  const double length = range(1) - range(0);
-  const bool closed = (edge_point(model, edge, range(0)) - edge_point(model, edge, range(1))).norm() <=
-                      1e-9 * std::max(model.info.bbox_diagonal, 1e-300);
-  if (closed && std::abs(ta - tb) > 0.5 * length) (ta < tb ? ta : tb) += length;  // shorter arc
-  double tm = 0.5 * (ta + tb);
-  if (closed && tm > range(1)) tm -= length;
+  const detail::CurveSpan span = detail::curve_span(mesh, model, edge, a, b);
+  double tm = span.at(0.5);
   const Vector3d p = edge_point(model, edge, tm);
   if ((p - mid).norm() <= limit) return p;
   ++count.curve_projected;
@@ -50,52 +38,12 @@ Vector3d curve_target(const TetMesh& mesh, const CadModel& model, int edge, int 
   return mid;
 }
 
-// uv of vertex v on `face`, near `hint` when given (seams: the representative closest to it).
-bool vertex_uv(const TetMesh& mesh, const CadModel& model, int face, int v, const Vector2d* hint, Vector2d* uv) {
-  const auto& on = mesh.vertex_on;
-  const int dim = on.dim.size() > v ? on.dim(v) : 3;
-  if (dim == 2 && on.entity(v) == face) {
-    *uv = on.param.row(v).transpose();
-    return true;
-  }
-  if (dim == 1) {
-    try {
-      Vector2d best = edge_uv_on_face(model, on.entity(v), face, on.param(v, 0), 0);
-      if (hint) {
-        const Vector2d other = edge_uv_on_face(model, on.entity(v), face, on.param(v, 0), 1);
-        if ((other - *hint).norm() < (best - *hint).norm()) best = other;
-      }
-      *uv = best;
-      return true;
-    } catch (const Error&) {
-      // No pcurve of that edge on this face: project below.
-    }
-  }
-  const FacePoint fp = project_to_face(model, face, vertex_xyz(mesh, v), hint);
-  *uv = fp.uv;
-  return true;
-}
-
 Vector3d face_target(const TetMesh& mesh, const CadModel& model, int face, int a, int b, double jump,
                      Counters& count) {
   const Vector3d xa = vertex_xyz(mesh, a), xb = vertex_xyz(mesh, b), mid = 0.5 * (xa + xb);
   const double limit = jump * (xb - xa).norm();
-  // Endpoint uvs. The second is taken near the first, so a seam crossing is unwrapped when the
-  // vertex lies on the seam edge or is projected with that hint.
-  // A vertex inside this face has unambiguous uv: take it first, then the other (on a seam, a
-  // pole, or projected) near it. Otherwise a seam vertex could take the far copy of its u and the
-  // uv midpoint would lie on the other side of the face (e.g. next to a sphere's pole).
   Vector2d ua, ub;
-  const auto& on = mesh.vertex_on;
-  const bool b_first = on.dim.size() > std::max(a, b) && !(on.dim(a) == 2 && on.entity(a) == face) &&
-                       on.dim(b) == 2 && on.entity(b) == face;
-  if (b_first) {
-    vertex_uv(mesh, model, face, b, nullptr, &ub);
-    vertex_uv(mesh, model, face, a, &ub, &ua);
-  } else {
-    vertex_uv(mesh, model, face, a, nullptr, &ua);
-    vertex_uv(mesh, model, face, b, &ua, &ub);
-  }
+  detail::edge_uvs(mesh, model, face, a, b, &ua, &ub);
   const Vector2d guess = 0.5 * (ua + ub);
   // A true orthogonal projection moves the midpoint along the surface normal; a projection
   // clamped to the face's trimming boundary (the midpoint is outside the trimmed domain) or stuck
@@ -130,6 +78,76 @@ Vector3d face_target(const TetMesh& mesh, const CadModel& model, int face, int a
 }
 
 }  // namespace
+
+namespace detail {
+
+double CurveSpan::at(double s) const {
+  double t = ta + s * (tb - ta);
+  if (closed && t > range(1)) t -= range(1) - range(0);
+  return t;
+}
+
+double vertex_t(const TetMesh& mesh, const CadModel& model, int edge, int v) {
+  const auto& on = mesh.vertex_on;
+  if (on.dim.size() > v && on.dim(v) == 1 && on.entity(v) == edge) return on.param(v, 0);
+  return project_to_edge(model, edge, vertex_xyz(mesh, v)).t;
+}
+
+CurveSpan curve_span(const TetMesh& mesh, const CadModel& model, int edge, int a, int b) {
+  CurveSpan span;
+  span.ta = vertex_t(mesh, model, edge, a);
+  span.tb = vertex_t(mesh, model, edge, b);
+  span.range = edge_range(model, edge);
+  const double length = span.range(1) - span.range(0);
+  span.closed = (edge_point(model, edge, span.range(0)) - edge_point(model, edge, span.range(1))).norm() <=
+                1e-9 * std::max(model.info.bbox_diagonal, 1e-300);
+  if (span.closed && std::abs(span.ta - span.tb) > 0.5 * length) (span.ta < span.tb ? span.ta : span.tb) += length;
+  return span;
+}
+
+// uv of vertex v on `face`, near `hint` when given (seams: the representative closest to it).
+bool vertex_uv(const TetMesh& mesh, const CadModel& model, int face, int v, const Vector2d* hint, Vector2d* uv) {
+  const auto& on = mesh.vertex_on;
+  const int dim = on.dim.size() > v ? on.dim(v) : 3;
+  if (dim == 2 && on.entity(v) == face) {
+    *uv = on.param.row(v).transpose();
+    return true;
+  }
+  if (dim == 1) {
+    try {
+      Vector2d best = edge_uv_on_face(model, on.entity(v), face, on.param(v, 0), 0);
+      if (hint) {
+        const Vector2d other = edge_uv_on_face(model, on.entity(v), face, on.param(v, 0), 1);
+        if ((other - *hint).norm() < (best - *hint).norm()) best = other;
+      }
+      *uv = best;
+      return true;
+    } catch (const Error&) {
+      // No pcurve of that edge on this face: project below.
+    }
+  }
+  const FacePoint fp = project_to_face(model, face, vertex_xyz(mesh, v), hint);
+  *uv = fp.uv;
+  return true;
+}
+
+void edge_uvs(const TetMesh& mesh, const CadModel& model, int face, int a, int b, Vector2d* ua, Vector2d* ub) {
+  // A vertex inside this face has unambiguous uv: take it first, then the other (on a seam, a
+  // pole, or projected) near it. Otherwise a seam vertex could take the far copy of its u and the
+  // uv midpoint would lie on the other side of the face (e.g. next to a sphere's pole).
+  const auto& on = mesh.vertex_on;
+  const bool b_first = on.dim.size() > std::max(a, b) && !(on.dim(a) == 2 && on.entity(a) == face) &&
+                       on.dim(b) == 2 && on.entity(b) == face;
+  if (b_first) {
+    vertex_uv(mesh, model, face, b, nullptr, ub);
+    vertex_uv(mesh, model, face, a, ub, ua);
+  } else {
+    vertex_uv(mesh, model, face, a, nullptr, ua);
+    vertex_uv(mesh, model, face, b, ua, ub);
+  }
+}
+
+}  // namespace detail
 
 BoundaryTargets compute_boundary_targets(const TetMesh& mesh, const CadModel& model, const TargetOptions& options,
                                          const Log& log, TargetStats* stats) {

@@ -34,6 +34,40 @@ auto timed(double& seconds, Fn&& stage) {
   return value;
 }
 
+// Curves `volume` onto the CAD: targets at the parametric mid-nodes first. When that converges but
+// holds boundary edges back at folded corners, the folding targets are slid along the CAD
+// (slide_folding_targets) and the mesh is curved again; the slid result is taken when it converges
+// holding fewer edges back. Sliding is not the first try because it slows the loop on some meshes
+// (measured: hammer's first attempt was then limited elsewhere and its retry failed; boxed_sphere's
+// second attempt went from converged to slow).
+CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const CurvingOptions& options,
+                             const Log& log) {
+  const BoundaryTargets targets = compute_boundary_targets(volume, cad, log);
+  CurvingResult plain = curve_mesh(volume, targets, options, log);
+  if (!plain.report.converged || plain.report.relaxed_edges == 0) return plain;
+  BoundaryTargets slid = targets;
+  SlideOptions slide;
+  slide.threads = options.threads;
+  const SlideStats stats = slide_folding_targets(volume, cad, slide, &slid);
+  log.info("curving: " + std::to_string(plain.report.relaxed_edges) + " edge(s) held back; " +
+           std::to_string(stats.folded_before) + " curved boundary triangle(s) fold at the parametric mid-nodes, " +
+           std::to_string(stats.slid) + " mid-node(s) slid along the CAD, " + std::to_string(stats.folded_after) +
+           " triangle(s) still fold" + (stats.slid > 0 ? "; curving again" : ""));
+  if (stats.slid == 0) return plain;
+  CurvingOptions again = options;
+  again.allow_partial = true;
+  CurvingResult result = curve_mesh(volume, slid, again, log);
+  if (result.report.converged && result.report.relaxed_edges < plain.report.relaxed_edges) {
+    result.report.slid_targets = stats.slid;
+    return result;
+  }
+  log.info("curving: with slid mid-nodes " +
+           (result.report.converged ? std::to_string(result.report.relaxed_edges) + " edge(s) held back"
+                                    : "it did not converge (" + result.report.stop_reason + ")") +
+           "; keeping the parametric mid-nodes");
+  return plain;
+}
+
 // Folded face corners (curving held their edges back) that a finer surface can remove: every one
 // but those at a CAD vertex where two of the face's curves meet at less than kCuspAngleDeg, which
 // fold at any size. Each gets a size point of half its shortest boundary edge.
@@ -192,10 +226,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
       curving_options.slow_window = 10;
       curving_options.allow_partial = true;
     }
-    result.curving = timed(t.curving, [&] {
-      const BoundaryTargets targets = compute_boundary_targets(result.volume, result.cad, log);
-      return curve_mesh(result.volume, targets, curving_options, log);
-    });
+    result.curving = timed(t.curving, [&] { return curve_onto_cad(result.volume, result.cad, curving_options, log); });
     const CurvingReport& c = result.curving->report;
     if (kept && (!c.converged || c.relaxed_edges >= kept->curving.report.relaxed_edges)) {
       log.info("curving: the locally refined attempt " +

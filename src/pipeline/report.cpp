@@ -51,6 +51,7 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                          {"mode", curve_mode_name(c.mode)},
                          {"fully_prescribed_elements", c.fully_prescribed_elements},
                          {"relaxed_edges", c.relaxed_edges},
+                         {"slid_targets", c.slid_targets},
                          {"relaxed_corners", c.relaxed_corner_vertices.size()},
                          {"relaxed_cad_corners", c.relaxed_cad_corners},
                          {"band_elements", c.band_elements},

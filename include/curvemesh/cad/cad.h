@@ -84,6 +84,10 @@ EdgePoint project_to_edge(const CadModel& model, int edge, const Eigen::Vector3d
 /// Surface point at parameters `uv` of face `face`.
 Eigen::Vector3d face_point(const CadModel& model, int face, const Eigen::Vector2d& uv);
 
+/// Whether surface parameters `uv` lie on the trimmed face `face` (inside or on its boundary;
+/// periodic parameters are brought into the face's range first).
+bool uv_on_face(const CadModel& model, int face, const Eigen::Vector2d& uv);
+
 /// Unit normal of face `face` at `uv`, pointing out of solid face_solids(face)[0]
 /// (the face's orientation in that solid is taken into account). Surface triangles follow it.
 Eigen::Vector3d face_normal(const CadModel& model, int face, const Eigen::Vector2d& uv);

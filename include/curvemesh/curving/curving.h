@@ -104,6 +104,9 @@ struct CurvingReport {
   /// Of those, the ones on a CAD vertex (mesh.vertex_on dim 0): (CAD vertex, CAD face of the
   /// folded triangle), sorted.
   std::vector<std::pair<int, int>> relaxed_cad_corners;
+  /// Boundary targets the caller slid along the CAD before curving (curving/targets.h's
+  /// slide_folding_targets; set by the pipeline, 0 here).
+  int slid_targets = 0;
   int band_elements = 0;          // elements in the elasticity band (all when band_layers = 0)
   /// Elements whose 10 control points are all prescribed (every edge on a boundary triangle): the
   /// elasticity cannot move them (volume/volume.h's split_tets_with_boundary_faces removes them).

@@ -2,6 +2,8 @@
 // This is the only part of the curving module that queries the CAD (through cad.h).
 #pragma once
 
+#include <vector>
+
 #include "curvemesh/cad/cad.h"
 #include "curvemesh/core/log.h"
 #include "curvemesh/core/mesh.h"
@@ -14,6 +16,22 @@ struct TargetOptions {
   /// (wrong sheet, wrong side of a seam or closed curve) and triggers the fallbacks below.
   double jump_factor = 1.0;
   int threads = 0;  // 0 = hardware concurrency; results do not depend on it
+};
+
+/// How targets of folding boundary triangles are slid along the CAD.
+struct SlideOptions {
+  /// Stop improving a mid-node once its triangles' ratios reach this. Measured on the corpus
+  /// (boxed_sphere, t20, solid56): 0.1, 0.3 and 0.5 all end on the CAD; 0.5 in the fewest iterations.
+  double goal = 0.5;
+  int passes = 4;            // sweeps over the mid-nodes of still-folded triangles
+  double jump_factor = 1.0;  // as TargetOptions::jump_factor
+  int threads = 0;
+};
+
+struct SlideStats {
+  int folded_before = 0;  // curved boundary triangles whose Jacobian ratio is <= 0 at the first targets
+  int slid = 0;           // targets moved
+  int folded_after = 0;   // still folded after sliding
 };
 
 /// Counts of the fallbacks used (for the log and tests).
@@ -40,5 +58,24 @@ struct TargetStats {
 BoundaryTargets compute_boundary_targets(const TetMesh& mesh, const CadModel& model, const TargetOptions& options,
                                          const Log& log, TargetStats* stats = nullptr);
 BoundaryTargets compute_boundary_targets(const TetMesh& mesh, const CadModel& model, const Log& log);
+
+/// Per boundary triangle (rows of mesh.boundary_triangles): the smallest Bézier coefficient of the
+/// Jacobian of the curved P2 triangle (mid-nodes from `targets`, straight where an edge has none),
+/// measured against the straight triangle's unit normal, over the straight triangle's value
+/// (twice its area). 1 for a flat triangle with centred mid-nodes; <= 0: the curved triangle may
+/// fold (it does where a corner coefficient is < 0). +inf for a degenerate straight triangle.
+std::vector<double> boundary_triangle_jacobian_ratios(const TetMesh& mesh, const BoundaryTargets& targets);
+
+/// Where a parametric-midpoint target folds its curved boundary triangle (ratio <= 0: two CAD curves
+/// meeting tangentially at a CAD vertex, a curve bulging across a thin face, ...), the mid-nodes of
+/// that triangle's edges are moved along their CAD entity: along the curve (within the middle half
+/// of the edge's parameter span) or over the face (up to 0.2 of the edge length along the edge and
+/// 0.3 across it), each to the point that maximises the worst ratio of its triangles up to
+/// options.goal, the nearest to its first target among equals. Gauss-Seidel sweeps in target-row
+/// order (deterministic), at most options.passes. The targets stay exactly on the CAD. Triangles
+/// that still fold get their first targets back (and so, in turn, do neighbours that then fold):
+/// the curving curves those edges only partway.
+SlideStats slide_folding_targets(const TetMesh& mesh, const CadModel& model, const SlideOptions& options,
+                                 BoundaryTargets* targets);
 
 }  // namespace curvemesh
