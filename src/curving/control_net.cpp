@@ -13,11 +13,6 @@
 namespace curvemesh {
 namespace {
 
-std::uint64_t edge_key(int a, int b) {
-  if (a > b) std::swap(a, b);
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-}
-
 // Reference positions of the 10 nodes of the unit tet (corners, then edge midpoints).
 Eigen::Matrix<double, 10, 3> reference_nodes() {
   Eigen::Matrix<double, 10, 3> x;

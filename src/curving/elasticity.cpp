@@ -66,19 +66,24 @@ void ElasticitySolver::Impl::build_pattern() {
         if (f >= 0) inc_tet[fill[f]++] = static_cast<int>(t);
       }
   }
-  // Free neighbours of each free node.
+  // Free neighbours of each free node: deduplicated with a per-chunk stamp array before sorting
+  // (a node's incident sub-tets list each neighbour many times; sorting them all cost ~3/4 of the
+  // solver set-up at 10k tets).
   std::vector<std::vector<int>> lists(nfree);
   detail::parallel_chunks(nfree, options.threads, [&](long long b, long long e) {
     std::vector<int> local;
+    std::vector<long long> seen(nfree, -1);
     for (long long f = b; f < e; ++f) {
       local.clear();
       for (long long i = inc_start[f]; i < inc_start[f + 1]; ++i)
         for (int k = 0; k < 4; ++k) {
           const int g = free_index[tets(inc_tet[i], k)];
-          if (g >= 0) local.push_back(g);
+          if (g >= 0 && seen[g] != f) {
+            seen[g] = f;
+            local.push_back(g);
+          }
         }
       std::sort(local.begin(), local.end());
-      local.erase(std::unique(local.begin(), local.end()), local.end());
       lists[f] = local;
     }
   });
@@ -245,8 +250,9 @@ int block_jacobi_cg(const SparseMatrix& a, const std::vector<int>& diag_pos, con
     inv[f] = d.inverse();
   }
   const int* inner = a.innerIndexPtr();
+  detail::ChunkPool pool(threads);
   auto matvec = [&](const Eigen::VectorXd& v, Eigen::VectorXd& y) {
-    detail::parallel_chunks(n, threads, [&](long long lo, long long hi) {
+    pool.run(n, [&](long long lo, long long hi) {
       for (long long j = lo; j < hi; ++j) {
         double sum = 0;
         for (int k = outer[j]; k < outer[j + 1]; ++k) sum += val[k] * v[inner[k]];
@@ -258,7 +264,7 @@ int block_jacobi_cg(const SparseMatrix& a, const std::vector<int>& diag_pos, con
   auto dot = [&](const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
     constexpr int kChunks = 64;
     double part[kChunks];
-    detail::parallel_chunks(kChunks, threads, [&](long long lo, long long hi) {
+    pool.run(kChunks, [&](long long lo, long long hi) {
       for (long long c = lo; c < hi; ++c) {
         const Eigen::Index s = n * c / kChunks, e = n * (c + 1) / kChunks;
         part[c] = u.segment(s, e - s).dot(v.segment(s, e - s));
@@ -269,7 +275,7 @@ int block_jacobi_cg(const SparseMatrix& a, const std::vector<int>& diag_pos, con
     return sum;
   };
   auto precondition = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) {
-    detail::parallel_chunks(nodes, threads, [&](long long lo, long long hi) {
+    pool.run(nodes, [&](long long lo, long long hi) {
       for (long long f = lo; f < hi; ++f) z.segment<3>(3 * f) = inv[f] * r.segment<3>(3 * f);
     });
   };
