@@ -153,12 +153,19 @@ void check_targets(const TetMesh& mesh, const BoundaryTargets& t, const Project&
   EXPECT_GT(curved, 20);
 }
 
-TEST(CurvingTargets, SphereInBox) {
+// The box with a spherical void and its structured tet mesh, classified on the CAD.
+class SphereInBox : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_GT(sphere, 0);
+    classify_on_cad(mesh, model, sphere);
+  }
   const CadModel model = box_minus(BRepPrimAPI_MakeSphere(gp_Pnt(0, 0, 0), kRadius).Shape());
   const int sphere = face_through(model, Eigen::Vector3d(kRadius, 0, 0));
-  ASSERT_GT(sphere, 0);
   TetMesh mesh = test::sphere_in_box(6, kRadius, 3.0);
-  classify_on_cad(mesh, model, sphere);
+};
+
+TEST_F(SphereInBox, TargetsOnTheSphere) {
   TargetStats stats;
   const BoundaryTargets t = compute_boundary_targets(mesh, model, TargetOptions{}, silent_log(), &stats);
   EXPECT_EQ(stats.straight, 0);
@@ -214,12 +221,7 @@ TEST(CurvingTargets, CylinderHoleWithClosedCircleEdges) {
 // A sphere target moved across its edge on the sphere (still on the CAD) folds a curved boundary
 // triangle; slide_folding_targets moves it back along the sphere until no triangle folds, and every
 // target stays on the sphere. Targets that fold nothing are not touched.
-TEST(CurvingTargets, FoldingTargetIsSlidAlongTheFace) {
-  const CadModel model = box_minus(BRepPrimAPI_MakeSphere(gp_Pnt(0, 0, 0), kRadius).Shape());
-  const int sphere = face_through(model, Eigen::Vector3d(kRadius, 0, 0));
-  ASSERT_GT(sphere, 0);
-  TetMesh mesh = test::sphere_in_box(6, kRadius, 3.0);
-  classify_on_cad(mesh, model, sphere);
+TEST_F(SphereInBox, FoldingTargetIsSlidAlongTheFace) {
   BoundaryTargets t = compute_boundary_targets(mesh, model, silent_log());
   for (double r : boundary_triangle_jacobian_ratios(mesh, t)) ASSERT_GT(r, 0);
   const Points exact = t.midpoints;

@@ -62,7 +62,8 @@ struct CurvingOptions {
   int threads = 0;  // 0 = hardware concurrency; results do not depend on it
   /// The elasticity is solved on the elements within band_layers element layers of the boundary
   /// nodes that move (curving/band.h); the other nodes keep a zero displacement. 0 = whole mesh.
-  int band_layers = 3;
+  /// The band is widened (doubled) when its edge limits θ0 or θ0 stops growing.
+  int band_layers = 2;
   /// Each iteration first solves the elasticity to this relative CG residual; only if that θ0 < 1
   /// the CG continues to elasticity.cg_tolerance (from where it stopped) and θ0 is recomputed: a
   /// step that reaches the targets is certified valid whatever the residual, a partial step needs
