@@ -188,6 +188,45 @@ TEST_F(SphereInBox, TargetsOnTheSphere) {
   EXPECT_GT(on_sphere, 50);
 }
 
+// A target moved across its edge far enough to make a triangle thin (0 < ratio < 0.1) but not
+// fold it: left alone with SlideOptions::below = 0, slid to a better ratio with below = 0.1.
+TEST_F(SphereInBox, ThinTriangleIsSlidOnlyWhenAsked) {
+  BoundaryTargets t = compute_boundary_targets(mesh, model, silent_log());
+  const Points exact = t.midpoints;
+  int moved = -1;
+  double thin = 0;
+  for (Eigen::Index b = 0; b < t.edges.rows() && moved < 0; ++b) {
+    if (t.dim(b) != 2 || t.entity(b) != sphere) continue;
+    const Eigen::Vector3d xa = mesh.vertices.row(t.edges(b, 0)).transpose(), xb = mesh.vertices.row(t.edges(b, 1)).transpose();
+    const Eigen::Vector3d m = t.midpoints.row(b).transpose();
+    const Eigen::Vector3d across = m.normalized().cross(xb - xa);
+    for (double shift = 0.05; shift < 0.6 && moved < 0; shift += 0.01) {
+      t.midpoints.row(b) = (kRadius * (m + shift * across).normalized()).transpose();
+      const std::vector<double> ratios = boundary_triangle_jacobian_ratios(mesh, t);
+      const double worst = *std::min_element(ratios.begin(), ratios.end());
+      if (worst > 0 && worst < 0.1) {
+        moved = static_cast<int>(b);
+        thin = worst;
+      }
+    }
+    if (moved < 0) t.midpoints.row(b) = exact.row(b);
+  }
+  ASSERT_GE(moved, 0) << "no sphere target makes a thin triangle when moved across: this test needs another mesh";
+  BoundaryTargets untouched = t;
+  const SlideStats folds_only = slide_folding_targets(mesh, model, SlideOptions{}, &untouched);
+  EXPECT_EQ(folds_only.folded_before, 0);
+  EXPECT_EQ(folds_only.slid, 0);
+  EXPECT_EQ(untouched.midpoints, t.midpoints);
+  SlideOptions thin_too;
+  thin_too.below = 0.1;
+  const SlideStats stats = slide_folding_targets(mesh, model, thin_too, &t);
+  EXPECT_GE(stats.thin_before, 1);
+  EXPECT_GE(stats.slid, 1);
+  const std::vector<double> after = boundary_triangle_jacobian_ratios(mesh, t);
+  EXPECT_GT(*std::min_element(after.begin(), after.end()), thin);
+  EXPECT_NEAR(t.midpoints.row(moved).norm(), kRadius, 1e-12);
+}
+
 TEST(CurvingTargets, CylinderHoleWithClosedCircleEdges) {
   const CadModel model =
       box_minus(BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(0, 0, -2), gp_Dir(0, 0, 1)), kRadius, 4).Shape());

@@ -11,14 +11,26 @@ namespace {
 
 std::string corpus_file(const std::string& name) { return std::string(CURVEMESH_CAD_REAL_DIR) + "/" + name; }
 
+// Default options on corpus file `name`; false (the test skips) when the corpus is absent.
+bool corpus_options(const std::string& name, PipelineOptions* options) {
+  options->input = corpus_file(name);
+  return std::filesystem::exists(options->input);
+}
+
+// Every element certified valid and every boundary node on the CAD.
+void expect_certified_on_cad(const PipelineResult& r) {
+  ASSERT_TRUE(r.quality && r.fidelity && r.curving);
+  EXPECT_TRUE(r.curving->report.converged);
+  EXPECT_EQ(r.quality->certified_valid, r.volume.tets.rows());
+  EXPECT_LT(r.fidelity->max_node_distance_rel, 1e-9);
+}
+
 // At 0.1 x its diagonal the surface of periodic_bspline.step intersects itself (TetGen crashed on
 // it); the pipeline meshes it again refined at those triangles, and the curved mesh is certified
 // and on the CAD.
 TEST(PipelineRefinement, SelfIntersectingSurfaceIsRefinedAway) {
-  const std::string path = corpus_file("periodic_bspline.step");
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
   PipelineOptions options;
-  options.input = path;
+  if (!corpus_options("periodic_bspline.step", &options)) GTEST_SKIP() << "no " << options.input;
   options.default_size_fraction = 0.1;
   const PipelineResult plain_surface = [&] {
     PipelineOptions linear = options;
@@ -31,35 +43,26 @@ TEST(PipelineRefinement, SelfIntersectingSurfaceIsRefinedAway) {
   EXPECT_FALSE(self_intersecting_triangles(mesh_surface(plain_surface.cad, raw, silent_log()), plain_surface.cad).empty())
       << "the unrefined surface no longer intersects itself: this test needs another case";
   const PipelineResult r = run_pipeline(options, silent_log());
-  ASSERT_TRUE(r.quality && r.fidelity && r.curving);
-  EXPECT_EQ(r.quality->certified_valid, r.volume.tets.rows());
-  EXPECT_LT(r.fidelity->max_node_distance_rel, 1e-9);
+  expect_certified_on_cad(r);
 }
 
 // hammer_45f.iges stalled at 8, 12 and 18 segments per circle; the first retry, refined at the
 // element that limited the step, converges on the CAD.
 TEST(PipelineRefinement, RetryRefinesAtTheLimitingElement) {
-  const std::string path = corpus_file("hammer_45f.iges");
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
   PipelineOptions options;
-  options.input = path;
+  if (!corpus_options("hammer_45f.iges", &options)) GTEST_SKIP() << "no " << options.input;
   options.cad.sew_tolerance_rel = 1e-4;
   const PipelineResult r = run_pipeline(options, silent_log());
-  ASSERT_TRUE(r.quality && r.fidelity && r.curving);
+  expect_certified_on_cad(r);
   EXPECT_EQ(r.attempts, 2);
-  EXPECT_TRUE(r.curving->report.converged);
-  EXPECT_EQ(r.quality->certified_valid, r.volume.tets.rows());
-  EXPECT_LT(r.fidelity->max_node_distance_rel, 1e-9);
 }
 
 // t20_bspline_part.step has CAD vertices where a face's two curves meet tangentially (cusps). At
 // the parametric mid-nodes the curved triangles there fold (the curving holds 20 edges back); slid
 // along the CAD they do not, and the curved mesh is certified with every boundary node on the CAD.
 TEST(PipelineRefinement, CuspFoldsAreSlidAlongTheCad) {
-  const std::string path = corpus_file("t20_bspline_part.step");
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
   PipelineOptions options;
-  options.input = path;
+  if (!corpus_options("t20_bspline_part.step", &options)) GTEST_SKIP() << "no " << options.input;
   PipelineOptions linear = options;
   linear.order = 1;
   const PipelineResult straight = run_pipeline(linear, silent_log());
@@ -88,12 +91,23 @@ TEST(PipelineRefinement, CuspFoldsAreSlidAlongTheCad) {
     EXPECT_LT(d, 1e-9 * straight.cad.info.bbox_diagonal) << "target " << b << " off its CAD entity";
   }
   const PipelineResult r = run_pipeline(options, silent_log());
-  ASSERT_TRUE(r.quality && r.fidelity && r.curving);
-  EXPECT_TRUE(r.curving->report.converged);
+  expect_certified_on_cad(r);
+  ASSERT_TRUE(r.curving);
   EXPECT_EQ(r.curving->report.relaxed_edges, 0);
   EXPECT_GT(r.curving->report.slid_targets, 0);
-  EXPECT_EQ(r.quality->certified_valid, r.volume.tets.rows());
-  EXPECT_LT(r.fidelity->max_node_distance_rel, 1e-9);
+}
+
+// At 0.15 x its diagonal t20's loop slows down and holds 20 more edges back at thin (not folded)
+// corners; sliding the thin triangles' mid-nodes too, the second curving converges on the CAD.
+TEST(PipelineRefinement, ThinCornersAreSlidAtACoarseSize) {
+  PipelineOptions options;
+  if (!corpus_options("t20_bspline_part.step", &options)) GTEST_SKIP() << "no " << options.input;
+  options.default_size_fraction = 0.15;
+  const PipelineResult r = run_pipeline(options, silent_log());
+  expect_certified_on_cad(r);
+  ASSERT_TRUE(r.curving);
+  EXPECT_EQ(r.curving->report.relaxed_edges, 0);
+  EXPECT_GT(r.curving->report.slid_targets, 0);
 }
 
 }  // namespace

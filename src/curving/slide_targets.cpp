@@ -151,15 +151,17 @@ SlideStats slide_folding_targets(const TetMesh& mesh, const CadModel& model, con
   for (Eigen::Index f = 0; f < num_tris; ++f)
     for (int k = 0; k < 3; ++k)
       if (tri_targets(f, k) >= 0) target_tris[tri_targets(f, k)].push_back(static_cast<int>(f));
-  auto folded = [&] {
+  auto at_most = [&](double level) {
     std::vector<int> out;
     for (Eigen::Index f = 0; f < num_tris; ++f)
-      if (ratio[f] <= 0) out.push_back(static_cast<int>(f));
+      if (ratio[f] <= level) out.push_back(static_cast<int>(f));
     return out;
   };
-  std::vector<int> folds = folded();
-  stats.folded_before = static_cast<int>(folds.size());
-  if (folds.empty()) return stats;
+  const double below = std::max(options.below, 0.0);
+  std::vector<int> todo = at_most(below);
+  stats.folded_before = static_cast<int>(at_most(0).size());
+  stats.thin_before = static_cast<int>(todo.size()) - stats.folded_before;
+  if (todo.empty()) return stats;
 
   const Points parametric = targets->midpoints;
   std::vector<char> slid(targets->edges.rows(), 0);
@@ -172,9 +174,9 @@ SlideStats slide_folding_targets(const TetMesh& mesh, const CadModel& model, con
     targets->midpoints.row(b) = keep;
     return worst;
   };
-  for (int pass = 0; pass < options.passes && !folds.empty(); ++pass) {
+  for (int pass = 0; pass < options.passes && !todo.empty(); ++pass) {
     std::vector<int> rows;
-    for (int f : folds)
+    for (int f : todo)
       for (int k = 0; k < 3; ++k)
         if (tri_targets(f, k) >= 0) rows.push_back(tri_targets(f, k));
     std::sort(rows.begin(), rows.end());
@@ -222,11 +224,12 @@ SlideStats slide_folding_targets(const TetMesh& mesh, const CadModel& model, con
         for (int f : target_tris[b]) ratio[f] = jacobian_ratio(mesh, targets->midpoints, tri_targets, f);
       }
     }
-    folds = folded();
+    todo = at_most(below);
   }
   // A triangle that still folds gets its parametric mid-nodes back (the curving then curves those
   // edges partway rather than exactly on a slid but folded corner); that may fold a neighbour slid
   // jointly with it, so until no folded triangle has a slid mid-node.
+  std::vector<int> folds = at_most(0);
   for (bool again = true; again;) {
     again = false;
     for (int f : folds)
@@ -238,7 +241,7 @@ SlideStats slide_folding_targets(const TetMesh& mesh, const CadModel& model, con
         again = true;
         for (int g : target_tris[b]) ratio[g] = jacobian_ratio(mesh, targets->midpoints, tri_targets, g);
       }
-    folds = folded();
+    folds = at_most(0);
   }
   stats.slid = static_cast<int>(std::count(slid.begin(), slid.end(), 1));
   stats.folded_after = static_cast<int>(folds.size());

@@ -48,9 +48,11 @@ CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const C
   BoundaryTargets slid = targets;
   SlideOptions slide;
   slide.threads = options.threads;
+  slide.below = options.face_corner_floor;  // thin corners are held back too when the loop slows down
   const SlideStats stats = slide_folding_targets(volume, cad, slide, &slid);
   log.info("curving: " + std::to_string(plain.report.relaxed_edges) + " edge(s) held back; " +
-           std::to_string(stats.folded_before) + " curved boundary triangle(s) fold at the parametric mid-nodes, " +
+           std::to_string(stats.folded_before) + " curved boundary triangle(s) fold and " +
+           std::to_string(stats.thin_before) + " are thin at the parametric mid-nodes, " +
            std::to_string(stats.slid) + " mid-node(s) slid along the CAD, " + std::to_string(stats.folded_after) +
            " triangle(s) still fold" + (stats.slid > 0 ? "; curving again" : ""));
   if (stats.slid == 0) return plain;

@@ -23,13 +23,17 @@ struct SlideOptions {
   /// Stop improving a mid-node once its triangles' ratios reach this. Measured on the corpus
   /// (boxed_sphere, t20, solid56): 0.1, 0.3 and 0.5 all end on the CAD; 0.5 in the fewest iterations.
   double goal = 0.5;
-  int passes = 4;            // sweeps over the mid-nodes of still-folded triangles
+  /// Triangles whose ratio is <= below have their mid-nodes slid (0: folded ones only; the
+  /// pipeline uses the curving's face_corner_floor, so thin corners improve too).
+  double below = 0;
+  int passes = 4;            // sweeps over the mid-nodes of triangles still at or below `below`
   double jump_factor = 1.0;  // as TargetOptions::jump_factor
   int threads = 0;
 };
 
 struct SlideStats {
   int folded_before = 0;  // curved boundary triangles whose Jacobian ratio is <= 0 at the first targets
+  int thin_before = 0;    // ... in (0, below]
   int slid = 0;           // targets moved
   int folded_after = 0;   // still folded after sliding
 };
@@ -67,8 +71,8 @@ BoundaryTargets compute_boundary_targets(const TetMesh& mesh, const CadModel& mo
 std::vector<double> boundary_triangle_jacobian_ratios(const TetMesh& mesh, const BoundaryTargets& targets);
 
 /// Where a parametric-midpoint target folds its curved boundary triangle (ratio <= 0: two CAD curves
-/// meeting tangentially at a CAD vertex, a curve bulging across a thin face, ...), the mid-nodes of
-/// that triangle's edges are moved along their CAD entity: along the curve (within the middle half
+/// meeting tangentially at a CAD vertex, a curve bulging across a thin face, ...) or makes it thin
+/// (ratio <= options.below), the mid-nodes of that triangle's edges are moved along their CAD entity: along the curve (within the middle half
 /// of the edge's parameter span) or over the face (up to 0.2 of the edge length along the edge and
 /// 0.3 across it), each to the point that maximises the worst ratio of its triangles up to
 /// options.goal, the nearest to its first target among equals. Gauss-Seidel sweeps in target-row
