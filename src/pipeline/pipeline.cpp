@@ -35,39 +35,46 @@ auto timed(double& seconds, Fn&& stage) {
 }
 
 // Curves `volume` onto the CAD: targets at the parametric mid-nodes first. When that converges but
-// holds boundary edges back at folded corners, the folding targets are slid along the CAD
-// (slide_folding_targets) and the mesh is curved again; the slid result is taken when it converges
-// holding fewer edges back. Sliding is not the first try because it slows the loop on some meshes
-// (measured: hammer's first attempt was then limited elsewhere and its retry failed; boxed_sphere's
-// second attempt went from converged to slow).
+// holds boundary edges back at folded or thin corners, the targets of the folded triangles, then of
+// the folded and thin ones (ratio <= face_corner_floor), are slid along the CAD
+// (slide_folding_targets) and the mesh is curved again each time; the result that converges
+// holding the fewest edges back is taken. Neither is always better (measured at 0.1-0.15 x
+// diagonal: folded-only puts solid56 and wing_fuselage on the CAD, with thin ones too they keep
+// edges back; t20 is the reverse). Sliding is not the first try because it slows the loop on some
+// meshes (hammer's first attempt was then limited elsewhere and its retry failed; boxed_sphere's
+// second attempt went from converged to slow). Boundary-only curving (the naive baseline) is not slid.
 CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const CurvingOptions& options,
                              const Log& log) {
   const BoundaryTargets targets = compute_boundary_targets(volume, cad, log);
-  CurvingResult plain = curve_mesh(volume, targets, options, log);
-  if (!plain.report.converged || plain.report.relaxed_edges == 0) return plain;
-  BoundaryTargets slid = targets;
-  SlideOptions slide;
-  slide.threads = options.threads;
-  slide.below = options.face_corner_floor;  // thin corners are held back too when the loop slows down
-  const SlideStats stats = slide_folding_targets(volume, cad, slide, &slid);
-  log.info("curving: " + std::to_string(plain.report.relaxed_edges) + " edge(s) held back; " +
-           std::to_string(stats.folded_before) + " curved boundary triangle(s) fold and " +
-           std::to_string(stats.thin_before) + " are thin at the parametric mid-nodes, " +
-           std::to_string(stats.slid) + " mid-node(s) slid along the CAD, " + std::to_string(stats.folded_after) +
-           " triangle(s) still fold" + (stats.slid > 0 ? "; curving again" : ""));
-  if (stats.slid == 0) return plain;
-  CurvingOptions again = options;
-  again.allow_partial = true;
-  CurvingResult result = curve_mesh(volume, slid, again, log);
-  if (result.report.converged && result.report.relaxed_edges < plain.report.relaxed_edges) {
-    result.report.slid_targets = stats.slid;
-    return result;
+  CurvingResult best = curve_mesh(volume, targets, options, log);
+  if (!best.report.converged || options.mode != CurveMode::elastic) return best;
+  for (const double below : {0.0, options.face_corner_floor}) {
+    if (best.report.relaxed_edges == 0) break;
+    BoundaryTargets slid = targets;
+    SlideOptions slide;
+    slide.threads = options.threads;
+    slide.below = below;
+    const SlideStats stats = slide_folding_targets(volume, cad, slide, &slid);
+    log.info("curving: " + std::to_string(best.report.relaxed_edges) + " edge(s) held back; " +
+             std::to_string(stats.folded_before) + " curved boundary triangle(s) fold" +
+             (below > 0 ? " and " + std::to_string(stats.thin_before) + " are thin" : std::string()) +
+             " at the parametric mid-nodes, " + std::to_string(stats.slid) + " mid-node(s) slid along the CAD, " +
+             std::to_string(stats.folded_after) + " triangle(s) still fold" + (stats.slid > 0 ? "; curving again" : ""));
+    if (stats.slid == 0) continue;
+    CurvingOptions again = options;
+    again.allow_partial = true;
+    CurvingResult result = curve_mesh(volume, slid, again, log);
+    if (result.report.converged && result.report.relaxed_edges < best.report.relaxed_edges) {
+      result.report.slid_targets = stats.slid;
+      best = std::move(result);
+      continue;
+    }
+    log.info("curving: with these slid mid-nodes " +
+             (result.report.converged ? std::to_string(result.report.relaxed_edges) + " edge(s) held back"
+                                      : "it did not converge (" + result.report.stop_reason + ")") +
+             "; not taken");
   }
-  log.info("curving: with slid mid-nodes " +
-           (result.report.converged ? std::to_string(result.report.relaxed_edges) + " edge(s) held back"
-                                    : "it did not converge (" + result.report.stop_reason + ")") +
-           "; keeping the parametric mid-nodes");
-  return plain;
+  return best;
 }
 
 // Folded face corners (curving held their edges back) that a finer surface can remove: every one
