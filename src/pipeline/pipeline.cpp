@@ -55,6 +55,7 @@ CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const C
     slide.threads = options.threads;
     slide.below = below;
     const SlideStats stats = slide_folding_targets(volume, cad, slide, &slid);
+    if (below > 0 && stats.thin_before == 0) continue;  // the same slide as folded-only
     log.info("curving: " + std::to_string(best.report.relaxed_edges) + " edge(s) held back; " +
              std::to_string(stats.folded_before) + " curved boundary triangle(s) fold" +
              (below > 0 ? " and " + std::to_string(stats.thin_before) + " are thin" : std::string()) +

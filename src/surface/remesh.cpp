@@ -1,7 +1,8 @@
 // Isotropic remeshing of one face, every vertex anchored at its (u,v) on the surface.
 //
 // Split long / collapse short / flip to maximise the smallest angle / tangential relaxation
-// (Botsch-Kobbelt style), with lengths and angles measured in 3D. Every operation keeps the
+// (Botsch-Kobbelt style), with lengths and angles measured in 3D; then slivers and caps (an angle
+// above 160 degrees, which fold once curved) are collapsed where possible. Every operation keeps the
 // (u,v) triangulation valid (counter-clockwise), so the face stays embedded, and keeps the
 // identification of boundary copies (seam sides, pole segments) manifold: a vertex may touch two
 // local copies of one global vertex only through a degenerate (pole) triangle.
@@ -44,6 +45,7 @@ class Remesher {
       flip_all();
       relax();
     }
+    for (int pass = 0; pass < 3 && remove_caps(); ++pass) flip_all();
     boundary_edges(boundary_after);
     if (boundary_after != boundary_before)
       throw std::runtime_error("remeshing changed the face boundary (" + std::to_string(boundary_before.size()) +
@@ -244,6 +246,47 @@ class Remesher {
     return done;
   }
 
+  static constexpr double kCapDeg = 160;
+  // Largest 3D angle of t (radians).
+  double max_angle(const Tri& t) const {
+    double widest = 0;
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector3d u = m_.x[t[(i + 1) % 3]] - m_.x[t[i]], w = m_.x[t[(i + 2) % 3]] - m_.x[t[i]];
+      const double n = u.norm() * w.norm();
+      if (n > 0) widest = std::max(widest, std::acos(std::clamp(u.dot(w) / n, -1.0, 1.0)));
+    }
+    return widest;
+  }
+
+  // A cap (one angle above kCapDeg: a vertex almost on the opposite edge, typically an interior
+  // vertex in a narrow wedge of the face) folds once that edge is curved onto the CAD. Its wide
+  // vertex, when free, is collapsed into a neighbour (nearest first) if that leaves no cap; in a
+  // wedge this turns caps into needles, which curve. Returns the number of collapses.
+  int remove_caps() {
+    int done = 0;
+    for (size_t t = 0; t < m_.tris.size(); ++t) {
+      if (!alive_[t] || degenerate(m_.tris[t]) || max_angle(m_.tris[t]) <= kCapDeg * M_PI / 180) continue;
+      const Tri T = m_.tris[t];
+      int wide = -1;
+      double widest = 0;
+      for (int i = 0; i < 3; ++i) {
+        const Eigen::Vector3d u = m_.x[T[(i + 1) % 3]] - m_.x[T[i]], w = m_.x[T[(i + 2) % 3]] - m_.x[T[i]];
+        const double a = std::acos(std::clamp(u.dot(w) / std::max(u.norm() * w.norm(), 1e-300), -1.0, 1.0));
+        if (a > widest) widest = a, wide = T[i];
+      }
+      if (wide < 0 || locked(wide)) continue;
+      std::vector<std::pair<double, int>> options;
+      for (int w : neighbours(wide)) options.push_back({(m_.x[w] - m_.x[wide]).norm(), w});
+      std::sort(options.begin(), options.end());
+      for (const auto& o : options)
+        if (collapse(wide, o.second, true, true)) {
+          ++done;
+          break;
+        }
+    }
+    return done;
+  }
+
   void collapse_short() {
     std::vector<std::pair<int, int>> edges;
     edges_to_check(edges);
@@ -277,7 +320,9 @@ class Remesher {
     return s;
   }
 
-  bool collapse(int a, int b, bool any_length = false) {
+  // cap_mode (remove_caps): accepted when no triangle of the new star has an angle above kCapDeg
+  // and the smallest angle keeps a quarter of its value, instead of "the smallest angle does not drop".
+  bool collapse(int a, int b, bool any_length = false, bool cap_mode = false) {
     int tt[2];
     if (edge_tris(a, b, tt) != 2) return false;
     const int c = opposite(m_.tris[tt[0]], a, b), d = opposite(m_.tris[tt[1]], a, b);
@@ -289,7 +334,7 @@ class Remesher {
     double before = M_PI;
     for (int t : vt_[a]) before = std::min(before, quality(m_.tris[t]));
     const double hb = m_.h[b];
-    double after = M_PI;
+    double after = M_PI, widest = 0;
     for (int t : vt_[a]) {
       Tri T = m_.tris[t];
       if (T[0] == b || T[1] == b || T[2] == b) continue;
@@ -297,6 +342,7 @@ class Remesher {
       for (int& w : T) if (w == a) w = b;
       if (degenerate(T) || !valid_uv(T)) return false;
       after = std::min(after, quality(T));
+      widest = std::max(widest, max_angle(T));
       for (int w : T)
         if (w != b) {
           if ((m_.x[w] - m_.x[b]).norm() > (any_length ? 2.0 : 4.0 / 3.0) * 0.5 * (m_.h[w] + hb)) return false;
@@ -305,7 +351,7 @@ class Remesher {
             return false;
         }
     }
-    if (after < std::min(before, 0.35)) return false;
+    if (cap_mode ? (widest > kCapDeg * M_PI / 180 || after < 0.25 * before) : after < std::min(before, 0.35)) return false;
     if (!star_ok(b, post_star(b, a, b))) return false;
     for (int w : na)
       if (w != b && !star_ok(w, post_star(w, a, b))) return false;
