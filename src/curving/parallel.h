@@ -20,10 +20,15 @@ inline int resolve_threads(int threads) {
   return hw == 0 ? 1 : static_cast<int>(hw);
 }
 
+/// How many threads a loop over n indices uses: at most `threads`, at least 512 indices each.
+inline int chunk_count(long long n, int threads) {
+  return std::max(1, std::min<int>(threads, static_cast<int>((n + 511) / 512)));
+}
+
 /// Calls body(begin, end) on contiguous chunks of [0, n) using `threads` threads.
 template <class Body>
 void parallel_chunks(long long n, int threads, const Body& body) {
-  threads = std::max(1, std::min<int>(resolve_threads(threads), static_cast<int>((n + 511) / 512)));
+  threads = chunk_count(n, resolve_threads(threads));
   if (threads <= 1) {
     if (n > 0) body(0LL, n);
     return;
@@ -67,7 +72,7 @@ class ChunkPool {
 
   template <class Body>
   void run(long long n, const Body& body) {
-    const int used = std::max(1, std::min<int>(threads_, static_cast<int>((n + 511) / 512)));
+    const int used = chunk_count(n, threads_);
     if (used <= 1) {
       if (n > 0) body(0LL, n);
       return;

@@ -11,6 +11,7 @@
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "surface/surface_internal.h"
 
@@ -247,16 +248,18 @@ class Remesher {
   }
 
   static constexpr double kCapDeg = 160;
-  // Largest 3D angle of t (radians).
-  double max_angle(const Tri& t) const {
-    double widest = 0;
+  // Largest 3D angle of t (radians) and its corner's position in t (-1: every corner degenerate).
+  std::pair<double, int> widest_corner(const Tri& t) const {
+    std::pair<double, int> widest{0.0, -1};
     for (int i = 0; i < 3; ++i) {
       const Eigen::Vector3d u = m_.x[t[(i + 1) % 3]] - m_.x[t[i]], w = m_.x[t[(i + 2) % 3]] - m_.x[t[i]];
       const double n = u.norm() * w.norm();
-      if (n > 0) widest = std::max(widest, std::acos(std::clamp(u.dot(w) / n, -1.0, 1.0)));
+      const double a = n > 0 ? std::acos(std::clamp(u.dot(w) / n, -1.0, 1.0)) : 0.0;
+      if (a > widest.first) widest = {a, i};
     }
     return widest;
   }
+  double max_angle(const Tri& t) const { return widest_corner(t).first; }
 
   // A cap (one angle above kCapDeg: a vertex almost on the opposite edge, typically an interior
   // vertex in a narrow wedge of the face) folds once that edge is curved onto the CAD. Its wide
@@ -265,16 +268,11 @@ class Remesher {
   int remove_caps() {
     int done = 0;
     for (size_t t = 0; t < m_.tris.size(); ++t) {
-      if (!alive_[t] || degenerate(m_.tris[t]) || max_angle(m_.tris[t]) <= kCapDeg * M_PI / 180) continue;
-      const Tri T = m_.tris[t];
-      int wide = -1;
-      double widest = 0;
-      for (int i = 0; i < 3; ++i) {
-        const Eigen::Vector3d u = m_.x[T[(i + 1) % 3]] - m_.x[T[i]], w = m_.x[T[(i + 2) % 3]] - m_.x[T[i]];
-        const double a = std::acos(std::clamp(u.dot(w) / std::max(u.norm() * w.norm(), 1e-300), -1.0, 1.0));
-        if (a > widest) widest = a, wide = T[i];
-      }
-      if (wide < 0 || locked(wide)) continue;
+      if (!alive_[t] || degenerate(m_.tris[t])) continue;
+      const auto [angle, corner] = widest_corner(m_.tris[t]);
+      if (angle <= kCapDeg * M_PI / 180) continue;
+      const int wide = m_.tris[t][corner];
+      if (locked(wide)) continue;
       std::vector<std::pair<double, int>> options;
       for (int w : neighbours(wide)) options.push_back({(m_.x[w] - m_.x[wide]).norm(), w});
       std::sort(options.begin(), options.end());
