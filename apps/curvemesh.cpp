@@ -110,6 +110,14 @@ int run(int argc, char** argv) {
   curving->add_option("--band-layers", options.curving.band_layers,
                       "solve the elasticity on this many element layers around the moving boundary (0 = whole mesh)")
       ->check(CLI::Range(0, 1000));
+  curving->add_option("--stiffen", options.curving.stiffen_factor,
+                      "after a partial step, multiply the stiffness of the elements that limit it by F (default 4; "
+                      "1 = off, the paper)")
+      ->check(CLI::Range(1.0, 1e3));
+  curving->add_option("--local-step-sweeps", options.curving.local_step_sweeps,
+                      "after a partial step, improve the step at the free nodes of the limiting elements with N "
+                      "sweeps of a local search (default 2; 0 = off, the paper)")
+      ->check(CLI::Range(0, 100));
   curving->add_option("--face-corner-floor", options.curving.face_corner_floor,
                       "pull back boundary targets that would fold a boundary triangle's corner below this fraction "
                       "of its straight Jacobian (0 = never; such nodes then leave the CAD, and the report counts them)")

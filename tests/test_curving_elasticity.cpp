@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "curvemesh/core/error.h"
@@ -153,6 +154,54 @@ TEST(CurvingElasticity, InvertedTetsUseTheirReferenceShape) {
     if (!p.fixed[i]) interior_max = std::max(interior_max, u.row(i).norm());
   EXPECT_GT(interior_max, 0.0);
   EXPECT_LT(interior_max, 1e-2);
+}
+
+// Symmetric displacement gradient (strain) norm of sub-tet t.
+double strain_norm(const Points& nodes, const Points& u, const Tets& tets, Eigen::Index t) {
+  Eigen::Matrix3d dx, du;
+  for (int k = 0; k < 3; ++k) {
+    dx.col(k) = (nodes.row(tets(t, k + 1)) - nodes.row(tets(t, 0))).transpose();
+    du.col(k) = (u.row(tets(t, k + 1)) - u.row(tets(t, 0))).transpose();
+  }
+  const Eigen::Matrix3d grad = du * dx.inverse();
+  return (0.5 * (grad + grad.transpose())).norm();
+}
+
+// Per-tet stiffness factors: a common factor changes nothing (pure Dirichlet data); a large one on
+// a few interior sub-tets makes them move almost rigidly.
+TEST(CurvingElasticity, StiffnessFactorsStiffenTheirTets) {
+  const Problem p = cube_problem(4);
+  Points prescribed = Points::Zero(p.nodes.rows(), 3);
+  for (Eigen::Index i = 0; i < p.nodes.rows(); ++i)
+    if (p.fixed[i] && p.nodes(i, 2) > 1 - 1e-12)
+      prescribed(i, 2) = 0.2 * std::sin(M_PI * p.nodes(i, 0)) * std::sin(M_PI * p.nodes(i, 1));
+  ElasticityOptions options;
+  options.solver = LinearSolver::cholmod;
+  ElasticitySolver elastic(p.net.sub_tets, p.net.num_nodes(), p.fixed, options);
+  const Points u = elastic.solve(p.nodes, prescribed);
+  const Eigen::Index nt = p.net.sub_tets.rows();
+  elastic.set_stiffness_factors(std::vector<double>(nt, 2.5));
+  const Points same = elastic.solve(p.nodes, prescribed);
+  EXPECT_LT((same - u).cwiseAbs().maxCoeff(), 1e-12);
+  // The most strained sub-tets with only free nodes.
+  std::vector<std::pair<double, Eigen::Index>> strained;
+  for (Eigen::Index t = 0; t < nt; ++t) {
+    bool free = true;
+    for (int k = 0; k < 4; ++k) free = free && !p.fixed[p.net.sub_tets(t, k)];
+    if (free) strained.emplace_back(strain_norm(p.nodes, u, p.net.sub_tets, t), t);
+  }
+  ASSERT_GE(strained.size(), 8u);
+  std::sort(strained.rbegin(), strained.rend());
+  std::vector<double> factors(nt, 1.0);
+  for (int k = 0; k < 8; ++k) factors[strained[k].second] = 1e4;
+  elastic.set_stiffness_factors(factors);
+  const Points stiff = elastic.solve(p.nodes, prescribed);
+  for (int k = 0; k < 8; ++k) {
+    EXPECT_GT(strained[k].first, 1e-3);
+    EXPECT_LT(strain_norm(p.nodes, stiff, p.net.sub_tets, strained[k].second), 0.05 * strained[k].first);
+  }
+  EXPECT_THROW(elastic.set_stiffness_factors(std::vector<double>(3, 1.0)), Error);
+  EXPECT_THROW(elastic.set_stiffness_factors(std::vector<double>(nt, 0.0)), Error);
 }
 
 }  // namespace

@@ -94,6 +94,8 @@ TEST(CurvingLoop, LargeBulgeNeedsSeveralIterationsAndIsValid) {
   options.mode = CurveMode::boundary_only;
   EXPECT_GT(test::count_inverted_by_sampling(curve_mesh(mesh, targets, options, silent_log()).mesh), 0);
   options.mode = CurveMode::elastic;
+  options.local_step_sweeps = 0;  // the paper's loop: plain elasticity steps
+  options.stiffen_factor = 1;
   const CurvingResult r = curve_mesh(mesh, targets, options, silent_log());
   EXPECT_TRUE(r.report.converged);
   EXPECT_GE(r.report.iterations, 3);
@@ -114,11 +116,38 @@ TEST(CurvingLoop, LargeBulgeNeedsSeveralIterationsAndIsValid) {
   EXPECT_EQ((one.mesh.nodes - r.mesh.nodes).cwiseAbs().maxCoeff(), 0.0);
 }
 
+// The default loop improves the step at the limiting elements' free nodes and stiffens them: it
+// reaches the same targets in fewer iterations, just as valid, independently of the thread count.
+TEST(CurvingLoop, ImprovedStepsNeedFewerIterations) {
+  const TetMesh mesh = test::cube_mesh(4);
+  const BoundaryTargets targets = test::top_face_bulge_targets(mesh, 0.2);
+  CurvingOptions paper;
+  paper.local_step_sweeps = 0;
+  paper.stiffen_factor = 1;
+  const CurvingResult plain = curve_mesh(mesh, targets, paper, silent_log());
+  CurvingOptions options;
+  const CurvingResult r = curve_mesh(mesh, targets, options, silent_log());
+  ASSERT_TRUE(plain.report.converged);
+  ASSERT_TRUE(r.report.converged);
+  EXPECT_LT(r.report.iterations, plain.report.iterations);
+  EXPECT_GT(r.report.locally_improved_nodes, 0);
+  EXPECT_GT(r.report.stiffened_elements, 0);
+  EXPECT_LT(mid_node_error(r, mesh, targets), 1e-12);
+  EXPECT_EQ(inverted_by_certify(r.mesh), 0);
+  EXPECT_EQ(test::count_inverted_by_sampling(r.mesh), 0);
+  options.threads = 1;
+  const CurvingResult one = curve_mesh(mesh, targets, options, silent_log());
+  EXPECT_EQ(one.report.theta, r.report.theta);
+  EXPECT_EQ((one.mesh.nodes - r.mesh.nodes).cwiseAbs().maxCoeff(), 0.0);
+}
+
 TEST(CurvingLoop, NotConvergedThrowsOrReturnsPartial) {
   const TetMesh mesh = test::cube_mesh(4);
   const BoundaryTargets targets = test::top_face_bulge_targets(mesh, 0.2);
   CurvingOptions options;
   options.max_iterations = 2;
+  options.local_step_sweeps = 0;  // the paper's loop needs more than 2 iterations here
+  options.stiffen_factor = 1;
   try {
     curve_mesh(mesh, targets, options, silent_log());
     ADD_FAILURE() << "expected an error";

@@ -5,11 +5,13 @@
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 
 #include "curvemesh/core/error.h"
 #include "curvemesh/curving/band.h"
 #include "curvemesh/curving/control_net.h"
+#include "curvemesh/curving/local_step.h"
 #include "curvemesh/curving/theta.h"
 #include "curvemesh/quality/certified_theta.h"
 #include "curving/parallel.h"
@@ -228,11 +230,58 @@ bool at_band_edge(const ControlNet& net, const Band& band, const std::vector<cha
 // element stays >= alpha * its minimum on the current net). Only the band's elements move, so only
 // they are checked. The control net's sub-tets are not constrained: a valid curved element may
 // have a tangled net (the elasticity then assembles those sub-tets on their straight shape).
+// `element_theta` (optional) gets each checked element's own θ, indexed like tet_nodes.
 double certified_step(const Tets10& tet_nodes, const std::vector<int>* ids, const Points& x, const Points& u,
-                      const CurvingOptions& options, int* limiting) {
-  const CertifiedTheta c = certified_theta_detail(x, u, tet_nodes, options.alpha, 1.0, options.threads);
+                      const CurvingOptions& options, int* limiting, std::vector<double>* element_theta) {
+  CertifiedTheta c =
+      certified_theta_detail(x, u, tet_nodes, options.alpha, 1.0, options.threads, element_theta != nullptr);
   *limiting = c.limiting_element >= 0 && ids ? (*ids)[c.limiting_element] : c.limiting_element;
+  if (element_theta) *element_theta = std::move(c.element_theta);
   return c.theta;
+}
+
+// The solver's per-sub-tet stiffness factors from per-element ones (8 sub-tets per element, in
+// the band's element order, or the mesh's when the band is whole).
+std::vector<double> sub_tet_factors(const std::vector<double>& element_factor, const std::vector<int>* band_ids) {
+  const size_t n = band_ids ? band_ids->size() : element_factor.size();
+  std::vector<double> result(8 * n);
+  for (size_t i = 0; i < n; ++i)
+    std::fill_n(result.begin() + 8 * i, 8, element_factor[band_ids ? (*band_ids)[i] : i]);
+  return result;
+}
+
+// After a partial step θ0: multiplies the stiffness of the elements whose own θ is below
+// stiffen_window θ0 (element_theta, band order; empty with criterion paper: only `limiting`) by
+// stiffen_factor, up to `cap`. Counts first-time stiffened elements in `stiffened`. Returns
+// whether any factor changed.
+// Mesh ids of the band elements whose own θ (element_theta, band order) is below
+// min(1, stiffen_window θ0): the one limiting the step and those about to.
+std::vector<int> limiting_elements(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
+                                   double theta, const CurvingOptions& options) {
+  const double below = std::min(1.0, options.stiffen_window * theta);
+  std::vector<int> result;
+  for (size_t i = 0; i < element_theta.size(); ++i)
+    if (element_theta[i] < below) result.push_back(band_ids ? (*band_ids)[i] : static_cast<int>(i));
+  return result;
+}
+
+bool stiffen_limiting_elements(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
+                               int limiting, double theta, const CurvingOptions& options, double cap,
+                               std::vector<double>* element_stiffness, int* stiffened) {
+  bool changed = false;
+  auto stiffen = [&](int t) {
+    double& f = (*element_stiffness)[t];
+    if (f >= cap) return;
+    *stiffened += f == 1.0;
+    f = std::min(cap, f * options.stiffen_factor);
+    changed = true;
+  };
+  if (element_theta.empty()) {
+    if (limiting >= 0) stiffen(limiting);
+    return changed;
+  }
+  for (int t : limiting_elements(element_theta, band_ids, theta, options)) stiffen(t);
+  return changed;
 }
 
 double bbox_diagonal(const Points& v) {
@@ -323,12 +372,17 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     const Points straight = x;
     Band band;
     std::unique_ptr<ElasticitySolver> elastic;
+    std::vector<double> element_stiffness(net.tet_nodes.rows(), 1.0);  // see stiffen_factor
+    std::optional<NodeElements> around;  // built at the first partial step (most meshes have none)
+    constexpr double kMaxStiffening = 1e6;
     auto set_band = [&](int layers) {
       elastic.reset();
       band = make_band(net, moving, p.fixed, layers);
       elastic = std::make_unique<ElasticitySolver>(band.whole ? net.sub_tets : band.sub_tets, net.num_nodes(),
                                                    band.fixed, eopt);
       elastic->set_reference_shape(straight, kReferenceFraction);
+      if (report.stiffened_elements > 0)
+        elastic->set_stiffness_factors(sub_tet_factors(element_stiffness, band.whole ? nullptr : &band.elements));
       report.band_elements = static_cast<int>(band.elements.size());
       report.free_dofs = elastic->free_dofs();
     };
@@ -391,6 +445,8 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       const Tets& band_sub = band.whole ? net.sub_tets : band.sub_tets;
       const std::vector<int>* band_ids = band.whole ? nullptr : &band.elements;
       int limiting = -1;
+      const bool stiffen = options.stiffen_factor > 1 || options.local_step_sweeps > 0;
+      std::vector<double> element_theta;  // criterion certified with stiffening: per band element
       auto step = [&](const Points& d) {
         Stopwatch w;
         double t;
@@ -398,7 +454,8 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
           t = paper_theta(x, d, band_sub, level, 1.0, options.threads, &limiting);
           if (limiting >= 0) limiting = band_ids ? (*band_ids)[limiting / 8] : limiting / 8;  // sub-tet -> tet
         } else {
-          t = certified_step(band.whole ? net.tet_nodes : band.tet_nodes, band_ids, x, d, options, &limiting);
+          t = certified_step(band.whole ? net.tet_nodes : band.tet_nodes, band_ids, x, d, options, &limiting,
+                             stiffen ? &element_theta : nullptr);
         }
         report.theta_seconds += w.seconds();
         return t;
@@ -419,6 +476,26 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
         stats.cg_iterations += more.cg_iterations;
         stats.cg_error = more.cg_error;
         theta = step(u);
+      }
+      if (theta < 1.0 && options.local_step_sweeps > 0 && !element_theta.empty()) {
+        const std::vector<int> near = limiting_elements(element_theta, band_ids, theta, options);
+        LocalStepOptions local;
+        local.alpha = options.alpha;
+        local.sweeps = options.local_step_sweeps;
+        if (!around) around = node_elements(net.tet_nodes, net.num_nodes());
+        const LocalStepStats ls = improve_step_locally(net.tet_nodes, *around, band.fixed, x, near, local, &u);
+        report.locally_improved_nodes += ls.changed;
+        if (ls.changed > 0) {
+          const double before = theta;
+          theta = step(u);
+          if (log.enabled(LogLevel::verbose)) {
+            std::ostringstream os;
+            os << "curving: iteration " << report.iterations + 1 << ": step improved at " << ls.changed << " of "
+               << ls.nodes << " free nodes of " << near.size() << " limiting elements, theta " << before << " -> "
+               << theta;
+            log.verbose(os.str());
+          }
+        }
       }
       report.limiting_element = limiting;
       ++report.iterations;
@@ -446,10 +523,15 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
 
       x += theta * u;
       previous = (1.0 - theta) * u;
-      if (theta >= 1.0)
+      if (theta >= 1.0) {
         for (int node : p.moving) x.row(node) = p.target.row(node);  // exactly on target
-      else if (!band.whole && (at_band_edge(net, band, p.fixed, limiting) ||
-                               (report.theta.size() > 1 && theta <= report.theta[report.theta.size() - 2])))
+        continue;
+      }
+      if (options.stiffen_factor > 1 && stiffen_limiting_elements(element_theta, band_ids, limiting, theta, options, kMaxStiffening,
+                                                &element_stiffness, &report.stiffened_elements))
+        elastic->set_stiffness_factors(sub_tet_factors(element_stiffness, band_ids));
+      if (!band.whole && (at_band_edge(net, band, p.fixed, limiting) ||
+                          (report.theta.size() > 1 && theta <= report.theta[report.theta.size() - 2])))
         set_band(2 * band.layers);  // the band limits the step or the loop slows down: widen it
     }
   }
@@ -475,7 +557,8 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
        << "): " << report.iterations << " iterations, " << report.stop_reason << ", gap " << report.boundary_gap_max
        << ", " << report.sub_tets << " sub-tets (band: " << report.band_elements << " of " << net.tet_nodes.rows()
        << " elements, " << report.free_dofs << " free DOFs; " << report.fully_prescribed_elements
-       << " elements fully prescribed), " << report.seconds << " s";
+       << " elements fully prescribed), " << report.stiffened_elements << " limiting elements stiffened, "
+       << report.seconds << " s";
     log.info(os.str());
   }
   if (!report.converged && !options.allow_partial) {

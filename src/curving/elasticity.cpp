@@ -40,6 +40,7 @@ struct ElasticitySolver::Impl {
   Points reference;        // set_reference_shape (empty: none)
   Eigen::VectorXd reference_det;  // #tets, det of each tet's edge matrix at `reference`
   double reference_fraction = 0;
+  std::vector<double> stiffness_factor;  // #tets or empty (all 1)
 
   void build_pattern();
   // Iterative solve of matrix x = rhs from x (in/out) down to `tolerance`.
@@ -164,7 +165,8 @@ void ElasticitySolver::Impl::assemble(const Points& nodes, const Points& prescri
         const double scale = options.stiffness == Stiffness::inverse_volume        ? mean_volume
                              : options.stiffness == Stiffness::inverse_sqrt_volume ? std::sqrt(mean_volume * vol)
                                                                                    : vol;
-        const double lam = lambda * scale, m = mu * scale;
+        const double factor = stiffness_factor.empty() ? 1.0 : stiffness_factor[t];
+        const double lam = lambda * scale * factor, m = mu * scale * factor;
         int la = 0;
         while (tets(t, la) != node) ++la;
         const Eigen::RowVector3d ga = g.row(la);
@@ -227,6 +229,17 @@ void ElasticitySolver::set_reference_shape(const Points& reference, double fract
     for (int k = 0; k < 3; ++k) m.row(k) = reference.row(s.tets(t, k + 1)) - x0;
     s.reference_det(t) = m.determinant();
   }
+}
+
+void ElasticitySolver::set_stiffness_factors(std::vector<double> factors) {
+  Impl& s = *impl_;
+  CURVEMESH_VERIFY(factors.empty() || static_cast<Eigen::Index>(factors.size()) == s.tets.rows(), Stage::curving,
+                   ExitCode::curving,
+                   "elasticity: " << factors.size() << " stiffness factors for " << s.tets.rows() << " tets");
+  for (double f : factors)
+    CURVEMESH_VERIFY(f > 0 && std::isfinite(f), Stage::curving, ExitCode::curving,
+                     "elasticity: stiffness factor " << f << " must be positive and finite");
+  s.stiffness_factor = std::move(factors);
 }
 
 int ElasticitySolver::free_dofs() const { return 3 * static_cast<int>(impl_->free_nodes.size()); }

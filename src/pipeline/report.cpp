@@ -52,6 +52,8 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                          {"fully_prescribed_elements", c.fully_prescribed_elements},
                          {"relaxed_edges", c.relaxed_edges},
                          {"slid_targets", c.slid_targets},
+                         {"stiffened_elements", c.stiffened_elements},
+                         {"locally_improved_nodes", c.locally_improved_nodes},
                          {"relaxed_corners", c.relaxed_corner_vertices.size()},
                          {"relaxed_cad_corners", c.relaxed_cad_corners},
                          {"band_elements", c.band_elements},

@@ -65,7 +65,7 @@ double tet_certified_theta(const std::array<Cubic, 20>& cubics, double alpha, do
 }
 
 CertifiedTheta certified_theta_detail(const Points& control0, const Points& displacement, const Tets10& tets,
-                                      double alpha, double t_max, int threads) {
+                                      double alpha, double t_max, int threads, bool with_element_theta) {
   CURVEMESH_VERIFY(alpha >= 0 && alpha < 1, Stage::quality, ExitCode::usage, "certified_theta: alpha=" << alpha << " not in [0,1)");
   CURVEMESH_VERIFY(t_max > 0, Stage::quality, ExitCode::usage, "certified_theta: t_max=" << t_max << " must be > 0");
   CURVEMESH_VERIFY(control0.rows() == displacement.rows(), Stage::quality, ExitCode::usage,
@@ -94,6 +94,7 @@ CertifiedTheta certified_theta_detail(const Points& control0, const Points& disp
     r.skipped += skipped[t];
     if (theta[t] < r.theta) r.theta = theta[t], r.limiting_element = static_cast<int>(t);
   }
+  if (with_element_theta) r.element_theta = std::move(theta);
   return r;
 }
 

@@ -78,6 +78,16 @@ struct CurvingOptions {
   /// (gap not halved in 10 iterations) or stalls: measured on the corpus, as1 and crankshaft then
   /// converge on the CAD in the same iterations. report.relaxed_edges counts both. 0 disables.
   double face_corner_floor = 0.1;
+  /// After a partial step (θ0 < 1), the elements whose own largest θ is within stiffen_window
+  /// times θ0 (the limiting one and those about to limit) get their Young modulus multiplied by
+  /// stiffen_factor (cumulative, at most 1e6): the next solve moves them more rigidly
+  /// and the other elements absorb more of the deformation. 1 disables (the paper).
+  double stiffen_factor = 4.0;
+  double stiffen_window = 2.0;
+  /// After a partial step (criterion certified), the step direction is improved at the free nodes
+  /// of the elements within stiffen_window θ0 (curving/local_step.h), with this many sweeps; 0
+  /// disables (the plain elasticity step of the paper).
+  int local_step_sweeps = 2;
   /// > 0: stop early (stop_reason "slow") when the boundary gap did not halve over the last
   /// slow_window iterations. The pipeline uses it when it can still retry on a finer surface.
   int slow_window = 0;
@@ -100,6 +110,8 @@ struct CurvingReport {
   int free_dofs = 0;
   int sub_tets = 0;
   int relaxed_edges = 0;          // boundary targets pulled back (see face_corner_floor)
+  int stiffened_elements = 0;     // elements stiffened at least once (see stiffen_factor)
+  int locally_improved_nodes = 0; // free nodes whose step the local pass changed (summed over iterations)
   std::vector<int> relaxed_nodes; // their output nodes (#V + edge), increasing
   std::vector<int> relaxed_corner_vertices;  // face corners (mesh vertices) they were pulled back at, increasing
   /// Of those, the ones on a CAD vertex (mesh.vertex_on dim 0): (CAD vertex, CAD face of the

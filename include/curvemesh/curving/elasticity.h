@@ -90,6 +90,10 @@ class ElasticitySolver {
   /// flatten or invert while the element stays valid.
   void set_reference_shape(const Points& reference, double fraction);
 
+  /// From now on, tet t's Young modulus is multiplied by factors[t] (#T entries, each > 0; empty:
+  /// all 1). The curving loop stiffens the elements that keep limiting its step.
+  void set_stiffness_factors(std::vector<double> factors);
+
   int free_dofs() const;
 
  private:

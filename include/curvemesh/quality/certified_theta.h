@@ -18,6 +18,7 @@
 #pragma once
 
 #include <array>
+#include <vector>
 
 #include "curvemesh/core/mesh.h"
 #include "curvemesh/core/polynomial.h"
@@ -38,14 +39,17 @@ struct CertifiedTheta {
   double theta = 0;          // min over elements
   int limiting_element = -1; // first element attaining the min (-1 if theta = t_max)
   int skipped = 0;           // elements with min_γ N_γ(0) ≤ 0
+  std::vector<double> element_theta;  // θ of each element (only when asked for, else empty)
 };
 
 /// The mesh-wide certified θ. `control0`, `displacement`: #N by 3 (Bézier control points, not
 /// Lagrange nodes: see mesh_lagrange_to_bezier), `tets` #T by 10, 0 ≤ alpha < 1, t_max > 0.
 /// Threads over elements (threads = 0: hardware concurrency); the result does not depend on it.
+/// with_element_theta: also return every element's own θ (element_theta).
 /// Throws Error(Stage::quality, ExitCode::usage) on bad alpha / t_max / sizes.
 CertifiedTheta certified_theta_detail(const Points& control0, const Points& displacement, const Tets10& tets,
-                                      double alpha, double t_max = 1, int threads = 0);
+                                      double alpha, double t_max = 1, int threads = 0,
+                                      bool with_element_theta = false);
 
 /// certified_theta_detail(...).theta.
 double certified_theta(const Points& control0, const Points& displacement, const Tets10& tets, double alpha,
