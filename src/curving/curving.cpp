@@ -250,10 +250,6 @@ std::vector<double> sub_tet_factors(const std::vector<double>& element_factor, c
   return result;
 }
 
-// After a partial step θ0: multiplies the stiffness of the elements whose own θ is below
-// stiffen_window θ0 (element_theta, band order; empty with criterion paper: only `limiting`) by
-// stiffen_factor, up to `cap`. Counts first-time stiffened elements in `stiffened`. Returns
-// whether any factor changed.
 // Mesh ids of the band elements whose own θ (element_theta, band order) is below
 // min(1, stiffen_window θ0): the one limiting the step and those about to.
 std::vector<int> limiting_elements(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
@@ -265,6 +261,9 @@ std::vector<int> limiting_elements(const std::vector<double>& element_theta, con
   return result;
 }
 
+// After a partial step θ0: multiplies the stiffness of limiting_elements (only `limiting` when
+// element_theta is empty: criterion paper) by stiffen_factor, up to `cap`. Counts first-time
+// stiffened elements in `stiffened`. Returns whether any factor changed.
 bool stiffen_limiting_elements(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
                                int limiting, double theta, const CurvingOptions& options, double cap,
                                std::vector<double>* element_stiffness, int* stiffened) {
@@ -445,8 +444,8 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       const Tets& band_sub = band.whole ? net.sub_tets : band.sub_tets;
       const std::vector<int>* band_ids = band.whole ? nullptr : &band.elements;
       int limiting = -1;
-      const bool stiffen = options.stiffen_factor > 1 || options.local_step_sweeps > 0;
-      std::vector<double> element_theta;  // criterion certified with stiffening: per band element
+      const bool per_element = options.stiffen_factor > 1 || options.local_step_sweeps > 0;
+      std::vector<double> element_theta;  // criterion certified and per_element: θ of each band element
       auto step = [&](const Points& d) {
         Stopwatch w;
         double t;
@@ -455,7 +454,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
           if (limiting >= 0) limiting = band_ids ? (*band_ids)[limiting / 8] : limiting / 8;  // sub-tet -> tet
         } else {
           t = certified_step(band.whole ? net.tet_nodes : band.tet_nodes, band_ids, x, d, options, &limiting,
-                             stiffen ? &element_theta : nullptr);
+                             per_element ? &element_theta : nullptr);
         }
         report.theta_seconds += w.seconds();
         return t;
@@ -527,8 +526,9 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
         for (int node : p.moving) x.row(node) = p.target.row(node);  // exactly on target
         continue;
       }
-      if (options.stiffen_factor > 1 && stiffen_limiting_elements(element_theta, band_ids, limiting, theta, options, kMaxStiffening,
-                                                &element_stiffness, &report.stiffened_elements))
+      if (options.stiffen_factor > 1 && stiffen_limiting_elements(element_theta, band_ids, limiting, theta, options,
+                                                                  kMaxStiffening, &element_stiffness,
+                                                                  &report.stiffened_elements))
         elastic->set_stiffness_factors(sub_tet_factors(element_stiffness, band_ids));
       if (!band.whole && (at_band_edge(net, band, p.fixed, limiting) ||
                           (report.theta.size() > 1 && theta <= report.theta[report.theta.size() - 2])))
