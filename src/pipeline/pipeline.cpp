@@ -43,6 +43,11 @@ auto timed(double& seconds, Fn&& stage) {
 // edges back; t20 is the reverse). Sliding is not the first try because it slows the loop on some
 // meshes (hammer's first attempt was then limited elsewhere and its retry failed; boxed_sphere's
 // second attempt went from converged to slow). Boundary-only curving (the naive baseline) is not slid.
+// A slid curving gets at most max(kSlidIterations, 2 x the plain one's) iterations: the slid ones
+// that were taken converged in 1 to 13 iterations on the corpus; m6's two slid ones ran to the 50
+// allowed at theta ~ 0.1 (45 s each) and were not taken.
+constexpr int kSlidIterations = 20;
+
 CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const CurvingOptions& options,
                              const Log& log) {
   const BoundaryTargets targets = compute_boundary_targets(volume, cad, log);
@@ -64,6 +69,7 @@ CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const C
     if (stats.slid == 0) continue;
     CurvingOptions again = options;
     again.allow_partial = true;
+    again.max_iterations = std::min(options.max_iterations, std::max(kSlidIterations, 2 * best.report.iterations));
     CurvingResult result = curve_mesh(volume, slid, again, log);
     if (result.report.converged && result.report.relaxed_edges < best.report.relaxed_edges) {
       result.report.slid_targets = stats.slid;
