@@ -10,6 +10,7 @@ import re
 import signal
 import statistics
 import subprocess
+import tempfile
 import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -53,7 +54,9 @@ def run_timed(cmd, timeout, cwd=None):
 
     Returns dict: rc (None on timeout), timed_out, wall_s, max_rss_kb, output (stdout+stderr text).
     """
-    time_file = os.path.join(cwd or ".", ".time-%d.txt" % os.getpid())
+    # /usr/bin/time's report goes to a scratch file outside the working tree (a killed run left it there).
+    handle, time_file = tempfile.mkstemp(prefix="curvemesh-time-", suffix=".txt")
+    os.close(handle)
     start = time.perf_counter()
     proc = subprocess.Popen(["/usr/bin/time", "-v", "-o", time_file] + list(cmd), cwd=cwd,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,

@@ -84,6 +84,11 @@ CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const C
   return best;
 }
 
+// An attempt that can still be retried gets at most this many curving iterations: every curving
+// of the corpus that converged took at most 11 (default and coarse sizes, session 5), while
+// hammer's first attempt ran all 50 (20 s) before its retry converged in 1.
+constexpr int kRetryableIterations = 25;
+
 // Folded face corners (curving held their edges back) that a finer surface can remove: every one
 // but those at a CAD vertex where two of the face's curves meet at less than kCuspAngleDeg, which
 // fold at any size. Each gets a size point of half its shortest boundary edge.
@@ -242,6 +247,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
       curving_options.slow_window = 10;
       curving_options.allow_partial = true;
     }
+    if (can_retry) curving_options.max_iterations = std::min(curving_options.max_iterations, kRetryableIterations);
     result.curving = timed(t.curving, [&] { return curve_onto_cad(result.volume, result.cad, curving_options, log); });
     const CurvingReport& c = result.curving->report;
     if (kept && (!c.converged || c.relaxed_edges >= kept->curving.report.relaxed_edges)) {
