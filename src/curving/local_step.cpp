@@ -31,6 +31,11 @@ namespace {
 // (measured on rocket_nurbs: scaled Jacobian 2e-7).
 constexpr double kKeptShare = 0.5;
 
+// At most this many moves per step size: each move raises the score, which is bounded, but a
+// bound on the walk keeps the search's cost bounded whatever the geometry. (16 was too few:
+// block_533f's retry then stopped converging, rocket took 8 iterations instead of 1.)
+constexpr int kMaxMovesPerLevel = 100;
+
 double element_score(const Tets10& tets, const Points& x, const Points& u, int e, double alpha) {
   const std::array<Cubic, 20> cubics = tet_coefficient_cubics(gather_tet(x, tets, e), gather_tet(u, tets, e));
   const double theta = tet_certified_theta(cubics, alpha, 1.0);
@@ -84,8 +89,8 @@ LocalStepStats improve_step_locally(const Tets10& tets, const NodeElements& arou
       if (best >= kDone) continue;
       double h = options.initial_step * shortest_corner_edge(tets, x, first, last);
       for (int level = 0; level <= options.halvings && best < kDone; ++level, h *= 0.5)
-        for (bool moved = true; moved && best < kDone;) {
-          moved = false;
+        for (int moves = 0, moved = 1; moved && best < kDone && moves < kMaxMovesPerLevel; ++moves) {
+          moved = 0;
           const Eigen::RowVector3d start = u->row(node);
           Eigen::RowVector3d best_u = start;
           for (int d = 0; d < 3; ++d)
@@ -96,7 +101,7 @@ LocalStepStats improve_step_locally(const Tets10& tets, const NodeElements& arou
               if (value > best) {
                 best = value;
                 best_u = u->row(node);
-                moved = true;
+                moved = 1;
               }
             }
           u->row(node) = best_u;
