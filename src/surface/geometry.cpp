@@ -109,18 +109,21 @@ double FaceSize::operator()(const Eigen::Vector2d& uv, const Eigen::Vector3d& x)
   return h;
 }
 
-double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+std::array<double, 3> corner_angles(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   const Eigen::Vector3d e[3] = {b - a, c - b, a - c};
-  double best = M_PI;
+  std::array<double, 3> angles;
   for (int i = 0; i < 3; ++i) {
     const Eigen::Vector3d& u = e[i];
     const Eigen::Vector3d v = -e[(i + 2) % 3];
-    const double nu = u.norm(), nv = v.norm();
-    if (!(nu > 0) || !(nv > 0)) return 0;
-    const double s = u.cross(v).norm(), co = u.dot(v);
-    best = std::min(best, std::atan2(s, co));
+    const bool degenerate = !(u.norm() > 0) || !(v.norm() > 0);
+    angles[i] = degenerate ? 0.0 : std::atan2(u.cross(v).norm(), u.dot(v));
   }
-  return best;
+  return angles;
+}
+
+double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const std::array<double, 3> angles = corner_angles(a, b, c);
+  return std::min({M_PI, angles[0], angles[1], angles[2]});
 }
 
 }  // namespace curvemesh::surface_detail

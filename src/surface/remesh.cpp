@@ -250,13 +250,10 @@ class Remesher {
   static constexpr double kCapDeg = 160;
   // Largest 3D angle of t (radians) and its corner's position in t (-1: every corner degenerate).
   std::pair<double, int> widest_corner(const Tri& t) const {
+    const std::array<double, 3> angles = corner_angles(m_.x[t[0]], m_.x[t[1]], m_.x[t[2]]);
     std::pair<double, int> widest{0.0, -1};
-    for (int i = 0; i < 3; ++i) {
-      const Eigen::Vector3d u = m_.x[t[(i + 1) % 3]] - m_.x[t[i]], w = m_.x[t[(i + 2) % 3]] - m_.x[t[i]];
-      const double n = u.norm() * w.norm();
-      const double a = n > 0 ? std::acos(std::clamp(u.dot(w) / n, -1.0, 1.0)) : 0.0;
-      if (a > widest.first) widest = {a, i};
-    }
+    for (int i = 0; i < 3; ++i)
+      if (angles[i] > widest.first) widest = {angles[i], i};
     return widest;
   }
   double max_angle(const Tri& t) const { return widest_corner(t).first; }

@@ -173,6 +173,9 @@ double surface_edge_length(const FaceGeometry& geom, const FaceMesh& m, int a, i
 /// e.g. an edge wrapping around a pole): such edges make 3D triangles overlap.
 bool straight_edge(const FaceGeometry& geom, const FaceMesh& m, int a, int b);
 
+/// The 3D triangle's angles (radians) at a, b and c; 0 at a corner with a zero-length edge.
+std::array<double, 3> corner_angles(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+
 /// Smallest angle (radians) of the 3D triangle.
 double min_angle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
 
