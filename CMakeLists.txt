@@ -66,9 +66,10 @@ curvemesh_module_includes(volume ${TETGEN_INCLUDE_DIR})
 curvemesh_module(quality curvemesh_cad)
 curvemesh_module(curving curvemesh_cad curvemesh_quality ${CHOLMOD_LIBRARY})
 curvemesh_module_includes(curving ${CHOLMOD_INCLUDE_DIR})
+curvemesh_module(optimize curvemesh_cad curvemesh_curving curvemesh_quality)
 curvemesh_module(io curvemesh_core)
 curvemesh_module(pipeline curvemesh_cad curvemesh_surface curvemesh_volume curvemesh_curving
-                 curvemesh_quality curvemesh_io nlohmann_json::nlohmann_json)
+                 curvemesh_optimize curvemesh_quality curvemesh_io nlohmann_json::nlohmann_json)
 
 # One target for users and tests: everything.
 add_library(curvemesh INTERFACE)

@@ -54,9 +54,9 @@ void check_mesh_output(const std::string& path) {
 
 void print_timings(const cm::StageTimings& t) {
   std::fprintf(stderr,
-               "timings [s]: cad %.3f, surface %.3f, volume %.3f, curving %.3f, quality %.3f, write %.3f, "
-               "total %.3f\n",
-               t.cad, t.surface, t.volume, t.curving, t.quality, t.write, t.total);
+               "timings [s]: cad %.3f, surface %.3f, volume %.3f, curving %.3f, optimize %.3f, quality %.3f, "
+               "write %.3f, total %.3f\n",
+               t.cad, t.surface, t.volume, t.curving, t.optimize, t.quality, t.write, t.total);
 }
 
 int run(int argc, char** argv) {
@@ -127,6 +127,15 @@ int run(int argc, char** argv) {
                       "retry; if it held edges back at folded corners that are not CAD cusps, mesh again refined "
                       "there; at most N times in all (default 2; 0 = fail at once)")
       ->check(CLI::Range(0, 10));
+  auto* optimize = app.add_option_group("Optimize");
+  std::map<std::string, bool> optimize_modes{{"quality", true}, {"off", false}};
+  optimize->add_option("--optimize", options.optimize,
+                       "quality (default): raise the worst curved elements, keeping them certified and the boundary "
+                       "on the CAD; off: the curving's mesh as is")
+      ->transform(CLI::CheckedTransformer(optimize_modes));
+  optimize->add_option("--target-quality", options.optimize_options.target,
+                       "optimise the elements whose scaled-Jacobian bound is below this (default 0.3)")
+      ->check(CLI::Range(0.0, 1.0));
   curving->add_flag("--allow-partial", options.curving.allow_partial,
                     "keep a mesh whose boundary did not fully reach the CAD (still certified)");
 

@@ -292,6 +292,19 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     break;
   }
 
+  if (options.order == 2 && options.optimize) {
+    OptimizeOptions optimize_options = options.optimize_options;
+    optimize_options.threads = options.threads;
+    result.optimization = timed(t.optimize, [&] {
+      return optimize_quality(result.cad, result.curving->report.relaxed_nodes, optimize_options,
+                              &result.curving->mesh, log);
+    });
+    const OptimizeReport& o = *result.optimization;
+    log.info("optimize: " + std::to_string(o.bad_elements) + " element(s) below " + fixed(optimize_options.target, 2) +
+             " in " + std::to_string(o.patches) + " patch(es), " + std::to_string(o.moved_nodes) +
+             " node(s) moved; worst coefficient quality " + fixed(o.min_quality_before, 4) + " -> " +
+             fixed(o.min_quality_after, 4) + " [" + fixed(t.optimize, 2) + " s]");
+  }
   if (options.order == 2) {
     CertifyOptions certify_options = options.certify;
     certify_options.threads = options.threads;

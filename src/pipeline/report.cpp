@@ -60,11 +60,25 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                          {"solve_seconds", c.solve_seconds},
                          {"theta_seconds", c.theta_seconds}};
   }
+  if (result.optimization) {
+    const OptimizeReport& o = *result.optimization;
+    // The scaled Jacobians here are the coefficient bounds the optimiser works on (min / max of the
+    // det J Bézier coefficients); quality.min_scaled_jacobian is the tighter certified value.
+    report["optimize"] = {{"patches", o.patches},
+                          {"bad_elements_before", o.bad_elements},
+                          {"bad_elements_after", o.bad_after},
+                          {"moved_nodes", o.moved_nodes},
+                          {"passes", o.passes},
+                          {"iterations", o.iterations},
+                          {"min_scaled_jacobian_before", o.min_quality_before},
+                          {"min_scaled_jacobian_after", o.min_quality_after},
+                          {"seconds", o.seconds}};
+  }
   if (result.quality) report["quality"] = quality_json(*result.quality);
   if (result.fidelity) report["geometry"] = geometry_json(*result.fidelity);
   const StageTimings& t = result.timings;
   report["timings_s"] = {{"cad", t.cad},         {"surface", t.surface}, {"volume", t.volume},
-                         {"curving", t.curving}, {"quality", t.quality}, {"write", t.write},
+                         {"curving", t.curving}, {"optimize", t.optimize}, {"quality", t.quality}, {"write", t.write},
                          {"total", t.total}};
   return report;
 }

@@ -13,6 +13,7 @@
 #include "curvemesh/core/log.h"
 #include "curvemesh/core/mesh.h"
 #include "curvemesh/curving/curving.h"
+#include "curvemesh/optimize/optimize.h"
 #include "curvemesh/quality/certify.h"
 #include "curvemesh/quality/fidelity.h"
 #include "curvemesh/quality/report.h"
@@ -45,13 +46,16 @@ struct PipelineOptions {
   /// again with a size point of half the local edge length at each such corner. A refined attempt
   /// that holds back no fewer edges, or does not converge, is dropped for the previous one.
   int curvature_retries = 2;
+  /// Quality optimisation of the curved mesh (optimize/optimize.h); off: the curving's mesh as is.
+  bool optimize = true;
+  OptimizeOptions optimize_options;
   CertifyOptions certify;
   FidelityOptions fidelity;
 };
 
 /// Wall-clock seconds per stage.
 struct StageTimings {
-  double cad = 0, surface = 0, volume = 0, curving = 0, quality = 0, write = 0, total = 0;
+  double cad = 0, surface = 0, volume = 0, curving = 0, optimize = 0, quality = 0, write = 0, total = 0;
 };
 
 /// Everything the job produced.
@@ -64,7 +68,8 @@ struct PipelineResult {
   int segments_per_circle = 0;         // curvature sizing of the surface kept (after retries)
   int attempts = 1;                    // surface -> volume -> curving runs (1 + retries used)
   TetMesh volume;
-  std::optional<CurvingResult> curving;          // order 2 only
+  std::optional<CurvingResult> curving;          // order 2 only; its mesh is the optimised one
+  std::optional<OptimizeReport> optimization;    // order 2 with optimize only
   std::optional<CertificationResult> certification;
   std::optional<QualityReport> quality;
   std::optional<FidelityReport> fidelity;        // boundary nodes and faces against the CAD

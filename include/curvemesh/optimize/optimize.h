@@ -1,0 +1,66 @@
+// optimize: raises the worst curved elements of a certified P2 mesh, keeping it certified and its
+// boundary on the CAD. Runs after curving, before the final certification.
+//
+// Quality. Per element, q = min_k N_k / max_k N_k over the 20 Bézier coefficients N_k of det J
+// (quality/bezier.h). It is the certified lower bound of the scaled Jacobian S_J = min det J / max
+// det J that the quality stage reports (that one tightens both bounds by subdivision, so S_J >= q),
+// it is 1 for a straight element, and q > 0 proves the element valid.
+//
+// Method: node-by-node max-min (Gauss-Seidel, as in Freitag & Ollivier-Gooch's optimisation-based
+// smoothing). With the other nodes fixed, every N_k of every element around a Lagrange node is an
+// affine function of that node's position (a triple product loses every term with the node in two
+// columns), so q_e of each element around it is a ratio of affine functions, computed exactly. The
+// node moves along the steepest ascent direction of the smallest q around it (the min-norm point of
+// the convex hull of the active gradients), with a step that is accepted only if the smallest q
+// grows: every element stays certified valid by construction, no element around the node falls
+// below the new minimum. Mid-nodes inside the volume move in 3D, mid-nodes on a CAD face slide in
+// its (u, v), mid-nodes on a CAD edge along t; their position is always the exact CAD point.
+// Corner nodes stay where curving put them (moving them would change the straight shape, which S_J
+// does not see).
+//
+// Cost: only the nodes of elements below `target` and of the elements sharing a node with them are
+// visited. They are coloured (no two nodes of a colour share an element), so the nodes of one
+// colour move independently, in parallel, and the result does not depend on the thread count.
+#pragma once
+
+#include <vector>
+
+#include "curvemesh/cad/cad.h"
+#include "curvemesh/core/log.h"
+#include "curvemesh/core/mesh.h"
+
+namespace curvemesh {
+
+struct OptimizeOptions {
+  /// Elements with q below this are improved (with the elements sharing a node with them).
+  double target = 0.3;
+  int passes = 6;        // passes: find the elements below target, colour their nodes, sweep
+  int sweeps = 4;        // Gauss-Seidel sweeps per pass
+  int node_steps = 6;    // ascent steps per node visit
+  int threads = 0;       // 0 = hardware concurrency; the result does not depend on it
+};
+
+struct OptimizeReport {
+  int patches = 0;       // connected groups of elements below target (first pass)
+  int bad_elements = 0;  // elements below target before
+  int bad_after = 0;     // ... after
+  int moved_nodes = 0;   // nodes whose position changed
+  int passes = 0;        // passes done
+  int iterations = 0;    // node visits that moved a node, summed over sweeps
+  double min_quality_before = 0;  // min q over the mesh (coefficient bound of S_J)
+  double min_quality_after = 0;
+  double seconds = 0;
+};
+
+/// Optimises `mesh` in place (its Lagrange nodes; topology and classification unchanged).
+/// Boundary nodes are moved only on their CAD entity (mesh->node_dim / node_entity); nodes listed
+/// in `fixed_nodes` (e.g. edge nodes curving held back off the CAD) and corner nodes do not move.
+/// Every element must be certified valid by its coefficients (q > 0) on entry, or it is left alone:
+/// its nodes do not move.
+OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& fixed_nodes,
+                                const OptimizeOptions& options, QuadraticTetMesh* mesh, const Log& log);
+
+/// q of every element (#T): min / max of its 20 det J Bézier coefficients; <= 0 if not certified by them.
+std::vector<double> element_coefficient_quality(const QuadraticTetMesh& mesh, int threads = 0);
+
+}  // namespace curvemesh

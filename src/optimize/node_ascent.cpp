@@ -1,0 +1,113 @@
+#include "optimize/node_ascent.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "curvemesh/quality/bezier.h"
+
+namespace curvemesh {
+namespace detail {
+namespace {
+
+using Coefficients = Eigen::Matrix<double, 20, 1>;
+
+Coefficients coefficients_of(const Tet10Nodes& lagrange) {
+  const TetJacobianCoefficients n = tet_jacobian_bezier(tet_lagrange_to_bezier(lagrange));
+  return Eigen::Map<const Coefficients>(n.data());
+}
+
+// Min-norm point of the convex hull of the columns of g (Gilbert's algorithm; the hull is small).
+Eigen::VectorXd min_norm_point(const Eigen::MatrixXd& g) {
+  Eigen::Index start = 0;
+  g.colwise().squaredNorm().minCoeff(&start);
+  Eigen::VectorXd d = g.col(start);
+  for (int iteration = 0; iteration < 200; ++iteration) {
+    Eigen::Index i = 0;
+    const double lowest = (g.transpose() * d).minCoeff(&i);
+    const double dd = d.squaredNorm();
+    if (lowest >= dd - 1e-12 * std::max(dd, 1e-300)) break;
+    const Eigen::VectorXd step = g.col(i) - d;
+    const double lambda = std::clamp(-d.dot(step) / step.squaredNorm(), 0.0, 1.0);
+    if (lambda <= 0) break;
+    d += lambda * step;
+  }
+  return d;
+}
+
+}  // namespace
+
+AffineCoefficients affine_coefficients(const Points& nodes, const Tets10& tets, int t, int local) {
+  Tet10Nodes lagrange = gather_tet(nodes, tets, t);
+  AffineCoefficients form;
+  form.base = coefficients_of(lagrange);
+  // The coefficients are affine in the node, so one finite step per axis is exact up to rounding;
+  // a step of the element's size keeps the rounding relative to the coefficients themselves.
+  double size = 0;
+  for (int k = 0; k < 6; ++k)
+    size = std::max(size, (lagrange.row(kTetEdge[k][0]) - lagrange.row(kTetEdge[k][1])).norm());
+  const Eigen::RowVector3d origin = lagrange.row(local);
+  for (int d = 0; d < 3; ++d) {
+    lagrange.row(local) = origin;
+    lagrange(local, d) += size;
+    form.slope.col(d) = (coefficients_of(lagrange) - form.base) / size;
+  }
+  return form;
+}
+
+double coefficient_quality(const Coefficients& n) {
+  const double lo = n.minCoeff(), hi = n.maxCoeff();
+  if (lo <= 0 || hi <= 0) return std::min(lo, 0.0);
+  return lo / hi;
+}
+
+double worst_quality(const std::vector<AffineCoefficients>& elements, const Eigen::Vector3d& origin,
+                     const Eigen::Vector3d& x) {
+  const Eigen::Vector3d dx = x - origin;
+  double worst = std::numeric_limits<double>::infinity();
+  for (const AffineCoefficients& e : elements)
+    worst = std::min(worst, coefficient_quality(e.base + e.slope * dx));
+  return worst;
+}
+
+Eigen::Vector3d ascent_direction(const std::vector<AffineCoefficients>& elements, const Eigen::Vector3d& origin,
+                                 const Eigen::Vector3d& x, const Eigen::MatrixXd& tangent, double active_gap,
+                                 double* predicted) {
+  const Eigen::Vector3d dx = x - origin;
+  struct Ratio {
+    double value;
+    Eigen::Vector3d gradient;
+  };
+  std::vector<Ratio> ratios;
+  double worst = std::numeric_limits<double>::infinity();
+  for (const AffineCoefficients& e : elements) {
+    const Coefficients n = e.base + e.slope * dx;
+    Eigen::Index top = 0;
+    const double hi = n.maxCoeff(&top);
+    if (hi <= 0) continue;
+    const Eigen::Vector3d hi_gradient = e.slope.row(top).transpose();
+    for (int k = 0; k < 20; ++k) {
+      const double value = n(k) / hi;
+      ratios.push_back({value, (e.slope.row(k).transpose() * hi - n(k) * hi_gradient) / (hi * hi)});
+      worst = std::min(worst, value);
+    }
+  }
+  *predicted = std::numeric_limits<double>::infinity();
+  std::vector<int> active;
+  for (int i = 0; i < static_cast<int>(ratios.size()); ++i)
+    if (ratios[i].value <= worst + active_gap) active.push_back(i);
+  if (active.empty()) return Eigen::Vector3d::Zero();
+  Eigen::MatrixXd reduced(tangent.cols(), active.size());
+  for (std::size_t a = 0; a < active.size(); ++a) reduced.col(a) = tangent.transpose() * ratios[active[a]].gradient;
+  const Eigen::Vector3d d = tangent * min_norm_point(reduced);
+  const double rate = d.squaredNorm();  // every active ratio grows at least this fast along d
+  if (rate <= 0) return d;
+  for (const Ratio& r : ratios) {
+    const double closing = rate - r.gradient.dot(d);
+    if (r.value > worst + active_gap && closing > 0) *predicted = std::min(*predicted, (r.value - worst) / closing);
+  }
+  return d;
+}
+
+}  // namespace detail
+}  // namespace curvemesh

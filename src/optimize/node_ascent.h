@@ -1,0 +1,41 @@
+// Private to optimize: the max-min problem of one Lagrange node, with its neighbours fixed.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "curvemesh/core/mesh.h"
+
+namespace curvemesh {
+namespace detail {
+
+/// The 20 det J Bézier coefficients of one element as affine functions of one of its Lagrange
+/// nodes: N(x) = base + slope (x - origin). Exact (see optimize.h).
+struct AffineCoefficients {
+  Eigen::Matrix<double, 20, 1> base;
+  Eigen::Matrix<double, 20, 3> slope;
+};
+
+/// The affine form of element `t`'s coefficients in node row `local` (0..9) of `tets`, around
+/// origin = nodes.row(tets(t, local)).
+AffineCoefficients affine_coefficients(const Points& nodes, const Tets10& tets, int t, int local);
+
+/// min / max of the coefficients (<= 0 when min <= 0 or max <= 0).
+double coefficient_quality(const Eigen::Matrix<double, 20, 1>& n);
+
+/// The smallest q over `elements` at node position x.
+double worst_quality(const std::vector<AffineCoefficients>& elements, const Eigen::Vector3d& origin,
+                     const Eigen::Vector3d& x);
+
+/// Steepest ascent direction of the smallest q at x, restricted to the span of the orthonormal
+/// columns of `tangent` (3 by k, k = 1..3): the min-norm point of the convex hull of the gradients
+/// of the coefficient ratios within `active_gap` of the smallest, projected. Returns it in 3D, and
+/// in `predicted` the largest step length (along the returned vector) before an inactive ratio
+/// reaches the active ones in the linear model (+inf if none).
+Eigen::Vector3d ascent_direction(const std::vector<AffineCoefficients>& elements, const Eigen::Vector3d& origin,
+                                 const Eigen::Vector3d& x, const Eigen::MatrixXd& tangent, double active_gap,
+                                 double* predicted);
+
+}  // namespace detail
+}  // namespace curvemesh
