@@ -11,6 +11,7 @@ namespace detail {
 namespace {
 
 using Coefficients = Eigen::Matrix<double, 20, 1>;
+constexpr double kMaxTie = 1e-9;
 
 Coefficients coefficients_of(const Tet10Nodes& lagrange) {
   const TetJacobianCoefficients n = tet_jacobian_bezier(tet_lagrange_to_bezier(lagrange));
@@ -78,24 +79,30 @@ Eigen::Vector3d ascent_direction(const std::vector<AffineCoefficients>& elements
     double value;
     Eigen::Vector3d gradient;
   };
+  // Each element's quality is min_k N_k / max_j N_j. Several j can attain the max (a straight
+  // part of the element has equal coefficients), so every pair (k, j) with j tied at the max is a
+  // ratio of its own: raising N_k / N_j for one j alone would raise another N_j. (Near-ties are
+  // left to the line search: ascending them too was measured worse on impeller and crankshaft.)
   std::vector<Ratio> ratios;
   double worst = std::numeric_limits<double>::infinity();
   for (const AffineCoefficients& e : elements) {
     const Coefficients n = e.base + e.slope * dx;
-    Eigen::Index top = 0;
-    const double hi = n.maxCoeff(&top);
+    const double hi = n.maxCoeff();
     if (hi <= 0) continue;
-    const Eigen::Vector3d hi_gradient = e.slope.row(top).transpose();
-    for (int k = 0; k < 20; ++k) {
-      const double value = n(k) / hi;
-      ratios.push_back({value, (e.slope.row(k).transpose() * hi - n(k) * hi_gradient) / (hi * hi)});
-      worst = std::min(worst, value);
+    for (int j = 0; j < 20; ++j) {
+      if (n(j) < hi * (1 - kMaxTie)) continue;
+      const Eigen::Vector3d hi_gradient = e.slope.row(j).transpose();
+      for (int k = 0; k < 20; ++k) {
+        const double value = n(k) / n(j);
+        ratios.push_back({value, (e.slope.row(k).transpose() * n(j) - n(k) * hi_gradient) / (n(j) * n(j))});
+        worst = std::min(worst, value);
+      }
     }
   }
   *predicted = std::numeric_limits<double>::infinity();
   std::vector<int> active;
   for (int i = 0; i < static_cast<int>(ratios.size()); ++i)
-    if (ratios[i].value <= worst + active_gap) active.push_back(i);
+    if (ratios[i].value <= worst * (1 + active_gap)) active.push_back(i);
   if (active.empty()) return Eigen::Vector3d::Zero();
   Eigen::MatrixXd reduced(tangent.cols(), active.size());
   for (std::size_t a = 0; a < active.size(); ++a) reduced.col(a) = tangent.transpose() * ratios[active[a]].gradient;
@@ -104,7 +111,7 @@ Eigen::Vector3d ascent_direction(const std::vector<AffineCoefficients>& elements
   if (rate <= 0) return d;
   for (const Ratio& r : ratios) {
     const double closing = rate - r.gradient.dot(d);
-    if (r.value > worst + active_gap && closing > 0) *predicted = std::min(*predicted, (r.value - worst) / closing);
+    if (r.value > worst * (1 + active_gap) && closing > 0) *predicted = std::min(*predicted, (r.value - worst) / closing);
   }
   return d;
 }

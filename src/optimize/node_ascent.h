@@ -30,7 +30,7 @@ double worst_quality(const std::vector<AffineCoefficients>& elements, const Eige
 
 /// Steepest ascent direction of the smallest q at x, restricted to the span of the orthonormal
 /// columns of `tangent` (3 by k, k = 1..3): the min-norm point of the convex hull of the gradients
-/// of the coefficient ratios within `active_gap` of the smallest, projected. Returns it in 3D, and
+/// of the coefficient ratios within a relative `active_gap` of the smallest, projected. Returns it in 3D, and
 /// in `predicted` the largest step length (along the returned vector) before an inactive ratio
 /// reaches the active ones in the linear model (+inf if none).
 Eigen::Vector3d ascent_direction(const std::vector<AffineCoefficients>& elements, const Eigen::Vector3d& origin,

@@ -25,6 +25,9 @@ constexpr double kOnCadTolerance = 1e-9;
 // in [kMidRange, 1 - kMidRange]. Sliding farther bends the curved face away from the CAD between the
 // nodes (the face deviation grows) for little quality.
 constexpr double kMidRange = 0.3;
+// Coefficient ratios within this relative gap of the smallest (and maxima within it of the largest)
+// are ascended together.
+constexpr double kActiveGap = 0.02;
 
 int local_row(const Tets10& tets, int t, int node) {
   for (int k = 0; k < 10; ++k)
@@ -75,7 +78,7 @@ bool optimise_node(const NodeWork& w, int node, NodeMotion* motion, Points* node
     if (tangent.cols() == 0) break;
     double predicted = 0;
     const Eigen::Vector3d d =
-        detail::ascent_direction(forms, origin, x, tangent, 0.02 * worst + 1e-9, &predicted);
+        detail::ascent_direction(forms, origin, x, tangent, kActiveGap, &predicted);
     const double norm = d.norm();
     if (!(norm > 0)) break;
     double s = std::min(predicted, reach / norm);

@@ -1,0 +1,79 @@
+// optimize: a hand-made barely valid element improves and stays certified; fixed nodes stay.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "curvemesh/optimize/optimize.h"
+#include "curvemesh/quality/certify.h"
+#include "curvemesh/quality/report.h"
+
+namespace cm = curvemesh;
+
+namespace {
+
+// One P2 tet (regular corners) whose mid-node on edge (0, 1) is pushed towards the opposite edge
+// until the element is barely valid. Every node is free (dim 3) except that mid-node.
+cm::QuadraticTetMesh nearly_folded_tet(double push) {
+  cm::QuadraticTetMesh m;
+  m.nodes.resize(10, 3);
+  m.nodes.row(0) << 0, 0, 0;
+  m.nodes.row(1) << 1, 0, 0;
+  m.nodes.row(2) << 0.5, std::sqrt(3.0) / 2, 0;
+  m.nodes.row(3) << 0.5, std::sqrt(3.0) / 6, std::sqrt(2.0 / 3.0);
+  for (int k = 0; k < 6; ++k)
+    m.nodes.row(4 + k) = 0.5 * (m.nodes.row(cm::kTetEdge[k][0]) + m.nodes.row(cm::kTetEdge[k][1]));
+  const Eigen::RowVector3d towards = 0.5 * (m.nodes.row(2) + m.nodes.row(3)) - m.nodes.row(4);
+  m.nodes.row(4) += push * towards;
+  m.tets.resize(1, 10);
+  for (int k = 0; k < 10; ++k) m.tets(0, k) = k;
+  m.tet_region = cm::Tags::Ones(1);
+  m.node_dim = cm::Tags::Constant(10, 3);
+  m.node_entity = cm::Tags::Ones(10);
+  return m;
+}
+
+double certified_min_scaled_jacobian(const cm::QuadraticTetMesh& m, long* invalid) {
+  const cm::CertificationResult c = cm::certify(m.nodes, m.tets);
+  *invalid = c.invalid + c.undecided;
+  return cm::quality_report(c).min_scaled_jacobian;
+}
+
+// The push at which the element's det J coefficients stop being all positive (bisection), times
+// `share`: the optimiser starts from elements certified by their coefficients.
+double barely_valid_push(double share) {
+  double lo = 0, hi = 1;
+  for (int i = 0; i < 30; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (cm::element_coefficient_quality(nearly_folded_tet(mid))[0] > 0 ? lo : hi) = mid;
+  }
+  return share * lo;
+}
+
+}  // namespace
+
+TEST(OptimizeQuality, NearlyFoldedElementImprovesAndStaysCertified) {
+  const double push = barely_valid_push(0.98);
+  cm::QuadraticTetMesh m = nearly_folded_tet(push);
+  long invalid = 0;
+  const double before = certified_min_scaled_jacobian(m, &invalid);
+  ASSERT_EQ(invalid, 0);
+  ASSERT_GT(before, 0);
+  ASSERT_LT(before, 0.05);
+  const cm::CadModel no_cad;
+  const cm::OptimizeReport r = cm::optimize_quality(no_cad, {4}, cm::OptimizeOptions{}, &m, cm::silent_log());
+  const double after = certified_min_scaled_jacobian(m, &invalid);
+  EXPECT_EQ(invalid, 0);
+  EXPECT_GT(r.moved_nodes, 0);
+  EXPECT_GT(after, 5 * before) << "before " << before;
+  EXPECT_GE(after, r.min_quality_after - 1e-12);  // the certified S_J is at least the coefficient bound
+  EXPECT_EQ(m.nodes.row(4), nearly_folded_tet(push).nodes.row(4)) << "a fixed node moved";
+}
+
+TEST(OptimizeQuality, CornersAndFixedNodesDoNotMove) {
+  cm::QuadraticTetMesh m = nearly_folded_tet(barely_valid_push(0.98));
+  const cm::QuadraticTetMesh start = m;
+  const cm::CadModel no_cad;
+  cm::optimize_quality(no_cad, {4}, cm::OptimizeOptions{}, &m, cm::silent_log());
+  EXPECT_EQ(m.nodes.topRows(5), start.nodes.topRows(5));
+}
+
