@@ -245,6 +245,10 @@ SlideStats slide_folding_targets(const TetMesh& mesh, const CadModel& model, con
   }
   stats.slid = static_cast<int>(std::count(slid.begin(), slid.end(), 1));
   stats.folded_after = static_cast<int>(folds.size());
+  std::vector<int> slid_rows;
+  for (Eigen::Index b = 0; b < targets->edges.rows(); ++b)
+    if (slid[b]) slid_rows.push_back(static_cast<int>(b));
+  if (!slid_rows.empty()) compute_target_parameters(mesh, model, slid_rows, options.threads, targets);
   return stats;
 }
 

@@ -211,7 +211,45 @@ BoundaryTargets compute_boundary_targets(const TetMesh& mesh, const CadModel& mo
      << " on faces; fallbacks: " << s.curve_projected << " curve projections, " << s.face_parametric
      << " face uv midpoints, " << s.straight << " left straight) in " << watch.seconds() << " s";
   log.verbose(os.str());
+  compute_target_parameters(mesh, model, {}, options.threads, &out);
   return out;
+}
+
+void compute_target_parameters(const TetMesh& mesh, const CadModel& model, const std::vector<int>& rows, int threads,
+                               BoundaryTargets* targets) {
+  const Eigen::Index n = targets->edges.rows();
+  if (targets->params.rows() != n) targets->params = Params::Zero(n, 2);
+  std::vector<int> todo = rows;
+  if (todo.empty()) {
+    todo.resize(n);
+    for (Eigen::Index b = 0; b < n; ++b) todo[b] = static_cast<int>(b);
+  }
+  detail::parallel_chunks(static_cast<long long>(todo.size()), threads, [&](long long begin, long long end) {
+    for (long long i = begin; i < end; ++i) {
+      const int b = todo[i], a = targets->edges(b, 0), c = targets->edges(b, 1), entity = targets->entity(b);
+      const Vector3d p = targets->midpoints.row(b).transpose();
+      // A seeded projection can end at another local minimum (measured on periodic_bspline): then
+      // the unseeded one, which comes back at distance ~0 for a point on the entity.
+      const double on_entity = 1e-9 * model.info.bbox_diagonal;
+      try {
+        if (targets->dim(b) == 1) {
+          double guess = detail::curve_span(mesh, model, entity, a, c).at(0.5);
+          EdgePoint q = project_to_edge(model, entity, p, &guess);
+          if (q.distance > on_entity) q = project_to_edge(model, entity, p);
+          targets->params(b, 0) = q.t;
+        } else {
+          Vector2d ua, uc;
+          detail::edge_uvs(mesh, model, entity, a, c, &ua, &uc);
+          const Vector2d guess = 0.5 * (ua + uc);
+          FacePoint q = project_to_face(model, entity, p, &guess);
+          if (q.distance > on_entity) q = project_to_face(model, entity, p);
+          targets->params.row(b) = q.uv.transpose();
+        }
+      } catch (const Error&) {
+        // No parameters: the row keeps zeros; users treat them as a guess only.
+      }
+    }
+  });
 }
 
 BoundaryTargets compute_boundary_targets(const TetMesh& mesh, const CadModel& model, const Log& log) {

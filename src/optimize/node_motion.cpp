@@ -29,21 +29,24 @@ Eigen::Matrix<double, 3, 2> parameter_derivatives(const CadModel& model, const N
 }  // namespace
 
 std::optional<NodeMotion> node_motion_at(const CadModel& model, int dim, int entity, const Eigen::Vector3d& x,
-                                         double tolerance) {
+                                         double tolerance, const Eigen::Vector2d* guess) {
   NodeMotion m;
   m.dim = dim;
   m.entity = entity;
   if (dim == 3) return m;
   try {
     if (dim == 1) {
-      const EdgePoint p = project_to_edge(model, entity, x);
+      const double t_guess = guess ? (*guess)(0) : 0;
+      EdgePoint p = project_to_edge(model, entity, x, guess ? &t_guess : nullptr);
+      if (guess && !(p.distance <= tolerance)) p = project_to_edge(model, entity, x);  // a wrong local minimum
       if (!(p.distance <= tolerance)) return std::nullopt;
       m.param(0) = p.t;
       m.range = edge_range(model, entity);
       return m;
     }
     if (dim == 2) {
-      const FacePoint p = project_to_face(model, entity, x);
+      FacePoint p = project_to_face(model, entity, x, guess);
+      if (guess && !(p.distance <= tolerance)) p = project_to_face(model, entity, x);  // a wrong local minimum
       if (!(p.distance <= tolerance)) return std::nullopt;
       m.param = p.uv;
       return m;

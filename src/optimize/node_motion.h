@@ -17,11 +17,11 @@ struct NodeMotion {
   Eigen::Vector2d range = Eigen::Vector2d::Zero(); // the edge's parameter range (dim 1)
 };
 
-/// The motion of a node at `x` on entity (dim, entity): its CAD parameters by projection. Empty
-/// when the node is farther than `tolerance` from that entity (it was held back off the CAD) or
-/// the projection fails.
+/// The motion of a node at `x` on entity (dim, entity): its CAD parameters by projection, seeded
+/// at `guess` when given (t first, or (u, v)). Empty when the node is farther than `tolerance`
+/// from that entity (it was held back off the CAD) or the projection fails.
 std::optional<NodeMotion> node_motion_at(const CadModel& model, int dim, int entity, const Eigen::Vector3d& x,
-                                         double tolerance);
+                                         double tolerance, const Eigen::Vector2d* guess);
 
 /// The node's local frame at its current parameters: `derivatives`, the 3D images of unit parameter
 /// changes (dC/dt, or dS/du and dS/dv; identity for a free node), and `tangent`, an orthonormal

@@ -189,6 +189,7 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
       movable[node] = 0;
 
   const double tolerance = kOnCadTolerance * model.info.bbox_diagonal;
+  const bool has_params = mesh->node_param.rows() == num_nodes;
   std::vector<std::optional<NodeMotion>> motion(num_nodes);
   std::vector<char> motion_known(num_nodes, 0), moved(num_nodes, 0);
   // Nodes whose elements are all above this are not visited, and a node's ascent stops there.
@@ -224,7 +225,9 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
         const int node = nodes[i];
         if (motion_known[node]) continue;
         const int dim = mesh->node_dim.size() == num_nodes ? mesh->node_dim(node) : 3;
-        motion[node] = detail::node_motion_at(model, dim, mesh->node_entity(node), mesh->nodes.row(node).transpose(), tolerance);
+        const Eigen::Vector2d guess = has_params ? Eigen::Vector2d(mesh->node_param.row(node).transpose()) : Eigen::Vector2d::Zero();
+        motion[node] = detail::node_motion_at(model, dim, mesh->node_entity(node), mesh->nodes.row(node).transpose(),
+                                              tolerance, has_params ? &guess : nullptr);
         motion_known[node] = 1;
       }
     });
@@ -279,6 +282,9 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
     log.verbose(os.str());
     if (visits == 0) break;
   }
+  if (has_params)
+    for (int node = 0; node < num_nodes; ++node)
+      if (moved[node] && motion[node] && motion[node]->dim < 3) mesh->node_param.row(node) = motion[node]->param.transpose();
   report.min_quality_after = min_of(quality);
   report.bad_after = static_cast<int>(std::count_if(quality.begin(), quality.end(), [&](double q) { return q < options.target; }));
   report.moved_nodes = static_cast<int>(std::count(moved.begin(), moved.end(), 1));

@@ -109,7 +109,8 @@ nlohmann::json geometry_json(const FidelityReport& g) {
           {"max_curved_face_deviation_rel", g.max_curved_deviation_rel},
           {"max_straight_face_deviation_rel", g.max_straight_deviation_rel},
           {"mean_curved_face_deviation_rel", g.mean_curved_deviation_rel},
-          {"mean_straight_face_deviation_rel", g.mean_straight_deviation_rel}};
+          {"mean_straight_face_deviation_rel", g.mean_straight_deviation_rel},
+          {"max_triangle_deviation_ratio", g.max_triangle_deviation_ratio}};
 }
 
 void write_report(const std::string& path, const nlohmann::json& report) {

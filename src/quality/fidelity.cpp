@@ -47,6 +47,8 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
   r.triangle_curved_deviation = Eigen::VectorXd::Zero(nf);
   r.triangle_straight_deviation = Eigen::VectorXd::Zero(nf);
 
+  // Nodes: an unseeded projection (fast for a point on the face: it returns at distance ~0, and no
+  // seed can send it to a wrong local minimum).
   detail::parallel_for(nn, options.threads, [&](long begin, long end, int) {
     for (long i = begin; i < end; ++i) {
       const Eigen::Vector3d p = mesh.nodes.row(i).transpose();
@@ -59,6 +61,11 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
       }
     }
   });
+  // Triangle samples are off the face, so an unseeded projection searches globally: the (u, v) of
+  // a node of the triangle inside its face seeds the first sample instead (each later sample the
+  // previous one's).
+  const bool has_params = mesh.node_param.rows() == nn;
+  auto param_of = [&](Eigen::Index i) { return Eigen::Vector2d(mesh.node_param.row(i).transpose()); };
 
   const auto samples = triangle_sample_points(options.sample_degree);
   detail::parallel_for(nf, options.threads, [&](long begin, long end, int) {
@@ -68,14 +75,28 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
       for (int k = 0; k < 6; ++k) x.row(k) = mesh.nodes.row(mesh.boundary_triangles(f, k));
       Eigen::Vector2d guess;
       bool have_guess = false;
+      for (int k : {3, 4, 5, 0, 1, 2}) {  // a node inside this face: its (u, v) seeds the first sample
+        const int node = mesh.boundary_triangles(f, k);
+        if (has_params && !have_guess && mesh.node_dim(node) == 2 && mesh.node_entity(node) == face) {
+          guess = param_of(node);
+          have_guess = true;
+        }
+      }
+      // A seeded projection farther than the nearest node of the triangle (a point of the face) is
+      // a wrong local minimum (measured on periodic_bspline): then the unseeded one.
+      auto project = [&](const Eigen::Vector3d& p, const Eigen::Vector2d* seed) {
+        const FacePoint fp = project_to_face(model, face, p, seed);
+        if (!seed || fp.distance <= (x.rowwise() - p.transpose()).rowwise().norm().minCoeff()) return fp;
+        return project_to_face(model, face, p);
+      };
       double curved = 0, straight = 0;
       for (Eigen::Index s = 0; s < samples.rows(); ++s) {
         const Eigen::Vector3d l = samples.row(s).transpose();
         const Eigen::Vector3d flat = straight_triangle_point(x, l), bent = p2_triangle_point(x, l);
-        const FacePoint pc = project_to_face(model, face, bent, have_guess ? &guess : nullptr);
+        const FacePoint pc = project(bent, have_guess ? &guess : nullptr);
         guess = pc.uv;
         have_guess = true;
-        const FacePoint ps = project_to_face(model, face, flat, &guess);
+        const FacePoint ps = project(flat, &guess);
         curved = std::max(curved, pc.distance);
         straight = std::max(straight, ps.distance);
       }
@@ -116,6 +137,10 @@ void summarize_fidelity(FidelityReport& r, const std::vector<int>& measured, dou
     if (r.triangle_curved_deviation(f) > r.max_curved_deviation || r.worst_triangle < 0)
       r.max_curved_deviation = r.triangle_curved_deviation(f), r.worst_triangle = static_cast<int>(f);
     r.max_straight_deviation = std::max(r.max_straight_deviation, r.triangle_straight_deviation(f));
+    // Triangles whose straight version already lies on the CAD (planar faces) have no ratio.
+    if (r.triangle_straight_deviation(f) > 1e-9 * diag)
+      r.max_triangle_deviation_ratio =
+          std::max(r.max_triangle_deviation_ratio, r.triangle_curved_deviation(f) / r.triangle_straight_deviation(f));
     sum_curved += r.triangle_curved_deviation(f);
     sum_straight += r.triangle_straight_deviation(f);
   }

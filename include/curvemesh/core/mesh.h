@@ -69,6 +69,9 @@ struct QuadraticTetMesh {
   Tags boundary_face;              // #F
   Tags node_dim;                   // #N, classification dimension (0..3) of each node
   Tags node_entity;                // #N, 1-based CAD id of that dimension
+  /// #N by 2, or empty: CAD parameters of the nodes on a CAD edge (t, first column) or face (u, v),
+  /// a starting point for projections onto their entity; rows of other nodes are unused.
+  Params node_param;
 };
 
 /// Local edges of a tet in the internal (Gmsh) order: edge k joins corners kTetEdge[k][0], [1].

@@ -32,6 +32,7 @@ struct BoundaryTargets {
   Points midpoints;  // #B by 3, target Lagrange mid-node (on the CAD)
   Tags dim;          // #B, 1: on CAD edge `entity`, 2: inside CAD face `entity`
   Tags entity;       // #B, 1-based CAD id
+  Params params;     // #B by 2, or empty: t (dim 1) or (u, v) (dim 2) of each midpoint on its entity
 };
 
 enum class ThetaCriterion { paper, certified };

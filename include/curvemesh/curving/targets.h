@@ -63,6 +63,12 @@ BoundaryTargets compute_boundary_targets(const TetMesh& mesh, const CadModel& mo
                                          const Log& log, TargetStats* stats = nullptr);
 BoundaryTargets compute_boundary_targets(const TetMesh& mesh, const CadModel& model, const Log& log);
 
+/// Fills targets->params (#B by 2) for the rows `rows` (every row when empty): the curve parameter
+/// or surface parameters of each midpoint on its entity, by a projection seeded at the parametric
+/// midpoint of its edge (local, so cheap). compute_boundary_targets and slide_folding_targets call it.
+void compute_target_parameters(const TetMesh& mesh, const CadModel& model, const std::vector<int>& rows, int threads,
+                               BoundaryTargets* targets);
+
 /// Per boundary triangle (rows of mesh.boundary_triangles): the smallest Bézier coefficient of the
 /// Jacobian of the curved P2 triangle (mid-nodes from `targets`, straight where an edge has none),
 /// measured against the straight triangle's unit normal, over the straight triangle's value

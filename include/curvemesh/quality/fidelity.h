@@ -33,6 +33,9 @@ struct FidelityReport {
   double max_straight_deviation = 0;     // same samples on the straight triangles
   double max_straight_deviation_rel = 0;
   double mean_straight_deviation_rel = 0;
+  /// max over triangles of (curved deviation / straight deviation), among triangles whose straight
+  /// deviation exceeds 1e-9 x diagonal: how much closer curving brought the worst one (1 = no gain).
+  double max_triangle_deviation_ratio = 0;
   int worst_node = -1;            // node with the largest distance
   int worst_triangle = -1;        // triangle with the largest curved deviation
   Eigen::VectorXd node_distance;  // #N, 0 for interior nodes (dim 3)
