@@ -140,6 +140,16 @@ inline QuadraticTetMesh cube_quadratic_mesh(int n = 2, double bend = 0.03) {
   return q;
 }
 
+/// `mesh` turned a quarter turn about z and a half turn about x: its zero coordinates become
+/// +-1e-17-ish numbers whose shortest text (1.2246467991473532e-16) has 22 characters, as the
+/// corpus's rotated parts have.
+inline QuadraticTetMesh quarter_turned(QuadraticTetMesh mesh) {
+  const Eigen::Matrix3d turn = (Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
+                                Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ())).toRotationMatrix();
+  mesh.nodes = (mesh.nodes * turn.transpose()).eval();
+  return mesh;
+}
+
 /// A fresh empty directory for one test.
 inline std::string temp_dir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() /

@@ -2,6 +2,10 @@
 // real readers: meshio (vtu, inp, mesh) and Gmsh (unv).
 #include <gtest/gtest.h>
 
+#include <cfloat>
+#include <charconv>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -11,7 +15,9 @@
 #include "curvemesh/core/error.h"
 #include "curvemesh/io/formats.h"
 #include "curvemesh/io/node_ordering.h"
+#include "curvemesh/io/units.h"
 #include "curvemesh/io/write_mesh.h"
+#include "io/real_format.h"
 #include "io_test_support.h"
 
 namespace fs = std::filesystem;
@@ -84,6 +90,55 @@ std::string slurp(const std::string& path) {
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+/// Reads a number written by format_real back the way a FORTRAN or C reader does (D = e).
+double read_back(std::string text) {
+  for (char& c : text)
+    if (c == 'D') c = 'e';
+  char* end = nullptr;
+  const double x = std::strtod(text.c_str(), &end);
+  EXPECT_EQ(*end, '\0') << text;
+  return x;
+}
+
+/// Number of characters of the shortest text that reads back exactly.
+int shortest_chars(double x) {
+  char buf[40];
+  return static_cast<int>(std::to_chars(buf, buf + sizeof buf, x).ptr - buf);
+}
+
+// Prints every point meshio reads, in file order.
+const char* kMeshioPoints = R"(
+import sys, meshio
+for p in meshio.read(sys.argv[1]).points:
+    print("%.17g %.17g %.17g" % tuple(p))
+)";
+
+// Prints every node Gmsh reads, by tag.
+const char* kGmshPoints = R"(
+import sys, gmsh
+gmsh.initialize(["-v", "0"])
+gmsh.option.setNumber("General.Terminal", 0)
+gmsh.open(sys.argv[1])
+tags, coords, _ = gmsh.model.mesh.getNodes()
+for t, i in sorted((int(t), i) for i, t in enumerate(tags)):
+    print("%.17g %.17g %.17g" % tuple(coords[3 * i:3 * i + 3]))
+gmsh.finalize()
+)";
+
+/// The largest difference between `points` (text lines of 3 numbers) and `nodes`, relative to
+/// max(1, |node|); infinity when the counts differ.
+double max_point_error(const std::string& points, const Points& nodes) {
+  std::istringstream in(points);
+  double worst = 0;
+  Eigen::Index v = 0;
+  for (double x, y, z; in >> x >> y >> z; ++v) {
+    if (v >= nodes.rows()) return INFINITY;
+    const Eigen::RowVector3d p(x, y, z);
+    worst = std::max(worst, (p - nodes.row(v)).cwiseAbs().maxCoeff() / std::max(1.0, nodes.row(v).norm()));
+  }
+  return v == nodes.rows() ? worst : INFINITY;
 }
 
 }  // namespace
@@ -179,6 +234,150 @@ TEST(IoFormats, AbaqusRejectsTriangleWithoutTet) {
   d.triangles.row(0) << 0, 1, static_cast<int>(d.nodes.rows()) - 1;
   EXPECT_THROW(io::write_abaqus(dir + "/m.inp", d), Error);
   EXPECT_FALSE(fs::exists(dir + "/m.inp"));
+  fs::remove_all(dir);
+}
+
+// CalculiX reads at most 20 characters of a number; UNV's 1P3D25.16 wants an exponent (a number
+// without one would be read divided by 10) and 17 significant digits fit its 24.
+TEST(IoFormats, RealFormatKeepsTheMostPrecisionThatFits) {
+  const io::detail::RealFormat inp{}, unv{'D', true};
+  const double values[] = {-0.1, 0.5, 1.2246467991473532e-16, -1.2246467991473532e-16, 1e-300,
+                           -1.2246467991473532e-300, 4.9406564584124654e-324, 1e300, -DBL_MAX,
+                           123456789012345678.0, -0.0, 0.0, 1234.5678901234567, -9.8765432109876543e-5};
+  for (double x : values) {
+    SCOPED_TRACE(x);
+    const std::string a(io::detail::format_real(x, 20, inp).view());
+    ASSERT_LE(a.size(), 20u) << a;
+    const double ax = read_back(a);
+    if (shortest_chars(x) <= 20) {
+      EXPECT_EQ(ax, x) << a;  // exact when the shortest exact text fits
+    } else {
+      EXPECT_EQ(a.size(), 20u) << a << ": a digit more would have fitted";
+      EXPECT_LE(std::abs(ax - x), 1e-12 * std::abs(x)) << a;  // >= 13 digits
+    }
+    EXPECT_EQ(std::signbit(ax), std::signbit(x)) << a;
+    const std::string u(io::detail::format_real(x, 24, unv).view());
+    ASSERT_LE(u.size(), 24u) << u;
+    const auto d = u.find('D');
+    ASSERT_NE(d, std::string::npos) << u;
+    EXPECT_TRUE(u[d + 1] == '+' || u[d + 1] == '-') << u;
+    EXPECT_EQ(u.find('.'), x < 0 || std::signbit(x) ? 2u : 1u) << u << ": 1P puts one digit before the point";
+    EXPECT_EQ(d - u.find('.') - 1, 16u) << u << ": D25.16 has 16 decimals";
+    EXPECT_EQ(read_back(u), x) << u;  // 17 significant digits read back exactly
+  }
+  EXPECT_EQ(std::string(io::detail::format_real(-0.0, 20, inp).view()), "-0");
+  EXPECT_EQ(std::string(io::detail::format_real(-0.1, 24, unv).view()), "-1.0000000000000001D-01");
+  for (double bad : {NAN, INFINITY, -INFINITY}) {
+    try {
+      io::detail::format_real(bad, 20, inp);
+      FAIL() << bad;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.stage(), Stage::io);
+      EXPECT_EQ(e.code(), ExitCode::meshing);
+    }
+  }
+  EXPECT_THROW(io::detail::format_real(-1.5e-300, 4, inp), Error);  // not one digit fits
+}
+
+// A rotated mesh has coordinates like 1.2246467991473532e-16: every .inp number stays within 20
+// characters and meshio reads them back to 13 digits; every .unv field keeps its column and Gmsh
+// reads the coordinates back exactly. A NaN coordinate is an error, and no file is left.
+TEST(IoFormats, InpAndUnvNumbersFitTheirFieldsOnARotatedMesh) {
+  const std::string dir = io::testing::temp_dir("fields");
+  const QuadraticTetMesh q = io::testing::quarter_turned(io::testing::cube_quadratic_mesh(2));
+  int long_shortest = 0;
+  for (Eigen::Index v = 0; v < q.nodes.rows(); ++v)
+    for (int k = 0; k < 3; ++k) long_shortest += shortest_chars(q.nodes(v, k)) > 20;
+  ASSERT_GT(long_shortest, 10) << "the test mesh has no coordinate that needs shortening";
+
+  io::write_mesh(dir + "/m.inp", q);
+  std::istringstream inp(slurp(dir + "/m.inp"));
+  std::string line;
+  bool in_nodes = false;
+  int node_lines = 0;
+  while (std::getline(inp, line)) {
+    if (line[0] == '*') {
+      in_nodes = line.rfind("*NODE", 0) == 0;
+      continue;
+    }
+    if (!in_nodes) continue;
+    ++node_lines;
+    std::istringstream fields(line);
+    std::string field;
+    while (std::getline(fields, field, ',')) {
+      while (!field.empty() && field[0] == ' ') field.erase(0, 1);
+      EXPECT_LE(field.size(), 20u) << line;
+    }
+  }
+  EXPECT_EQ(node_lines, q.nodes.rows());
+  if (io::testing::python_has("meshio")) {
+    const auto r = run_python(kMeshioPoints, {dir + "/m.inp"});
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_LE(max_point_error(r.output, q.nodes), 1e-13);
+  }
+
+  io::write_mesh(dir + "/m.unv", q);
+  std::istringstream unv(slurp(dir + "/m.unv"));
+  ASSERT_TRUE(std::getline(unv, line) && std::getline(unv, line));
+  ASSERT_EQ(line, "  2411");
+  for (Eigen::Index v = 0; v < q.nodes.rows(); ++v) {
+    ASSERT_TRUE(std::getline(unv, line));
+    EXPECT_EQ(line.size(), 40u) << "4I10: " << line;
+    ASSERT_TRUE(std::getline(unv, line));
+    ASSERT_EQ(line.size(), 75u) << "3D25.16: " << line;
+    for (int k = 0; k < 3; ++k) {
+      const std::string field = line.substr(25 * k, 25);
+      EXPECT_EQ(field[0], ' ') << line;
+      EXPECT_EQ(read_back(field.substr(field.find_first_not_of(' '))), q.nodes(v, k)) << field;
+    }
+  }
+  ASSERT_TRUE(std::getline(unv, line));
+  EXPECT_EQ(line, "    -1");
+  if (io::testing::python_has("gmsh")) {
+    const auto r = run_python(kGmshPoints, {dir + "/m.unv"});
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_EQ(max_point_error(r.output, q.nodes), 0.0);
+  }
+
+  QuadraticTetMesh broken = q;
+  broken.nodes(3, 1) = NAN;
+  for (const std::string ext : {".inp", ".unv"}) {
+    try {
+      io::write_mesh(dir + "/nan" + ext, broken);
+      FAIL() << ext;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ExitCode::meshing) << e.what();
+      EXPECT_NE(std::string(e.what()).find("nan"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir + "/nan" + ext));
+  }
+  fs::remove_all(dir);
+}
+
+// --units: the written coordinates are the file's times the unit ratio, exactly 1 for the file's
+// own unit.
+TEST(IoFormats, MeshUnitScalesFromTheFileUnit) {
+  EXPECT_EQ(io::mesh_unit("file", "in", 0.0254).scale_from_file, 1.0);
+  EXPECT_EQ(io::mesh_unit("file", "in", 0.0254).name, "in");
+  EXPECT_EQ(io::mesh_unit("mm", "mm", 1e-3).scale_from_file, 1.0);
+  EXPECT_EQ(io::mesh_unit("m", "mm", 1e-3).scale_from_file, 1e-3);
+  EXPECT_DOUBLE_EQ(io::mesh_unit("mm", "in", 0.0254).scale_from_file, 25.4);
+  EXPECT_DOUBLE_EQ(io::mesh_unit("in", "m", 1).scale_from_file, 1 / 0.0254);
+  EXPECT_EQ(io::mesh_unit("mm", "m", 1).name, "mm");
+  EXPECT_THROW(io::mesh_unit("cm", "mm", 1e-3), Error);
+  EXPECT_EQ(io::mesh_unit_names(), (std::vector<std::string>{"file", "mm", "m", "in"}));
+
+  const std::string dir = io::testing::temp_dir("scale");
+  const QuadraticTetMesh q = io::testing::cube_quadratic_mesh(2);
+  io::WriteOptions options;
+  options.scale = 25.4;
+  io::write_mesh(dir + "/m.inp", q, options);
+  if (io::testing::python_has("meshio")) {
+    const auto r = run_python(kMeshioPoints, {dir + "/m.inp"});
+    ASSERT_EQ(r.status, 0) << r.output;
+    const Points scaled = q.nodes * 25.4;
+    EXPECT_LE(max_point_error(r.output, scaled), 1e-13);
+  }
   fs::remove_all(dir);
 }
 

@@ -25,6 +25,7 @@ namespace {
 using curvemesh::QuadraticTetMesh;
 using namespace curvemesh::testing;
 using curvemesh::io::testing::cube_quadratic_mesh;
+using curvemesh::io::testing::quarter_turned;
 using curvemesh::io::testing::temp_dir;
 
 /// SMESH quadratic tet: edge k joins corners kSmeshTetEdge[k] (0-based), node 4+k.
@@ -163,7 +164,7 @@ void expect_same_tets(const QuadraticTetMesh& mesh, const FreecadMesh& fc, doubl
 TEST(IoReaders, FreecadReadsAbaqusInp) {
   if (!have_program("freecadcmd")) GTEST_SKIP() << "freecadcmd not installed (apt-get install freecad-python3)";
   const auto dir = temp_dir("freecad_inp");
-  const QuadraticTetMesh mesh = cube_quadratic_mesh(2, 0.04);
+  const QuadraticTetMesh mesh = quarter_turned(cube_quadratic_mesh(2, 0.04));
   const std::string path = dir + "/cube.inp";
   curvemesh::io::write_mesh(path, mesh);
   const FreecadMesh fc = freecad_read(dir, path);
@@ -175,7 +176,7 @@ TEST(IoReaders, FreecadReadsAbaqusInp) {
 TEST(IoReaders, FreecadReadsUnvWithFaceGroups) {
   if (!have_program("freecadcmd")) GTEST_SKIP() << "freecadcmd not installed (apt-get install freecad-python3)";
   const auto dir = temp_dir("freecad_unv");
-  const QuadraticTetMesh mesh = cube_quadratic_mesh(2, 0.04);
+  const QuadraticTetMesh mesh = quarter_turned(cube_quadratic_mesh(2, 0.04));
   const std::string path = dir + "/cube.unv";
   curvemesh::io::write_mesh(path, mesh);
   const FreecadMesh fc = freecad_read(dir, path, dir + "/freecad_written.inp");

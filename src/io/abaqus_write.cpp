@@ -7,10 +7,18 @@
 #include "curvemesh/io/formats.h"
 #include "curvemesh/io/node_ordering.h"
 #include "mesh_topology.h"
+#include "real_format.h"
 #include "text_writer.h"
 
 namespace curvemesh::io {
 namespace {
+
+/// CalculiX reads at most 20 characters of a number (and Abaqus's fixed format 20 too).
+constexpr int kFieldChars = 20;
+
+void coordinate(detail::TextWriter& w, double x) {
+  w << ", " << detail::format_real(x, kFieldChars).view();
+}
 
 /// Writes ids 16 per line (Abaqus data lines hold at most 16 entries).
 void id_lines(detail::TextWriter& w, const std::vector<int>& ids) {
@@ -50,7 +58,11 @@ void write_abaqus(const std::string& path, const VolumeMeshData& d) {
       << (d.order == 2 ? " C3D10" : " C3D4") << " elements, " << face_nodes.size() << " CAD faces\n";
     w << "*NODE, NSET=NALL\n";
     for (Eigen::Index v = 0; v < d.nodes.rows(); ++v)
-      w << v + 1 << ", " << d.nodes(v, 0) << ", " << d.nodes(v, 1) << ", " << d.nodes(v, 2) << '\n';
+    {
+      w << v + 1;
+      for (int k = 0; k < 3; ++k) coordinate(w, d.nodes(v, k));
+      w << '\n';
+    }
     const char* type = d.order == 2 ? "C3D10" : "C3D4";
     for (const auto& [region, tets] : region_tets) {
       w << "*ELEMENT, TYPE=" << type << ", ELSET=solid_" << region << '\n';

@@ -9,6 +9,7 @@
 #include <string_view>
 #include <type_traits>
 
+#include "curvemesh/core/error.h"
 #include "curvemesh/io/atomic_file.h"
 
 namespace curvemesh::io::detail {
@@ -40,22 +41,21 @@ class TextWriter {
     file_.write(buf, static_cast<std::size_t>(r.ptr - buf));
     return *this;
   }
-  /// Writes `value` as fixed-width scientific text, e.g. for column formats (UNV).
-  void scientific(double value, int precision, int width) {
-    char buf[64];
-    const auto r = std::to_chars(buf, buf + sizeof buf, value, std::chars_format::scientific,
-                                 precision);
-    const int len = static_cast<int>(r.ptr - buf);
-    for (int i = len; i < width; ++i) file_.write(" ", 1);
-    file_.write(buf, static_cast<std::size_t>(len));
+  /// Writes `text` right-aligned in `width` columns.
+  void padded(std::string_view text, int width) {
+    for (int i = static_cast<int>(text.size()); i < width; ++i) file_.write(" ", 1);
+    file_.write(text);
   }
-  /// Writes an integer right-aligned in `width` columns.
+  /// Writes an integer right-aligned in `width` columns, at least one blank before it (column
+  /// formats such as UNV's I10 are also read split on blanks); throws Error(io, meshing) when it
+  /// does not fit.
   void padded(long long value, int width) {
     char buf[24];
     const auto r = std::to_chars(buf, buf + sizeof buf, value);
     const int len = static_cast<int>(r.ptr - buf);
-    for (int i = len; i < width; ++i) file_.write(" ", 1);
-    file_.write(buf, static_cast<std::size_t>(len));
+    CURVEMESH_VERIFY(len < width, Stage::io, ExitCode::meshing,
+                     "the number " << value << " does not fit in a field of " << width << " columns");
+    padded(std::string_view(buf, static_cast<std::size_t>(len)), width);
   }
   /// Raw native-endian (little-endian on every supported machine) bytes of a value.
   template <typename T>

@@ -4,6 +4,7 @@
 
 #include "curvemesh/io/formats.h"
 #include "curvemesh/io/node_ordering.h"
+#include "real_format.h"
 #include "text_writer.h"
 
 namespace curvemesh::io {
@@ -16,19 +17,11 @@ void begin(detail::TextWriter& w, int dataset) {
 }
 void finish(detail::TextWriter& w) { w << "    -1\n"; }
 
-/// FORTRAN 1P3D25.16: the universal file convention uses a D exponent.
+/// FORTRAN 1P3D25.16 (dataset 2411): scientific with a D exponent, at most 24 characters so that a
+/// blank separates the columns for the readers that split on blanks (SMESH, meshio).
 void coordinate(detail::TextWriter& w, double x) {
-  char buf[40];
-  const auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::scientific, 16);
-  std::string s(buf, r.ptr);
-  const auto e = s.find('e');
-  std::string mantissa = s.substr(0, e), exponent = s.substr(e + 1);
-  const char sign = exponent[0] == '-' ? '-' : '+';
-  if (exponent[0] == '-' || exponent[0] == '+') exponent.erase(0, 1);
-  while (exponent.size() < 2) exponent.insert(0, "0");
-  s = mantissa + "D" + sign + exponent;
-  for (std::size_t i = s.size(); i < 25; ++i) w << ' ';
-  w << std::string_view(s);
+  const auto text = detail::format_real(x, 24, {'D', true});
+  w.padded(text.view(), 25);
 }
 
 void element(detail::TextWriter& w, int label, int descriptor, const int* nodes, int n) {

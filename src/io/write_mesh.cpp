@@ -24,6 +24,14 @@ std::string extension_of(const std::string& path) {
 std::vector<std::string> supported_extensions() { return {".msh", ".vtu", ".inp", ".unv", ".mesh"}; }
 
 void write_mesh(const std::string& path, const VolumeMeshData& mesh, const WriteOptions& options) {
+  if (options.scale != 1) {
+    VolumeMeshData scaled = mesh;
+    scaled.nodes *= options.scale;
+    WriteOptions unscaled = options;
+    unscaled.scale = 1;
+    write_mesh(path, scaled, unscaled);
+    return;
+  }
   const std::string ext = extension_of(path);
   if (ext == ".msh") {
     write_msh(path, mesh, options.msh);

@@ -13,6 +13,8 @@ namespace curvemesh::io {
 struct WriteOptions {
   /// For .msh only: version 4.1 (default) or 2.2, ASCII (default) or binary.
   MshWriteOptions msh;
+  /// Every coordinate is multiplied by it (a unit conversion, see units.h).
+  double scale = 1;
 };
 
 /// Extensions write_mesh accepts, with the dot, lower case: .msh .vtu .inp .unv .mesh
