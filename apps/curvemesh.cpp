@@ -68,7 +68,7 @@ int run(int argc, char** argv) {
   app.add_option("input", options.input, "STEP (.step/.stp) or IGES (.iges/.igs) file")->required();
   app.add_option("-o,--output", cli.output, "output mesh: .msh .vtu .inp .unv .mesh")->required();
   auto* size = app.add_option("--size", options.size,
-                               "target edge length in model units (default: 0.05 x bounding-box diagonal)");
+                               "target edge length in model units, or --units (default: 0.05 x bounding-box diagonal)");
   app.add_option("--relative-size", options.default_size_fraction,
                  "target edge length as a fraction of the bounding-box diagonal (default 0.05)")
       ->check(CLI::Range(1e-6, 2.0))
@@ -134,6 +134,10 @@ int run(int argc, char** argv) {
   output->add_option("--msh-version", cli.msh_version, "MSH version for .msh: 4.1 (default) or 2.2")
       ->check(CLI::IsMember({"4.1", "2.2"}));
   output->add_flag("--binary", cli.binary, "binary MSH");
+  output->add_option("--units", options.units,
+                     "unit of the written mesh, and of --size and --min-size: file (the CAD file's, default), "
+                     "mm, m or in")
+      ->check(CLI::IsMember(cm::io::mesh_unit_names()));
 
   try {
     app.parse(argc, argv);
@@ -164,6 +168,7 @@ int run(int argc, char** argv) {
     cm::io::WriteOptions write_options;
     write_options.msh.version = cli.msh_version == "2.2" ? cm::io::MshVersion::v22 : cm::io::MshVersion::v41;
     write_options.msh.binary = cli.binary;
+    write_options.scale = result.mesh_unit.scale_from_file;
     cm::Stopwatch watch;
     if (result.curving)
       cm::io::write_mesh(cli.output, result.curving->mesh, write_options);
@@ -171,7 +176,7 @@ int run(int argc, char** argv) {
       cm::io::write_mesh(cli.output, result.volume, write_options);
     result.timings.write = watch.seconds();
     result.timings.total += result.timings.write;
-    log.info("write: " + cli.output);
+    log.info("write: " + cli.output + " (in " + result.mesh_unit.name + ")");
   }
   if (!cli.plot.empty() && result.quality) {
     const std::string title = "Scaled Jacobian: " + std::filesystem::path(options.input).filename().string();

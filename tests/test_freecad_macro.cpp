@@ -293,6 +293,34 @@ TEST_F(FreecadMacro, CalculixSolvesOnTheMacroMeshThroughFreecad) {
   EXPECT_LT(u, 5 * 1000 * 20 / (210000 * 100.0));
 }
 
+// FreeCAD exports STEP in inches when its preference says so; the mesh must still be in mm, the
+// size given in mm: the FEM mesh holds the solid's volume in mm^3 (in inches it would be 25.4^3
+// times smaller), with about as many tets as from a mm export.
+TEST_F(FreecadMacro, MeshIsInMillimetresWhateverTheStepExportUnit) {
+  const std::string doc = document("plate");
+  const auto mm_run = run_macro(doc, "--size 2.5");
+  ASSERT_EQ(mm_run.exit_code, 0) << mm_run.output;
+  const int mm_volumes = as_int(inspect(doc, "Plate"), "VOLUMES");
+  // Part reads its STEP preferences when it loads: set them in a run of their own.
+  const auto set = run_freecad(dir_, "import FreeCAD as App\n"
+                                     "App.ParamGet('User parameter:BaseApp/Preferences/Mod/Part/STEP').SetInt('Unit', 2)\n");
+  ASSERT_EQ(set.exit_code, 0) << set.output;
+  const auto inch_run = run_macro(doc, "--size 2.5 --keep-files");
+  ASSERT_EQ(inch_run.exit_code, 0) << inch_run.output;
+  const auto kept = inch_run.output.find("files kept in ");
+  ASSERT_NE(kept, std::string::npos) << inch_run.output;
+  const std::string folder = inch_run.output.substr(kept + 14, inch_run.output.find('\n', kept) - kept - 14);
+  std::ifstream report(folder + "/report.json");
+  const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"units\": \"in\""), std::string::npos) << "the STEP export was not in inches: " << text;
+  EXPECT_NE(text.find("\"scale_from_file\": 25.4"), std::string::npos) << text;
+  std::filesystem::remove_all(folder);
+  const Tagged t = inspect(doc, "Plate");
+  const double fem = as_double(t, "VOLUME", 0), cad = as_double(t, "VOLUME", 2);
+  EXPECT_LT(std::abs(fem - cad), 0.01 * cad) << fem << " mm^3 for a solid of " << cad;
+  EXPECT_NEAR(as_int(t, "VOLUMES"), mm_volumes, 0.2 * mm_volumes);
+}
+
 TEST_F(FreecadMacro, NoSolidFailsClearly) {
   const auto run = run_macro(document("empty"), "");
   EXPECT_EQ(run.exit_code, 1) << run.output;

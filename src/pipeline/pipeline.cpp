@@ -167,7 +167,9 @@ SurfaceMesh mesh_surface_without_self_intersections(const CadModel& cad, Surface
 
 double resolve_size(const PipelineOptions& options, const CadInfo& info) {
   const double diagonal = info.bbox_diagonal;
-  const double size = options.size == 0 ? options.default_size_fraction * diagonal : options.size;
+  // --size is in the mesh's unit (--units); the job runs in the file's.
+  const double scale = io::mesh_unit(options.units, info.units, info.unit_in_meters).scale_from_file;
+  const double size = options.size == 0 ? options.default_size_fraction * diagonal : options.size / scale;
   CURVEMESH_VERIFY(std::isfinite(size) && size > 0, Stage::cli, ExitCode::usage,
                    "invalid size " << size << " (must be > 0)");
   CURVEMESH_VERIFY(size <= 2 * diagonal, Stage::cli, ExitCode::usage,
@@ -207,9 +209,11 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
            std::to_string(info.edges) + " edges, units " + info.units + ", diagonal " +
            fixed(info.bbox_diagonal, 4) + (info.sewn ? " (sewn)" : "") + " [" + fixed(t.cad, 2) + " s]");
 
+  result.mesh_unit = io::mesh_unit(options.units, info.units, info.unit_in_meters);
   result.size = resolve_size(options, info);
   SurfaceOptions surface_options = options.surface;
   if (surface_options.size <= 0) surface_options.size = result.size;
+  surface_options.min_size /= result.mesh_unit.scale_from_file;
   VolumeOptions volume_options = options.volume;
   if (volume_options.max_volume <= 0)
     volume_options.max_volume = std::pow(result.size, 3) / (6 * std::sqrt(2.0));

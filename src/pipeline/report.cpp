@@ -33,12 +33,15 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                        {"segments_per_circle", result.segments_per_circle},
                        {"attempts", result.attempts}};
   const bool curved = result.curving.has_value();
+  const double scale = result.mesh_unit.scale_from_file;  // the "mesh" lengths are in the mesh's unit
   report["mesh"] = {{"nodes", curved ? result.curving->mesh.nodes.rows() : result.volume.vertices.rows()},
                     {"tetrahedra", result.volume.tets.rows()},
                     {"boundary_triangles", result.volume.boundary_triangles.rows()},
                     {"order", curved ? 2 : 1},
-                    {"size", result.size},
-                    {"linear_volume", mesh_volume_sum(result.volume.vertices, result.volume.tets)}};
+                    {"units", result.mesh_unit.name},
+                    {"scale_from_file", scale},
+                    {"size", result.size * scale},
+                    {"linear_volume", mesh_volume_sum(result.volume.vertices, result.volume.tets) * scale * scale * scale}};
   if (curved) {
     const CurvingReport& c = result.curving->report;
     report["curving"] = {{"iterations", c.iterations},

@@ -13,6 +13,7 @@
 #include "curvemesh/core/log.h"
 #include "curvemesh/core/mesh.h"
 #include "curvemesh/curving/curving.h"
+#include "curvemesh/io/units.h"
 #include "curvemesh/quality/certify.h"
 #include "curvemesh/quality/fidelity.h"
 #include "curvemesh/quality/report.h"
@@ -21,7 +22,8 @@
 
 namespace curvemesh {
 
-/// Options of the whole job. Lengths are in model units.
+/// Options of the whole job. Lengths (size, surface.min_size) are in the unit of `units`, the
+/// model's by default.
 struct PipelineOptions {
   std::string input;                   // STEP or IGES path
   /// Target edge length; 0 = default_size_fraction * bbox diagonal.
@@ -29,6 +31,9 @@ struct PipelineOptions {
   double default_size_fraction = 0.05;
   int order = 2;                       // 1: linear mesh only; 2: curved P2 mesh (certified)
   int threads = 0;                     // 0 = hardware concurrency (results do not depend on it)
+  /// Unit of the written mesh and of size, surface.min_size: "file" (the CAD file's), "mm", "m" or
+  /// "in" (io/units.h). The job runs in the file's unit, and so do the meshes of the result.
+  std::string units = "file";
   CadOptions cad;
   SurfaceOptions surface;              // size/min_size are filled from `size` when 0
   VolumeOptions volume;                // max_volume is filled from `size` when 0
@@ -58,6 +63,7 @@ struct StageTimings {
 struct PipelineResult {
   std::string input;
   double size = 0;                     // the edge length used
+  io::MeshUnit mesh_unit;              // the unit the mesh is written in (options.units)
   CadModel cad;
   SurfaceMesh surface;
   SurfaceQuality surface_quality;

@@ -13,7 +13,10 @@ namespace curvemesh {
 ///   input, output, version, units,
 ///   cad {solids, faces, edges, vertices, bbox_diagonal, volume, sewn, free_edges, min_edge_length},
 ///   surface {triangles, min_angle_deg, pct_below_20deg, pct_below_10deg},
-///   mesh {nodes, tetrahedra, order, size, volume},
+///   mesh {nodes, tetrahedra, boundary_triangles, order, units, scale_from_file, size, linear_volume}:
+///        units is the unit of the written coordinates (--units), scale_from_file what the file's
+///        coordinates were multiplied by; size and linear_volume are in that unit, every other
+///        length of the report in the file's (`units`),
 ///   curving {iterations, theta[], converged, stop_reason, boundary_gap_max, boundary_gap_rel, criterion,
 ///            mode, relaxed_edges, relaxed_corners, relaxed_cad_corners [[vertex, face]], ...}           (order 2)
 ///   quality {certified_valid, certified_invalid, undecided, min_scaled_jacobian,
