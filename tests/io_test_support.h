@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -190,6 +191,29 @@ inline bool python_has(const std::string& module) {
   const auto it = known.find(module);
   if (it != known.end()) return it->second;
   return known[module] = run_python("import " + module + "\nprint('ok')\n").output == "ok\n";
+}
+
+/// The numbers of a text, in order (up to the first word that is not one).
+inline std::vector<double> numbers_in(const std::string& text) {
+  std::istringstream in(text);
+  std::vector<double> values;
+  for (double x; in >> x;) values.push_back(x);
+  return values;
+}
+
+/// Node coordinates as Gmsh's own reader reads `mesh`: x y z of every node, by node tag.
+inline std::vector<double> gmsh_node_coordinates(const std::string& mesh) {
+  const char* script = R"(
+import sys, gmsh
+gmsh.initialize(["-v", "0"])
+gmsh.option.setNumber("General.Terminal", 0)
+gmsh.open(sys.argv[1])
+tags, coords, _ = gmsh.model.mesh.getNodes()
+for t, i in sorted((int(t), i) for i, t in enumerate(tags)):
+    print("%.17g %.17g %.17g" % tuple(coords[3 * i:3 * i + 3]))
+gmsh.finalize()
+)";
+  return numbers_in(run_python(script, {mesh}).output);
 }
 
 }  // namespace curvemesh::io::testing

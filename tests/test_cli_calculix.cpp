@@ -49,13 +49,6 @@ std::vector<CcxCase> cases() {
   return list;
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 /// What the test needs of our .inp: node coordinates by id, the element sets of the solids and the
 /// nodes of each element.
 struct Deck {

@@ -13,18 +13,11 @@
 namespace curvemesh::testing {
 namespace {
 
+using io::testing::gmsh_node_coordinates;
 using io::testing::python_has;
-using io::testing::run_python;
 using io::testing::temp_dir;
 
 const std::string kSample = std::string(CURVEMESH_SAMPLES_DIR) + "/two_boxes.step";  // in mm
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 struct UnitRun {
   CommandResult result;
@@ -40,23 +33,6 @@ UnitRun run_units(const std::string& dir, const std::string& name, const std::st
                            " --report " + shell_quote(report) + " -q " + options);
   if (std::ifstream(report).good()) run.report = nlohmann::json::parse(read_text(report));
   return run;
-}
-
-/// Node coordinates as Gmsh reads them, ordered by node tag.
-std::vector<double> gmsh_coordinates(const std::string& mesh) {
-  const char* script = R"(
-import sys, gmsh
-gmsh.initialize(); gmsh.option.setNumber("General.Terminal", 0)
-gmsh.open(sys.argv[1])
-tags, coords, _ = gmsh.model.mesh.getNodes()
-for t, i in sorted((int(t), i) for i, t in enumerate(tags)):
-    print("%.17g %.17g %.17g" % tuple(coords[3 * i:3 * i + 3]))
-gmsh.finalize()
-)";
-  std::istringstream in(run_python(script, {mesh}).output);
-  std::vector<double> values;
-  for (double x; in >> x;) values.push_back(x);
-  return values;
 }
 
 TEST(CliUnits, MetresAndMillimetresDifferByExactlyAThousand) {
@@ -82,7 +58,8 @@ TEST(CliUnits, MetresAndMillimetresDifferByExactlyAThousand) {
   EXPECT_EQ(read_text(file.mesh), read_text(mm.mesh));
 
   if (!python_has("gmsh")) GTEST_SKIP() << "python3-gmsh not installed";
-  const auto xm = gmsh_coordinates(m.mesh), xmm = gmsh_coordinates(mm.mesh), xin = gmsh_coordinates(in.mesh);
+  const auto xm = gmsh_node_coordinates(m.mesh), xmm = gmsh_node_coordinates(mm.mesh),
+             xin = gmsh_node_coordinates(in.mesh);
   ASSERT_GT(xmm.size(), 100u);
   ASSERT_EQ(xm.size(), xmm.size());
   ASSERT_EQ(xin.size(), xmm.size());

@@ -115,31 +115,18 @@ for p in meshio.read(sys.argv[1]).points:
     print("%.17g %.17g %.17g" % tuple(p))
 )";
 
-// Prints every node Gmsh reads, by tag.
-const char* kGmshPoints = R"(
-import sys, gmsh
-gmsh.initialize(["-v", "0"])
-gmsh.option.setNumber("General.Terminal", 0)
-gmsh.open(sys.argv[1])
-tags, coords, _ = gmsh.model.mesh.getNodes()
-for t, i in sorted((int(t), i) for i, t in enumerate(tags)):
-    print("%.17g %.17g %.17g" % tuple(coords[3 * i:3 * i + 3]))
-gmsh.finalize()
-)";
-
-/// The largest difference between `points` (text lines of 3 numbers) and `nodes`, relative to
+/// The largest difference between `points` (x y z per node) and `nodes`, relative to
 /// max(1, |node|); infinity when the counts differ.
-double max_point_error(const std::string& points, const Points& nodes) {
-  std::istringstream in(points);
+double max_point_error(const std::vector<double>& points, const Points& nodes) {
+  if (static_cast<Eigen::Index>(points.size()) != 3 * nodes.rows()) return INFINITY;
   double worst = 0;
-  Eigen::Index v = 0;
-  for (double x, y, z; in >> x >> y >> z; ++v) {
-    if (v >= nodes.rows()) return INFINITY;
-    const Eigen::RowVector3d p(x, y, z);
+  for (Eigen::Index v = 0; v < nodes.rows(); ++v) {
+    const Eigen::RowVector3d p(points[3 * v], points[3 * v + 1], points[3 * v + 2]);
     worst = std::max(worst, (p - nodes.row(v)).cwiseAbs().maxCoeff() / std::max(1.0, nodes.row(v).norm()));
   }
-  return v == nodes.rows() ? worst : INFINITY;
+  return worst;
 }
+
 
 }  // namespace
 
@@ -313,7 +300,7 @@ TEST(IoFormats, InpAndUnvNumbersFitTheirFieldsOnARotatedMesh) {
   if (io::testing::python_has("meshio")) {
     const auto r = run_python(kMeshioPoints, {dir + "/m.inp"});
     ASSERT_EQ(r.status, 0) << r.output;
-    EXPECT_LE(max_point_error(r.output, q.nodes), 1e-13);
+    EXPECT_LE(max_point_error(io::testing::numbers_in(r.output), q.nodes), 1e-13);
   }
 
   io::write_mesh(dir + "/m.unv", q);
@@ -334,9 +321,7 @@ TEST(IoFormats, InpAndUnvNumbersFitTheirFieldsOnARotatedMesh) {
   ASSERT_TRUE(std::getline(unv, line));
   EXPECT_EQ(line, "    -1");
   if (io::testing::python_has("gmsh")) {
-    const auto r = run_python(kGmshPoints, {dir + "/m.unv"});
-    ASSERT_EQ(r.status, 0) << r.output;
-    EXPECT_EQ(max_point_error(r.output, q.nodes), 0.0);
+    EXPECT_EQ(max_point_error(io::testing::gmsh_node_coordinates(dir + "/m.unv"), q.nodes), 0.0);
   }
 
   QuadraticTetMesh broken = q;
@@ -376,7 +361,7 @@ TEST(IoFormats, MeshUnitScalesFromTheFileUnit) {
     const auto r = run_python(kMeshioPoints, {dir + "/m.inp"});
     ASSERT_EQ(r.status, 0) << r.output;
     const Points scaled = q.nodes * 25.4;
-    EXPECT_LE(max_point_error(r.output, scaled), 1e-13);
+    EXPECT_LE(max_point_error(io::testing::numbers_in(r.output), scaled), 1e-13);
   }
   fs::remove_all(dir);
 }
