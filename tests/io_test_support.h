@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -140,6 +141,16 @@ inline QuadraticTetMesh cube_quadratic_mesh(int n = 2, double bend = 0.03) {
   return q;
 }
 
+/// `mesh` turned a quarter turn about z and a half turn about x: its zero coordinates become
+/// +-1e-17-ish numbers whose shortest text (1.2246467991473532e-16) has 22 characters, as the
+/// corpus's rotated parts have.
+inline QuadraticTetMesh quarter_turned(QuadraticTetMesh mesh) {
+  const Eigen::Matrix3d turn = (Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
+                                Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ())).toRotationMatrix();
+  mesh.nodes = (mesh.nodes * turn.transpose()).eval();
+  return mesh;
+}
+
 /// A fresh empty directory for one test.
 inline std::string temp_dir(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() /
@@ -180,6 +191,29 @@ inline bool python_has(const std::string& module) {
   const auto it = known.find(module);
   if (it != known.end()) return it->second;
   return known[module] = run_python("import " + module + "\nprint('ok')\n").output == "ok\n";
+}
+
+/// The numbers of a text, in order (up to the first word that is not one).
+inline std::vector<double> numbers_in(const std::string& text) {
+  std::istringstream in(text);
+  std::vector<double> values;
+  for (double x; in >> x;) values.push_back(x);
+  return values;
+}
+
+/// Node coordinates as Gmsh's own reader reads `mesh`: x y z of every node, by node tag.
+inline std::vector<double> gmsh_node_coordinates(const std::string& mesh) {
+  const char* script = R"(
+import sys, gmsh
+gmsh.initialize(["-v", "0"])
+gmsh.option.setNumber("General.Terminal", 0)
+gmsh.open(sys.argv[1])
+tags, coords, _ = gmsh.model.mesh.getNodes()
+for t, i in sorted((int(t), i) for i, t in enumerate(tags)):
+    print("%.17g %.17g %.17g" % tuple(coords[3 * i:3 * i + 3]))
+gmsh.finalize()
+)";
+  return numbers_in(run_python(script, {mesh}).output);
 }
 
 }  // namespace curvemesh::io::testing
