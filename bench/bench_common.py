@@ -14,6 +14,8 @@ import tempfile
 import time
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# The shared corpus, beside the repository.
+CORPUS = os.path.normpath(os.path.join(REPO, "..", "shared", "cad-real"))
 CAD_EXTENSIONS = (".step", ".stp", ".iges", ".igs")
 
 

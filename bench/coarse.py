@@ -3,7 +3,7 @@
 
 Run from the repository root:
 
-    /usr/bin/python3 bench/coarse.py [--corpus /work/shared/cad-real] [--samples cad-samples]
+    /usr/bin/python3 bench/coarse.py [--corpus ../shared/cad-real] [--samples cad-samples]
         [--files F ...] [--fractions 0.1 0.15 0.2 0.3] [--timeout 900]
 
 For each file (every STEP/IGES file of --corpus but bad_*, then of --samples):
@@ -23,13 +23,13 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_common import (REPO, corpus_files, curvemesh_file_options, default_binary, last_line,  # noqa: E402
+from bench_common import (CORPUS, REPO, corpus_files, curvemesh_file_options, default_binary, last_line,  # noqa: E402
                           machine_info, machine_markdown, read_json, resumed_rows, run_timed, write_results)
 
 
 def parse_args():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--corpus", default="/work/shared/cad-real")
+    p.add_argument("--corpus", default=CORPUS)
     p.add_argument("--samples", default=os.path.join(REPO, "cad-samples"))
     p.add_argument("--files", nargs="*", help="file names in --corpus (or paths); default: corpus and samples")
     p.add_argument("--fractions", nargs="*", type=float, default=[0.1, 0.15, 0.2, 0.3])

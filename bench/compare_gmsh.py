@@ -11,7 +11,7 @@ For each corpus file (default: every file in --corpus except bad_*):
   2. a Gmsh -clmax H with a linear tet count within +-20% of N: H starts from curvemesh's size
      (scaled to Gmsh's model units by the bounding-box diagonals) and is multiplied by
      (count/N)^(1/3) up to --search-steps times; the closest H is kept;
-  3. `gmsh F -3 -order 2 -clmax H -nt 1 -o out.msh`, plain, with Mesh.HighOrderOptimize 2 and 3;
+  3. `gmsh F -3 -order 2 -clmax H -nt T -o out.msh` (T = --threads, curvemesh gets the same), plain, with Mesh.HighOrderOptimize 2 and 3;
   4. every mesh (curvemesh's and Gmsh's) is certified by curvemesh-check (invalid count, min S_J);
   5. each mesher is timed as a whole process; the wall time is the median of --repeats runs
      (a run that fails, times out, or takes more than --repeat-limit = 60 s is not repeated).
@@ -26,7 +26,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from bench_common import (certify, corpus_files, curvemesh_file_options, default_binary,  # noqa: E402
+from bench_common import (CORPUS, certify, corpus_files, curvemesh_file_options, default_binary,  # noqa: E402
                           last_line, machine_info, machine_markdown, median, read_json, resumed_rows,
                           run_timed, write_results)
 
@@ -37,7 +37,7 @@ GMSH_SEW = ["-setnumber", "Geometry.OCCSewFaces", "1", "-setnumber", "Geometry.O
 
 def parse_args():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--corpus", default="/work/shared/cad-real")
+    p.add_argument("--corpus", default=CORPUS)
     p.add_argument("--files", nargs="*", help="file names in --corpus (or paths); default all but bad_*")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--out", default=os.path.join("bench", "RESULTS-gmsh.md"))
@@ -48,6 +48,8 @@ def parse_args():
     p.add_argument("--resume", action="store_true",
                    help="keep the rows already in the .json next to --out and skip those files")
     p.add_argument("--search-steps", type=int, default=8)
+    p.add_argument("--threads", type=int, default=os.cpu_count() or 1,
+                   help="threads for both Gmsh (-nt) and curvemesh (--threads)")
     p.add_argument("--commit", help="git commit the binary was built from (default: the repository HEAD)")
     p.add_argument("--work", default="/tmp/curvemesh-bench-gmsh", help="scratch folder for meshes")
     return p.parse_args()
@@ -64,7 +66,8 @@ def failure_message(run, output_lines_with=("error", "Error")):
 
 def run_ours(args, path, work, report):
     out = os.path.join(work, "ours.msh")
-    cmd = [args.curvemesh, path, "-o", out, "--report", report, "-q"] + curvemesh_file_options(path)
+    cmd = ([args.curvemesh, path, "-o", out, "--report", report, "-q", "--threads", str(THREADS[0])]
+           + curvemesh_file_options(path))
     return run_timed(cmd, args.timeout), out
 
 
@@ -83,8 +86,12 @@ def gmsh_diagonal(path, sew, timeout=120):
         return None
 
 
+# Both meshers get the same number of threads (--threads).
+THREADS = [os.cpu_count() or 1]
+
+
 def gmsh_command(path, size, out, sew, extra=(), order=2):
-    return (["gmsh", path, "-3", "-order", str(order), "-clmax", "%.6g" % size, "-nt", "1", "-o", out]
+    return (["gmsh", path, "-3", "-order", str(order), "-clmax", "%.6g" % size, "-nt", str(THREADS[0]), "-o", out]
             + (GMSH_SEW if sew else []) + list(extra))
 
 
@@ -263,6 +270,7 @@ def markdown(rows, info, args):
 
 def main():
     args = parse_args()
+    THREADS[0] = args.threads
     os.makedirs(args.work, exist_ok=True)
     info = machine_info(args.curvemesh, args.commit)
     json_path = os.path.splitext(args.out)[0] + ".json"
