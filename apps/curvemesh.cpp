@@ -161,6 +161,7 @@ int run(int argc, char** argv) {
   if (!cli.report.empty()) cm::app::check_writable(cli.report, "report");
   std::string plot_converter;
   if (!cli.plot.empty()) {
+    options.histogram_before_optimize = true;
     plot_converter = cm::app::check_plot_path(cli.plot);
     cm::app::check_writable(cli.plot, "plot");
   }
@@ -189,7 +190,8 @@ int run(int argc, char** argv) {
   }
   if (!cli.plot.empty() && result.quality) {
     const std::string title = "Scaled Jacobian: " + std::filesystem::path(options.input).filename().string();
-    cm::app::write_plot(cli.plot, cm::histogram_svg(result.quality->histogram, title), plot_converter);
+    const cm::Histogram* before = result.histogram_before_optimize ? &*result.histogram_before_optimize : nullptr;
+    cm::app::write_plot(cli.plot, cm::histogram_svg(result.quality->histogram, title, {}, before), plot_converter);
     log.info("plot: " + cli.plot);
   }
   if (!cli.report.empty()) {

@@ -119,4 +119,19 @@ TEST(HistogramSvg, BarsCountsLabelsAndEscaping) {
   EXPECT_NE(histogram_svg({}, "empty").find("</svg>"), std::string::npos);
 }
 
+TEST(HistogramSvg, BeforeAndAfterBarsPerBin) {
+  const Histogram after = {{"<=0", 0}, {"(0,0.1]", 2}, {"(0.1,0.2]", 30}};
+  const Histogram before = {{"<=0", 0}, {"(0,0.1]", 9}, {"(0.1,0.2]", 23}};
+  const std::string svg = histogram_svg(after, "t", {}, &before);
+  std::size_t bars = 0;
+  for (std::size_t at = svg.find("<rect"); at != std::string::npos; at = svg.find("<rect", at + 1))
+    bars += svg.compare(svg.find('>', at) + 1, 7, "<title>") == 0;
+  EXPECT_EQ(bars, 2 * after.size());
+  EXPECT_NE(svg.find("<title>before: (0,0.1]: 9</title>"), std::string::npos);
+  EXPECT_NE(svg.find("<title>(0,0.1]: 2</title>"), std::string::npos);
+  EXPECT_NE(svg.find("before optimisation"), std::string::npos);
+  const Histogram other_bins = {{"<=0", 1}};
+  EXPECT_EQ(histogram_svg(after, "t", {}, &other_bins).find("before optimisation"), std::string::npos);
+}
+
 }  // namespace

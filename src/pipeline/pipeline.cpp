@@ -297,6 +297,13 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
   }
 
   if (options.order == 2 && options.optimize) {
+    if (options.histogram_before_optimize) {
+      CertifyOptions certify_options = options.certify;
+      certify_options.threads = options.threads;
+      result.histogram_before_optimize = timed(t.quality, [&] {
+        return quality_report(certify(result.curving->mesh.nodes, result.curving->mesh.tets, certify_options)).histogram;
+      });
+    }
     OptimizeOptions optimize_options = options.optimize_options;
     optimize_options.threads = options.threads;
     result.optimization = timed(t.optimize, [&] {

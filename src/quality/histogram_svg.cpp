@@ -44,12 +44,16 @@ long tick_step(long top) {
 
 }  // namespace
 
-std::string histogram_svg(const Histogram& histogram, const std::string& title, const HistogramSvgOptions& o) {
+std::string histogram_svg(const Histogram& histogram, const std::string& title, const HistogramSvgOptions& o,
+                          const Histogram* before) {
+  if (before && before->size() != histogram.size()) before = nullptr;
   const double W = o.width, H = o.height;
   const double left = 70, right = 20, top = 50, bottom = 70;
   const double plot_w = W - left - right, plot_h = H - top - bottom;
   long max_count = 0, total = 0;
   for (const auto& bin : histogram) max_count = std::max(max_count, bin.second), total += bin.second;
+  if (before)
+    for (const auto& bin : *before) max_count = std::max(max_count, bin.second);
   const long step = tick_step(std::max(1L, max_count));
   const long y_top = std::max(1L, (max_count + step - 1) / step) * step;
   const auto y_of = [&](double count) { return top + plot_h * (1 - count / y_top); };
@@ -76,19 +80,35 @@ std::string histogram_svg(const Histogram& histogram, const std::string& title, 
 
   // Bars with their counts, and the bin labels below.
   const double slot = histogram.empty() ? plot_w : plot_w / static_cast<double>(histogram.size());
-  const double bar_w = slot * 0.8;
-  s += "<g class=\"bars\">\n";
-  for (std::size_t b = 0; b < histogram.size(); ++b) {
-    const auto& [label, count] = histogram[b];
-    const double x = left + slot * static_cast<double>(b) + (slot - bar_w) / 2;
+  const double bar_w = before ? slot * 0.4 : slot * 0.8;
+  const auto bar = [&](double x, long count, const char* color, const std::string& label) {
     const double y = y_of(static_cast<double>(count));
-    const char* color = label == "<=0" ? "#d62728" : "#4c78a8";
     s += format("<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"%s\">", x, y, bar_w,
                 top + plot_h - y, color);
     s += "<title>" + xml_escape(label) + format(": %ld</title></rect>\n", count);
     s += format("<text x=\"%.1f\" y=\"%.1f\" font-size=\"11\" text-anchor=\"middle\">%ld</text>\n", x + bar_w / 2,
                 y - 4, count);
-    s += format("<text x=\"%.1f\" y=\"%.1f\" font-size=\"10\" text-anchor=\"middle\">", x + bar_w / 2,
+  };
+  if (before) {
+    s += "<g class=\"before\">\n";
+    for (std::size_t b = 0; b < before->size(); ++b)
+      bar(left + slot * static_cast<double>(b) + slot * 0.1, (*before)[b].second, "#b0b0b0",
+          "before: " + (*before)[b].first);
+    s += "</g>\n";
+    s += format("<rect x=\"%.1f\" y=\"36\" width=\"12\" height=\"10\" fill=\"#b0b0b0\"/>"
+                "<text x=\"%.1f\" y=\"45\" font-size=\"11\">before optimisation</text>\n",
+                left + plot_w - 260, left + plot_w - 244);
+    s += format("<rect x=\"%.1f\" y=\"36\" width=\"12\" height=\"10\" fill=\"#4c78a8\"/>"
+                "<text x=\"%.1f\" y=\"45\" font-size=\"11\">after</text>\n",
+                left + plot_w - 110, left + plot_w - 94);
+  }
+  s += "<g class=\"bars\">\n";
+  for (std::size_t b = 0; b < histogram.size(); ++b) {
+    const auto& [label, count] = histogram[b];
+    const double x = left + slot * static_cast<double>(b) + (before ? slot * 0.5 : (slot - bar_w) / 2);
+    bar(x, count, label == "<=0" ? "#d62728" : "#4c78a8", label);
+    const double label_x = left + slot * static_cast<double>(b) + slot / 2;
+    s += format("<text x=\"%.1f\" y=\"%.1f\" font-size=\"10\" text-anchor=\"middle\">", label_x,
                 top + plot_h + 16) +
          xml_escape(label) + "</text>\n";
   }

@@ -54,6 +54,8 @@ struct PipelineOptions {
   /// Quality optimisation of the curved mesh (optimize/optimize.h); off: the curving's mesh as is.
   bool optimize = true;
   OptimizeOptions optimize_options;
+  /// Also certify the curved mesh before optimisation, for its histogram (the CLI's --plot).
+  bool histogram_before_optimize = false;
   CertifyOptions certify;
   FidelityOptions fidelity;
 };
@@ -76,6 +78,7 @@ struct PipelineResult {
   TetMesh volume;
   std::optional<CurvingResult> curving;          // order 2 only; its mesh is the optimised one
   std::optional<OptimizeReport> optimization;    // order 2 with optimize only
+  std::optional<Histogram> histogram_before_optimize;  // with options.histogram_before_optimize
   std::optional<CertificationResult> certification;
   std::optional<QualityReport> quality;
   std::optional<FidelityReport> fidelity;        // boundary nodes and faces against the CAD

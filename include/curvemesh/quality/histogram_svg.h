@@ -18,7 +18,8 @@ struct HistogramSvgOptions {
 };
 
 /// SVG 1.1 document (UTF-8, XML-escaped text) of `histogram`. An empty histogram gives empty axes.
+/// With `before` (same bins), each bin gets two bars, before (grey) and after (`histogram`), and a legend.
 std::string histogram_svg(const Histogram& histogram, const std::string& title,
-                          const HistogramSvgOptions& options = {});
+                          const HistogramSvgOptions& options = {}, const Histogram* before = nullptr);
 
 }  // namespace curvemesh
