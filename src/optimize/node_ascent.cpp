@@ -18,17 +18,21 @@ Coefficients coefficients_of(const Tet10Nodes& lagrange) {
   return Eigen::Map<const Coefficients>(n.data());
 }
 
-// Min-norm point of the convex hull of the columns of g (Gilbert's algorithm; the hull is small).
-Eigen::VectorXd min_norm_point(const Eigen::MatrixXd& g) {
-  Eigen::Index start = 0;
-  g.colwise().squaredNorm().minCoeff(&start);
-  Eigen::VectorXd d = g.col(start);
+// Min-norm point of the convex hull of `g` (Gilbert's algorithm; the hull is small).
+Eigen::Vector3d min_norm_point(const std::vector<Eigen::Vector3d>& g) {
+  Eigen::Vector3d d = g[0];
+  for (const Eigen::Vector3d& v : g)
+    if (v.squaredNorm() < d.squaredNorm()) d = v;
   for (int iteration = 0; iteration < 200; ++iteration) {
-    Eigen::Index i = 0;
-    const double lowest = (g.transpose() * d).minCoeff(&i);
+    std::size_t i = 0;
+    double lowest = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      const double value = g[k].dot(d);
+      if (value < lowest) lowest = value, i = k;
+    }
     const double dd = d.squaredNorm();
     if (lowest >= dd - 1e-12 * std::max(dd, 1e-300)) break;
-    const Eigen::VectorXd step = g.col(i) - d;
+    const Eigen::Vector3d step = g[i] - d;
     const double lambda = std::clamp(-d.dot(step) / step.squaredNorm(), 0.0, 1.0);
     if (lambda <= 0) break;
     d += lambda * step;
@@ -75,43 +79,58 @@ Eigen::Vector3d ascent_direction(const std::vector<AffineCoefficients>& elements
                                  const Eigen::Vector3d& x, const Eigen::MatrixXd& tangent, double active_gap,
                                  double* predicted) {
   const Eigen::Vector3d dx = x - origin;
-  struct Ratio {
-    double value;
-    Eigen::Vector3d gradient;
-  };
+  const Eigen::Matrix3d project = tangent * tangent.transpose();  // onto the directions the node can move in
   // Each element's quality is min_k N_k / max_j N_j. Several j can attain the max (a straight
   // part of the element has equal coefficients), so every pair (k, j) with j tied at the max is a
   // ratio of its own: raising N_k / N_j for one j alone would raise another N_j. (Near-ties are
   // left to the line search: ascending them too was measured worse on impeller and crankshaft.)
-  std::vector<Ratio> ratios;
+  std::vector<Coefficients> values;
+  values.reserve(elements.size());
   double worst = std::numeric_limits<double>::infinity();
   for (const AffineCoefficients& e : elements) {
-    const Coefficients n = e.base + e.slope * dx;
-    const double hi = n.maxCoeff();
-    if (hi <= 0) continue;
-    for (int j = 0; j < 20; ++j) {
-      if (n(j) < hi * (1 - kMaxTie)) continue;
-      const Eigen::Vector3d hi_gradient = e.slope.row(j).transpose();
-      for (int k = 0; k < 20; ++k) {
-        const double value = n(k) / n(j);
-        ratios.push_back({value, (e.slope.row(k).transpose() * n(j) - n(k) * hi_gradient) / (n(j) * n(j))});
-        worst = std::min(worst, value);
+    values.push_back(e.base + e.slope * dx);
+    const double hi = values.back().maxCoeff();
+    if (hi > 0) worst = std::min(worst, values.back().minCoeff() / hi);
+  }
+  // Calls f(value, gradient) for every ratio N_k / N_j, j tied at its element's max.
+  auto for_each_ratio = [&](auto&& f) {
+    for (std::size_t i = 0; i < elements.size(); ++i) {
+      const Coefficients& n = values[i];
+      const double hi = n.maxCoeff();
+      if (hi <= 0) continue;
+      for (int j = 0; j < 20; ++j) {
+        if (n(j) < hi * (1 - kMaxTie)) continue;
+        const Eigen::Vector3d hi_gradient = elements[i].slope.row(j).transpose();
+        for (int k = 0; k < 20; ++k)
+          f(n(k) / n(j), [&] { return Eigen::Vector3d((elements[i].slope.row(k).transpose() * n(j) - n(k) * hi_gradient) / (n(j) * n(j))); });
       }
     }
-  }
+  };
+  const double active_below = worst * (1 + active_gap);
+  std::vector<Eigen::Vector3d> active;
+  for_each_ratio([&](double value, auto gradient) {
+    if (value <= active_below) active.push_back(project * gradient());
+  });
   *predicted = std::numeric_limits<double>::infinity();
-  std::vector<int> active;
-  for (int i = 0; i < static_cast<int>(ratios.size()); ++i)
-    if (ratios[i].value <= worst * (1 + active_gap)) active.push_back(i);
   if (active.empty()) return Eigen::Vector3d::Zero();
-  Eigen::MatrixXd reduced(tangent.cols(), active.size());
-  for (std::size_t a = 0; a < active.size(); ++a) reduced.col(a) = tangent.transpose() * ratios[active[a]].gradient;
-  const Eigen::Vector3d d = tangent * min_norm_point(reduced);
+  const Eigen::Vector3d d = min_norm_point(active);
   const double rate = d.squaredNorm();  // every active ratio grows at least this fast along d
   if (rate <= 0) return d;
-  for (const Ratio& r : ratios) {
-    const double closing = rate - r.gradient.dot(d);
-    if (r.value > worst * (1 + active_gap) && closing > 0) *predicted = std::min(*predicted, (r.value - worst) / closing);
+  // Along d each ratio changes at (s_k N_j - N_k s_j) / N_j^2, s = slope d.
+  for (std::size_t i = 0; i < elements.size(); ++i) {
+    const Coefficients& n = values[i];
+    const double hi = n.maxCoeff();
+    if (hi <= 0) continue;
+    const Coefficients along = elements[i].slope * d;
+    for (int j = 0; j < 20; ++j) {
+      if (n(j) < hi * (1 - kMaxTie)) continue;
+      for (int k = 0; k < 20; ++k) {
+        const double value = n(k) / n(j);
+        if (value <= active_below) continue;
+        const double closing = rate - (along(k) * n(j) - n(k) * along(j)) / (n(j) * n(j));
+        if (closing > 0) *predicted = std::min(*predicted, (value - worst) / closing);
+      }
+    }
   }
   return d;
 }

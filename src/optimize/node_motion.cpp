@@ -99,7 +99,7 @@ std::optional<Eigen::Vector3d> moved_position(const CadModel& model, const Motio
     } else {
       const Eigen::Matrix2d gram = d.transpose() * d;
       param += gram.ldlt().solve(d.transpose() * step);
-      if (!param.allFinite() || !uv_on_face(model, motion->entity, param)) return std::nullopt;
+      if (!param.allFinite()) return std::nullopt;
       p = face_point(model, motion->entity, param);
     }
     if (!p.allFinite()) return std::nullopt;
@@ -107,6 +107,15 @@ std::optional<Eigen::Vector3d> moved_position(const CadModel& model, const Motio
     return p;
   } catch (const Error&) {
     return std::nullopt;
+  }
+}
+
+bool inside_trimmed_face(const CadModel& model, const NodeMotion& motion) {
+  if (motion.dim != 2) return true;
+  try {
+    return uv_on_face(model, motion.entity, motion.param);
+  } catch (const Error&) {
+    return false;
   }
 }
 

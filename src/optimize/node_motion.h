@@ -34,9 +34,14 @@ MotionFrame motion_frame(const CadModel& model, const NodeMotion& motion);
 
 /// Moves the node from x by `step` (a tangent vector): free nodes exactly; on the CAD the first-order
 /// parameter change (from `frame`), then the exact CAD point there. Empty when that leaves the
-/// trimmed face or the edge's range. On success, `motion`'s parameters are updated.
+/// edge's range or the surface's evaluation fails. On success, `motion`'s parameters are updated.
+/// Whether a face point is inside the trimmed face is left to inside_trimmed_face (it costs more
+/// than everything else here: ask it only for a move that is otherwise accepted).
 std::optional<Eigen::Vector3d> moved_position(const CadModel& model, const MotionFrame& frame, NodeMotion* motion,
                                               const Eigen::Vector3d& x, const Eigen::Vector3d& step);
+
+/// False when a node on a CAD face has parameters outside the trimmed face (true otherwise).
+bool inside_trimmed_face(const CadModel& model, const NodeMotion& motion);
 
 }  // namespace detail
 }  // namespace curvemesh

@@ -53,7 +53,7 @@ struct NodeWork {
   const Tets10& tets;
   const NodeElements& around;
   const OptimizeOptions& options;
-  double goal;  // the ascent stops once the smallest quality around the node reaches it
+  double goal = 1;  // the ascent stops once the smallest quality around the node reaches it
 };
 
 // Runs the ascent of one node; moves mesh->nodes.row(node) and returns whether it moved.
@@ -92,7 +92,7 @@ bool optimise_node(const NodeWork& w, int node, NodeMotion* motion, Points* node
         if (along < kMidRange || along > 1 - kMidRange) continue;
       }
       const double value = detail::worst_quality(forms, origin, *p);
-      if (value > worst * (1 + 1e-9)) {
+      if (value > worst * (1 + 1e-9) && detail::inside_trimmed_face(w.model, trial)) {
         worst = value;
         x = *p;
         *motion = trial;
@@ -152,6 +152,11 @@ double coefficient_quality_of(const QuadraticTetMesh& mesh, int t) {
   return detail::coefficient_quality(Eigen::Map<const Eigen::Matrix<double, 20, 1>>(n.data()));
 }
 
+// The quality below which a pass improves elements: the target, or 10% above the worst element
+// (at most kWorstCap), whichever is higher.
+constexpr double kWorstCap = 0.95;
+double pass_threshold(double target, double worst) { return std::max(target, std::min(kWorstCap, 1.1 * worst)); }
+
 double min_of(const std::vector<double>& values) {
   return values.empty() ? 1.0 : *std::min_element(values.begin(), values.end());
 }
@@ -193,12 +198,17 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
   std::vector<std::optional<NodeMotion>> motion(num_nodes);
   std::vector<char> motion_known(num_nodes, 0), moved(num_nodes, 0);
   // Nodes whose elements are all above this are not visited, and a node's ascent stops there.
-  const double goal = std::min(1.0, 2 * options.target);
-  const NodeWork work{model, tets, around, options, goal};
+  NodeWork work{model, tets, around, options};
+  // The elements below the target, and always the worst ones (within 10% of the smallest q, up
+  // to kWorstCap): users compare meshes on the worst element.
+  const double threshold = pass_threshold(options.target, report.min_quality_before);
+  // Nodes whose elements are all above the goal are not visited, and a node's ascent stops there.
+  const double goal = std::min(1.0, 2 * threshold);
+  work.goal = goal;
   for (int pass = 0; pass < options.passes; ++pass) {
     std::vector<int> bad;
     for (Eigen::Index t = 0; t < tets.rows(); ++t)
-      if (quality[t] > 0 && quality[t] < options.target) bad.push_back(static_cast<int>(t));
+      if (quality[t] > 0 && quality[t] < threshold) bad.push_back(static_cast<int>(t));
     if (pass == 0) {
       report.bad_elements = static_cast<int>(bad.size());
       report.patches = count_patches(bad, tets, around);
@@ -248,24 +258,39 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
     };
     const double before = region_min();
     int visits = 0;
+    // A node is visited again only when one of its elements changed since its last visit (stamps
+    // count colour groups).
+    std::vector<long> element_stamp(tets.rows(), 0), node_stamp(num_nodes, -1);
+    long stamp = 0;
     for (int sweep = 0; sweep < options.sweeps; ++sweep) {
       const double sweep_start = region_min();
       std::vector<char> node_moved(num_nodes, 0);
-      for (const std::vector<int>& group : colours)
+      for (const std::vector<int>& group : colours) {
+        ++stamp;
         detail::parallel_chunks(static_cast<long long>(group.size()), options.threads, [&](long long begin, long long end) {
-          // The nodes of one colour share no element: each updates only its own elements' quality.
+          // The nodes of one colour share no element: each updates only its own elements.
           for (long long i = begin; i < end; ++i) {
             const int node = group[i];
             const int* first = around.elements.data() + around.start[node];
             const int* last = around.elements.data() + around.start[node + 1];
             double worst = std::numeric_limits<double>::infinity();
-            for (const int* e = first; e != last; ++e) worst = std::min(worst, quality[*e]);
+            long changed = 0;
+            for (const int* e = first; e != last; ++e) {
+              worst = std::min(worst, quality[*e]);
+              changed = std::max(changed, element_stamp[*e]);
+            }
             if (worst >= goal) continue;  // nothing around it to raise
+            if (node_stamp[node] >= 0 && changed < node_stamp[node]) continue;  // nothing changed around it
+            node_stamp[node] = stamp;
             if (!optimise_node(work, node, &*motion[node], &mesh->nodes)) continue;
             node_moved[node] = 1;
-            for (const int* e = first; e != last; ++e) quality[*e] = coefficient_quality_of(*mesh, *e);
+            for (const int* e = first; e != last; ++e) {
+              quality[*e] = coefficient_quality_of(*mesh, *e);
+              element_stamp[*e] = stamp;
+            }
           }
         });
+      }
       for (int node : nodes)
         if (node_moved[node]) {
           moved[node] = 1;
@@ -276,7 +301,7 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
     report.iterations += visits;
     report.passes = pass + 1;
     std::ostringstream os;
-    os << "optimize: pass " << pass + 1 << ": " << bad.size() << " element(s) below " << options.target << ", "
+    os << "optimize: pass " << pass + 1 << ": " << bad.size() << " element(s) below " << threshold << ", "
        << nodes.size() << " node(s) in " << colours.size() << " colour(s), " << visits << " move(s); worst "
        << before << " -> " << region_min() << " (CAD parameters " << motion_seconds << " s)";
     log.verbose(os.str());
