@@ -58,7 +58,11 @@ inline int verdict_rank(const std::string& verdict) {
 struct ExpectedOutcome {
   std::string verdict;
   std::map<std::string, double> options;
+  /// The recorded min S_J (key min_sj, not a pipeline option); 0 when none. A run whose min S_J
+  /// drops below kMinSjKept of it fails.
+  double min_sj = 0;
 };
+inline constexpr double kMinSjKept = 0.9;
 
 inline ExpectedOutcome expected_outcome(const std::string& file) {
   ExpectedOutcome expected;
@@ -76,7 +80,11 @@ inline ExpectedOutcome expected_outcome(const std::string& file) {
       std::string pair;
       while (pairs >> pair) {
         const auto eq = pair.find('=');
-        if (eq != std::string::npos) expected.options[pair.substr(0, eq)] = std::stod(pair.substr(eq + 1));
+        if (eq == std::string::npos) continue;
+        const std::string key = pair.substr(0, eq);
+        const double value = std::stod(pair.substr(eq + 1));
+        if (key == "min_sj") expected.min_sj = value;
+        else expected.options[key] = value;
       }
     }
   }

@@ -90,6 +90,9 @@ TEST_P(Corpus, MeshesCurvesAndCertifiesOrFailsCleanly) {
     EXPECT_EQ(row.verdict, "error:3") << name << ": " << row.message;
     EXPECT_NE(row.message.find("free edge"), std::string::npos) << row.message;
   }
+  if (row.verdict == "certified" || row.verdict == "held_back")
+    EXPECT_GE(row.min_sj, kMinSjKept * expected.min_sj)
+        << name << ": min S_J " << row.min_sj << " dropped more than 10% below the recorded " << expected.min_sj;
   EXPECT_LE(verdict_rank(row.verdict), verdict_rank(expected.verdict))
       << name << ": verdict " << row.verdict << " is worse than the recorded " << expected.verdict << " ("
       << row.message << ")";
