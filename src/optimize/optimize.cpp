@@ -202,6 +202,7 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
   // The elements below the target, and always the worst ones (within 10% of the smallest q, up
   // to kWorstCap): users compare meshes on the worst element.
   const double threshold = pass_threshold(options.target, report.min_quality_before);
+  report.threshold = threshold;
   // Nodes whose elements are all above the goal are not visited, and a node's ascent stops there.
   const double goal = std::min(1.0, 2 * threshold);
   work.goal = goal;
@@ -311,7 +312,7 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
     for (int node = 0; node < num_nodes; ++node)
       if (moved[node] && motion[node] && motion[node]->dim < 3) mesh->node_param.row(node) = motion[node]->param.transpose();
   report.min_quality_after = min_of(quality);
-  report.bad_after = static_cast<int>(std::count_if(quality.begin(), quality.end(), [&](double q) { return q < options.target; }));
+  report.bad_after = static_cast<int>(std::count_if(quality.begin(), quality.end(), [&](double q) { return q < threshold; }));
   report.moved_nodes = static_cast<int>(std::count(moved.begin(), moved.end(), 1));
   report.seconds = watch.seconds();
   return report;

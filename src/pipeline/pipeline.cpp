@@ -311,7 +311,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
                               &result.curving->mesh, log);
     });
     const OptimizeReport& o = *result.optimization;
-    log.info("optimize: " + std::to_string(o.bad_elements) + " element(s) below " + fixed(optimize_options.target, 2) +
+    log.info("optimize: " + std::to_string(o.bad_elements) + " element(s) below " + fixed(o.threshold, 2) +
              " in " + std::to_string(o.patches) + " patch(es), " + std::to_string(o.moved_nodes) +
              " node(s) moved; worst coefficient quality " + fixed(o.min_quality_before, 4) + " -> " +
              fixed(o.min_quality_after, 4) + " [" + fixed(t.optimize, 2) + " s]");

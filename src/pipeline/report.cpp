@@ -67,7 +67,8 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
     const OptimizeReport& o = *result.optimization;
     // The scaled Jacobians here are the coefficient bounds the optimiser works on (min / max of the
     // det J Bézier coefficients); quality.min_scaled_jacobian is the tighter certified value.
-    report["optimize"] = {{"patches", o.patches},
+    report["optimize"] = {{"threshold", o.threshold},
+                          {"patches", o.patches},
                           {"bad_elements_before", o.bad_elements},
                           {"bad_elements_after", o.bad_after},
                           {"moved_nodes", o.moved_nodes},

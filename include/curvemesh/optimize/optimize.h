@@ -32,7 +32,8 @@
 namespace curvemesh {
 
 struct OptimizeOptions {
-  /// Elements with q below this are improved (with the elements sharing a node with them).
+  /// Elements with q below this are improved (with the elements sharing a node with them), and
+  /// always those within 10% of the worst one (up to q = 0.95).
   double target = 0.3;
   int passes = 6;        // passes: find the elements below target, colour their nodes, sweep
   int sweeps = 4;        // Gauss-Seidel sweeps per pass
@@ -41,7 +42,8 @@ struct OptimizeOptions {
 };
 
 struct OptimizeReport {
-  int patches = 0;       // connected groups of elements below target (first pass)
+  double threshold = 0;  // elements below it were improved: max(target, 1.1 x the worst q, capped at 0.95)
+  int patches = 0;       // connected groups of elements below the threshold (first pass)
   int bad_elements = 0;  // elements below target before
   int bad_after = 0;     // ... after
   int moved_nodes = 0;   // nodes whose position changed
