@@ -133,6 +133,22 @@ TEST(CliRun, SameInputSameMeshWhateverTheThreads) {
   EXPECT_TRUE(a == b) << "meshes differ between --threads 1 and --threads 2";
 }
 
+TEST(CliRun, OptimisationRaisesTheWorstElementAndKeepsTheBoundaryOnTheCad) {
+  const SampleRun off = run_sample("sphere_in_box.step", "--optimize off", "opt_off");
+  const SampleRun on = run_sample("sphere_in_box.step", "", "opt_on");
+  ASSERT_EQ(off.result.exit_code, 0) << off.result.output;
+  ASSERT_EQ(on.result.exit_code, 0) << on.result.output;
+  const double before = off.report["quality"]["min_scaled_jacobian"].get<double>();
+  const double after = on.report["quality"]["min_scaled_jacobian"].get<double>();
+  EXPECT_GT(after, before);
+  EXPECT_EQ(on.report["quality"]["certified_invalid"].get<long>() + on.report["quality"]["undecided"].get<long>(), 0);
+  EXPECT_LT(on.report["geometry"]["max_boundary_node_distance_rel"].get<double>(), 1e-9);
+  EXPECT_GT(on.report["optimize"]["moved_nodes"].get<long>(), 0);
+  // The report's coefficient bound is a lower bound of the certified scaled Jacobian.
+  EXPECT_LE(on.report["optimize"]["min_scaled_jacobian_after"].get<double>(), after + 1e-12);
+  EXPECT_FALSE(off.report.contains("optimize"));
+}
+
 TEST(CliRun, QuietPrintsNothingAndVerbosePrintsTimings) {
   const SampleRun quiet = run_sample("two_boxes.step", "-q", "quiet");
   ASSERT_EQ(quiet.result.exit_code, 0) << quiet.result.output;
