@@ -60,6 +60,8 @@ endfunction()
 curvemesh_module(core Eigen3::Eigen Threads::Threads)
 curvemesh_module(cad curvemesh_core ${CURVEMESH_OCCT_LIBS})
 curvemesh_module_includes(cad ${OpenCASCADE_INCLUDE_DIR})
+# OCC_CATCH_SIGNALS turns OCCT's signals into exceptions (src/cad/faults.h), as in OCCT's own build.
+target_compile_definitions(curvemesh_cad PRIVATE OCC_CONVERT_SIGNALS)
 curvemesh_module(surface curvemesh_cad CGAL::CGAL)
 curvemesh_module(volume curvemesh_core ${TETGEN_LIBRARY})
 curvemesh_module_includes(volume ${TETGEN_INCLUDE_DIR})

@@ -20,7 +20,9 @@
 #include <TopoDS_Shell.hxx>
 #include <TopoDS_Solid.hxx>
 
+#include <algorithm>
 #include <sstream>
+#include <vector>
 
 #include "cad/read.h"
 #include "curvemesh/core/error.h"
@@ -72,7 +74,53 @@ int count_free_edges(const TopoDS_Shape& shape) {
   return free;
 }
 
-ClosedShape close_into_solids(const TopoDS_Shape& input, double sew_tolerance_rel, const Log& log) {
+namespace {
+
+// The closed shells of the faces `loose` sewn at `tolerance`, as solids.
+struct Sewn {
+  std::vector<TopoDS_Shape> solids;
+  int free_edges = 0;
+  int open_faces = 0;
+};
+
+Sewn sew_loose_faces(const TopTools_IndexedMapOfShape& loose, double tolerance) {
+  BRepBuilderAPI_Sewing sewing(tolerance);
+  for (int i = 1; i <= loose.Extent(); ++i) sewing.Add(loose(i));
+  sewing.Perform();
+  const TopoDS_Shape sewed = sewing.SewedShape();
+  Sewn out;
+  out.free_edges = count_free_edges(sewed);
+  TopTools_IndexedMapOfShape faces_closed;
+  for (TopExp_Explorer ex(sewed, TopAbs_SHELL); ex.More(); ex.Next()) {
+    const TopoDS_Shell& shell = TopoDS::Shell(ex.Current());
+    if (count_free_edges(shell) > 0) continue;
+    BRepBuilderAPI_MakeSolid make(shell);
+    if (!make.IsDone()) continue;
+    TopoDS_Shape s = oriented_solid(make.Solid());
+    if (s.IsNull()) continue;
+    out.solids.push_back(s);
+    TopExp::MapShapes(shell, TopAbs_FACE, faces_closed);
+  }
+  int faces_after = 0;
+  for (TopExp_Explorer ex(sewed, TopAbs_FACE); ex.More(); ex.Next()) ++faces_after;
+  out.open_faces = faces_after - faces_closed.Extent();
+  return out;
+}
+
+}  // namespace
+
+std::vector<double> sew_tolerances_to_try(const CadOptions& options, double diagonal, double file_uncertainty) {
+  std::vector<double> tolerances{options.sew_tolerance_rel * diagonal};
+  if (!options.sew_retries) return tolerances;
+  const double bound = std::max(options.max_sew_tolerance_rel * diagonal,
+                                std::min(file_uncertainty, kMaxFileSewToleranceRel * diagonal));
+  for (double t = 10 * tolerances.back(); t < bound * (1 + 1e-9); t *= 10) tolerances.push_back(t);
+  if (bound > tolerances.back() * (1 + 1e-9)) tolerances.push_back(bound);
+  return tolerances;
+}
+
+ClosedShape close_into_solids(const TopoDS_Shape& input, const CadOptions& options, double file_uncertainty,
+                              const Log& log) {
   ShapeFix_Shape fix(input);
   fix.Perform();
   const TopoDS_Shape shape = fix.Shape().IsNull() ? input : fix.Shape();
@@ -82,48 +130,41 @@ ClosedShape close_into_solids(const TopoDS_Shape& input, double sew_tolerance_re
   BRep_Builder builder;
   builder.MakeCompound(solids);
   TopTools_IndexedMapOfShape faces_in_solids;
-  int n_solids = 0;
   for (TopExp_Explorer ex(shape, TopAbs_SOLID); ex.More(); ex.Next()) {
     TopoDS_Shape s = oriented_solid(TopoDS::Solid(ex.Current()));
     if (s.IsNull()) continue;
     builder.Add(solids, s);
-    ++n_solids;
     TopExp::MapShapes(ex.Current(), TopAbs_FACE, faces_in_solids);
   }
-  // Faces in no solid: sew them and make solids of the closed shells.
+  // Faces in no solid: sew them and make solids of the closed shells. When some stay open, larger
+  // tolerances are tried and the first that leaves no free edge is kept; if none does, the first
+  // tolerance's result stands (its free edges go into the error message).
   TopTools_IndexedMapOfShape loose;
   for (TopExp_Explorer ex(shape, TopAbs_FACE); ex.More(); ex.Next())
     if (!faces_in_solids.Contains(ex.Current())) loose.Add(ex.Current());
   if (loose.Extent() > 0) {
-    out.sew_tolerance = sew_tolerance_rel * diagonal_of(shape);
-    BRepBuilderAPI_Sewing sewing(out.sew_tolerance);
-    for (int i = 1; i <= loose.Extent(); ++i) sewing.Add(loose(i));
-    sewing.Perform();
-    const TopoDS_Shape sewed = sewing.SewedShape();
-    out.free_edges = count_free_edges(sewed);
-    TopTools_IndexedMapOfShape faces_closed;
-    for (TopExp_Explorer ex(sewed, TopAbs_SHELL); ex.More(); ex.Next()) {
-      const TopoDS_Shell& shell = TopoDS::Shell(ex.Current());
-      if (count_free_edges(shell) > 0) continue;
-      BRepBuilderAPI_MakeSolid make(shell);
-      if (!make.IsDone()) continue;
-      TopoDS_Shape s = oriented_solid(make.Solid());
-      if (s.IsNull()) continue;
-      builder.Add(solids, s);
-      ++n_solids;
-      out.sewn = true;
-      TopExp::MapShapes(shell, TopAbs_FACE, faces_closed);
+    const std::vector<double> tolerances = sew_tolerances_to_try(options, diagonal_of(shape), file_uncertainty);
+    Sewn kept;
+    for (size_t k = 0; k < tolerances.size(); ++k) {
+      Sewn sewn = sew_loose_faces(loose, tolerances[k]);
+      std::ostringstream os;
+      os << "cad: sewed " << loose.Extent() << " loose faces at tol " << tolerances[k] << ": " << sewn.free_edges
+         << " free edges, " << sewn.open_faces << " faces left open";
+      log.verbose(os.str());
+      const bool closed = sewn.free_edges == 0 && sewn.open_faces == 0 && !sewn.solids.empty();
+      if (k == 0 || closed) {
+        kept = std::move(sewn);
+        out.sew_tolerance = tolerances[k];
+      }
+      if (closed) break;
     }
-    int faces_after = 0;
-    for (TopExp_Explorer ex(sewed, TopAbs_FACE); ex.More(); ex.Next()) ++faces_after;
-    out.open_faces = faces_after - faces_closed.Extent();
-    std::ostringstream os;
-    os << "cad: sewed " << loose.Extent() << " loose faces at tol " << out.sew_tolerance << ": "
-       << out.free_edges << " free edges, " << out.open_faces << " faces left open";
-    log.verbose(os.str());
+    out.tolerances_tried = static_cast<int>(tolerances.size());
+    out.free_edges = kept.free_edges;
+    out.open_faces = kept.open_faces;
+    out.sewn = !kept.solids.empty();
+    for (const TopoDS_Shape& s : kept.solids) builder.Add(solids, s);
   }
   out.solids = solids;
-  (void)n_solids;
   return out;
 }
 

@@ -2,30 +2,67 @@
 #include <Standard_Failure.hxx>
 #include <TopExp_Explorer.hxx>
 
+#include <cmath>
 #include <sstream>
 
+#include "cad/faults.h"
 #include "cad/read.h"
 #include "curvemesh/cad/occt_model.h"
 #include "curvemesh/core/error.h"
 
 namespace curvemesh {
+namespace {
+
+// Geometry that no mesher resolves: non-finite or empty bounds, no volume, or a shortest edge
+// below options.min_edge_ratio x diagonal. Throws Error(cad, input) with the figures.
+void check_scale(const CadInfo& info, const CadOptions& options) {
+  std::ostringstream os;
+  os << "cad: " << info.path << ": ";
+  const bool finite = info.bbox_min.allFinite() && info.bbox_max.allFinite() && std::isfinite(info.bbox_diagonal);
+  if (!finite || !(info.bbox_diagonal > 0)) {
+    os << (finite ? "empty" : "non-finite") << " bounding box (" << info.bbox_min.transpose() << ") - ("
+       << info.bbox_max.transpose() << "), diagonal " << info.bbox_diagonal;
+    throw Error(Stage::cad, ExitCode::input, os.str());
+  }
+  if (!std::isfinite(info.volume) || !(info.volume > 0)) {
+    os << "the solids have no finite volume (" << info.volume << ", diagonal " << info.bbox_diagonal << ")";
+    throw Error(Stage::cad, ExitCode::input, os.str());
+  }
+  const double ratio = info.min_edge_length / info.bbox_diagonal;
+  if (!(ratio >= options.min_edge_ratio)) {
+    os << "absurd scale: shortest edge " << info.min_edge_length << " is " << ratio << " x the bounding-box diagonal "
+       << info.bbox_diagonal << " (limit " << options.min_edge_ratio << "; are some coordinates scaled?)";
+    throw Error(Stage::cad, ExitCode::input, os.str());
+  }
+}
+
+[[noreturn]] void occt_failure(const std::string& path, const char* what, const Standard_Failure& e) {
+  throw Error(Stage::cad, ExitCode::input, "cad: " + path + ": " + what + " failed: " + e.GetMessageString());
+}
+
+}  // namespace
 
 CadModel load_cad(const std::string& path, const CadOptions& options, const Log& log) {
   Stopwatch clock;
   cad_detail::ReadResult read = cad_detail::read_cad_file(path, log);
   cad_detail::ClosedShape closed;
   try {
-    closed = cad_detail::close_into_solids(read.shape, options.sew_tolerance_rel, log);
+    closed = cad_detail::guarded_occt_call(
+        [&] { return cad_detail::close_into_solids(read.shape, options, read.uncertainty, log); });
   } catch (const Standard_Failure& e) {
-    throw Error(Stage::cad, ExitCode::input,
-                "cad: " + path + ": healing/sewing failed: " + e.GetMessageString());
+    occt_failure(path, "healing/sewing", e);
   }
   int n_solids = 0;
   for (TopExp_Explorer ex(closed.solids, TopAbs_SOLID); ex.More(); ex.Next()) ++n_solids;
   if (n_solids == 0) {
     std::ostringstream os;
     os << "cad: " << path << ": no closed solid (" << closed.free_edges << " free edges after sewing at tol "
-       << closed.sew_tolerance << " = " << options.sew_tolerance_rel << " x diagonal)";
+       << closed.sew_tolerance << " = " << options.sew_tolerance_rel << " x diagonal";
+    if (closed.tolerances_tried > 1)
+      os << "; " << closed.tolerances_tried - 1 << " larger tolerance(s) up to "
+         << std::max(options.max_sew_tolerance_rel, options.sew_tolerance_rel) << " x diagonal (or the file's own "
+         << read.uncertainty << ") did not close it either";
+    os << ")";
     throw Error(Stage::cad, ExitCode::input, os.str());
   }
   if (closed.open_faces > 0) {
@@ -40,8 +77,20 @@ CadModel load_cad(const std::string& path, const CadOptions& options, const Log&
   seed.unit_in_meters = read.unit_in_meters;
   seed.free_edges = closed.free_edges;
   seed.sewn = closed.sewn;
-  CadModel model = make_cad_model(closed.solids, seed, options);
-  const int open_edges = cad_detail::count_free_edges(model.occt->shape);
+  seed.sew_tolerance = closed.sewn ? closed.sew_tolerance : 0;
+  seed.sew_attempts = closed.tolerances_tried;
+  CadModel model;
+  int open_edges = 0;
+  try {
+    cad_detail::guarded_occt_call([&] {
+      model = make_cad_model(closed.solids, seed, options);
+      open_edges = cad_detail::count_free_edges(model.occt->shape);
+      return 0;
+    });
+  } catch (const Standard_Failure& e) {
+    occt_failure(path, "building the model", e);
+  }
+  check_scale(model.info, options);
   if (open_edges > 0) {  // a solid of the file is not closed: keep it, but say so
     model.info.free_edges += open_edges;
     log.info("cad: warning: the solids have " + std::to_string(open_edges) + " free edges");
@@ -51,6 +100,13 @@ CadModel load_cad(const std::string& path, const CadOptions& options, const Log&
      << " faces, " << model.info.edges << " edges, units " << model.info.units
      << ", sewn: " << (model.info.sewn ? "yes" : "no") << " (" << clock.seconds() << " s)";
   log.info(os.str());
+  if (model.info.sewn) {
+    os.str("");
+    os << "cad: sewing closed the loose faces at tol " << model.info.sew_tolerance << " = "
+       << model.info.sew_tolerance / model.info.bbox_diagonal << " x diagonal (" << closed.tolerances_tried
+       << " tolerance(s) tried)";
+    (closed.tolerances_tried > 1 ? log.info(os.str()) : log.verbose(os.str()));
+  }
   os.str("");
   os << "cad: bbox diagonal " << model.info.bbox_diagonal << ", volume " << model.info.volume
      << ", shortest edge " << model.info.min_edge_length;

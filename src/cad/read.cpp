@@ -9,15 +9,19 @@
 #include <Message_Messenger.hxx>
 #include <STEPControl_Controller.hxx>
 #include <STEPControl_Reader.hxx>
+#include <StepBasic_UncertaintyMeasureWithUnit.hxx>
+#include <StepData_StepModel.hxx>
 #include <Standard_Failure.hxx>
 #include <TColStd_SequenceOfAsciiString.hxx>
 #include <gp_Trsf.hxx>
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
+#include "cad/faults.h"
 #include "cad/read.h"
 #include "curvemesh/core/error.h"
 
@@ -100,10 +104,22 @@ void check_complete(const std::string& path, const std::string& format, const st
   }
 }
 
-TopoDS_Shape transfer_step(const std::string& path, Unit& unit, const Log& log) {
+// The largest UNCERTAINTY_MEASURE_WITH_UNIT of the file, in the file's length unit (0: none).
+double step_uncertainty(const STEPControl_Reader& reader) {
+  double largest = 0;
+  const Handle(StepData_StepModel) model = reader.StepModel();
+  for (int i = 1; !model.IsNull() && i <= model->NbEntities(); ++i) {
+    const auto u = Handle(StepBasic_UncertaintyMeasureWithUnit)::DownCast(model->Value(i));
+    if (!u.IsNull() && std::isfinite(u->ValueComponent())) largest = std::max(largest, u->ValueComponent());
+  }
+  return largest;
+}
+
+TopoDS_Shape transfer_step(const std::string& path, Unit& unit, double& uncertainty, const Log& log) {
   STEPControl_Controller::Init();
   STEPControl_Reader reader;
   if (reader.ReadFile(path.c_str()) != IFSelect_RetDone) fail(path, "not a readable STEP file");
+  uncertainty = step_uncertainty(reader);
   TColStd_SequenceOfAsciiString lengths, angles, solid_angles;
   reader.FileUnits(lengths, angles, solid_angles);
   unit = lengths.IsEmpty() ? Unit{"mm", 1e-3} : unit_from_step_name(lengths.First().ToCString());
@@ -116,7 +132,7 @@ TopoDS_Shape transfer_step(const std::string& path, Unit& unit, const Log& log) 
   return reader.OneShape();
 }
 
-TopoDS_Shape transfer_iges(const std::string& path, Unit& unit) {
+TopoDS_Shape transfer_iges(const std::string& path, Unit& unit, double& uncertainty) {
   IGESControl_Controller::Init();
   IGESControl_Reader reader;
   if (reader.ReadFile(path.c_str()) != IFSelect_RetDone) fail(path, "not a readable IGES file");
@@ -126,6 +142,8 @@ TopoDS_Shape transfer_iges(const std::string& path, Unit& unit) {
     unit.name = lower(global.UnitName()->ToCString());
   // OCCT's own factor (mm per file unit), so that scaling back undoes its conversion exactly.
   if (global.UnitValue() > 0) unit.meters = global.UnitValue() * 1e-3;
+  // IGES's "minimum user-intended resolution", in the file's unit.
+  if (std::isfinite(global.Resolution()) && global.Resolution() > 0) uncertainty = global.Resolution();
   if (reader.NbRootsForTransfer() == 0) fail(path, "the IGES file holds no shape");
   reader.TransferRoots();
   if (reader.NbShapes() == 0) fail(path, "no shape could be transferred from the IGES file");
@@ -164,7 +182,8 @@ ReadResult read_cad_file(const std::string& path, const Log& log) {
   Unit unit;
   try {
     MuteOcct mute;
-    r.shape = r.format == "step" ? transfer_step(path, unit, log) : transfer_iges(path, unit);
+    r.shape = guarded_occt_call(
+        [&] { return r.format == "step" ? transfer_step(path, unit, r.uncertainty, log) : transfer_iges(path, unit, r.uncertainty); });
   } catch (const Standard_Failure& e) {
     fail(path, std::string("OpenCASCADE failed to read it: ") + e.GetMessageString());
   }
@@ -175,7 +194,7 @@ ReadResult read_cad_file(const std::string& path, const Log& log) {
     try {
       gp_Trsf scale;
       scale.SetScale(gp_Pnt(0, 0, 0), 1e-3 / unit.meters);
-      r.shape = BRepBuilderAPI_Transform(r.shape, scale, Standard_True).Shape();
+      r.shape = guarded_occt_call([&] { return BRepBuilderAPI_Transform(r.shape, scale, Standard_True).Shape(); });
     } catch (const Standard_Failure& e) {
       fail(path, std::string("scaling to the file unit failed: ") + e.GetMessageString());
     }

@@ -4,6 +4,7 @@
 #include <TopoDS_Shape.hxx>
 
 #include <string>
+#include <vector>
 
 #include "curvemesh/cad/cad.h"
 
@@ -15,6 +16,7 @@ struct ReadResult {
   std::string format;        // "step" or "iges"
   std::string units;         // e.g. "mm", "in", "m"
   double unit_in_meters = 1e-3;
+  double uncertainty = 0;    // STEP's UNCERTAINTY_MEASURE_WITH_UNIT (largest), file units; 0: none
 };
 
 /// Reads a STEP or IGES file in its own length unit (no rescaling). Throws Error(cad, input).
@@ -26,12 +28,22 @@ struct ClosedShape {
   int free_edges = 0;        // after sewing the faces that were not in a solid
   int open_faces = 0;        // faces left out of every solid
   bool sewn = false;         // some solids were made by sewing
-  double sew_tolerance = 0;  // absolute tolerance used, model units
+  double sew_tolerance = 0;  // absolute tolerance kept, model units
+  int tolerances_tried = 0;  // sewings run
 };
 
-/// Heals `shape` (ShapeFix_Shape), keeps its solids, sews the faces that are in no solid at
-/// sew_tolerance_rel * bbox diagonal and makes solids of the closed shells.
-ClosedShape close_into_solids(const TopoDS_Shape& shape, double sew_tolerance_rel, const Log& log);
+/// A file's own uncertainty is taken as a sewing tolerance up to this share of the diagonal.
+constexpr double kMaxFileSewToleranceRel = 1e-3;
+
+/// The sewing tolerances (absolute) close_into_solids tries, in order: sew_tolerance_rel x diagonal,
+/// then, with options.sew_retries, x10 each up to the bound max(max_sew_tolerance_rel x diagonal,
+/// min(file_uncertainty, kMaxFileSewToleranceRel x diagonal)), the bound itself last.
+std::vector<double> sew_tolerances_to_try(const CadOptions& options, double diagonal, double file_uncertainty);
+
+/// Heals `shape` (ShapeFix_Shape), keeps its solids, sews the faces that are in no solid and makes
+/// solids of the closed shells, at the first of sew_tolerances_to_try that closes them all.
+ClosedShape close_into_solids(const TopoDS_Shape& shape, const CadOptions& options, double file_uncertainty,
+                              const Log& log);
 
 /// Number of non-degenerate, non-seam edges of `shape` that bound exactly one face.
 int count_free_edges(const TopoDS_Shape& shape);

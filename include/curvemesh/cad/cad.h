@@ -20,6 +20,14 @@ struct OcctModel;  // defined in curvemesh/cad/occt_model.h (OpenCASCADE types)
 struct CadOptions {
   /// Faces that do not form a closed shell are sewn at this tolerance (relative to the bbox diagonal).
   double sew_tolerance_rel = 1e-6;
+  /// When sewing at sew_tolerance_rel leaves free edges, tolerances 10x larger each are tried up to
+  /// max_sew_tolerance_rel (or the STEP file's own UNCERTAINTY_MEASURE_WITH_UNIT when larger, at
+  /// most 1e-3 x diagonal); the first that closes every loose face is kept. False: only sew_tolerance_rel.
+  bool sew_retries = true;
+  double max_sew_tolerance_rel = 1e-4;
+  /// Models whose shortest edge is below this share of the bounding-box diagonal are refused
+  /// (a scale no mesher resolves in double precision; seen: coordinates scaled by 1e12 by mistake).
+  double min_edge_ratio = 1e-9;
   /// Touching solids are fused (general fuse) so that they share their interface faces.
   bool fuse_solids = true;
 };
@@ -36,6 +44,8 @@ struct CadInfo {
   int vertices = 0;
   int free_edges = 0;            // after healing and sewing (0 for a closed model)
   bool sewn = false;             // faces had to be sewn into solids
+  double sew_tolerance = 0;      // absolute sewing tolerance that closed them (model units; 0: not sewn)
+  int sew_attempts = 0;          // sewings tried (1 + larger tolerances)
   Eigen::Vector3d bbox_min = Eigen::Vector3d::Zero();
   Eigen::Vector3d bbox_max = Eigen::Vector3d::Zero();
   double bbox_diagonal = 0;

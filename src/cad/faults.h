@@ -1,0 +1,47 @@
+// Internal to the cad module: OpenCASCADE's faults (signals) as Standard_Failure exceptions.
+//
+// Damaged files make OCCT's readers and healers dereference null handles (seen: SIGSEGV in
+// StepToTopoDS_TranslateFace::Init on STEP files with a few bytes changed). With OSD's signal
+// handlers installed, OCC_CATCH_SIGNALS turns such a signal on this thread into an OSD_SIGSEGV
+// (a Standard_Failure) thrown from the guarded call, which the caller reports as a bad input.
+// The cad target is compiled with OCC_CONVERT_SIGNALS, as OCCT itself is on Linux.
+#pragma once
+
+#include <OSD.hxx>
+#include <Standard_ErrorHandler.hxx>
+#include <Standard_Failure.hxx>
+
+#include <csignal>
+#include <utility>
+
+namespace curvemesh::cad_detail {
+
+/// Installs OSD's signal handlers (no floating-point traps) while alive and gives back the
+/// previous handlers of every signal afterwards, so that the rest of the program keeps its own.
+class OcctSignalScope {
+ public:
+  OcctSignalScope() {
+    for (int s = 1; s < kSignals; ++s) ::sigaction(s, nullptr, &saved_[s]);
+    OSD::SetSignal(OSD_SignalMode_Set, Standard_False);
+  }
+  ~OcctSignalScope() {
+    for (int s = 1; s < kSignals; ++s)
+      if (s != SIGKILL && s != SIGSTOP) ::sigaction(s, &saved_[s], nullptr);
+  }
+  OcctSignalScope(const OcctSignalScope&) = delete;
+  OcctSignalScope& operator=(const OcctSignalScope&) = delete;
+
+ private:
+  static constexpr int kSignals = 32;
+  struct sigaction saved_[kSignals] = {};
+};
+
+/// Runs `fn` on this thread with its signals turned into Standard_Failure (see above).
+template <typename Fn>
+auto guarded_occt_call(Fn&& fn) {
+  OcctSignalScope scope;
+  OCC_CATCH_SIGNALS
+  return std::forward<Fn>(fn)();
+}
+
+}  // namespace curvemesh::cad_detail
