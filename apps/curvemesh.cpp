@@ -12,12 +12,18 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <condition_variable>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
+#include <mutex>
+#include <thread>
 
 #include "app_support.h"
+#include "curvemesh/core/deadline.h"
 #include "curvemesh/core/error.h"
 #include "curvemesh/io/write_mesh.h"
 #include "curvemesh/pipeline/pipeline.h"
@@ -52,6 +58,58 @@ void check_mesh_output(const std::string& path) {
   cm::app::check_writable(path, "output");
 }
 
+// A backstop of --time-limit for what the stages cannot check themselves (OpenCASCADE's reader runs
+// as one call): past the limit plus a grace, the run ends with the time-limit error of the stage it
+// is in, its report, and no mesh file (nothing is written while the watchdog can fire: finish()
+// takes the lock before any output).
+class Watchdog {
+ public:
+  Watchdog(double seconds, std::string report, std::string input)
+      : report_(std::move(report)), input_(std::move(input)) {
+    if (seconds <= 0) return;
+    limit_ = cm::deadline_in(seconds);
+    const double grace = 1 + 0.05 * seconds;
+    const auto at = cm::deadline_in(seconds + grace).at;
+    thread_ = std::thread([this, at] { watch(at); });
+  }
+  ~Watchdog() {
+    finish();
+    if (thread_.joinable()) thread_.join();
+  }
+  void enter(cm::Stage stage) { stage_ = static_cast<int>(stage); }
+  cm::Stage stage() const { return static_cast<cm::Stage>(stage_.load()); }
+  /// From here on the watchdog does not fire (the job is writing or has failed on its own).
+  void finish() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    done_ = true;
+    woken_.notify_all();
+  }
+
+ private:
+  void watch(std::chrono::steady_clock::time_point at) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (woken_.wait_until(lock, at, [this] { return done_; })) return;
+    const cm::Error error = cm::time_limit_error(limit_, static_cast<cm::Stage>(stage_.load()), "stopped from outside the stage");
+    if (!report_.empty()) {
+      try {
+        cm::write_report(report_, cm::error_report_json(input_, error));
+      } catch (const std::exception&) {
+      }
+    }
+    std::fprintf(stderr, "curvemesh: error [%s]: %s\n", cm::stage_name(error.stage()), error.what());
+    std::fflush(stderr);
+    std::_Exit(static_cast<int>(error.code()));
+  }
+
+  std::string report_, input_;
+  cm::Deadline limit_;
+  std::atomic<int> stage_{static_cast<int>(cm::Stage::cad)};
+  std::mutex mutex_;
+  std::condition_variable woken_;
+  bool done_ = false;
+  std::thread thread_;
+};
+
 void print_timings(const cm::StageTimings& t) {
   std::fprintf(stderr,
                "timings [s]: cad %.3f, surface %.3f, volume %.3f, curving %.3f, quality %.3f, write %.3f, "
@@ -79,13 +137,17 @@ int run(int argc, char** argv) {
   app.add_option("--plot", cli.plot, "draw the scaled-Jacobian histogram (order 2): .svg, or .png (rsvg-convert)");
   app.add_option("--threads", options.threads, "worker threads (0 = all cores); results do not depend on it")
       ->check(CLI::Range(0, 1024));
+  app.add_option("--time-limit", options.time_limit_seconds,
+                 "stop any stage after this many seconds of wall time (exit 4, or 5 in curving/quality; 0 = none)")
+      ->check(CLI::Range(0.0, 1e7));
   app.add_flag("-v,--verbose", cli.verbose, "show details and stage timings");
   app.add_flag("-q,--quiet", cli.quiet, "no progress messages");
 
   auto* cad = app.add_option_group("CAD");
-  cad->add_option("--sew-tolerance", options.cad.sew_tolerance_rel,
-                  "sewing tolerance for face-only models, relative to the diagonal (default 1e-6)")
-      ->check(CLI::Range(0.0, 0.1));
+  auto* sew = cad->add_option("--sew-tolerance", options.cad.sew_tolerance_rel,
+                               "sewing tolerance for face-only models, relative to the diagonal (default: 1e-6, "
+                               "then 10x larger up to 1e-4 or the file's own uncertainty until the faces close)")
+                  ->check(CLI::Range(0.0, 0.1));
 
   auto* surface = app.add_option_group("Surface");
   surface->add_option("--segments-per-circle", options.surface.segments_per_circle,
@@ -142,6 +204,7 @@ int run(int argc, char** argv) {
     return code == 0 ? 0 : static_cast<int>(cm::ExitCode::usage);
   }
 
+  options.cad.sew_retries = sew->count() == 0;  // a given tolerance is the only one tried
   cm::Log log;
   log.level = cli.quiet ? cm::LogLevel::quiet : (cli.verbose ? cm::LogLevel::verbose : cm::LogLevel::info);
   check_mesh_output(cli.output);
@@ -153,11 +216,21 @@ int run(int argc, char** argv) {
   }
 
   cm::PipelineResult result;
+  Watchdog watchdog(options.time_limit_seconds, cli.report, options.input);
+  options.on_stage = [&watchdog](cm::Stage stage) { watchdog.enter(stage); };
   try {
     result = cm::run_pipeline_unchecked(options, log);
+    watchdog.finish();
   } catch (const cm::Error& e) {
+    watchdog.finish();
     if (!cli.report.empty()) cm::write_report(cli.report, cm::error_report_json(options.input, e));
     throw;
+  } catch (const std::exception& e) {  // e.g. out of memory: still one message and the report's error
+    watchdog.finish();
+    const bool oom = dynamic_cast<const std::bad_alloc*>(&e) != nullptr;
+    const cm::Error error(watchdog.stage(), cm::ExitCode::meshing, oom ? "out of memory" : e.what());
+    if (!cli.report.empty()) cm::write_report(cli.report, cm::error_report_json(options.input, error));
+    throw error;
   }
   const auto uncertified = cm::certification_error(result);
   if (!uncertified) {

@@ -1,4 +1,5 @@
 // Healing, sewing and solid making for models that are (partly) given as loose faces.
+#include <BRepAdaptor_Curve.hxx>
 #include <BRepBndLib.hxx>
 #include <BRepBuilderAPI_MakeSolid.hxx>
 #include <BRepBuilderAPI_Sewing.hxx>
@@ -6,6 +7,7 @@
 #include <BRep_Builder.hxx>
 #include <BRep_Tool.hxx>
 #include <Bnd_Box.hxx>
+#include <GCPnts_AbscissaPoint.hxx>
 #include <GProp_GProps.hxx>
 #include <ShapeFix_Shape.hxx>
 #include <ShapeFix_Solid.hxx>
@@ -21,6 +23,8 @@
 #include <TopoDS_Solid.hxx>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -55,6 +59,30 @@ double diagonal_of(const TopoDS_Shape& s) {
 }
 
 }  // namespace
+
+ScaleFacts measure_scale(const TopoDS_Shape& shape) {
+  ScaleFacts facts;
+  Bnd_Box box;
+  BRepBndLib::AddOptimal(shape, box, Standard_False, Standard_False);
+  if (box.IsVoid()) return facts;
+  double x0, y0, z0, x1, y1, z1;
+  box.Get(x0, y0, z0, x1, y1, z1);
+  facts.bbox_min = {x0, y0, z0};
+  facts.bbox_max = {x1, y1, z1};
+  TopTools_IndexedMapOfShape edges;
+  TopExp::MapShapes(shape, TopAbs_EDGE, edges);
+  double shortest = std::numeric_limits<double>::infinity();
+  for (int i = 1; i <= edges.Extent(); ++i) {
+    const TopoDS_Edge& e = TopoDS::Edge(edges(i));
+    double f = 0, l = 0;
+    if (BRep_Tool::Degenerated(e) || BRep_Tool::Curve(e, f, l).IsNull()) continue;
+    BRepAdaptor_Curve curve(e);
+    const double length = GCPnts_AbscissaPoint::Length(curve);
+    if (length > 1e-10) shortest = std::min(shortest, length);
+  }
+  facts.min_edge_length = std::isfinite(shortest) ? shortest : 0;
+  return facts;
+}
 
 int count_free_edges(const TopoDS_Shape& shape) {
   TopTools_IndexedDataMapOfShapeListOfShape edge_faces;
@@ -146,6 +174,7 @@ ClosedShape close_into_solids(const TopoDS_Shape& input, const CadOptions& optio
     const std::vector<double> tolerances = sew_tolerances_to_try(options, diagonal_of(shape), file_uncertainty);
     Sewn kept;
     for (size_t k = 0; k < tolerances.size(); ++k) {
+      check_deadline(options.deadline, Stage::cad, "sewing");
       Sewn sewn = sew_loose_faces(loose, tolerances[k]);
       std::ostringstream os;
       os << "cad: sewed " << loose.Extent() << " loose faces at tol " << tolerances[k] << ": " << sewn.free_edges

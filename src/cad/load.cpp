@@ -15,25 +15,33 @@ namespace {
 
 // Geometry that no mesher resolves: non-finite or empty bounds, no volume, or a shortest edge
 // below options.min_edge_ratio x diagonal. Throws Error(cad, input) with the figures.
-void check_scale(const CadInfo& info, const CadOptions& options) {
+// Checked on the closed solids before fusing and indexing them (which can run for minutes on
+// absurd scales), and on the model's own figures after.
+void check_scale(const std::string& path, const Eigen::Vector3d& bbox_min, const Eigen::Vector3d& bbox_max,
+                 double min_edge_length, const CadOptions& options) {
   std::ostringstream os;
-  os << "cad: " << info.path << ": ";
-  const bool finite = info.bbox_min.allFinite() && info.bbox_max.allFinite() && std::isfinite(info.bbox_diagonal);
-  if (!finite || !(info.bbox_diagonal > 0)) {
-    os << (finite ? "empty" : "non-finite") << " bounding box (" << info.bbox_min.transpose() << ") - ("
-       << info.bbox_max.transpose() << "), diagonal " << info.bbox_diagonal;
+  os << "cad: " << path << ": ";
+  const double diagonal = (bbox_max - bbox_min).norm();
+  const bool finite = bbox_min.allFinite() && bbox_max.allFinite() && std::isfinite(diagonal);
+  if (!finite || !(diagonal > 0)) {
+    os << (finite ? "empty" : "non-finite") << " bounding box (" << bbox_min.transpose() << ") - ("
+       << bbox_max.transpose() << "), diagonal " << diagonal;
     throw Error(Stage::cad, ExitCode::input, os.str());
   }
-  if (!std::isfinite(info.volume) || !(info.volume > 0)) {
-    os << "the solids have no finite volume (" << info.volume << ", diagonal " << info.bbox_diagonal << ")";
-    throw Error(Stage::cad, ExitCode::input, os.str());
-  }
-  const double ratio = info.min_edge_length / info.bbox_diagonal;
+  const double ratio = min_edge_length / diagonal;
   if (!(ratio >= options.min_edge_ratio)) {
-    os << "absurd scale: shortest edge " << info.min_edge_length << " is " << ratio << " x the bounding-box diagonal "
-       << info.bbox_diagonal << " (limit " << options.min_edge_ratio << "; are some coordinates scaled?)";
+    os << "absurd scale: shortest edge " << min_edge_length << " is " << ratio << " x the bounding-box diagonal "
+       << diagonal << " (limit " << options.min_edge_ratio << "; are some coordinates scaled?)";
     throw Error(Stage::cad, ExitCode::input, os.str());
   }
+}
+
+void check_volume(const CadInfo& info) {
+  if (std::isfinite(info.volume) && info.volume > 0) return;
+  std::ostringstream os;
+  os << "cad: " << info.path << ": the solids have no finite volume (" << info.volume << ", diagonal "
+     << info.bbox_diagonal << ")";
+  throw Error(Stage::cad, ExitCode::input, os.str());
 }
 
 [[noreturn]] void occt_failure(const std::string& path, const char* what, const Standard_Failure& e) {
@@ -45,6 +53,7 @@ void check_scale(const CadInfo& info, const CadOptions& options) {
 CadModel load_cad(const std::string& path, const CadOptions& options, const Log& log) {
   Stopwatch clock;
   cad_detail::ReadResult read = cad_detail::read_cad_file(path, log);
+  check_deadline(options.deadline, Stage::cad, "after reading");
   cad_detail::ClosedShape closed;
   try {
     closed = cad_detail::guarded_occt_call(
@@ -54,6 +63,9 @@ CadModel load_cad(const std::string& path, const CadOptions& options, const Log&
   }
   int n_solids = 0;
   for (TopExp_Explorer ex(closed.solids, TopAbs_SOLID); ex.More(); ex.Next()) ++n_solids;
+  if (n_solids == 0 && closed.tolerances_tried == 0)
+    throw Error(Stage::cad, ExitCode::input,
+                "cad: " + path + ": no solid with a volume (the file's solids are empty or degenerate)");
   if (n_solids == 0) {
     std::ostringstream os;
     os << "cad: " << path << ": no closed solid (" << closed.free_edges << " free edges after sewing at tol "
@@ -83,6 +95,8 @@ CadModel load_cad(const std::string& path, const CadOptions& options, const Log&
   int open_edges = 0;
   try {
     cad_detail::guarded_occt_call([&] {
+      const cad_detail::ScaleFacts scale = cad_detail::measure_scale(closed.solids);
+      check_scale(path, scale.bbox_min, scale.bbox_max, scale.min_edge_length, options);
       model = make_cad_model(closed.solids, seed, options);
       open_edges = cad_detail::count_free_edges(model.occt->shape);
       return 0;
@@ -90,7 +104,8 @@ CadModel load_cad(const std::string& path, const CadOptions& options, const Log&
   } catch (const Standard_Failure& e) {
     occt_failure(path, "building the model", e);
   }
-  check_scale(model.info, options);
+  check_scale(path, model.info.bbox_min, model.info.bbox_max, model.info.min_edge_length, options);
+  check_volume(model.info);
   if (open_edges > 0) {  // a solid of the file is not closed: keep it, but say so
     model.info.free_edges += open_edges;
     log.info("cad: warning: the solids have " + std::to_string(open_edges) + " free edges");

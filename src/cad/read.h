@@ -45,6 +45,13 @@ std::vector<double> sew_tolerances_to_try(const CadOptions& options, double diag
 ClosedShape close_into_solids(const TopoDS_Shape& shape, const CadOptions& options, double file_uncertainty,
                               const Log& log);
 
+/// Bounding box and shortest non-degenerate edge of a shape (the figures of the scale check).
+struct ScaleFacts {
+  Eigen::Vector3d bbox_min = Eigen::Vector3d::Zero(), bbox_max = Eigen::Vector3d::Zero();
+  double min_edge_length = 0;  // 0 when no edge is longer than 1e-10
+};
+ScaleFacts measure_scale(const TopoDS_Shape& shape);
+
 /// Number of non-degenerate, non-seam edges of `shape` that bound exactly one face.
 int count_free_edges(const TopoDS_Shape& shape);
 

@@ -418,6 +418,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
         break;
       }
       if (report.iterations >= options.max_iterations) break;
+      check_deadline(options.deadline, Stage::curving, "iteration " + std::to_string(report.iterations + 1));
       gaps.push_back(gap);
       auto slower_than = [&](int window) {
         return window > 0 && static_cast<int>(gaps.size()) > window && gap > 0.5 * gaps[gaps.size() - 1 - window];

@@ -138,12 +138,27 @@ std::vector<SizePoint> refinement_at_limiting_element(const TetMesh& volume, int
 // 0.3 x their longest edge at their corners, added to `kept` (later attempts keep them).
 constexpr int kSelfIntersectionFixes = 3;
 
+// Size points from degenerate elements (a zero-length edge gives h = 0) refine nothing: dropped,
+// so that a geometry problem does not come back as the surface stage's usage error.
+void drop_degenerate(std::vector<SizePoint>& points) {
+  points.erase(std::remove_if(points.begin(), points.end(),
+                              [](const SizePoint& p) { return !(p.h > 0 && std::isfinite(p.h) && p.x.allFinite()); }),
+               points.end());
+}
+
+// Tells options.on_stage that `stage` starts, after checking the deadline.
+void enter_stage(const PipelineOptions& options, const Deadline& deadline, Stage stage, const char* where) {
+  check_deadline(deadline, stage, where);
+  if (options.on_stage) options.on_stage(stage);
+}
+
 SurfaceMesh mesh_surface_without_self_intersections(const CadModel& cad, SurfaceOptions options,
                                                     std::vector<SizePoint>& kept, const std::vector<SizePoint>& extra,
                                                     const Log& log) {
   for (int fix = 0;; ++fix) {
     options.size_points = kept;
     options.size_points.insert(options.size_points.end(), extra.begin(), extra.end());
+    drop_degenerate(options.size_points);
     SurfaceMesh surface = mesh_surface(cad, options, log);
     const std::vector<int> bad = self_intersecting_triangles(surface, cad);
     if (bad.empty() || fix == kSelfIntersectionFixes) {
@@ -197,11 +212,16 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
   CURVEMESH_VERIFY(options.order == 1 || options.order == 2, Stage::cli, ExitCode::usage,
                    "--order must be 1 or 2, not " << options.order);
   Stopwatch total;
+  const Deadline deadline = deadline_in(options.time_limit_seconds);
   PipelineResult result;
   result.input = options.input;
   StageTimings& t = result.timings;
 
-  result.cad = timed(t.cad, [&] { return load_cad(options.input, options.cad, log); });
+  enter_stage(options, deadline, Stage::cad, "start");
+  CadOptions cad_options = options.cad;
+  cad_options.deadline = deadline;
+  result.cad = timed(t.cad, [&] { return load_cad(options.input, cad_options, log); });
+  check_deadline(deadline, Stage::cad, "after loading");
   const CadInfo& info = result.cad.info;
   log.info("cad: " + std::to_string(info.solids) + " solid(s), " + std::to_string(info.faces) + " faces, " +
            std::to_string(info.edges) + " edges, units " + info.units + ", diagonal " +
@@ -210,7 +230,9 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
   result.size = resolve_size(options, info);
   SurfaceOptions surface_options = options.surface;
   if (surface_options.size <= 0) surface_options.size = result.size;
+  surface_options.deadline = deadline;
   VolumeOptions volume_options = options.volume;
+  volume_options.deadline = deadline;
   if (volume_options.max_volume <= 0)
     volume_options.max_volume = std::pow(result.size, 3) / (6 * std::sqrt(2.0));
   const auto solids_of_faces = all_face_solids(result.cad);
@@ -229,6 +251,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
   for (int attempt = 0;; ++attempt) {
     result.attempts = attempt + 1;
     result.segments_per_circle = surface_options.segments_per_circle;
+    enter_stage(options, deadline, Stage::surface, ("attempt " + std::to_string(attempt + 1)).c_str());
     result.surface = timed(t.surface, [&] {
       return mesh_surface_without_self_intersections(result.cad, surface_options, kept_points, retry_points, log);
     });
@@ -236,6 +259,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     log.info("surface: " + std::to_string(result.surface.triangles.rows()) + " triangles, min angle " +
              fixed(result.surface_quality.min_angle_deg, 1) + " deg, " +
              fixed(result.surface_quality.pct_below_20deg, 2) + "% below 20 deg [" + fixed(t.surface, 2) + " s]");
+    enter_stage(options, deadline, Stage::volume, "before TetGen");
     result.volume = timed(t.volume, [&] { return mesh_volume(result.surface, solids_of_faces, volume_options, log); });
     log.info("volume: " + std::to_string(result.volume.vertices.rows()) + " vertices, " +
              std::to_string(result.volume.tets.rows()) + " tetrahedra [" + fixed(t.volume, 2) + " s]");
@@ -243,11 +267,13 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     const bool can_retry = attempt < options.curvature_retries && surface_options.segments_per_circle > 0;
     CurvingOptions curving_options = options.curving;
     curving_options.threads = options.threads;
+    curving_options.deadline = deadline;
     if (can_retry || kept) {  // a failed attempt is retried, or falls back to the kept one
       curving_options.slow_window = 10;
       curving_options.allow_partial = true;
     }
     if (can_retry) curving_options.max_iterations = std::min(curving_options.max_iterations, kRetryableIterations);
+    enter_stage(options, deadline, Stage::curving, "start");
     result.curving = timed(t.curving, [&] { return curve_onto_cad(result.volume, result.cad, curving_options, log); });
     const CurvingReport& c = result.curving->report;
     if (kept && (!c.converged || c.relaxed_edges >= kept->curving.report.relaxed_edges)) {
@@ -295,12 +321,15 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
   if (options.order == 2) {
     CertifyOptions certify_options = options.certify;
     certify_options.threads = options.threads;
+    certify_options.deadline = deadline;
+    enter_stage(options, deadline, Stage::quality, "certification");
     result.certification = timed(t.quality, [&] {
       return certify(result.curving->mesh.nodes, result.curving->mesh.tets, certify_options);
     });
     result.quality = quality_report(*result.certification);
     FidelityOptions fidelity_options = options.fidelity;
     fidelity_options.threads = options.threads;
+    check_deadline(deadline, Stage::quality, "distance to the CAD");
     result.fidelity = timed(t.quality, [&] { return geometric_fidelity(result.cad, result.curving->mesh, fidelity_options); });
     log.info("quality: " + summary_line(*result.quality) + " [" + fixed(t.quality, 2) + " s]");
     log.info("geometry: boundary nodes within " + fixed(result.fidelity->max_node_distance_rel * 1e9, 3) +

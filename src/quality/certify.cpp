@@ -110,6 +110,7 @@ CertificationResult certify(const Points& nodes, const Tets10& tets, const Certi
   std::vector<std::vector<Cell>> heaps(threads);
   detail::parallel_for(nt, threads, [&](long begin, long end, int worker) {
     for (long t = begin; t < end; ++t) {
+      check_deadline(options.deadline, Stage::quality, "certification");
       const Tet10Nodes x = gather_tet(nodes, tets, static_cast<int>(t));
       const JacobianBounds b = bounds_with(tet_lagrange_to_bezier(x), options, heaps[worker]);
       r.status[t] = b.status;

@@ -31,6 +31,9 @@ using Fb = CGAL::Constrained_triangulation_face_base_2<K, Fb0>;
 using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
 using CDT = CGAL::Constrained_Delaunay_triangulation_2<K, Tds, CGAL::Exact_predicates_tag>;
 
+// Each refinement round can double the vertices: a bound on them, not only on the rounds.
+constexpr size_t kMaxFaceVertices = 4000000;
+
 [[noreturn]] void fail(int face, const std::string& what) {
   throw Error(Stage::surface, ExitCode::meshing, "face " + std::to_string(face) + ": " + what);
 }
@@ -295,6 +298,10 @@ FaceMesh face_start_mesh(const OcctModel& m, int face_id, const FaceGeometry& ge
 
   // Refine: add centroids of in-domain triangles whose edges are much longer than the size.
   for (int round = 0; round < 40; ++round) {
+    check_deadline(size.params().deadline, Stage::surface, "face " + std::to_string(face_id));
+    if (out.uv.size() > kMaxFaceVertices)
+      fail(face_id, "more than " + std::to_string(kMaxFaceVertices) + " vertices in its parametric refinement (" +
+                        "the face is far larger than the size, or its parametrisation degenerate)");
     mark();
     std::vector<Eigen::Vector2d> add;
     for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {

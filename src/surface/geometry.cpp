@@ -26,6 +26,7 @@ SizeParams resolve_size_params(const SurfaceOptions& o) {
     CURVEMESH_VERIFY(point.h > 0 && point.x.allFinite(), Stage::surface, ExitCode::usage,
                      "surface: a size point needs a finite position and h > 0, got h = " << point.h);
   p.points = o.size_points;
+  p.deadline = o.deadline;
   return p;
 }
 

@@ -34,6 +34,7 @@ class Remesher {
     std::vector<std::pair<int, int>> boundary_before, boundary_after;
     boundary_edges(boundary_before);
     for (int it = 0; it < iterations; ++it) {
+      check_deadline(size_.params().deadline, Stage::surface, "remeshing");
       split_long();
       collapse_short();
       flip_all();

@@ -37,6 +37,7 @@ struct SizeParams {
   double gradation = 0.35;
   int segments_per_circle = 8;
   std::vector<SizePoint> points;  // SurfaceOptions::size_points
+  Deadline deadline;              // SurfaceOptions::deadline
   /// min over the size points of h + gradation * |x - point| (+inf without points).
   double point_size(const Eigen::Vector3d& x) const {
     double h = std::numeric_limits<double>::infinity();
@@ -119,6 +120,7 @@ class FaceSize {
   void add_source(const Eigen::Vector3d& x, double h) { sources_.push_back({x, h}); }
   void finalize();  // sorts sources by h
   double operator()(const Eigen::Vector2d& uv, const Eigen::Vector3d& x) const;
+  const SizeParams& params() const { return p_; }
 
  private:
   struct Source { Eigen::Vector3d x; double h; };

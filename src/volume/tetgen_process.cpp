@@ -15,6 +15,7 @@
 #define TETLIBRARY
 #include <tetgen.h>
 
+#include "curvemesh/core/deadline.h"
 #include "curvemesh/core/error.h"
 
 namespace curvemesh {
@@ -166,6 +167,23 @@ void fill_input(const SurfaceMesh& s, tetgenio& in) {
   ::_exit(ok ? 0 : 3);  // no atexit handlers, no stdio flush of the parent's buffers
 }
 
+// Waits for the child; at options' deadline it is killed and a time-limit error thrown.
+int wait_for_child(pid_t pid, const Deadline& deadline) {
+  int status = 0;
+  for (;;) {
+    const pid_t done = ::waitpid(pid, &status, deadline.limit_seconds > 0 ? WNOHANG : 0);
+    if (done == pid) return status;
+    if (done < 0 && errno != EINTR) fail(std::string("waitpid failed: ") + std::strerror(errno));
+    if (done == 0 && expired(deadline)) {
+      ::kill(pid, SIGKILL);
+      while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+      }
+      throw time_limit_error(deadline, Stage::volume, "TetGen killed");
+    }
+    if (done == 0) ::usleep(10000);
+  }
+}
+
 struct TempFile {
   std::FILE* f = std::tmpfile();
   ~TempFile() {
@@ -189,10 +207,7 @@ TetgenOutput run_tetgen(const SurfaceMesh& surface, const VolumeOptions& options
     std::setvbuf(stdout, nullptr, _IONBF, 0);  // keep TetGen's last words even if it crashes
     child_main(surface, options, ::fileno(result.f));
   }
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) fail(std::string("waitpid failed: ") + std::strerror(errno));
-  }
+  const int status = wait_for_child(pid, options.deadline);
   TetgenOutput o;
   o.printed = read_text(printed.f);
   const std::string tail = tail_lines(o.printed, 3);

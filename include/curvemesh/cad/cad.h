@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "curvemesh/core/deadline.h"
 #include "curvemesh/core/log.h"
 
 namespace curvemesh {
@@ -28,6 +29,8 @@ struct CadOptions {
   /// Models whose shortest edge is below this share of the bounding-box diagonal are refused
   /// (a scale no mesher resolves in double precision; seen: coordinates scaled by 1e12 by mistake).
   double min_edge_ratio = 1e-9;
+  /// Checked after reading and between sewing tolerances: Error(cad, meshing) once passed.
+  Deadline deadline;
   /// Touching solids are fused (general fuse) so that they share their interface faces.
   bool fuse_solids = true;
 };

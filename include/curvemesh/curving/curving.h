@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "curvemesh/core/deadline.h"
 #include "curvemesh/core/log.h"
 #include "curvemesh/core/mesh.h"
 #include "curvemesh/curving/elasticity.h"
@@ -55,6 +56,7 @@ struct CurvingOptions {
   OmegaReference omega_reference = OmegaReference::per_iteration;
   CurveMode mode = CurveMode::elastic;
   bool allow_partial = false;  // if not converged: return the partial mesh instead of throwing
+  Deadline deadline;           // checked before each iteration: Error(curving, curving) once passed
   /// Elasticity: E, ν (default 1, 0.3), stiffness (inverse_volume: far fewer iterations than
   /// uniform on graded meshes), solver (automatic). Its `threads` field is
   /// overridden by `threads` below.

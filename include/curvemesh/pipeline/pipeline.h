@@ -5,6 +5,7 @@
 // collects the facts that go into the report.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -45,6 +46,12 @@ struct PipelineOptions {
   /// again with a size point of half the local edge length at each such corner. A refined attempt
   /// that holds back no fewer edges, or does not converge, is dropped for the previous one.
   int curvature_retries = 2;
+  /// Wall-clock bound of the job in seconds (0 = none), from the start of run_pipeline: the stages
+  /// check it in their loops and TetGen's process is killed at it. Past it the job throws
+  /// Error(stage, 4 for cad/surface/volume, 5 for curving/quality) naming the stage.
+  double time_limit_seconds = 0;
+  /// Called with each stage as it starts (e.g. to name it when the CAD reader overruns the limit).
+  std::function<void(Stage)> on_stage;
   CertifyOptions certify;
   FidelityOptions fidelity;
 };

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "curvemesh/core/deadline.h"
 #include "curvemesh/core/mesh.h"
 #include "curvemesh/quality/bezier.h"
 
@@ -29,6 +30,7 @@ struct CertifyOptions {
   double tolerance = 1e-3;      // relative gap of converged bounds (see above); Gmsh's 1e-3
   bool converge_bounds = true;  // false: stop once the sign is decided (faster, looser bounds)
   int threads = 0;              // worker threads; 0 = hardware concurrency. Results do not depend on it.
+  Deadline deadline;            // checked per element: Error(quality, curving) once passed
 };
 
 /// Bounds of det J over one element: min_lower ≤ min det J ≤ min_upper, max_lower ≤ max det J ≤ max_upper.

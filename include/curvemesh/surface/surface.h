@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "curvemesh/cad/cad.h"
+#include "curvemesh/core/deadline.h"
 #include "curvemesh/core/log.h"
 #include "curvemesh/core/mesh.h"
 
@@ -42,6 +43,8 @@ struct SurfaceOptions {
   bool remesh = true;
   /// Iterations of split / collapse / flip / relax.
   int remesh_iterations = 5;
+  /// Checked per face refinement round and remeshing iteration: Error(surface, meshing) once passed.
+  Deadline deadline;
 };
 
 /// Meshes every face of `model`. Output contract (see core/mesh.h): closed, conforming; vertex_on

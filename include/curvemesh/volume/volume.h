@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "curvemesh/core/deadline.h"
 #include "curvemesh/core/log.h"
 #include "curvemesh/core/geometry.h"  // tet_volume, tet_volumes
 #include "curvemesh/core/mesh.h"
@@ -42,6 +43,8 @@ struct VolumeOptions {
   /// surface vertices unchanged.
   bool split_boundary_tets = true;
   int split_min_boundary_faces = 2;  // 1..5 (5: only the all-edges rule)
+  /// TetGen's process is killed at this deadline (Error(volume, meshing) naming the time limit).
+  Deadline deadline;
 };
 
 /// The TetGen switch string used for `options` (for logs; numeric values are set exactly
