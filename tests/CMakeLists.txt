@@ -33,3 +33,15 @@ foreach(source ${test_sources})
     CURVEMESH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(${name} PROPERTIES LABELS ${module} DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# Fuzz test of the CLI: deterministic mutations of the cad-samples and the corpus's small files
+# (tests/fuzz_cli.py); fails on any signal, undocumented exit code, overrun of --time-limit, file
+# left after a failure, or failure without a message. Without the corpus it mutates the samples only.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME fuzz_cli
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_cli.py --bin $<TARGET_FILE:curvemesh_app>
+                   --samples ${CMAKE_SOURCE_DIR}/cad-samples --corpus ${CURVEMESH_CAD_REAL_DIR}
+                   --cases 300 --seed 20261217 --jobs 2 --time-limit 6)
+  set_tests_properties(fuzz_cli PROPERTIES LABELS fuzz TIMEOUT 1200)
+endif()

@@ -252,16 +252,25 @@ TEST(CadLoadReal, FaceOnlyIgesSewsIntoOneSolid) {
   EXPECT_NEAR(cube.info.volume, 500.0 * 500 * 500, 1e-6 * 1.25e8);  // a 500 mm cube
 }
 
-TEST(CadLoadReal, HammerNeedsLooserSewing) {
+TEST(CadLoadReal, HammerClosesAtALargerSewingTolerance) {
   if (!have_real("hammer_45f.iges")) GTEST_SKIP() << "no cad-real corpus";
+  CadOptions once;  // the default tolerance alone leaves it open
+  once.sew_retries = false;
   std::string msg;
-  EXPECT_EQ(load_error_code(real("hammer_45f.iges"), &msg), ExitCode::input);
+  try {
+    load_cad(real("hammer_45f.iges"), once, silent_log());
+  } catch (const Error& e) {
+    msg = e.what();
+    EXPECT_EQ(e.code(), ExitCode::input);
+  }
   EXPECT_NE(msg.find("free edges"), std::string::npos) << msg;
-  CadOptions loose;
-  loose.sew_tolerance_rel = 1e-4;
-  const CadModel m = load_cad(real("hammer_45f.iges"), loose, silent_log());
+  const CadModel m = load_cad(real("hammer_45f.iges"), {}, silent_log());
   EXPECT_EQ(m.info.solids, 1);
   EXPECT_GT(m.info.volume, 0);
+  EXPECT_EQ(m.info.free_edges, 0);
+  EXPECT_GT(m.info.sew_attempts, 1);
+  EXPECT_GT(m.info.sew_tolerance, CadOptions{}.sew_tolerance_rel * m.info.bbox_diagonal);
+  EXPECT_LE(m.info.sew_tolerance, CadOptions{}.max_sew_tolerance_rel * 1.01 * m.info.bbox_diagonal);
 }
 
 TEST(CadLoadReal, MultiSolidCountsAndFusedVolume) {

@@ -113,6 +113,7 @@ TEST(Cli, SurfaceOnlyCorpusFilesExit3) {
   for (const auto& entry : std::filesystem::directory_iterator(corpus)) {
     const std::string name = entry.path().filename().string();
     if (name.rfind("bad_", 0) != 0) continue;
+    if (name == "bad_t106_blade_surfaces.step") continue;  // closable by sewing (MANIFEST): test_cli_robust
     ++seen;
     const FreshDirRun run = run_into_fresh_dir("bad", shell_quote(entry.path().string()), "out.msh");
     EXPECT_EQ(run.result.exit_code, 3) << name << ": " << run.result.output;
@@ -123,7 +124,7 @@ TEST(Cli, SurfaceOnlyCorpusFilesExit3) {
     std::printf("%s: exit %d, %s", name.c_str(), run.result.exit_code,
                 run.result.output.substr(run.result.output.rfind("curvemesh: error")).c_str());
   }
-  EXPECT_GE(seen, 3);
+  EXPECT_GE(seen, 2);
 }
 
 }  // namespace

@@ -23,6 +23,9 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                    {"volume", info.volume},
                    {"sewn", info.sewn},
                    {"free_edges", info.free_edges},
+                   {"sew_tolerance", info.sew_tolerance},
+                   {"sew_tolerance_rel", info.bbox_diagonal > 0 ? info.sew_tolerance / info.bbox_diagonal : 0.0},
+                   {"sew_attempts", info.sew_attempts},
                    {"min_edge_length", info.min_edge_length}};
   const SurfaceQuality& sq = result.surface_quality;
   report["surface"] = {{"triangles", result.surface.triangles.rows()},
