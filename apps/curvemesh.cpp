@@ -5,8 +5,9 @@
 //   curvemesh part.step -o part.msh --size 5 --report part.json -v
 //   curvemesh part.igs -o part.inp --order 2 --curve boundary-only --allow-partial
 //
-// Exit codes: 0 ok, 2 usage, 3 input unreadable/missing/no closed solid or output not writable,
-// 4 meshing failed, 5 curving failed or the curved mesh is not certified valid.
+// Exit codes: 0 ok, 2 usage, 3 input unreadable/missing/no closed solid/absurd scale or output not
+// writable, 4 meshing failed (or --time-limit in cad/surface/volume), 5 curving failed or the curved
+// mesh is not certified valid (or --time-limit in curving/quality).
 // With --report, a failed run still writes the report, with an "error" object (stage, exit_code,
 // message); the mesh file is written only when the mesh is certified.
 #include <CLI/CLI.hpp>
@@ -89,7 +90,7 @@ class Watchdog {
   void watch(std::chrono::steady_clock::time_point at) {
     std::unique_lock<std::mutex> lock(mutex_);
     if (woken_.wait_until(lock, at, [this] { return done_; })) return;
-    const cm::Error error = cm::time_limit_error(limit_, static_cast<cm::Stage>(stage_.load()), "stopped from outside the stage");
+    const cm::Error error = cm::time_limit_error(limit_, stage(), "stopped from outside the stage");
     if (!report_.empty()) {
       try {
         cm::write_report(report_, cm::error_report_json(input_, error));

@@ -13,26 +13,44 @@
 
 #include <csignal>
 #include <utility>
+#include <vector>
 
 namespace curvemesh::cad_detail {
 
 /// Installs OSD's signal handlers (no floating-point traps) while alive and gives back the
 /// previous handlers of every signal afterwards, so that the rest of the program keeps its own.
+/// SIGSEGV and SIGBUS are handled on an alternate stack: a damaged STEP file can make OCCT recurse
+/// without end (seen: an ORIENTED_EDGE that refers to itself, StepShape_OrientedEdge::EdgeStart /
+/// EdgeEnd), and the overflow's SIGSEGV has no stack of its own to run the handler on.
 class OcctSignalScope {
  public:
-  OcctSignalScope() {
+  OcctSignalScope() : alt_stack_(kAltStackBytes) {
     for (int s = 1; s < kSignals; ++s) ::sigaction(s, nullptr, &saved_[s]);
+    stack_t stack = {};
+    stack.ss_sp = alt_stack_.data();
+    stack.ss_size = alt_stack_.size();
+    ::sigaltstack(&stack, &saved_stack_);
     OSD::SetSignal(OSD_SignalMode_Set, Standard_False);
+    for (int s : {SIGSEGV, SIGBUS}) {
+      struct sigaction action;
+      ::sigaction(s, nullptr, &action);
+      action.sa_flags |= SA_ONSTACK;
+      ::sigaction(s, &action, nullptr);
+    }
   }
   ~OcctSignalScope() {
     for (int s = 1; s < kSignals; ++s)
       if (s != SIGKILL && s != SIGSTOP) ::sigaction(s, &saved_[s], nullptr);
+    ::sigaltstack(&saved_stack_, nullptr);
   }
   OcctSignalScope(const OcctSignalScope&) = delete;
   OcctSignalScope& operator=(const OcctSignalScope&) = delete;
 
  private:
   static constexpr int kSignals = 32;
+  static constexpr size_t kAltStackBytes = 1 << 18;
+  std::vector<char> alt_stack_;
+  stack_t saved_stack_ = {};
   struct sigaction saved_[kSignals] = {};
 };
 

@@ -45,7 +45,8 @@ void check_volume(const CadInfo& info) {
 }
 
 [[noreturn]] void occt_failure(const std::string& path, const char* what, const Standard_Failure& e) {
-  throw Error(Stage::cad, ExitCode::input, "cad: " + path + ": " + what + " failed: " + e.GetMessageString());
+  throw Error(Stage::cad, ExitCode::input,
+              "cad: " + path + ": " + what + " failed (" + e.DynamicType()->Name() + "): " + e.GetMessageString());
 }
 
 }  // namespace

@@ -182,10 +182,11 @@ ReadResult read_cad_file(const std::string& path, const Log& log) {
   Unit unit;
   try {
     MuteOcct mute;
-    r.shape = guarded_occt_call(
-        [&] { return r.format == "step" ? transfer_step(path, unit, r.uncertainty, log) : transfer_iges(path, unit, r.uncertainty); });
+    r.shape = guarded_occt_call([&] {
+      return r.format == "step" ? transfer_step(path, unit, r.uncertainty, log) : transfer_iges(path, unit, r.uncertainty);
+    });
   } catch (const Standard_Failure& e) {
-    fail(path, std::string("OpenCASCADE failed to read it: ") + e.GetMessageString());
+    fail(path, std::string("OpenCASCADE failed to read it (") + e.DynamicType()->Name() + "): " + e.GetMessageString());
   }
   if (r.shape.IsNull()) fail(path, "the file holds no shape");
   // OCCT transfers in millimetres (its default xstep.cascade.unit); scale back to the file's
