@@ -191,9 +191,10 @@ def main():
     codes = Counter(r["exit"] for r in results)
     signals = sum(1 for r in results if r["exit"] is not None and r["exit"] < 0)
     overruns = sum(1 for r in results if any("ran " in p or "still running" in p for p in r["problems"]))
+    stopped = sum(1 for r in results if "time limit of" in r["message"])
     print(f"fuzz: {len(results)} cases from {len(files)} files, seed {args.seed}, --time-limit {args.time_limit}")
     print(f"fuzz: exit codes {dict(sorted(codes.items(), key=lambda kv: str(kv[0])))}; signals {signals}; "
-          f"time-limit overruns {overruns}; longest {max(r['seconds'] for r in results):.1f} s")
+          f"time-limit overruns {overruns}; stopped by the time limit {stopped}; longest {max(r['seconds'] for r in results):.1f} s")
     for mutation in MUTATIONS:
         sub = [r for r in results if r["mutation"] == mutation.__name__]
         if sub:
