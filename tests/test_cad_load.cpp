@@ -15,6 +15,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "cad/read.h"
 #include "cad_test_shapes.h"
 #include "curvemesh/core/error.h"
 
@@ -121,6 +122,21 @@ TEST(CadLoad, IgesSolidAndIgesFacesOnly) {
   EXPECT_TRUE(faces.info.sewn);
   EXPECT_EQ(faces.info.free_edges, 0);
   EXPECT_NEAR(faces.info.volume, M_PI * 4 * 5, 1e-6);
+}
+
+TEST(CadLoad, SewingTolerancesGrowTenfoldUpToTheBound) {
+  CadOptions options;  // 1e-6, retries up to 1e-4 x diagonal
+  const double d = 1000;
+  const auto near = [](const std::vector<double>& got, const std::vector<double>& want) {
+    ASSERT_EQ(got.size(), want.size());
+    for (size_t i = 0; i < want.size(); ++i) EXPECT_NEAR(got[i], want[i], 1e-9 * want[i]) << i;
+  };
+  near(cad_detail::sew_tolerances_to_try(options, d, 0), {1e-3, 1e-2, 1e-1});
+  // The file's own uncertainty extends the bound when larger, up to 1e-3 x diagonal.
+  near(cad_detail::sew_tolerances_to_try(options, d, 0.5), {1e-3, 1e-2, 1e-1, 0.5});
+  near(cad_detail::sew_tolerances_to_try(options, d, 100), {1e-3, 1e-2, 1e-1, 1});
+  options.sew_retries = false;
+  near(cad_detail::sew_tolerances_to_try(options, d, 0.5), {1e-3});
 }
 
 TEST(CadLoad, BadInputsAreInputErrors) {

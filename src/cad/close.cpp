@@ -173,7 +173,9 @@ ClosedShape close_into_solids(const TopoDS_Shape& input, const CadOptions& optio
   if (loose.Extent() > 0) {
     const std::vector<double> tolerances = sew_tolerances_to_try(options, diagonal_of(shape), file_uncertainty);
     Sewn kept;
+    out.tolerances_tried = 0;
     for (size_t k = 0; k < tolerances.size(); ++k) {
+      ++out.tolerances_tried;
       check_deadline(options.deadline, Stage::cad, "sewing");
       Sewn sewn = sew_loose_faces(loose, tolerances[k]);
       std::ostringstream os;
@@ -187,7 +189,6 @@ ClosedShape close_into_solids(const TopoDS_Shape& input, const CadOptions& optio
       }
       if (closed) break;
     }
-    out.tolerances_tried = static_cast<int>(tolerances.size());
     out.free_edges = kept.free_edges;
     out.open_faces = kept.open_faces;
     out.sewn = !kept.solids.empty();
