@@ -15,6 +15,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "cad/read.h"
 #include "cad_test_shapes.h"
 #include "curvemesh/core/error.h"
 
@@ -121,6 +122,21 @@ TEST(CadLoad, IgesSolidAndIgesFacesOnly) {
   EXPECT_TRUE(faces.info.sewn);
   EXPECT_EQ(faces.info.free_edges, 0);
   EXPECT_NEAR(faces.info.volume, M_PI * 4 * 5, 1e-6);
+}
+
+TEST(CadLoad, SewingTolerancesGrowTenfoldUpToTheBound) {
+  CadOptions options;  // 1e-6, retries up to 1e-4 x diagonal
+  const double d = 1000;
+  const auto near = [](const std::vector<double>& got, const std::vector<double>& want) {
+    ASSERT_EQ(got.size(), want.size());
+    for (size_t i = 0; i < want.size(); ++i) EXPECT_NEAR(got[i], want[i], 1e-9 * want[i]) << i;
+  };
+  near(cad_detail::sew_tolerances_to_try(options, d, 0), {1e-3, 1e-2, 1e-1});
+  // The file's own uncertainty extends the bound when larger, up to 1e-3 x diagonal.
+  near(cad_detail::sew_tolerances_to_try(options, d, 0.5), {1e-3, 1e-2, 1e-1, 0.5});
+  near(cad_detail::sew_tolerances_to_try(options, d, 100), {1e-3, 1e-2, 1e-1, 1});
+  options.sew_retries = false;
+  near(cad_detail::sew_tolerances_to_try(options, d, 0.5), {1e-3});
 }
 
 TEST(CadLoad, BadInputsAreInputErrors) {
@@ -252,16 +268,25 @@ TEST(CadLoadReal, FaceOnlyIgesSewsIntoOneSolid) {
   EXPECT_NEAR(cube.info.volume, 500.0 * 500 * 500, 1e-6 * 1.25e8);  // a 500 mm cube
 }
 
-TEST(CadLoadReal, HammerNeedsLooserSewing) {
+TEST(CadLoadReal, HammerClosesAtALargerSewingTolerance) {
   if (!have_real("hammer_45f.iges")) GTEST_SKIP() << "no cad-real corpus";
+  CadOptions once;  // the default tolerance alone leaves it open
+  once.sew_retries = false;
   std::string msg;
-  EXPECT_EQ(load_error_code(real("hammer_45f.iges"), &msg), ExitCode::input);
+  try {
+    load_cad(real("hammer_45f.iges"), once, silent_log());
+  } catch (const Error& e) {
+    msg = e.what();
+    EXPECT_EQ(e.code(), ExitCode::input);
+  }
   EXPECT_NE(msg.find("free edges"), std::string::npos) << msg;
-  CadOptions loose;
-  loose.sew_tolerance_rel = 1e-4;
-  const CadModel m = load_cad(real("hammer_45f.iges"), loose, silent_log());
+  const CadModel m = load_cad(real("hammer_45f.iges"), {}, silent_log());
   EXPECT_EQ(m.info.solids, 1);
   EXPECT_GT(m.info.volume, 0);
+  EXPECT_EQ(m.info.free_edges, 0);
+  EXPECT_GT(m.info.sew_attempts, 1);
+  EXPECT_GT(m.info.sew_tolerance, CadOptions{}.sew_tolerance_rel * m.info.bbox_diagonal);
+  EXPECT_LE(m.info.sew_tolerance, CadOptions{}.max_sew_tolerance_rel * 1.01 * m.info.bbox_diagonal);
 }
 
 TEST(CadLoadReal, MultiSolidCountsAndFusedVolume) {

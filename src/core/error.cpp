@@ -9,6 +9,7 @@ const char* stage_name(Stage stage) {
     case Stage::surface: return "surface";
     case Stage::volume: return "volume";
     case Stage::curving: return "curving";
+    case Stage::optimize: return "optimize";
     case Stage::quality: return "quality";
     case Stage::io: return "io";
   }

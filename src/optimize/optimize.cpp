@@ -264,6 +264,7 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
     std::vector<long> element_stamp(tets.rows(), 0), node_stamp(num_nodes, -1);
     long stamp = 0;
     for (int sweep = 0; sweep < options.sweeps; ++sweep) {
+      check_deadline(options.deadline, Stage::optimize, "pass " + std::to_string(pass + 1));
       const double sweep_start = region_min();
       std::vector<char> node_moved(num_nodes, 0);
       for (const std::vector<int>& group : colours) {

@@ -17,7 +17,7 @@ enum class ExitCode : int {
 };
 
 /// The pipeline stage that raised an error.
-enum class Stage { cli, cad, surface, volume, curving, quality, io };
+enum class Stage { cli, cad, surface, volume, curving, optimize, quality, io };
 
 const char* stage_name(Stage stage);
 

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "curvemesh/cad/cad.h"
+#include "curvemesh/core/deadline.h"
 #include "curvemesh/core/log.h"
 #include "curvemesh/core/mesh.h"
 
@@ -39,6 +40,7 @@ struct OptimizeOptions {
   int sweeps = 4;        // Gauss-Seidel sweeps per pass
   int node_steps = 6;    // ascent steps per node visit
   int threads = 0;       // 0 = hardware concurrency; the result does not depend on it
+  Deadline deadline;     // checked before every sweep (--time-limit)
 };
 
 struct OptimizeReport {

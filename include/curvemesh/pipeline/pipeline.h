@@ -5,6 +5,7 @@
 // collects the facts that go into the report.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 
@@ -56,6 +57,12 @@ struct PipelineOptions {
   OptimizeOptions optimize_options;
   /// Also certify the curved mesh before optimisation, for its histogram (the CLI's --plot).
   bool histogram_before_optimize = false;
+  /// Wall-clock bound of the job in seconds (0 = none), from the start of run_pipeline: the stages
+  /// check it in their loops and TetGen's process is killed at it. Past it the job throws
+  /// Error(stage, 4 for cad/surface/volume, 5 for curving/quality) naming the stage.
+  double time_limit_seconds = 0;
+  /// Called with each stage as it starts (e.g. to name it when the CAD reader overruns the limit).
+  std::function<void(Stage)> on_stage;
   CertifyOptions certify;
   FidelityOptions fidelity;
 };
