@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "curvemesh/core/error.h"
-#include "curving/parallel.h"
+#include "curvemesh/core/parallel.h"
 
 namespace curvemesh {
 namespace {
@@ -172,7 +172,7 @@ Eigen::Matrix<int, 4, 3, Eigen::RowMajor> local_sub_tris() {
 
 namespace {
 
-ControlNet build_with_edges(const TetMesh& mesh, MeshEdges edges, const Points& control_points) {
+ControlNet build_with_edges(const TetMesh& mesh, MeshEdges edges, const Points& control_points, int threads) {
   ControlNet net;
   net.num_vertices = static_cast<int>(mesh.vertices.rows());
   net.edges = std::move(edges);
@@ -182,7 +182,7 @@ ControlNet build_with_edges(const TetMesh& mesh, MeshEdges edges, const Points& 
   net.tet_nodes.resize(nt, 10);
   net.sub_tets.resize(8 * nt, 4);
   const Eigen::Matrix<int, 8, 4, Eigen::RowMajor> local[3] = {local_sub_tets(0), local_sub_tets(1), local_sub_tets(2)};
-  detail::parallel_chunks(nt, 0, [&](long long begin, long long end) {
+  parallel_for(nt, threads, [&](long long begin, long long end) {
   for (Eigen::Index t = begin; t < end; ++t) {
     for (int k = 0; k < 4; ++k) net.tet_nodes(t, k) = mesh.tets(t, k);
     for (int k = 0; k < 6; ++k) net.tet_nodes(t, 4 + k) = net.num_vertices + net.edges.tet_edges(t, k);
@@ -196,7 +196,7 @@ ControlNet build_with_edges(const TetMesh& mesh, MeshEdges edges, const Points& 
     for (int r = 0; r < 8; ++r)
       for (int c = 0; c < 4; ++c) net.sub_tets(8 * t + r, c) = net.tet_nodes(t, local[best](r, c));
   }
-  });
+  }, 1024);
   net.tri_nodes.resize(nf, 6);
   net.sub_tris.resize(4 * nf, 3);
   const auto ltri = local_sub_tris();
@@ -211,14 +211,14 @@ ControlNet build_with_edges(const TetMesh& mesh, MeshEdges edges, const Points& 
 
 }  // namespace
 
-ControlNet build_control_net(const TetMesh& mesh, const Points& control_points) {
-  return build_with_edges(mesh, mesh_edges(mesh.tets, mesh.boundary_triangles), control_points);
+ControlNet build_control_net(const TetMesh& mesh, const Points& control_points, int threads) {
+  return build_with_edges(mesh, mesh_edges(mesh.tets, mesh.boundary_triangles), control_points, threads);
 }
 
-ControlNet build_control_net(const TetMesh& mesh) {
+ControlNet build_control_net(const TetMesh& mesh, int threads) {
   MeshEdges e = mesh_edges(mesh.tets, mesh.boundary_triangles);
   const Points straight = straight_control_points(mesh.vertices, e.edges);
-  return build_with_edges(mesh, std::move(e), straight);
+  return build_with_edges(mesh, std::move(e), straight, threads);
 }
 
 }  // namespace curvemesh

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <sstream>
 
@@ -14,7 +13,7 @@
 #include "curvemesh/curving/local_step.h"
 #include "curvemesh/curving/theta.h"
 #include "curvemesh/quality/certified_theta.h"
-#include "curving/parallel.h"
+#include "curvemesh/core/parallel.h"
 
 namespace curvemesh {
 namespace {
@@ -125,16 +124,16 @@ void summarize_corners(const TetMesh& mesh, const std::vector<std::pair<int, int
 // Smallest volume of `tets` (+inf when empty), without a per-tet array (a min does not depend on
 // the order, so neither on the thread count).
 double min_volume(const Points& x, const Tets& tets, int threads) {
-  std::mutex mutex;
-  double result = std::numeric_limits<double>::infinity();
-  detail::parallel_chunks(tets.rows(), threads, [&](long long lo, long long hi) {
-    double m = std::numeric_limits<double>::infinity();
-    for (long long t = lo; t < hi; ++t)
-      m = std::min(m, tet_volume(x.row(tets(t, 0)), x.row(tets(t, 1)), x.row(tets(t, 2)), x.row(tets(t, 3))));
-    std::lock_guard<std::mutex> lock(mutex);
-    result = std::min(result, m);
-  });
-  return result;
+  const double inf = std::numeric_limits<double>::infinity();
+  return parallel_reduce(
+      tets.rows(), threads, inf,
+      [&](long long lo, long long hi) {
+        double m = inf;
+        for (long long t = lo; t < hi; ++t)
+          m = std::min(m, tet_volume(x.row(tets(t, 0)), x.row(tets(t, 1)), x.row(tets(t, 2)), x.row(tets(t, 3))));
+        return m;
+      },
+      [](double a, double b) { return std::min(a, b); }, 4096);
 }
 
 double max_gap(const Points& x, const Prescription& p) {
@@ -307,7 +306,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   report.diagonal = bbox_diagonal(mesh.vertices);
 
   Stopwatch phase;
-  const ControlNet net = build_control_net(mesh);
+  const ControlNet net = build_control_net(mesh, options.threads);
   const double net_seconds = phase.seconds();
   Points x = straight_control_points(mesh.vertices, net.edges.edges);
   Prescription p = prescribe(mesh, net, x, targets);

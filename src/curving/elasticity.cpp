@@ -6,11 +6,12 @@
 #include <Eigen/LU>
 #include <Eigen/Sparse>
 #include <algorithm>
+#include <functional>
 #include <cmath>
 
 #include "curvemesh/core/error.h"
 #include "curvemesh/core/log.h"
-#include "curving/parallel.h"
+#include "curvemesh/core/parallel.h"
 
 namespace curvemesh {
 
@@ -71,7 +72,8 @@ void ElasticitySolver::Impl::build_pattern() {
   // (a node's incident sub-tets list each neighbour many times; sorting them all cost ~3/4 of the
   // solver set-up at 10k tets).
   std::vector<std::vector<int>> lists(nfree);
-  detail::parallel_chunks(nfree, options.threads, [&](long long b, long long e) {
+  // At most 16 chunks: each one clears a stamp array of nfree entries.
+  parallel_for(nfree, options.threads, [&](long long b, long long e) {
     std::vector<int> local;
     std::vector<long long> seen(nfree, -1);
     for (long long f = b; f < e; ++f) {
@@ -87,7 +89,7 @@ void ElasticitySolver::Impl::build_pattern() {
       std::sort(local.begin(), local.end());
       lists[f] = local;
     }
-  });
+  }, std::max<long long>(256, (nfree + 15) / 16));
   nb_start.assign(nfree + 1, 0);
   for (int f = 0; f < nfree; ++f) nb_start[f + 1] = nb_start[f] + static_cast<int>(lists[f].size());
   nb.resize(nb_start[nfree]);
@@ -131,7 +133,7 @@ void ElasticitySolver::Impl::assemble(const Points& nodes, const Points& prescri
   rhs->setZero(3 * nfree);
   double* values = matrix.valuePtr();
   const int* outer = matrix.outerIndexPtr();
-  detail::parallel_chunks(nfree, options.threads, [&](long long b, long long e) {
+  parallel_for(nfree, options.threads, [&](long long b, long long e) {
     for (long long f = b; f < e; ++f) {
       const int node = free_nodes[f];
       const int* nbf = nb.data() + nb_start[f];
@@ -263,34 +265,28 @@ int block_jacobi_cg(const SparseMatrix& a, const std::vector<int>& diag_pos, con
     inv[f] = d.inverse();
   }
   const int* inner = a.innerIndexPtr();
-  detail::ChunkPool pool(threads);
   auto matvec = [&](const Eigen::VectorXd& v, Eigen::VectorXd& y) {
-    pool.run(n, [&](long long lo, long long hi) {
+    parallel_for(n, threads, [&](long long lo, long long hi) {
       for (long long j = lo; j < hi; ++j) {
         double sum = 0;
         for (int k = outer[j]; k < outer[j + 1]; ++k) sum += val[k] * v[inner[k]];
         y[j] = sum;
       }
-    });
+    }, 2048);
   };
-  // Dot products: fixed 64 chunks, summed in order.
+  // Dot products: 64 segments fixed by n, their sums added in order.
   auto dot = [&](const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
     constexpr int kChunks = 64;
-    double part[kChunks];
-    pool.run(kChunks, [&](long long lo, long long hi) {
-      for (long long c = lo; c < hi; ++c) {
-        const Eigen::Index s = n * c / kChunks, e = n * (c + 1) / kChunks;
-        part[c] = u.segment(s, e - s).dot(v.segment(s, e - s));
-      }
-    });
-    double sum = 0;
-    for (double p : part) sum += p;
-    return sum;
+    auto segment_dot = [&](long long c, long long) {
+      const Eigen::Index s = n * c / kChunks, e = n * (c + 1) / kChunks;
+      return u.segment(s, e - s).dot(v.segment(s, e - s));
+    };
+    return parallel_reduce(kChunks, threads, 0.0, segment_dot, std::plus<double>(), 1);
   };
   auto precondition = [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) {
-    pool.run(nodes, [&](long long lo, long long hi) {
+    parallel_for(nodes, threads, [&](long long lo, long long hi) {
       for (long long f = lo; f < hi; ++f) z.segment<3>(3 * f) = inv[f] * r.segment<3>(3 * f);
-    });
+    }, 2048);
   };
   Eigen::VectorXd r(n), z(n), p(n), q(n);
   matvec(x, q);

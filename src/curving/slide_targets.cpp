@@ -11,7 +11,7 @@
 #include "curvemesh/curving/targets.h"
 #include "curvemesh/quality/bezier.h"
 #include "curving/cad_params.h"
-#include "curving/parallel.h"
+#include "curvemesh/core/parallel.h"
 
 namespace curvemesh {
 namespace {
@@ -144,7 +144,7 @@ SlideStats slide_folding_targets(const TetMesh& mesh, const CadModel& model, con
   const auto tri_targets = triangle_targets(mesh, *targets);
   const Eigen::Index num_tris = mesh.boundary_triangles.rows();
   std::vector<double> ratio(num_tris);
-  detail::parallel_chunks(num_tris, options.threads, [&](long long lo, long long hi) {
+  parallel_for(num_tris, options.threads, [&](long long lo, long long hi) {
     for (long long f = lo; f < hi; ++f) ratio[f] = jacobian_ratio(mesh, targets->midpoints, tri_targets, f);
   });
   std::vector<std::vector<int>> target_tris(targets->edges.rows());

@@ -9,7 +9,7 @@
 #include "curvemesh/core/error.h"
 #include "curvemesh/curving/control_net.h"
 #include "curving/cad_params.h"
-#include "curving/parallel.h"
+#include "curvemesh/core/parallel.h"
 
 namespace curvemesh {
 namespace {
@@ -183,7 +183,7 @@ BoundaryTargets compute_boundary_targets(const TetMesh& mesh, const CadModel& mo
   out.dim.resize(n);
   out.entity.resize(n);
   Counters count;
-  detail::parallel_chunks(n, options.threads, [&](long long begin, long long end) {
+  parallel_for(n, options.threads, [&](long long begin, long long end) {
     for (long long i = begin; i < end; ++i) {
       const int e = ids[i];
       const int a = all.edges(e, 0), b = all.edges(e, 1);
@@ -198,7 +198,7 @@ BoundaryTargets compute_boundary_targets(const TetMesh& mesh, const CadModel& mo
         out.midpoints.row(i) = face_target(mesh, model, edge_face[e], a, b, options.jump_factor, count).transpose();
       }
     }
-  });
+  }, 32);  // CAD projections: a few dozen per chunk balance the threads
   TargetStats s;
   s.curve_edges = static_cast<int>((out.dim.array() == 1).count());
   s.face_edges = n - s.curve_edges;

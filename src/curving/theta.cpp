@@ -5,7 +5,7 @@
 #include <limits>
 #include <mutex>
 
-#include "curving/parallel.h"
+#include "curvemesh/core/parallel.h"
 
 namespace curvemesh {
 
@@ -35,7 +35,7 @@ double paper_theta(const Points& points, const Points& displacement, const Tets&
   std::mutex mutex;
   double theta = theta_max;
   int arg = -1;
-  detail::parallel_chunks(n, threads, [&](long long b, long long e) {
+  parallel_for(n, threads, [&](long long b, long long e) {
     double local = theta_max;
     int local_arg = -1;
     Eigen::Matrix<double, 4, 3> x, u;
@@ -69,7 +69,7 @@ double paper_theta(const Points& points, const Points& displacement, const Tets&
       theta = local;
       arg = local_arg;
     }
-  });
+  }, 4096);  // large chunks: the rejection test uses the chunk's running minimum
   if (argmin) *argmin = arg;
   return theta;
 }

@@ -210,6 +210,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
   result.size = resolve_size(options, info);
   SurfaceOptions surface_options = options.surface;
   if (surface_options.size <= 0) surface_options.size = result.size;
+  surface_options.threads = options.threads;
   VolumeOptions volume_options = options.volume;
   if (volume_options.max_volume <= 0)
     volume_options.max_volume = std::pow(result.size, 3) / (6 * std::sqrt(2.0));

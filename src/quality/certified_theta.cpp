@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "curvemesh/core/error.h"
-#include "quality/parallel.h"
+#include "curvemesh/core/parallel.h"
 
 namespace curvemesh {
 
@@ -78,8 +78,8 @@ CertifiedTheta certified_theta_detail(const Points& control0, const Points& disp
   }
   std::vector<double> theta(nt, t_max);
   std::vector<char> skipped(nt, 0);
-  detail::parallel_for(nt, threads, [&](long begin, long end, int) {
-    for (long t = begin; t < end; ++t) {
+  parallel_for(nt, threads, [&](long long begin, long long end) {
+    for (long long t = begin; t < end; ++t) {
       const auto cubics = tet_coefficient_cubics(gather_tet(control0, tets, static_cast<int>(t)),
                                                  gather_tet(displacement, tets, static_cast<int>(t)));
       double m0 = std::numeric_limits<double>::infinity();

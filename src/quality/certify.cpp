@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "curvemesh/core/error.h"
-#include "quality/parallel.h"
+#include "curvemesh/core/parallel.h"
 
 namespace curvemesh {
 namespace {
@@ -106,12 +106,11 @@ CertificationResult certify(const Points& nodes, const Tets10& tets, const Certi
   r.max_upper.resize(nt);
   r.straight_det.resize(nt);
   std::vector<int> splits(nt, 0);
-  const int threads = detail::resolve_threads(options.threads);
-  std::vector<std::vector<Cell>> heaps(threads);
-  detail::parallel_for(nt, threads, [&](long begin, long end, int worker) {
-    for (long t = begin; t < end; ++t) {
+  parallel_for(nt, options.threads, [&](long long begin, long long end) {
+    std::vector<Cell> heap;  // subdivision scratch, reused over the chunk
+    for (long long t = begin; t < end; ++t) {
       const Tet10Nodes x = gather_tet(nodes, tets, static_cast<int>(t));
-      const JacobianBounds b = bounds_with(tet_lagrange_to_bezier(x), options, heaps[worker]);
+      const JacobianBounds b = bounds_with(tet_lagrange_to_bezier(x), options, heap);
       r.status[t] = b.status;
       r.min_lower(t) = b.min_lower;
       r.min_upper(t) = b.min_upper;
@@ -122,7 +121,7 @@ CertificationResult certify(const Points& nodes, const Tets10& tets, const Certi
                             e3 = (x.row(3) - x.row(0)).transpose();
       r.straight_det(t) = e1.dot(e2.cross(e3));
     }
-  });
+  }, 64);
   for (Eigen::Index t = 0; t < nt; ++t) {
     r.valid += r.status[t] == ElementStatus::valid;
     r.invalid += r.status[t] == ElementStatus::invalid;

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "curvemesh/core/error.h"
-#include "quality/parallel.h"
+#include "curvemesh/core/parallel.h"
 
 namespace curvemesh {
 
@@ -47,8 +47,8 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
   r.triangle_curved_deviation = Eigen::VectorXd::Zero(nf);
   r.triangle_straight_deviation = Eigen::VectorXd::Zero(nf);
 
-  detail::parallel_for(nn, options.threads, [&](long begin, long end, int) {
-    for (long i = begin; i < end; ++i) {
+  parallel_for(nn, options.threads, [&](long long begin, long long end) {
+    for (long long i = begin; i < end; ++i) {
       const Eigen::Vector3d p = mesh.nodes.row(i).transpose();
       const int e = mesh.node_entity(i);
       switch (mesh.node_dim(i)) {
@@ -58,11 +58,11 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
         default: break;
       }
     }
-  });
+  }, 32);  // CAD projections: a few dozen per chunk balance the threads
 
   const auto samples = triangle_sample_points(options.sample_degree);
-  detail::parallel_for(nf, options.threads, [&](long begin, long end, int) {
-    for (long f = begin; f < end; ++f) {
+  parallel_for(nf, options.threads, [&](long long begin, long long end) {
+    for (long long f = begin; f < end; ++f) {
       const int face = mesh.boundary_face(f);
       Eigen::Matrix<double, 6, 3> x;
       for (int k = 0; k < 6; ++k) x.row(k) = mesh.nodes.row(mesh.boundary_triangles(f, k));
@@ -82,7 +82,7 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
       r.triangle_curved_deviation(f) = curved;
       r.triangle_straight_deviation(f) = straight;
     }
-  });
+  }, 32);
 
   std::vector<int> measured;
   for (Eigen::Index i = 0; i < nn; ++i)

@@ -14,7 +14,7 @@
 
 #include "curvemesh/cad/occt_model.h"
 #include "curvemesh/core/error.h"
-#include "quality/parallel.h"
+#include "curvemesh/core/parallel.h"
 
 namespace curvemesh {
 
@@ -107,16 +107,16 @@ FidelityReport nearest_face_fidelity(const CadModel& model, const Points& nodes,
   for (Eigen::Index i = 0; i < nn; ++i)
     if (on_boundary[i]) measured.push_back(static_cast<int>(i));
 
-  detail::parallel_for(static_cast<long>(measured.size()), options.threads, [&](long begin, long end, int) {
-    for (long k = begin; k < end; ++k) {
+  parallel_for(static_cast<long long>(measured.size()), options.threads, [&](long long begin, long long end) {
+    for (long long k = begin; k < end; ++k) {
       const int i = measured[k];
       r.node_distance(i) = nearest_face_point(model, boxes, nodes.row(i).transpose()).distance;
     }
-  });
+  }, 32);  // CAD projections: a few dozen per chunk balance the threads
 
   const auto samples = triangle_sample_points(options.sample_degree);
-  detail::parallel_for(nf, options.threads, [&](long begin, long end, int) {
-    for (long f = begin; f < end; ++f) {
+  parallel_for(nf, options.threads, [&](long long begin, long long end) {
+    for (long long f = begin; f < end; ++f) {
       Eigen::Matrix<double, 6, 3> x = Eigen::Matrix<double, 6, 3>::Zero();
       for (int k = 0; k < cols; ++k) x.row(k) = nodes.row(triangles(f, k));
       int hint = 0;  // the previous sample's face, inside this triangle only (deterministic)
@@ -132,7 +132,7 @@ FidelityReport nearest_face_fidelity(const CadModel& model, const Points& nodes,
       r.triangle_curved_deviation(f) = curved;
       r.triangle_straight_deviation(f) = straight;
     }
-  });
+  }, 32);
 
   summarize_fidelity(r, measured, model.info.bbox_diagonal);
   return r;

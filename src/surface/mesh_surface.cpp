@@ -2,12 +2,11 @@
 #include <Standard_Failure.hxx>
 #include <TopoDS.hxx>
 
-#include <atomic>
 #include <exception>
-#include <thread>
 #include <unordered_map>
 
 #include "curvemesh/core/error.h"
+#include "curvemesh/core/parallel.h"
 #include "surface/surface_internal.h"
 
 namespace curvemesh {
@@ -139,15 +138,9 @@ SurfaceMesh mesh_surface(const CadModel& model, const SurfaceOptions& options, c
                 " boundary nodes in " + std::to_string(clock.seconds()) + " s");
 
     results.assign(nf, FaceResult());
-    std::atomic<int> next{1};
-    auto worker = [&]() {
-      for (int f = next++; f <= nf; f = next++) mesh_one_face(model, f, p, options, edges, g, segments, results[f - 1]);
-    };
-    const unsigned nthreads = std::max(1u, std::min(std::thread::hardware_concurrency(), 8u));
-    std::vector<std::thread> pool;
-    for (unsigned i = 1; i < nthreads; ++i) pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
+    parallel_for(nf, options.threads, [&](long long begin, long long end) {
+      for (long long f = begin + 1; f <= end; ++f) mesh_one_face(model, static_cast<int>(f), p, options, edges, g, segments, results[f - 1]);
+    }, 1);
     bool refine = false;
     for (const FaceResult& r : results)
       for (int e : r.crossing) factors[e - 1] *= 0.5, refine = true;

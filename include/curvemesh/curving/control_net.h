@@ -61,9 +61,10 @@ Points straight_control_points(const Points& vertices, const Segments& edges);
 
 /// Builds the control net of `mesh`. The inner octahedron of each tet is cut along its shortest
 /// diagonal, measured on `control_points` (#V+#E by 3; pass straight_control_points for a linear
-/// mesh). The connectivity is then fixed for the whole curving process.
-ControlNet build_control_net(const TetMesh& mesh, const Points& control_points);
-ControlNet build_control_net(const TetMesh& mesh);  // straight control points
+/// mesh). The connectivity is then fixed for the whole curving process. Threads as in
+/// core/parallel.h (0: all cores); the net does not depend on them.
+ControlNet build_control_net(const TetMesh& mesh, const Points& control_points, int threads = 0);
+ControlNet build_control_net(const TetMesh& mesh, int threads = 0);  // straight control points
 
 /// Local sub-tets of a 10-node element (node order as in mesh.h): 4 corner tets, then the
 /// octahedron cut along diagonal `diagonal` (0: nodes 4-8, 1: nodes 5-7, 2: nodes 6-9).

@@ -42,6 +42,8 @@ struct SurfaceOptions {
   bool remesh = true;
   /// Iterations of split / collapse / flip / relax.
   int remesh_iterations = 5;
+  /// Faces are meshed in parallel on this many threads (0: all cores); the mesh does not depend on it.
+  int threads = 0;
 };
 
 /// Meshes every face of `model`. Output contract (see core/mesh.h): closed, conforming; vertex_on
