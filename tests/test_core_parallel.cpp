@@ -84,22 +84,24 @@ TEST(Parallel, ReductionIsTheSameForAnyThreadCount) {
 }
 
 TEST(Parallel, RunsOnSeveralThreadsWhenAsked) {
-  // Two chunks that each wait for the other one to start: this finishes only if two threads run
-  // them at the same time (TBB's arena gives at least 2 slots, even on a single core).
-  std::atomic<int> started{0};
-  std::set<std::thread::id> ids;
-  std::mutex mutex;
-  parallel_for(2, 2, [&](long long, long long) {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      ids.insert(std::this_thread::get_id());
-    }
-    ++started;
-    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-    while (started < 2 && std::chrono::steady_clock::now() < until) std::this_thread::yield();
-  }, 1);
-  EXPECT_EQ(started, 2);
-  EXPECT_EQ(ids.size(), 2u);
+  // k chunks that each wait for all k to start: this finishes only if k threads run them at the
+  // same time, also with more threads than cores (a determinism test on a 1-core runner).
+  for (int k : {2, 3}) {
+    std::atomic<int> started{0};
+    std::set<std::thread::id> ids;
+    std::mutex mutex;
+    parallel_for(k, k, [&](long long, long long) {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        ids.insert(std::this_thread::get_id());
+      }
+      ++started;
+      const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+      while (started < k && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+    }, 1);
+    EXPECT_EQ(started, k);
+    EXPECT_EQ(ids.size(), static_cast<size_t>(k));
+  }
 }
 
 TEST(Parallel, OneThreadRunsOnTheCaller) {
