@@ -107,11 +107,13 @@ TEST(CurvingElasticity, SolversAgreeAndThreadCountDoesNotMatter) {
       EXPECT_LT((refined - u1).cwiseAbs().maxCoeff(), 1e-8);
       EXPECT_GT(more_stats.cg_iterations, 0);
       EXPECT_LT(more_stats.cg_iterations, stats.cg_iterations + 5);
-      if (pre == CgPreconditioner::block_jacobi) {
-        ElasticityOptions one_thread = options;
-        one_thread.threads = 1;
-        ElasticitySolver cg1(p.net.sub_tets, p.net.num_nodes(), p.fixed, one_thread);
-        EXPECT_EQ((cg1.solve(p.nodes, prescribed) - ucg).cwiseAbs().maxCoeff(), 0.0);
+      if (pre == CgPreconditioner::block_jacobi) {  // ucg: 2 threads
+        for (int threads : {1, 3}) {
+          ElasticityOptions other = options;
+          other.threads = threads;
+          ElasticitySolver cgn(p.net.sub_tets, p.net.num_nodes(), p.fixed, other);
+          EXPECT_EQ((cgn.solve(p.nodes, prescribed) - ucg).cwiseAbs().maxCoeff(), 0.0) << threads << " threads";
+        }
       }
     }
     // The interior moves (non-trivial solution) but stays within the range of the data (maximum principle

@@ -96,6 +96,7 @@ TEST(CurvingLoop, LargeBulgeNeedsSeveralIterationsAndIsValid) {
   options.mode = CurveMode::elastic;
   options.local_step_sweeps = 0;  // the paper's loop: plain elasticity steps
   options.stiffen_factor = 1;
+  options.threads = 2;
   const CurvingResult r = curve_mesh(mesh, targets, options, silent_log());
   EXPECT_TRUE(r.report.converged);
   EXPECT_GE(r.report.iterations, 3);
@@ -126,6 +127,7 @@ TEST(CurvingLoop, ImprovedStepsNeedFewerIterations) {
   paper.stiffen_factor = 1;
   const CurvingResult plain = curve_mesh(mesh, targets, paper, silent_log());
   CurvingOptions options;
+  options.threads = 2;
   const CurvingResult r = curve_mesh(mesh, targets, options, silent_log());
   ASSERT_TRUE(plain.report.converged);
   ASSERT_TRUE(r.report.converged);
@@ -139,6 +141,26 @@ TEST(CurvingLoop, ImprovedStepsNeedFewerIterations) {
   const CurvingResult one = curve_mesh(mesh, targets, options, silent_log());
   EXPECT_EQ(one.report.theta, r.report.theta);
   EXPECT_EQ((one.mesh.nodes - r.mesh.nodes).cwiseAbs().maxCoeff(), 0.0);
+}
+
+// A mesh large enough for several chunks in every loop (theta and min volume: 4096 sub-tets each;
+// CG products: 512 columns): 1, 2 and 3 threads give the same bits.
+TEST(CurvingLoop, SameResultForOneTwoAndThreeThreads) {
+  const TetMesh mesh = test::cube_mesh(8);
+  const BoundaryTargets targets = test::top_face_bulge_targets(mesh, 0.1);
+  CurvingOptions options;
+  options.elasticity.solver = LinearSolver::conjugate_gradient;  // the threaded block-Jacobi CG
+  options.threads = 1;
+  const CurvingResult one = curve_mesh(mesh, targets, options, silent_log());
+  ASSERT_TRUE(one.report.converged);
+  ASSERT_GT(one.report.sub_tets, 3 * 4096);
+  ASSERT_GT(one.report.free_dofs, 3 * 512);
+  for (int threads : {2, 3}) {
+    options.threads = threads;
+    const CurvingResult other = curve_mesh(mesh, targets, options, silent_log());
+    EXPECT_EQ(other.report.theta, one.report.theta) << threads << " threads";
+    EXPECT_EQ((other.mesh.nodes - one.mesh.nodes).cwiseAbs().maxCoeff(), 0.0) << threads << " threads";
+  }
 }
 
 TEST(CurvingLoop, NotConvergedThrowsOrReturnsPartial) {

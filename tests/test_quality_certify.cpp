@@ -144,6 +144,12 @@ TEST(QualityCertify, ResultsIndependentOfThreadCount) {
   EXPECT_EQ(a.max_upper, b.max_upper);
   EXPECT_EQ(a.subdivisions, b.subdivisions);
   EXPECT_EQ(a.valid + a.invalid + a.undecided, 3000);
+  CertifyOptions three;
+  three.threads = 3;
+  const CertificationResult c = certify(nodes, tets, three);
+  EXPECT_EQ(a.status, c.status);
+  EXPECT_EQ(a.min_lower, c.min_lower);
+  EXPECT_EQ(a.max_upper, c.max_upper);
 }
 
 TEST(QualityCertify, BudgetExhaustedIsUndecided) {

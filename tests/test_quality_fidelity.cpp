@@ -121,12 +121,18 @@ TEST(QualityFidelity, CurvedIcosphereOnSphere) {
   EXPECT_NEAR(c.max_curved_deviation_rel * model.info.bbox_diagonal, c.max_curved_deviation, 1e-15);
   EXPECT_GT(c.mean_straight_deviation_rel, c.mean_curved_deviation_rel);
   EXPECT_LE(c.mean_curved_deviation_rel, c.max_curved_deviation_rel);
-  // Thread count does not change anything.
+  // Thread count does not change anything (320 triangles: several chunks).
   FidelityOptions one;
   one.threads = 1;
   const FidelityReport c1 = geometric_fidelity(model, curved, one);
-  EXPECT_EQ(c1.triangle_curved_deviation, c.triangle_curved_deviation);
-  EXPECT_EQ(c1.node_distance, c.node_distance);
+  for (int threads : {2, 3}) {
+    FidelityOptions more;
+    more.threads = threads;
+    const FidelityReport cn = geometric_fidelity(model, curved, more);
+    EXPECT_EQ(c1.triangle_curved_deviation, cn.triangle_curved_deviation) << threads << " threads";
+    EXPECT_EQ(c1.triangle_straight_deviation, cn.triangle_straight_deviation) << threads << " threads";
+    EXPECT_EQ(c1.node_distance, cn.node_distance) << threads << " threads";
+  }
 }
 
 TEST(QualityFidelity, NodesOffsetFromBoxEdgesAndVertices) {

@@ -93,9 +93,11 @@ TEST(NearestFace, FidelityOfStraightAndCurvedTrianglesOnASphere) {
   EXPECT_LT(c.max_curved_deviation, 0.2 * c.max_straight_deviation);
   EXPECT_NEAR(c.max_curved_deviation_rel, c.max_curved_deviation / m.info.bbox_diagonal, 1e-15);
   // Thread count does not change anything.
-  FidelityOptions one;
+  FidelityOptions one, two;
   one.threads = 1;
-  EXPECT_EQ(nearest_face_fidelity(m, nodes, curved, one).triangle_curved_deviation, c.triangle_curved_deviation);
+  two.threads = 2;
+  EXPECT_EQ(nearest_face_fidelity(m, nodes, curved, one).triangle_curved_deviation,
+            nearest_face_fidelity(m, nodes, curved, two).triangle_curved_deviation);
   TriangleNodes bad(1, 4);
   bad << 0, 1, 2, 3;
   EXPECT_THROW(nearest_face_fidelity(m, nodes, bad), Error);

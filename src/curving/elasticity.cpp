@@ -272,7 +272,7 @@ int block_jacobi_cg(const SparseMatrix& a, const std::vector<int>& diag_pos, con
         for (int k = outer[j]; k < outer[j + 1]; ++k) sum += val[k] * v[inner[k]];
         y[j] = sum;
       }
-    }, 2048);
+    }, 512);
   };
   // Dot products: 64 segments fixed by n, their sums added in order.
   auto dot = [&](const Eigen::VectorXd& u, const Eigen::VectorXd& v) {
