@@ -62,8 +62,10 @@ curvemesh_module(core Eigen3::Eigen Threads::Threads TBB::tbb)
 curvemesh_module(cad curvemesh_core ${CURVEMESH_OCCT_LIBS})
 curvemesh_module_includes(cad ${OpenCASCADE_INCLUDE_DIR})
 curvemesh_module(surface curvemesh_cad CGAL::CGAL)
-curvemesh_module(volume curvemesh_core ${TETGEN_LIBRARY})
-curvemesh_module_includes(volume ${TETGEN_INCLUDE_DIR})
+curvemesh_module(volume curvemesh_core)
+# TetGen itself runs in the helper apps/curvemesh_tetgen.cpp; the library looks for it next to the
+# running executable, else where this build puts it.
+target_compile_definitions(curvemesh_volume PRIVATE CURVEMESH_TETGEN_HELPER="$<TARGET_FILE:curvemesh_tetgen_app>")
 curvemesh_module(quality curvemesh_cad)
 curvemesh_module(curving curvemesh_cad curvemesh_quality ${CHOLMOD_LIBRARY})
 curvemesh_module_includes(curving ${CHOLMOD_INCLUDE_DIR})

@@ -1,36 +1,31 @@
 #include "volume/tetgen_process.h"
 
-#include <signal.h>
+#include <spawn.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <climits>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <new>
+#include <filesystem>
 #include <sstream>
 
-#define TETLIBRARY
-#include <tetgen.h>
-
 #include "curvemesh/core/error.h"
+#include "volume/tetgen_protocol.h"
+
+extern char** environ;
 
 namespace curvemesh {
 namespace {
 
+namespace tp = tetgen_protocol;
+
 [[noreturn]] void fail(const std::string& message) {
   throw Error(Stage::volume, ExitCode::meshing, "volume meshing: " + message);
 }
-
-// Layout of the result file written by the child.
-struct Header {
-  std::int64_t magic = 0x746574676e31;  // "tetgn1"
-  std::int64_t status = 0;              // 0 ok, TetGen's thrown code, or kOtherException
-  std::int64_t points = 0, tets = 0;
-};
-constexpr std::int64_t kOtherException = 1000;
 
 const char* reason(std::int64_t code) {
   switch (code) {
@@ -65,31 +60,6 @@ std::string tail_lines(const std::string& text, size_t count) {
   return out;
 }
 
-bool write_all(int fd, const void* data, size_t bytes) {
-  const char* p = static_cast<const char*>(data);
-  while (bytes > 0) {
-    const ssize_t n = ::write(fd, p, bytes);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    p += n;
-    bytes -= static_cast<size_t>(n);
-  }
-  return true;
-}
-
-bool read_all(int fd, void* data, size_t bytes, off_t& offset) {
-  char* p = static_cast<char*>(data);
-  while (bytes > 0) {
-    const ssize_t n = ::pread(fd, p, bytes, offset);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    p += n;
-    offset += n;
-    bytes -= static_cast<size_t>(n);
-  }
-  return true;
-}
-
 std::string read_text(std::FILE* f) {
   const int fd = ::fileno(f);
   const off_t size = ::lseek(fd, 0, SEEK_END);
@@ -97,73 +67,53 @@ std::string read_text(std::FILE* f) {
   if (size <= 0) return {};
   off_t start = size > kMax ? size - kMax : 0;
   std::string text(static_cast<size_t>(size - start), '\0');
-  if (!read_all(fd, &text[0], text.size(), start)) return {};
+  if (!tp::read_all(fd, &text[0], text.size(), start)) return {};
   return text;
 }
 
-void fill_input(const SurfaceMesh& s, tetgenio& in) {
-  in.firstnumber = 0;
-  in.numberofpoints = static_cast<int>(s.vertices.rows());
-  in.pointlist = new REAL[3 * in.numberofpoints];
-  for (int v = 0; v < in.numberofpoints; ++v)
-    for (int j = 0; j < 3; ++j) in.pointlist[3 * v + j] = s.vertices(v, j);
-  in.numberoffacets = static_cast<int>(s.triangles.rows());
-  in.facetlist = new tetgenio::facet[in.numberoffacets];
-  in.facetmarkerlist = new int[in.numberoffacets];
-  for (int t = 0; t < in.numberoffacets; ++t) {
-    tetgenio::facet& f = in.facetlist[t];
-    f.numberofholes = 0;
-    f.holelist = nullptr;
-    f.numberofpolygons = 1;
-    f.polygonlist = new tetgenio::polygon[1];
-    f.polygonlist[0].numberofvertices = 3;
-    f.polygonlist[0].vertexlist = new int[3];
-    for (int j = 0; j < 3; ++j) f.polygonlist[0].vertexlist[j] = s.triangles(t, j);
-    in.facetmarkerlist[t] = t + 1;  // distinct markers: TetGen never merges two triangles
-  }
+bool write_input(const SurfaceMesh& s, const VolumeOptions& o, int fd) {
+  tp::InputHeader h;
+  h.points = s.vertices.rows();
+  h.triangles = s.triangles.rows();
+  const std::string sw = tetgen_switches(o);
+  h.switches_length = static_cast<std::int64_t>(sw.size());
+  h.max_volume = o.max_volume;
+  h.radius_edge_ratio = o.radius_edge_ratio;
+  h.min_dihedral_deg = o.min_dihedral_deg;
+  h.optimisation_level = o.optimisation_level;
+  return tp::write_all(fd, &h, sizeof h) && tp::write_all(fd, sw.data(), sw.size()) &&  // row-major arrays
+         tp::write_all(fd, s.vertices.data(), sizeof(double) * s.vertices.size()) &&
+         tp::write_all(fd, s.triangles.data(), sizeof(int) * s.triangles.size());
 }
 
-// Child side: mesh, write header + arrays to `fd`. Never returns.
-[[noreturn]] void child_main(const SurfaceMesh& surface, const VolumeOptions& o, int fd) {
-  Header h;
-  tetgenio in, out;
-  try {
-    fill_input(surface, in);
-    tetgenbehavior b;
-    std::string sw = tetgen_switches(o);
-    std::vector<char> buf(sw.begin(), sw.end());
-    buf.push_back('\0');
-    if (!b.parse_commandline(buf.data())) throw 10;
-    // Exact values (the string carries them only with %g precision).
-    if (o.max_volume > 0) b.maxvolume = o.max_volume;
-    if (o.radius_edge_ratio > 0) b.minratio = o.radius_edge_ratio;
-    if (o.min_dihedral_deg > 0) b.mindihedral = o.min_dihedral_deg;
-    b.optlevel = o.optimisation_level;
-    tetrahedralize(&b, &in, &out);
-    if (out.numberofcorners != 4 || out.numberoftetrahedronattributes < 1 ||
-        (out.numberoftetrahedra > 0 && (!out.tetrahedronlist || !out.neighborlist ||
-                                        !out.tetrahedronattributelist)))
-      throw 2;
-    h.points = out.numberofpoints;
-    h.tets = out.numberoftetrahedra;
-  } catch (int code) {
-    h.status = code == 0 ? kOtherException : code;
-  } catch (const std::bad_alloc&) {
-    h.status = 1;
-  } catch (...) {
-    h.status = kOtherException;
+// The helper executable: next to the running binary (installed or build tree), else where this
+// build put it (tests and other programs linking the library).
+std::string helper_path() {
+  char exe[PATH_MAX];
+  const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n > 0) {
+    const std::filesystem::path next = std::filesystem::path(std::string(exe, n)).parent_path() / "curvemesh-tetgen";
+    if (::access(next.c_str(), X_OK) == 0) return next.string();
   }
-  bool ok = write_all(fd, &h, sizeof h);
-  if (ok && h.status == 0) {
-    ok = write_all(fd, out.pointlist, sizeof(REAL) * 3 * h.points) &&
-         write_all(fd, out.tetrahedronlist, sizeof(int) * 4 * h.tets) &&
-         write_all(fd, out.neighborlist, sizeof(int) * 4 * h.tets);
-    const int na = out.numberoftetrahedronattributes;
-    std::vector<double> attr(h.tets);
-    for (std::int64_t t = 0; t < h.tets; ++t) attr[t] = out.tetrahedronattributelist[na * t];
-    ok = ok && write_all(fd, attr.data(), sizeof(double) * attr.size());
-  }
-  ::_exit(ok ? 0 : 3);  // no atexit handlers, no stdio flush of the parent's buffers
+  return CURVEMESH_TETGEN_HELPER;
+}
+
+// posix_spawn, not fork: after fork() a multi-threaded parent's child may only make
+// async-signal-safe calls, which TetGen does not. stdin = input, stdout/stderr = log, fd 3 = result.
+pid_t spawn_helper(const std::string& path, int input_fd, int log_fd, int result_fd) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, input_fd, STDIN_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, log_fd, STDOUT_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, log_fd, STDERR_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, result_fd, tp::kResultFd);
+  std::string arg0 = path;
+  char* argv[] = {&arg0[0], nullptr};
+  pid_t pid = -1;
+  const int err = ::posix_spawn(&pid, path.c_str(), &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (err != 0) fail("cannot start the TetGen helper " + path + ": " + std::strerror(err));
+  return pid;
 }
 
 struct TempFile {
@@ -176,19 +126,10 @@ struct TempFile {
 }  // namespace
 
 TetgenOutput run_tetgen(const SurfaceMesh& surface, const VolumeOptions& options) {
-  TempFile result, printed;
-  if (!result.f || !printed.f) fail("cannot create a temporary file for TetGen");
-  std::fflush(stdout);  // nothing of the parent's stdout buffer must reach the child
-  std::fflush(stderr);
-  const pid_t pid = ::fork();
-  if (pid < 0) fail(std::string("cannot fork the TetGen process: ") + std::strerror(errno));
-  if (pid == 0) {
-    const int log_fd = ::fileno(printed.f);
-    ::dup2(log_fd, STDOUT_FILENO);
-    ::dup2(log_fd, STDERR_FILENO);
-    std::setvbuf(stdout, nullptr, _IONBF, 0);  // keep TetGen's last words even if it crashes
-    child_main(surface, options, ::fileno(result.f));
-  }
+  TempFile input, result, printed;
+  if (!input.f || !result.f || !printed.f) fail("cannot create a temporary file for TetGen");
+  if (!write_input(surface, options, ::fileno(input.f))) fail("cannot write TetGen's input file");
+  const pid_t pid = spawn_helper(helper_path(), ::fileno(input.f), ::fileno(printed.f), ::fileno(result.f));
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) fail(std::string("waitpid failed: ") + std::strerror(errno));
@@ -205,18 +146,18 @@ TetgenOutput run_tetgen(const SurfaceMesh& surface, const VolumeOptions& options
 
   const int fd = ::fileno(result.f);
   off_t at = 0;
-  Header h, expect;
-  if (!read_all(fd, &h, sizeof h, at) || h.magic != expect.magic)
+  tp::ResultHeader h, expect;
+  if (!tp::read_all(fd, &h, sizeof h, at) || h.magic != expect.magic)
     fail("TetGen process returned no result" + said);
   if (h.status != 0) fail(std::string(reason(h.status)) + said);
   o.points.resize(h.points, 3);
   o.tets.resize(h.tets, 4);
   o.neighbors.resize(h.tets, 4);
   o.attributes.resize(h.tets);
-  if (!read_all(fd, o.points.data(), sizeof(double) * 3 * h.points, at) ||
-      !read_all(fd, o.tets.data(), sizeof(int) * 4 * h.tets, at) ||
-      !read_all(fd, o.neighbors.data(), sizeof(int) * 4 * h.tets, at) ||
-      !read_all(fd, o.attributes.data(), sizeof(double) * h.tets, at))
+  if (!tp::read_all(fd, o.points.data(), sizeof(double) * 3 * h.points, at) ||
+      !tp::read_all(fd, o.tets.data(), sizeof(int) * 4 * h.tets, at) ||
+      !tp::read_all(fd, o.neighbors.data(), sizeof(int) * 4 * h.tets, at) ||
+      !tp::read_all(fd, o.attributes.data(), sizeof(double) * h.tets, at))
     fail("TetGen process returned a truncated result");
   return o;
 }

@@ -1,9 +1,11 @@
-// Private: run TetGen 1.5 on a surface mesh in a forked child process.
+// Private: run TetGen 1.5 on a surface mesh in a helper process (apps/curvemesh_tetgen.cpp).
 //
 // Why a child process: TetGen 1.5.0's error path (terminatetetgen) frees its memory pools and
 // throws, and the unwinding destructor frees them again, so a self-intersecting input crashes
 // the process (SIGSEGV) instead of throwing. TetGen also printf()s. In the child, stdout/stderr go
 // to a temp file and any crash is contained; the parent gets either the raw arrays or an Error.
+// Why a spawned executable and not fork(): the parent is multi-threaded (TBB workers), and the
+// child of a fork() may then only make async-signal-safe calls (no malloc, no stdio).
 #pragma once
 
 #include <string>
@@ -25,7 +27,8 @@ struct TetgenOutput {
 
 /// Runs TetGen with tetgen_switches(options) (exact numeric values set on tetgenbehavior) on the
 /// PLC whose facets are the surface triangles. Throws Error(Stage::volume, ExitCode::meshing)
-/// with TetGen's reason on any failure, including a crash of the child process.
+/// with TetGen's reason on any failure, including a crash of the child process. The helper
+/// curvemesh-tetgen is taken next to the running executable, else from this build's apps/.
 TetgenOutput run_tetgen(const SurfaceMesh& surface, const VolumeOptions& options);
 
 }  // namespace curvemesh

@@ -73,11 +73,11 @@ std::string tetgen_switches(const VolumeOptions& options);
 /// region-boundary face that is not an input triangle, a TetGen region seen as two different
 /// solids, a tet with non-positive volume, input points moved or renumbered).
 /// Deterministic: the same input gives bit-identical output.
-/// TetGen runs in a forked child process (TetGen 1.5.0 crashes with SIGSEGV on its own error path,
-/// e.g. for self-intersecting input; the crash is contained and reported as an Error). The child's
+/// TetGen runs in a child process, the helper executable curvemesh-tetgen started with
+/// posix_spawn (TetGen 1.5.0 crashes with SIGSEGV on its own error path, e.g. for
+/// self-intersecting input; the crash is contained and reported as an Error). The child's
 /// stdout/stderr go to a temp file, forwarded to `log` at verbose level: nothing reaches the
-/// process's stdout. POSIX only; safe to call from a multi-threaded process (the child only runs
-/// TetGen and _exit()s).
+/// process's stdout. POSIX only; safe to call from a multi-threaded process (no fork()).
 TetMesh mesh_volume(const SurfaceMesh& surface, const std::vector<std::vector<int>>& face_solids,
                     const VolumeOptions& options, const Log& log);
 
