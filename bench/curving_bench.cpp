@@ -2,7 +2,7 @@
 // sin*sin bulge. Not part of the test suite. Build (after building curvemesh_curving):
 //   g++ -O2 -std=c++17 -Iinclude -Itests -I/usr/include/eigen3 -I/usr/include/suitesparse \
 //     bench/curving_bench.cpp build/libcurvemesh_curving.a build/libcurvemesh_quality.a \
-//     build/libcurvemesh_core.a -lcholmod -lpthread -o curving_bench
+//     build/libcurvemesh_core.a -lcholmod -ltbb -lpthread -o curving_bench
 // Run: curving_bench n solver(cholmod|bj|cg|cgdiag|auto) [amplitude] [threads] [cg_tolerance]
 #include <sys/resource.h>
 
