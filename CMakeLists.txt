@@ -18,6 +18,7 @@ option(CURVEMESH_BUILD_TESTS "Build the GoogleTest suite" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
+find_package(TBB REQUIRED)  # core/parallel.h (oneTBB, also a dependency of OCCT)
 find_package(OpenCASCADE REQUIRED COMPONENTS FoundationClasses ModelingData ModelingAlgorithms Visualization ApplicationFramework DataExchange)
 find_package(CGAL REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -57,14 +58,16 @@ function(curvemesh_module_includes name)
   endif()
 endfunction()
 
-curvemesh_module(core Eigen3::Eigen Threads::Threads)
+curvemesh_module(core Eigen3::Eigen Threads::Threads TBB::tbb)
 curvemesh_module(cad curvemesh_core ${CURVEMESH_OCCT_LIBS})
 curvemesh_module_includes(cad ${OpenCASCADE_INCLUDE_DIR})
 # OCC_CATCH_SIGNALS turns OCCT's signals into exceptions (src/cad/faults.h), as in OCCT's own build.
 target_compile_definitions(curvemesh_cad PRIVATE OCC_CONVERT_SIGNALS)
 curvemesh_module(surface curvemesh_cad CGAL::CGAL)
-curvemesh_module(volume curvemesh_core ${TETGEN_LIBRARY})
-curvemesh_module_includes(volume ${TETGEN_INCLUDE_DIR})
+curvemesh_module(volume curvemesh_core)
+# TetGen itself runs in the helper apps/curvemesh_tetgen.cpp; the library looks for it next to the
+# running executable, else where this build puts it.
+target_compile_definitions(curvemesh_volume PRIVATE CURVEMESH_TETGEN_HELPER="$<TARGET_FILE:curvemesh_tetgen_app>")
 curvemesh_module(quality curvemesh_cad)
 curvemesh_module(curving curvemesh_cad curvemesh_quality ${CHOLMOD_LIBRARY})
 curvemesh_module_includes(curving ${CHOLMOD_INCLUDE_DIR})

@@ -6,9 +6,9 @@
 #include <numeric>
 #include <sstream>
 
+#include "curvemesh/core/parallel.h"
 #include "curvemesh/curving/local_step.h"
 #include "curvemesh/quality/bezier.h"
-#include "curving/parallel.h"
 #include "optimize/node_ascent.h"
 #include "optimize/node_motion.h"
 
@@ -28,6 +28,8 @@ constexpr double kMidRange = 0.3;
 // Coefficient ratios within this relative gap of the smallest (and maxima within it of the largest)
 // are ascended together.
 constexpr double kActiveGap = 0.02;
+// Nodes per parallel chunk: a node's visit costs tens of microseconds (CAD evaluations included).
+constexpr long long kNodeGrain = 16;
 
 int local_row(const Tets10& tets, int t, int node) {
   for (int k = 0; k < 10; ++k)
@@ -165,7 +167,7 @@ double min_of(const std::vector<double>& values) {
 
 std::vector<double> element_coefficient_quality(const QuadraticTetMesh& mesh, int threads) {
   std::vector<double> q(mesh.tets.rows());
-  detail::parallel_chunks(mesh.tets.rows(), threads, [&](long long begin, long long end) {
+  parallel_for(mesh.tets.rows(), threads, [&](long long begin, long long end) {
     for (long long t = begin; t < end; ++t) q[t] = coefficient_quality_of(mesh, static_cast<int>(t));
   });
   return q;
@@ -231,7 +233,7 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
     std::sort(nodes.begin(), nodes.end());
     nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
     Stopwatch motion_watch;
-    detail::parallel_chunks(static_cast<long long>(nodes.size()), options.threads, [&](long long begin, long long end) {
+    parallel_for(static_cast<long long>(nodes.size()), options.threads, [&](long long begin, long long end) {
       for (long long i = begin; i < end; ++i) {
         const int node = nodes[i];
         if (motion_known[node]) continue;
@@ -241,7 +243,7 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
                                               tolerance, has_params ? &guess : nullptr);
         motion_known[node] = 1;
       }
-    });
+    }, kNodeGrain);
     nodes.erase(std::remove_if(nodes.begin(), nodes.end(), [&](int node) { return !motion[node]; }), nodes.end());
     const double motion_seconds = motion_watch.seconds();
     const std::vector<std::vector<int>> colours = colour_nodes(nodes, tets, around, num_nodes);
@@ -269,7 +271,7 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
       std::vector<char> node_moved(num_nodes, 0);
       for (const std::vector<int>& group : colours) {
         ++stamp;
-        detail::parallel_chunks(static_cast<long long>(group.size()), options.threads, [&](long long begin, long long end) {
+        parallel_for(static_cast<long long>(group.size()), options.threads, [&](long long begin, long long end) {
           // The nodes of one colour share no element: each updates only its own elements.
           for (long long i = begin; i < end; ++i) {
             const int node = group[i];
@@ -291,7 +293,7 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
               element_stamp[*e] = stamp;
             }
           }
-        });
+        }, kNodeGrain);
       }
       for (int node : nodes)
         if (node_moved[node]) {

@@ -235,6 +235,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
   if (surface_options.size <= 0) surface_options.size = result.size;
   surface_options.min_size /= result.mesh_unit.scale_from_file;
   surface_options.deadline = deadline;
+  surface_options.threads = options.threads;
   VolumeOptions volume_options = options.volume;
   volume_options.deadline = deadline;
   if (volume_options.max_volume <= 0)

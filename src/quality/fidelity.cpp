@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "curvemesh/core/error.h"
-#include "quality/parallel.h"
+#include "curvemesh/core/parallel.h"
 
 namespace curvemesh {
 
@@ -49,8 +49,8 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
 
   // Nodes: an unseeded projection (fast for a point on the face: it returns at distance ~0, and no
   // seed can send it to a wrong local minimum).
-  detail::parallel_for(nn, options.threads, [&](long begin, long end, int) {
-    for (long i = begin; i < end; ++i) {
+  parallel_for(nn, options.threads, [&](long long begin, long long end) {
+    for (long long i = begin; i < end; ++i) {
       const Eigen::Vector3d p = mesh.nodes.row(i).transpose();
       const int e = mesh.node_entity(i);
       switch (mesh.node_dim(i)) {
@@ -60,7 +60,7 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
         default: break;
       }
     }
-  });
+  }, 32);  // CAD projections: a few dozen per chunk balance the threads
   // Triangle samples are off the face, so an unseeded projection searches globally: the (u, v) of
   // a node of the triangle inside its face seeds the first sample instead (each later sample the
   // previous one's).
@@ -68,8 +68,8 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
   auto param_of = [&](Eigen::Index i) { return Eigen::Vector2d(mesh.node_param.row(i).transpose()); };
 
   const auto samples = triangle_sample_points(options.sample_degree);
-  detail::parallel_for(nf, options.threads, [&](long begin, long end, int) {
-    for (long f = begin; f < end; ++f) {
+  parallel_for(nf, options.threads, [&](long long begin, long long end) {
+    for (long long f = begin; f < end; ++f) {
       const int face = mesh.boundary_face(f);
       Eigen::Matrix<double, 6, 3> x;
       for (int k = 0; k < 6; ++k) x.row(k) = mesh.nodes.row(mesh.boundary_triangles(f, k));
@@ -103,7 +103,7 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
       r.triangle_curved_deviation(f) = curved;
       r.triangle_straight_deviation(f) = straight;
     }
-  });
+  }, 32);
 
   std::vector<int> measured;
   for (Eigen::Index i = 0; i < nn; ++i)

@@ -45,6 +45,8 @@ struct SurfaceOptions {
   int remesh_iterations = 5;
   /// Checked per face refinement round and remeshing iteration: Error(surface, meshing) once passed.
   Deadline deadline;
+  /// Faces are meshed in parallel on this many threads (0: all cores); the mesh does not depend on it.
+  int threads = 0;
 };
 
 /// Meshes every face of `model`. Output contract (see core/mesh.h): closed, conforming; vertex_on
