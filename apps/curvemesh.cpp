@@ -197,7 +197,7 @@ int run(int argc, char** argv) {
                        "on the CAD; off: the curving's mesh as is")
       ->transform(CLI::CheckedTransformer(optimize_modes));
   optimize->add_option("--target-quality", options.optimize_options.target,
-                       "optimise the elements whose scaled-Jacobian bound is below this (default 0.3)")
+                       "optimise the elements whose scaled-Jacobian bound is below this (default 0.5), and always the worst ones")
       ->check(CLI::Range(0.0, 1.0));
   curving->add_flag("--allow-partial", options.curving.allow_partial,
                     "keep a mesh whose boundary did not fully reach the CAD (still certified)");

@@ -35,7 +35,7 @@ namespace curvemesh {
 struct OptimizeOptions {
   /// Elements with q below this are improved (with the elements sharing a node with them), and
   /// always those within 10% of the worst one (up to q = 0.95).
-  double target = 0.3;
+  double target = 0.5;
   int passes = 6;        // passes: find the elements below target, colour their nodes, sweep
   int sweeps = 4;        // Gauss-Seidel sweeps per pass
   int node_steps = 6;    // ascent steps per node visit
