@@ -54,7 +54,7 @@ TEST(CurvingLoop, SphereInBoxElasticIsValidWhereBoundaryOnlyInverts) {
     options.criterion = criterion;
     const CurvingResult r = curve_mesh(mesh, targets, options, silent_log());
     EXPECT_TRUE(r.report.converged);
-    EXPECT_EQ(r.report.stop_reason, "converged");
+    EXPECT_EQ(r.report.stop_reason, StopReason::converged);
     EXPECT_EQ(r.report.boundary_gap_max, 0.0);
     // The paper's criterion keeps the control net untangled and needs partial steps; the certified
     // one only keeps the curved elements valid and may take the full step at once.
@@ -191,7 +191,7 @@ TEST(CurvingLoop, NotConvergedThrowsOrReturnsPartial) {
   options.max_iterations = 50;
   const CurvingResult strict = curve_mesh(mesh, targets, options, silent_log());
   EXPECT_FALSE(strict.report.converged);
-  EXPECT_EQ(strict.report.stop_reason, "stalled");
+  EXPECT_EQ(strict.report.stop_reason, StopReason::stalled);
 }
 
 TEST(CurvingLoop, NoTargetsGivesTheStraightMesh) {

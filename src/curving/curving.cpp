@@ -307,6 +307,18 @@ const char* theta_criterion_name(ThetaCriterion criterion) {
 }
 const char* curve_mode_name(CurveMode mode) { return mode == CurveMode::elastic ? "elastic" : "boundary-only"; }
 
+const char* stop_reason_name(StopReason reason) {
+  switch (reason) {
+    case StopReason::none: return "none";
+    case StopReason::converged: return "converged";
+    case StopReason::stalled: return "stalled";
+    case StopReason::slow: return "slow";
+    case StopReason::max_iterations: return "max_iterations";
+    case StopReason::boundary_only: return "boundary_only";
+  }
+  return "unknown";
+}
+
 CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, const CurvingOptions& options,
                          const Log& log) {
   Stopwatch total;
@@ -373,7 +385,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
 
   if (options.mode == CurveMode::boundary_only) {
     for (int node : p.moving) x.row(node) = p.target.row(node);
-    report.stop_reason = "boundary_only";
+    report.stop_reason = StopReason::boundary_only;
     report.converged = true;
   } else {
     ElasticityOptions eopt = options.elasticity;
@@ -408,7 +420,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     double level = options.alpha * report.min_sub_volume_initial;
     Points g = Points::Zero(x.rows(), 3);
     Points previous;
-    report.stop_reason = "max_iterations";
+    report.stop_reason = StopReason::max_iterations;
     std::vector<double> gaps;  // at the start of each iteration
     // The loop slows down or stalls: pull back the thin face corners too.
     auto relax_thin_corners = [&] {
@@ -426,7 +438,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       const double gap = max_gap(x, p);
       if (gap <= tolerance) {
         report.converged = true;
-        report.stop_reason = "converged";
+        report.stop_reason = StopReason::converged;
         break;
       }
       if (report.iterations >= options.max_iterations) break;
@@ -442,7 +454,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       }
       const int window = options.slow_window;
       if (slower_than(window)) {
-        report.stop_reason = "slow";
+        report.stop_reason = StopReason::slow;
         break;
       }
       for (int node : p.moving) g.row(node) = p.target.row(node) - x.row(node);
@@ -529,7 +541,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
           gaps.clear();
           continue;
         }
-        report.stop_reason = "stalled";
+        report.stop_reason = StopReason::stalled;
         break;
       }
 
@@ -568,7 +580,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   {
     std::ostringstream os;
     os << "curving (" << curve_mode_name(options.mode) << ", " << theta_criterion_name(options.criterion)
-       << "): " << report.iterations << " iterations, " << report.stop_reason << ", gap " << report.boundary_gap_max
+       << "): " << report.iterations << " iterations, " << stop_reason_name(report.stop_reason) << ", gap " << report.boundary_gap_max
        << ", " << report.sub_tets << " sub-tets (band: " << report.band_elements << " of " << net.tet_nodes.rows()
        << " elements, " << report.free_dofs << " free DOFs; " << report.fully_prescribed_elements
        << " elements fully prescribed), " << report.stiffened_elements << " limiting elements stiffened, "
@@ -577,7 +589,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   }
   if (!report.converged && !options.allow_partial) {
     std::ostringstream os;
-    os << "curving did not converge (" << report.stop_reason << " after " << report.iterations
+    os << "curving did not converge (" << stop_reason_name(report.stop_reason) << " after " << report.iterations
        << " iterations, last theta " << (report.theta.empty() ? 0.0 : report.theta.back())
        << "): remaining boundary gap " << report.boundary_gap_max << " (" << report.boundary_gap_rel
        << " of the diagonal)";

@@ -78,7 +78,7 @@ CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const C
     }
     log.info("curving: with these slid mid-nodes " +
              (result.report.converged ? std::to_string(result.report.relaxed_edges) + " edge(s) held back"
-                                      : "it did not converge (" + result.report.stop_reason + ")") +
+                                      : "it did not converge (" + std::string(stop_reason_name(result.report.stop_reason)) + ")") +
              "; not taken");
   }
   return best;
@@ -283,7 +283,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     const CurvingReport& c = result.curving->report;
     if (kept && (!c.converged || c.relaxed_edges >= kept->curving.report.relaxed_edges)) {
       log.info("curving: the locally refined attempt " +
-               (c.converged ? "holds back " + std::to_string(c.relaxed_edges) + " edge(s)" : "did not converge (" + c.stop_reason + ")") +
+               (c.converged ? "holds back " + std::to_string(c.relaxed_edges) + " edge(s)" : "did not converge (" + std::string(stop_reason_name(c.stop_reason)) + ")") +
                "; keeping attempt " + std::to_string(kept->attempts) + " (" +
                std::to_string(kept->curving.report.relaxed_edges) + " held back)");
       result.surface = std::move(kept->surface);
@@ -301,13 +301,13 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
       // with the size points of both earlier attempts).
       retry_points =
           attempt == 0 ? refinement_at_limiting_element(result.volume, c.limiting_element) : std::vector<SizePoint>{};
-      log.info("curving: did not converge (" + c.stop_reason + ") with " +
+      log.info("curving: did not converge (" + std::string(stop_reason_name(c.stop_reason)) + ") with " +
                std::to_string(surface_options.segments_per_circle) + " segments per circle; meshing again with " +
                std::to_string(finer) + (retry_points.empty() ? "" : ", refined at the element that limited the step"));
       surface_options.segments_per_circle = finer;
       continue;
     }
-    log.info("curving: " + std::to_string(c.iterations) + " iteration(s), " + c.stop_reason +
+    log.info("curving: " + std::to_string(c.iterations) + " iteration(s), " + stop_reason_name(c.stop_reason) +
              ", boundary gap " + fixed(c.boundary_gap_rel, 15) + " x diagonal [" + fixed(t.curving, 2) + " s]");
     if (c.converged && attempt < options.curvature_retries) {
       const std::vector<SizePoint> points = refinement_at_folded_corners(result.volume, result.cad, c);

@@ -50,7 +50,7 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
     report["curving"] = {{"iterations", c.iterations},
                          {"theta", c.theta},
                          {"converged", c.converged},
-                         {"stop_reason", c.stop_reason},
+                         {"stop_reason", stop_reason_name(c.stop_reason)},
                          {"boundary_gap_max", c.boundary_gap_max},
                          {"boundary_gap_rel", c.boundary_gap_rel},
                          {"criterion", theta_criterion_name(c.criterion)},

@@ -91,10 +91,21 @@ struct CurvingOptions {
   /// of the elements within stiffen_window θ0 (curving/local_step.h), with this many sweeps; 0
   /// disables (the plain elasticity step of the paper).
   int local_step_sweeps = 2;
-  /// > 0: stop early (stop_reason "slow") when the boundary gap did not halve over the last
+  /// > 0: stop early (StopReason::slow) when the boundary gap did not halve over the last
   /// slow_window iterations. The pipeline uses it when it can still retry on a finer surface.
   int slow_window = 0;
 };
+
+/// Why the curving loop stopped.
+enum class StopReason {
+  none,            // not run
+  converged,       // every boundary control point on its target
+  stalled,         // θ0 < min_theta
+  slow,            // the gap did not halve over slow_window iterations
+  max_iterations,  // the iteration budget ran out
+  boundary_only,   // the naive baseline (no loop)
+};
+const char* stop_reason_name(StopReason reason);
 
 struct CurvingReport {
   int iterations = 0;             // elasticity solves done
@@ -106,7 +117,7 @@ struct CurvingReport {
   ThetaCriterion criterion = ThetaCriterion::certified;
   OmegaReference omega_reference = OmegaReference::per_iteration;
   CurveMode mode = CurveMode::elastic;
-  std::string stop_reason;        // "converged", "stalled", "slow", "max_iterations", "boundary_only"
+  StopReason stop_reason = StopReason::none;
   double min_sub_volume_initial = 0;  // ω_min
   double min_sub_volume_final = 0;    // smallest sub-tet volume of the final control net
   int limiting_element = -1;         // tet that limited θ0 in the last iteration (-1: none)
