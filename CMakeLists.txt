@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(curvemesh VERSION 0.1.0 LANGUAGES CXX)
 
 # curvemesh: CAD (STEP/IGES) -> valid curved quadratic tetrahedral mesh.
-# Layout: one static library per stage (core, cad, surface, volume, curving, quality, io, pipeline),
+# Layout: one static library per stage (core, bezier, cad, surface, volume, curving, quality, io, pipeline),
 # thin apps/ on top, GoogleTest tests per module under tests/.
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -58,13 +58,14 @@ function(curvemesh_module_includes name)
 endfunction()
 
 curvemesh_module(core Eigen3::Eigen Threads::Threads)
+curvemesh_module(bezier curvemesh_core)
 curvemesh_module(cad curvemesh_core ${CURVEMESH_OCCT_LIBS})
 curvemesh_module_includes(cad ${OpenCASCADE_INCLUDE_DIR})
 curvemesh_module(surface curvemesh_cad CGAL::CGAL)
 curvemesh_module(volume curvemesh_core ${TETGEN_LIBRARY})
 curvemesh_module_includes(volume ${TETGEN_INCLUDE_DIR})
-curvemesh_module(quality curvemesh_cad)
-curvemesh_module(curving curvemesh_cad curvemesh_quality ${CHOLMOD_LIBRARY})
+curvemesh_module(quality curvemesh_cad curvemesh_bezier)
+curvemesh_module(curving curvemesh_cad curvemesh_bezier ${CHOLMOD_LIBRARY})
 curvemesh_module_includes(curving ${CHOLMOD_INCLUDE_DIR})
 curvemesh_module(io curvemesh_core)
 curvemesh_module(pipeline curvemesh_cad curvemesh_surface curvemesh_volume curvemesh_curving

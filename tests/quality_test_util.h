@@ -6,7 +6,7 @@
 #include <random>
 
 #include "curvemesh/core/mesh.h"
-#include "curvemesh/quality/bezier.h"
+#include "curvemesh/bezier/bezier.h"
 
 namespace qtest {
 

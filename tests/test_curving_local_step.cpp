@@ -4,8 +4,8 @@
 #include <algorithm>
 
 #include "curvemesh/curving/local_step.h"
-#include "curvemesh/quality/bezier.h"
-#include "curvemesh/quality/certified_theta.h"
+#include "curvemesh/bezier/bezier.h"
+#include "curvemesh/bezier/certified_theta.h"
 
 namespace curvemesh {
 namespace {

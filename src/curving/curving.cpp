@@ -13,7 +13,7 @@
 #include "curvemesh/curving/control_net.h"
 #include "curvemesh/curving/local_step.h"
 #include "curvemesh/curving/theta.h"
-#include "curvemesh/quality/certified_theta.h"
+#include "curvemesh/bezier/certified_theta.h"
 #include "curving/parallel.h"
 
 namespace curvemesh {
@@ -226,7 +226,7 @@ bool at_band_edge(const ControlNet& net, const Band& band, const std::vector<cha
   return false;
 }
 
-// Criterion certified: quality's certified_theta (every Bézier coefficient of det J of every
+// Criterion certified: bezier's certified_theta (every Bézier coefficient of det J of every
 // element stays >= alpha * its minimum on the current net). Only the band's elements move, so only
 // they are checked. The control net's sub-tets are not constrained: a valid curved element may
 // have a tangled net (the elasticity then assembles those sub-tets on their straight shape).

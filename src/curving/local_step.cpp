@@ -4,8 +4,8 @@
 #include <array>
 #include <limits>
 
-#include "curvemesh/quality/bezier.h"
-#include "curvemesh/quality/certified_theta.h"
+#include "curvemesh/bezier/bezier.h"
+#include "curvemesh/bezier/certified_theta.h"
 
 namespace curvemesh {
 

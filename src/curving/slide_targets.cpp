@@ -9,7 +9,7 @@
 
 #include "curvemesh/core/error.h"
 #include "curvemesh/curving/targets.h"
-#include "curvemesh/quality/bezier.h"
+#include "curvemesh/bezier/bezier.h"
 #include "curving/cad_params.h"
 #include "curving/parallel.h"
 

@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "curvemesh/core/error.h"
-#include "quality/parallel.h"
+#include "core/parallel.h"
 
 namespace curvemesh {
 namespace {

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "curvemesh/core/error.h"
-#include "quality/parallel.h"
+#include "core/parallel.h"
 
 namespace curvemesh {
 

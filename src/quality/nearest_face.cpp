@@ -14,7 +14,7 @@
 
 #include "curvemesh/cad/occt_model.h"
 #include "curvemesh/core/error.h"
-#include "quality/parallel.h"
+#include "core/parallel.h"
 
 namespace curvemesh {
 

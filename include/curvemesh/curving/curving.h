@@ -9,7 +9,7 @@
 //           u = elasticity(x, g) (stiffness assembled on the current x);
 //           θ0 = largest θ in (0,1] keeping every sub-tet volume > α ω_min (criterion paper) or
 //                every Bézier det J coefficient of every element > α · (that element's minimum
-//                coefficient on the current net) (certified, quality's certified_theta);
+//                coefficient on the current net) (certified, bezier's certified_theta);
 //           x += θ0 u;
 //   until every gap is below gap_tolerance_rel · diag, θ0 < min_theta (stall) or max_iterations.
 // The targets only come from the CAD (curving/targets.h); everything here is pure mesh math.

@@ -6,7 +6,7 @@
 // over 20 iterations was valid at the full targets with other free-node positions). This pass
 // changes u only at the free nodes of the elements that limit the step, one node at a time
 // (Gauss-Seidel, in increasing node order: deterministic), by a pattern search that maximises the
-// smallest certified θ (quality/certified_theta.h) over the node's elements, and once that is 1,
+// smallest certified θ (bezier/certified_theta.h) over the node's elements, and once that is 1,
 // the smallest share of its current det J margin an element keeps at the full step (up to 1/2).
 // A node's u changes only when that minimum grows, so the step of no element around it gets
 // shorter than the current θ0 bound. Measured on rocket_nurbs (default size): the retried

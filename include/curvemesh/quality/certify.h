@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "curvemesh/core/mesh.h"
-#include "curvemesh/quality/bezier.h"
+#include "curvemesh/bezier/bezier.h"
 
 namespace curvemesh {
 

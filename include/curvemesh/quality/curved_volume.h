@@ -3,7 +3,7 @@
 #pragma once
 
 #include "curvemesh/core/mesh.h"
-#include "curvemesh/quality/bezier.h"
+#include "curvemesh/bezier/bezier.h"
 
 namespace curvemesh {
 

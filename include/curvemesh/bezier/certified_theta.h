@@ -22,7 +22,7 @@
 
 #include "curvemesh/core/mesh.h"
 #include "curvemesh/core/polynomial.h"
-#include "curvemesh/quality/bezier.h"
+#include "curvemesh/bezier/bezier.h"
 
 namespace curvemesh {
 

@@ -1,4 +1,4 @@
-#include "curvemesh/quality/bezier.h"
+#include "curvemesh/bezier/bezier.h"
 
 #include <Eigen/Geometry>
 

@@ -2,7 +2,7 @@
 // directly evaluated Lagrange map.
 #include <gtest/gtest.h>
 
-#include "curvemesh/quality/bezier.h"
+#include "curvemesh/bezier/bezier.h"
 #include "quality_test_util.h"
 
 using namespace curvemesh;

@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "curvemesh/core/error.h"
-#include "curvemesh/quality/bezier.h"
-#include "curvemesh/quality/certified_theta.h"
+#include "curvemesh/bezier/bezier.h"
+#include "curvemesh/bezier/certified_theta.h"
 #include "quality_test_util.h"
 
 using namespace curvemesh;

@@ -1,4 +1,4 @@
-#include "curvemesh/quality/certified_theta.h"
+#include "curvemesh/bezier/certified_theta.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "curvemesh/core/error.h"
-#include "quality/parallel.h"
+#include "core/parallel.h"
 
 namespace curvemesh {
 
