@@ -36,3 +36,11 @@ foreach(source ${test_sources})
     CURVEMESH_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   gtest_discover_tests(${name} PROPERTIES LABELS ${module} DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# The stage graph (README, Layout): no stage includes a later one; and the check fails when one does.
+add_test(NAME StageOrder.NoIncludeOfALaterStage
+         COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check-stage-order.sh ${CMAKE_SOURCE_DIR})
+add_test(NAME StageOrder.CheckFailsOnUpwardIncludes
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_stage_order_test.sh)
+set_tests_properties(StageOrder.NoIncludeOfALaterStage StageOrder.CheckFailsOnUpwardIncludes
+                     PROPERTIES LABELS layout)
