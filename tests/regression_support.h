@@ -39,17 +39,24 @@ inline std::string lower_extension(const std::string& path) {
   return ext;
 }
 
-/// Better verdicts have smaller ranks. An expected "error:3" (bad input) is met only by "error:3"
-/// or better; a file expected "certified" regresses on anything else.
+/// Better verdicts have smaller ranks: every certified verdict, then an uncertified mesh, then the
+/// errors (a clean rejection of bad input first).
 inline int verdict_rank(const std::string& verdict) {
   if (verdict == "certified") return 0;
-  if (verdict == "error:3") return 1;    // a clean rejection of bad input
-  if (verdict == "held_back") return 2;  // certified; the only nodes off the CAD are held back at folded face corners
-  if (verdict == "partial") return 3;    // certified but the boundary did not fully reach the CAD
-  if (verdict == "off_cad") return 4;    // certified, but other boundary nodes are not on the CAD
-  if (verdict == "invalid") return 5;    // some element not certified valid
+  if (verdict == "held_back") return 1;  // certified; the only nodes off the CAD are held back at folded face corners
+  if (verdict == "partial") return 2;    // certified but the boundary did not fully reach the CAD
+  if (verdict == "off_cad") return 3;    // certified, but other boundary nodes are not on the CAD
+  if (verdict == "invalid") return 4;    // some element not certified valid
+  if (verdict == "error:3") return 5;    // a clean rejection of bad input
   if (verdict.rfind("error:", 0) == 0) return 6;
   return 7;
+}
+
+/// Whether a run's verdict is as good as the recorded one. An expected error (bad input) is met only
+/// by that same error: meshing a file that must be rejected is no improvement.
+inline bool verdict_meets(const std::string& verdict, const std::string& expected) {
+  if (expected.rfind("error:", 0) == 0) return verdict == expected;
+  return verdict_rank(verdict) <= verdict_rank(expected);
 }
 
 /// What tests/regression_expected.tsv records for a file: "<file>\t<verdict>[\t<options>]" lines,

@@ -90,7 +90,7 @@ TEST_P(Corpus, MeshesCurvesAndCertifiesOrFailsCleanly) {
     EXPECT_EQ(row.verdict, "error:3") << name << ": " << row.message;
     EXPECT_NE(row.message.find("free edge"), std::string::npos) << row.message;
   }
-  EXPECT_LE(verdict_rank(row.verdict), verdict_rank(expected.verdict))
+  EXPECT_TRUE(verdict_meets(row.verdict, expected.verdict))
       << name << ": verdict " << row.verdict << " is worse than the recorded " << expected.verdict << " ("
       << row.message << ")";
 }
@@ -104,6 +104,23 @@ std::string test_name(const ::testing::TestParamInfo<std::string>& info) {
 
 INSTANTIATE_TEST_SUITE_P(Files, Corpus, ::testing::ValuesIn(corpus_files()), test_name);
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(Corpus);
+
+// A file that used to be certified in any way regresses when it fails with any error, and a file
+// that must be rejected regresses when it is meshed.
+TEST(RegressionVerdict, AnyErrorIsWorseThanAnyCertifiedVerdict) {
+  const std::vector<std::string> certified = {"certified", "held_back", "partial", "off_cad"};
+  for (const std::string& c : certified) {
+    for (const char* error : {"error:2", "error:3", "error:4", "error:5", "crash"})
+      EXPECT_FALSE(verdict_meets(error, c)) << error << " vs " << c;
+    EXPECT_FALSE(verdict_meets("invalid", c)) << c;
+    EXPECT_FALSE(verdict_meets(c, "error:3")) << c;
+    EXPECT_TRUE(verdict_meets(c, "off_cad")) << c;
+    EXPECT_TRUE(verdict_meets("certified", c)) << c;
+  }
+  EXPECT_TRUE(verdict_meets("error:3", "error:3"));
+  EXPECT_FALSE(verdict_meets("error:5", "error:3"));
+  EXPECT_FALSE(verdict_meets("partial", "held_back"));
+}
 
 }  // namespace
 }  // namespace curvemesh::testing
