@@ -20,7 +20,7 @@
 
 #include <random>
 
-#include "curvemesh/cad/occt_model.h"
+#include "cad/occt_model.h"
 
 namespace cadtest {
 

@@ -11,7 +11,7 @@
 #include <map>
 #include <set>
 
-#include "curvemesh/cad/occt_model.h"
+#include "cad/occt_model.h"
 #include "curvemesh/surface/surface.h"
 
 namespace surface_checks {

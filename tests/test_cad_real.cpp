@@ -12,7 +12,7 @@
 #include <BRepClass3d_SolidClassifier.hxx>
 
 #include "cad/uv_domain.h"
-#include "curvemesh/cad/occt_model.h"
+#include "cad/occt_model.h"
 #include "curvemesh/core/error.h"
 
 using namespace curvemesh;

@@ -9,7 +9,7 @@
 #include <BRepPrimAPI_MakeSphere.hxx>
 #include <gp_Ax2.hxx>
 
-#include "curvemesh/cad/occt_model.h"
+#include "cad/occt_model.h"
 #include "curvemesh/core/error.h"
 #include "curvemesh/curving/control_net.h"
 #include "curvemesh/curving/curving.h"

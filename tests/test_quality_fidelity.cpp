@@ -10,7 +10,7 @@
 #include <map>
 #include <vector>
 
-#include "curvemesh/cad/occt_model.h"
+#include "cad/occt_model.h"
 #include "curvemesh/core/error.h"
 #include "curvemesh/quality/fidelity.h"
 

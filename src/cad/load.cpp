@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "cad/read.h"
-#include "curvemesh/cad/occt_model.h"
+#include "cad/occt_model.h"
 #include "curvemesh/core/error.h"
 
 namespace curvemesh {

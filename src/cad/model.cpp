@@ -36,7 +36,7 @@
 #include <limits>
 
 #include "cad/uv_domain.h"
-#include "curvemesh/cad/occt_model.h"
+#include "cad/occt_model.h"
 #include "curvemesh/core/error.h"
 
 namespace curvemesh {

@@ -23,7 +23,7 @@
 #include <tuple>
 
 #include "cad/uv_domain.h"
-#include "curvemesh/cad/occt_model.h"
+#include "cad/occt_model.h"
 #include "curvemesh/core/error.h"
 
 namespace curvemesh {

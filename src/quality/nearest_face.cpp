@@ -12,7 +12,7 @@
 #include <numeric>
 #include <vector>
 
-#include "curvemesh/cad/occt_model.h"
+#include "cad/occt_model.h"
 #include "curvemesh/core/error.h"
 #include "core/parallel.h"
 

@@ -21,7 +21,7 @@
 #include <memory>
 #include <vector>
 
-#include "curvemesh/cad/occt_model.h"
+#include "cad/occt_model.h"
 #include "curvemesh/surface/surface.h"
 
 namespace curvemesh::surface_detail {

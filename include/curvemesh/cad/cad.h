@@ -14,7 +14,7 @@
 
 namespace curvemesh {
 
-struct OcctModel;  // defined in curvemesh/cad/occt_model.h (OpenCASCADE types)
+struct OcctModel;  // defined in src/cad/occt_model.h, private to cad (OpenCASCADE types)
 
 /// Options for load_cad. Tolerances are relative to the bounding-box diagonal.
 struct CadOptions {

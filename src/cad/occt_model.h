@@ -1,4 +1,5 @@
-// The OpenCASCADE side of a CadModel. Only the cad and surface modules (and their tests) include this.
+// The OpenCASCADE side of a CadModel, private to cad; the surface module (which meshes OCCT faces)
+// and tests include it too. No public header includes it.
 #pragma once
 
 #include <BRepTopAdaptor_FClass2d.hxx>
