@@ -57,11 +57,18 @@ function(curvemesh_module_includes name)
   endif()
 endfunction()
 
+# OpenCASCADE's headers and libraries, for the targets that compile against OCCT: cad, surface (which
+# meshes OCCT faces through cad's private src/cad/occt_model.h), the tests and make_samples.
+add_library(curvemesh_occt INTERFACE)
+target_include_directories(curvemesh_occt SYSTEM INTERFACE ${OpenCASCADE_INCLUDE_DIR})
+target_link_libraries(curvemesh_occt INTERFACE ${CURVEMESH_OCCT_LIBS})
+
 curvemesh_module(core Eigen3::Eigen Threads::Threads)
 curvemesh_module(bezier curvemesh_core)
-curvemesh_module(cad curvemesh_core ${CURVEMESH_OCCT_LIBS})
-curvemesh_module_includes(cad ${OpenCASCADE_INCLUDE_DIR})
+curvemesh_module(cad curvemesh_core)
+target_link_libraries(curvemesh_cad PRIVATE curvemesh_occt)
 curvemesh_module(surface curvemesh_cad CGAL::CGAL)
+target_link_libraries(curvemesh_surface PRIVATE curvemesh_occt)
 curvemesh_module(volume curvemesh_core ${TETGEN_LIBRARY})
 curvemesh_module_includes(volume ${TETGEN_INCLUDE_DIR})
 curvemesh_module(quality curvemesh_cad curvemesh_bezier)

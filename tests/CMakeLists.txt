@@ -18,7 +18,7 @@ foreach(source ${test_sources})
   else()
     set(lib curvemesh)
   endif()
-  target_link_libraries(${name} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${lib} curvemesh_occt GTest::gtest GTest::gtest_main)  # tests build OCCT shapes
   if(module STREQUAL "curving")  # curving's tests certify its meshes with quality (a stage above)
     target_link_libraries(${name} PRIVATE curvemesh_quality)
   endif()

@@ -1,7 +1,9 @@
 // Geometric queries on a CadModel: projection, evaluation, normals, pcurves.
 // All read the caches built by make_cad_model; evaluators that mutate shared OCCT state are
 // serialised on the per-face / per-edge lock (see OcctFaceData::lock).
+#include <BRepBndLib.hxx>
 #include <BRep_Tool.hxx>
+#include <Bnd_Box.hxx>
 #include <GeomAPI_ProjectPointOnCurve.hxx>
 #include <GeomAPI_ProjectPointOnSurf.hxx>
 #include <GeomLProp_SLProps.hxx>
@@ -463,6 +465,24 @@ double face_corner_angle_deg(const CadModel& model, int face, int vertex) {
     for (size_t j = i + 1; j < leaving.size(); ++j)
       smallest = std::min(smallest, std::acos(std::clamp(leaving[i].dot(leaving[j]), -1.0, 1.0)) * 180 / M_PI);
   return smallest;
+}
+
+Eigen::AlignedBox3d face_bounding_box(const CadModel& model, int face) {
+  const OcctModel& m = occt_of(model);
+  face_of(m, face);
+  Eigen::AlignedBox3d out;  // empty
+  try {
+    Bnd_Box box;
+    BRepBndLib::Add(TopoDS::Face(m.faces(face)), box, Standard_False);
+    if (box.IsVoid()) return out;
+    double x0, y0, z0, x1, y1, z1;
+    box.Get(x0, y0, z0, x1, y1, z1);
+    out.extend(Vector3d(x0, y0, z0));
+    out.extend(Vector3d(x1, y1, z1));
+  } catch (const Standard_Failure&) {
+    return Eigen::AlignedBox3d();
+  }
+  return out;
 }
 
 std::vector<int> face_solids(const CadModel& model, int face) {

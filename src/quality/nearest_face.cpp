@@ -1,18 +1,11 @@
 #include "curvemesh/quality/nearest_face.h"
 
-// The face boxes need the OCCT face shapes (occt_model.h); everything else uses the public cad API.
-#include <BRepBndLib.hxx>
-#include <Bnd_Box.hxx>
-#include <Standard_Failure.hxx>
-#include <TopoDS.hxx>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numeric>
 #include <vector>
 
-#include "cad/occt_model.h"
 #include "curvemesh/core/error.h"
 #include "core/parallel.h"
 
@@ -20,24 +13,16 @@ namespace curvemesh {
 
 FaceBoxes face_boxes(const CadModel& model) {
   CURVEMESH_VERIFY(model.occt, Stage::quality, ExitCode::curving, "nearest face: empty CAD model");
-  const int nf = model.occt->faces.Extent();
+  const int nf = model.info.faces;
   FaceBoxes boxes;
   boxes.lo.resize(nf, 3);
   boxes.hi.resize(nf, 3);
   const double pad = 1e-7 * std::max(model.info.bbox_diagonal, 1e-300);
   for (int f = 1; f <= nf; ++f) {
-    try {
-      Bnd_Box box;
-      BRepBndLib::Add(TopoDS::Face(model.occt->faces(f)), box, Standard_False);
-      CURVEMESH_VERIFY(!box.IsVoid(), Stage::quality, ExitCode::curving, "nearest face: face " << f << " has no box");
-      double x0, y0, z0, x1, y1, z1;
-      box.Get(x0, y0, z0, x1, y1, z1);
-      boxes.lo.row(f - 1) << x0 - pad, y0 - pad, z0 - pad;
-      boxes.hi.row(f - 1) << x1 + pad, y1 + pad, z1 + pad;
-    } catch (const Standard_Failure& e) {
-      throw Error(Stage::quality, ExitCode::curving,
-                  "nearest face: bounding box of face " + std::to_string(f) + " failed: " + e.GetMessageString());
-    }
+    const Eigen::AlignedBox3d box = face_bounding_box(model, f);
+    CURVEMESH_VERIFY(!box.isEmpty(), Stage::quality, ExitCode::curving, "nearest face: face " << f << " has no box");
+    boxes.lo.row(f - 1) = (box.min().array() - pad).transpose();
+    boxes.hi.row(f - 1) = (box.max().array() + pad).transpose();
   }
   return boxes;
 }

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <memory>
 #include <string>
 #include <vector>
@@ -105,6 +106,10 @@ Eigen::Vector3d vertex_point(const CadModel& model, int vertex);
 /// leave it, from their 3D tangents there: 0 where two curves meet tangentially (a cusp of the
 /// face), 180 when fewer than two edges of the face leave the vertex. A seam edge counts once.
 double face_corner_angle_deg(const CadModel& model, int face, int vertex);
+
+/// Axis-aligned box of face `face` (OCCT's BRepBndLib, without enlarging it by the tolerances);
+/// empty when OCCT cannot bound the face.
+Eigen::AlignedBox3d face_bounding_box(const CadModel& model, int face);
 
 /// The solids (1-based) that face `face` bounds: one for an outer face, two for an interface.
 std::vector<int> face_solids(const CadModel& model, int face);
