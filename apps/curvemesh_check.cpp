@@ -80,19 +80,13 @@ cm::Tets10 straight_p2(const cm::io::IndexMatrix& tets4, cm::Points& nodes) {
 // Tet faces that belong to one tet only (used when the file carries no triangles).
 cm::TriangleNodes boundary_of(const cm::io::IndexMatrix& tets, int order) {
   static constexpr int kFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
-  auto edge_node = [](int a, int b) {  // local P2 node on the edge (a, b)
-    for (int e = 0; e < 6; ++e)
-      if ((cm::kTetEdge[e][0] == a && cm::kTetEdge[e][1] == b) || (cm::kTetEdge[e][0] == b && cm::kTetEdge[e][1] == a))
-        return 4 + e;
-    return -1;
-  };
   std::map<std::array<int, 3>, std::pair<int, std::array<int, 6>>> faces;
   for (Eigen::Index t = 0; t < tets.rows(); ++t)
     for (const auto& f : kFace) {
       std::array<int, 6> row{};
       for (int k = 0; k < 3; ++k) row[k] = tets(t, f[k]);
       if (order == 2)
-        for (int k = 0; k < 3; ++k) row[3 + k] = tets(t, edge_node(f[cm::kTriEdge[k][0]], f[cm::kTriEdge[k][1]]));
+        for (int k = 0; k < 3; ++k) row[3 + k] = tets(t, cm::tet_edge_node(f[cm::kTriEdge[k][0]], f[cm::kTriEdge[k][1]]));
       std::array<int, 3> key{row[0], row[1], row[2]};
       std::sort(key.begin(), key.end());
       auto& entry = faces[key];

@@ -14,23 +14,9 @@ const std::array<std::array<int, 2>, 6> kTriQuadPairs = {{{0, 0}, {1, 1}, {2, 2}
 
 namespace {
 
-// Row of the edge node joining corners i != j (internal order, see core/mesh.h).
-int tet_edge_row(int i, int j) {
-  for (int k = 0; k < 6; ++k)
-    if ((kTetEdge[k][0] == i && kTetEdge[k][1] == j) || (kTetEdge[k][0] == j && kTetEdge[k][1] == i))
-      return 4 + k;
-  return -1;
-}
 // Row of control point P_{e_i + e_j} (i == j: corner).
-int tet_control_row(int i, int j) { return i == j ? i : tet_edge_row(i, j); }
-
-int tri_control_row(int i, int j) {
-  if (i == j) return i;
-  for (int k = 0; k < 3; ++k)
-    if ((kTriEdge[k][0] == i && kTriEdge[k][1] == j) || (kTriEdge[k][0] == j && kTriEdge[k][1] == i))
-      return 3 + k;
-  return -1;
-}
+int tet_control_row(int i, int j) { return i == j ? i : tet_edge_node(i, j); }
+int tri_control_row(int i, int j) { return i == j ? i : tri_edge_node(i, j); }
 
 double det3(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   return a.dot(b.cross(c));

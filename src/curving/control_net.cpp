@@ -24,13 +24,6 @@ Eigen::Matrix<double, 10, 3> reference_nodes() {
   return x;
 }
 
-// Local node (4..9) of the edge joining corners i and j.
-int local_edge_node(int i, int j) {
-  for (int k = 0; k < 6; ++k)
-    if ((kTetEdge[k][0] == i && kTetEdge[k][1] == j) || (kTetEdge[k][0] == j && kTetEdge[k][1] == i)) return 4 + k;
-  return -1;
-}
-
 // The three octahedron diagonals join the mid-nodes of opposite edges.
 constexpr int kDiagonal[3][2] = {{4, 8}, {5, 7}, {6, 9}};
 
@@ -136,7 +129,7 @@ Eigen::Matrix<int, 8, 4, Eigen::RowMajor> local_sub_tets(int diagonal) {
     int r = 1;
     s(i, 0) = i;
     for (int j = 0; j < 4; ++j)
-      if (j != i) s(i, r++) = local_edge_node(i, j);
+      if (j != i) s(i, r++) = tet_edge_node(i, j);
   }
   // Octahedron: 4 tets around the diagonal (a, b); the equator c0 c1 c2 c3 is a cycle of
   // mid-nodes where consecutive ones are adjacent (not opposite).

@@ -75,5 +75,17 @@ struct QuadraticTetMesh {
 inline constexpr int kTetEdge[6][2] = {{0, 1}, {1, 2}, {2, 0}, {3, 0}, {3, 2}, {3, 1}};
 /// Local edges of a triangle: edge k joins corners kTriEdge[k][0], [1].
 inline constexpr int kTriEdge[3][2] = {{0, 1}, {1, 2}, {2, 0}};
+/// Local P2 node (4..9) on the tet edge joining corners i and j (either order); -1 if none.
+constexpr int tet_edge_node(int i, int j) {
+  for (int k = 0; k < 6; ++k)
+    if ((kTetEdge[k][0] == i && kTetEdge[k][1] == j) || (kTetEdge[k][0] == j && kTetEdge[k][1] == i)) return 4 + k;
+  return -1;
+}
+/// Local P2 node (3..5) on the triangle edge joining corners i and j (either order); -1 if none.
+constexpr int tri_edge_node(int i, int j) {
+  for (int k = 0; k < 3; ++k)
+    if ((kTriEdge[k][0] == i && kTriEdge[k][1] == j) || (kTriEdge[k][0] == j && kTriEdge[k][1] == i)) return 3 + k;
+  return -1;
+}
 
 }  // namespace curvemesh
