@@ -27,14 +27,14 @@ double det3(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vec
 Tet10Nodes tet_lagrange_to_bezier(const Tet10Nodes& lagrange) {
   Tet10Nodes p = lagrange;
   for (int k = 0; k < 6; ++k)
-    p.row(4 + k) = 2 * lagrange.row(4 + k) - 0.5 * (lagrange.row(kTetEdge[k][0]) + lagrange.row(kTetEdge[k][1]));
+    p.row(4 + k) = bezier_from_lagrange(lagrange.row(kTetEdge[k][0]), lagrange.row(kTetEdge[k][1]), lagrange.row(4 + k));
   return p;
 }
 
 Tet10Nodes tet_bezier_to_lagrange(const Tet10Nodes& control) {
   Tet10Nodes m = control;
   for (int k = 0; k < 6; ++k)
-    m.row(4 + k) = 0.25 * (control.row(kTetEdge[k][0]) + control.row(kTetEdge[k][1])) + 0.5 * control.row(4 + k);
+    m.row(4 + k) = lagrange_from_bezier(control.row(kTetEdge[k][0]), control.row(kTetEdge[k][1]), control.row(4 + k));
   return m;
 }
 
@@ -43,7 +43,7 @@ Points mesh_lagrange_to_bezier(const Points& nodes, const Tets10& tets) {
   for (Eigen::Index t = 0; t < tets.rows(); ++t)
     for (int k = 0; k < 6; ++k) {
       const int m = tets(t, 4 + k), a = tets(t, kTetEdge[k][0]), b = tets(t, kTetEdge[k][1]);
-      out.row(m) = 2 * nodes.row(m) - 0.5 * (nodes.row(a) + nodes.row(b));
+      out.row(m) = bezier_from_lagrange(nodes.row(a), nodes.row(b), nodes.row(m));
     }
   return out;
 }
@@ -131,7 +131,7 @@ Eigen::Vector3d tri_straight_normal(const Tri6Nodes& x) {
 TriJacobianCoefficients tri_jacobian_bezier(const Tri6Nodes& lagrange, const Eigen::Vector3d& n) {
   Tri6Nodes p = lagrange;
   for (int k = 0; k < 3; ++k)
-    p.row(3 + k) = 2 * lagrange.row(3 + k) - 0.5 * (lagrange.row(kTriEdge[k][0]) + lagrange.row(kTriEdge[k][1]));
+    p.row(3 + k) = bezier_from_lagrange(lagrange.row(kTriEdge[k][0]), lagrange.row(kTriEdge[k][1]), lagrange.row(3 + k));
   std::array<Eigen::Matrix<double, 3, 2>, 3> g;  // J(λ) = Σ_j λ_j g[j], 3 by 2
   for (int j = 0; j < 3; ++j)
     for (int k = 0; k < 2; ++k)

@@ -37,6 +37,16 @@ extern const std::array<std::array<int, 3>, 20> kTetCubicTriples;
 /// γ of triangle coefficient k as a sorted pair: order (0,0) (1,1) (2,2) (0,1) (1,2) (0,2).
 extern const std::array<std::array<int, 2>, 6> kTriQuadPairs;
 
+/// Bézier control point of an edge from its Lagrange mid-node: P = 2 m - (xi + xj) / 2.
+inline Eigen::RowVector3d bezier_from_lagrange(const Eigen::RowVector3d& xi, const Eigen::RowVector3d& xj,
+                                               const Eigen::RowVector3d& m) {
+  return 2.0 * m - 0.5 * (xi + xj);
+}
+/// Lagrange mid-node of an edge from its control point: m = (xi + xj) / 4 + P / 2.
+inline Eigen::RowVector3d lagrange_from_bezier(const Eigen::RowVector3d& xi, const Eigen::RowVector3d& xj,
+                                               const Eigen::RowVector3d& p) {
+  return 0.25 * (xi + xj) + 0.5 * p;
+}
 /// Lagrange P2 tet nodes -> Bézier control points (same 10-row layout).
 Tet10Nodes tet_lagrange_to_bezier(const Tet10Nodes& lagrange);
 /// Bézier control points -> Lagrange nodes (m_ij = (x_i + x_j)/4 + P_ij/2).

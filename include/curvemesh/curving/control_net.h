@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "curvemesh/bezier/bezier.h"
 #include "curvemesh/core/geometry.h"
 #include "curvemesh/core/mesh.h"
 
@@ -29,16 +30,6 @@ MeshEdges mesh_edges(const Tets& tets, const Tris& tris);
 /// Index of edge (a, b) (any order) in `edges` (sorted as produced by mesh_edges), or -1.
 int find_edge(const Segments& edges, int a, int b);
 
-/// Bézier control point of an edge from its Lagrange mid-node: P = 2 m - (xi + xj) / 2.
-inline Eigen::RowVector3d bezier_from_lagrange(const Eigen::RowVector3d& xi, const Eigen::RowVector3d& xj,
-                                               const Eigen::RowVector3d& m) {
-  return 2.0 * m - 0.5 * (xi + xj);
-}
-/// Lagrange mid-node of an edge from its control point: m = (xi + xj) / 4 + P / 2.
-inline Eigen::RowVector3d lagrange_from_bezier(const Eigen::RowVector3d& xi, const Eigen::RowVector3d& xj,
-                                               const Eigen::RowVector3d& p) {
-  return 0.25 * (xi + xj) + 0.5 * p;
-}
 
 /// Whole-array versions. `nodes` is #V+#E by 3 (vertices, then one node per edge); the vertex
 /// rows are copied, the edge rows converted. Inputs and outputs use the same layout.
