@@ -71,9 +71,9 @@ void check_queries(const CadModel& m, const std::string& name) {
         const Eigen::Vector3d y = face_point(m, f, q), nq = face_normal(m, f, q);
         const double h = rel * m.info.bbox_diagonal;
         const Eigen::Vector3d po = y + h * nq, pi = y - h * nq;
-        cls.Perform(gp_Pnt(po.x(), po.y(), po.z()), 1e-3 * h);
+        cls.Perform(to_occt(po), 1e-3 * h);
         const TopAbs_State out = cls.State();
-        cls.Perform(gp_Pnt(pi.x(), pi.y(), pi.z()), 1e-3 * h);
+        cls.Perform(to_occt(pi), 1e-3 * h);
         const TopAbs_State in = cls.State();
         confirmed = confirmed || (out == TopAbs_OUT && in == TopAbs_IN);
         reversed = reversed || (out == TopAbs_IN && in == TopAbs_OUT);

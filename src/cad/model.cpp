@@ -62,8 +62,6 @@ bool pcurve_is_thread_safe(Handle(Geom2d_Curve) c) {
   return !c->IsKind(STANDARD_TYPE(Geom2d_OffsetCurve));
 }
 
-Eigen::Vector3d to_eigen(const gp_Pnt& p) { return {p.X(), p.Y(), p.Z()}; }
-
 OcctFaceData build_face_data(const TopoDS_Face& face_any, const TopTools_IndexedMapOfShape& edges) {
   const TopoDS_Face face = TopoDS::Face(face_any.Oriented(TopAbs_FORWARD));
   OcctFaceData d;

@@ -9,6 +9,9 @@
 #include <TopAbs_Orientation.hxx>
 #include <TopTools_IndexedMapOfShape.hxx>
 #include <TopoDS_Shape.hxx>
+#include <gp_Pnt.hxx>
+#include <gp_Vec.hxx>
+#include <gp_XYZ.hxx>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -23,6 +26,12 @@
 #include "curvemesh/cad/cad.h"
 
 namespace curvemesh {
+
+/// OCCT <-> Eigen points and vectors.
+inline Eigen::Vector3d to_eigen(const gp_XYZ& p) { return {p.X(), p.Y(), p.Z()}; }
+inline Eigen::Vector3d to_eigen(const gp_Pnt& p) { return to_eigen(p.XYZ()); }
+inline Eigen::Vector3d to_eigen(const gp_Vec& v) { return to_eigen(v.XYZ()); }
+inline gp_Pnt to_occt(const Eigen::Vector3d& p) { return gp_Pnt(p.x(), p.y(), p.z()); }
 
 namespace cad_detail {
 struct UvDomain;  // polygonised trimming loops (src/cad/uv_domain.h)

@@ -34,9 +34,6 @@ namespace {
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 
-Vector3d E(const gp_Pnt& p) { return {p.X(), p.Y(), p.Z()}; }
-Vector3d E(const gp_Vec& v) { return {v.X(), v.Y(), v.Z()}; }
-gp_Pnt G(const Vector3d& p) { return gp_Pnt(p.x(), p.y(), p.z()); }
 
 class MaybeLock {
  public:
@@ -102,18 +99,18 @@ SurfaceLocal newton_face(const OcctFaceData& d, const Vector3d& p, Vector2d uv, 
   gp_Pnt S;
   gp_Vec Su, Sv, Suu, Svv, Suv;
   d.surface->D2(uv.x(), uv.y(), S, Su, Sv, Suu, Svv, Suv);
-  Vector3d x = E(S);
+  Vector3d x = to_eigen(S);
   double f = (x - p).squaredNorm();
   SurfaceLocal out;
   for (int it = 0; it < 40; ++it) {
-    const Vector3d r = x - p, su = E(Su), sv = E(Sv);
+    const Vector3d r = x - p, su = to_eigen(Su), sv = to_eigen(Sv);
     const Vector2d g(r.dot(su), r.dot(sv));
     Eigen::Matrix2d jtj;
     jtj << su.dot(su), su.dot(sv), su.dot(sv), sv.dot(sv);
     Eigen::Matrix2d h = jtj;
-    h(0, 0) += r.dot(E(Suu));
-    h(1, 1) += r.dot(E(Svv));
-    h(0, 1) += r.dot(E(Suv));
+    h(0, 0) += r.dot(to_eigen(Suu));
+    h(1, 1) += r.dot(to_eigen(Svv));
+    h(0, 1) += r.dot(to_eigen(Suv));
     h(1, 0) = h(0, 1);
     const double reg = 1e-12 * (jtj.trace() + 1e-300);
     if (!(h(0, 0) > 0 && h.determinant() > 0)) h = jtj;
@@ -127,7 +124,7 @@ SurfaceLocal newton_face(const OcctFaceData& d, const Vector3d& p, Vector2d uv, 
     Vector3d xc;
     for (int k = 0; k < 30; ++k, t *= 0.5) {
       cand = fit_uv(d, uv + t * step);
-      xc = E(d.surface->Value(cand.x(), cand.y()));
+      xc = to_eigen(d.surface->Value(cand.x(), cand.y()));
       const double fc = (xc - p).squaredNorm();
       if (fc <= f) {
         f = fc;
@@ -142,7 +139,7 @@ SurfaceLocal newton_face(const OcctFaceData& d, const Vector3d& p, Vector2d uv, 
     const double moved = (xc - x).norm();
     uv = cand;
     d.surface->D2(uv.x(), uv.y(), S, Su, Sv, Suu, Svv, Suv);
-    x = E(S);
+    x = to_eigen(S);
     f = (x - p).squaredNorm();
     if (moved <= tol) {
       out.converged = true;
@@ -167,13 +164,13 @@ CurveLocal newton_edge(const OcctEdgeData& d, const Vector3d& p, double t, doubl
   gp_Pnt C;
   gp_Vec C1, C2;
   d.curve->D2(t, C, C1, C2);
-  Vector3d x = E(C);
+  Vector3d x = to_eigen(C);
   double f = (x - p).squaredNorm();
   CurveLocal out;
   for (int it = 0; it < 40; ++it) {
-    const Vector3d r = x - p, c1 = E(C1);
+    const Vector3d r = x - p, c1 = to_eigen(C1);
     const double g = r.dot(c1);
-    double h = c1.squaredNorm() + r.dot(E(C2));
+    double h = c1.squaredNorm() + r.dot(to_eigen(C2));
     if (!(h > 0)) h = c1.squaredNorm();
     h += 1e-12 * c1.squaredNorm() + 1e-300;
     const double step = -g / h;
@@ -182,7 +179,7 @@ CurveLocal newton_edge(const OcctEdgeData& d, const Vector3d& p, double t, doubl
     Vector3d xc;
     for (int k = 0; k < 30; ++k, s *= 0.5) {
       cand = fit_t(d, t + s * step);
-      xc = E(d.curve->Value(cand));
+      xc = to_eigen(d.curve->Value(cand));
       const double fc = (xc - p).squaredNorm();
       if (fc <= f) {
         f = fc;
@@ -197,7 +194,7 @@ CurveLocal newton_edge(const OcctEdgeData& d, const Vector3d& p, double t, doubl
     const double moved = (xc - x).norm();
     t = cand;
     d.curve->D2(t, C, C1, C2);
-    x = E(C);
+    x = to_eigen(C);
     f = (x - p).squaredNorm();
     if (moved <= tol) {
       out.converged = true;
@@ -218,7 +215,7 @@ EdgePoint project_edge_impl(const OcctModel& m, int edge, const Vector3d& p, con
     const TopoDS_Edge& e = TopoDS::Edge(m.edges(edge));
     Vector3d x = Vector3d::Zero();
     for (TopoDS_Iterator it(e); it.More(); it.Next()) {
-      x = E(BRep_Tool::Pnt(TopoDS::Vertex(it.Value())));
+      x = to_eigen(BRep_Tool::Pnt(TopoDS::Vertex(it.Value())));
       break;
     }
     return {x, t_guess ? std::clamp(*t_guess, d.t0, d.t1) : d.t0, (x - p).norm()};
@@ -232,9 +229,9 @@ EdgePoint project_edge_impl(const OcctModel& m, int edge, const Vector3d& p, con
   // minimum (the nearest sample on another turn of a helix): check it against all extrema.
   if (local.converged && (t_guess || local.ep.distance <= kOnCurveRel * m.diagonal)) return local.ep;
   EdgePoint best = local.ep;
-  GeomAPI_ProjectPointOnCurve proj(G(p), d.curve, d.t0, d.t1);
+  GeomAPI_ProjectPointOnCurve proj(to_occt(p), d.curve, d.t0, d.t1);
   for (int i = 1; i <= proj.NbPoints(); ++i)
-    if (proj.Distance(i) < best.distance) best = {E(proj.Point(i)), proj.Parameter(i), proj.Distance(i)};
+    if (proj.Distance(i) < best.distance) best = {to_eigen(proj.Point(i)), proj.Parameter(i), proj.Distance(i)};
   return best;
 }
 
@@ -278,7 +275,7 @@ FacePoint project_face_boundary(const OcctModel& m, int face, const Vector3d& p,
   uv = fit_uv(d, uv);
   MaybeLock lock(d.lock);
   best.uv = uv;
-  best.point = E(d.surface->Value(uv.x(), uv.y()));
+  best.point = to_eigen(d.surface->Value(uv.x(), uv.y()));
   best.distance = (best.point - p).norm();
   return best;
 }
@@ -288,12 +285,12 @@ FacePoint project_face_extrema(const OcctFaceData& d, const Vector3d& p) {
   FacePoint best;
   best.distance = std::numeric_limits<double>::infinity();
   MaybeLock lock(d.lock);
-  GeomAPI_ProjectPointOnSurf proj(G(p), d.surface, d.u0, d.u1, d.v0, d.v1);
+  GeomAPI_ProjectPointOnSurf proj(to_occt(p), d.surface, d.u0, d.u1, d.v0, d.v1);
   for (int i = 1; i <= proj.NbPoints(); ++i) {
     double u = 0, v = 0;
     proj.Parameters(i, u, v);
     const Vector2d uv = fit_uv(d, {u, v});
-    if (proj.Distance(i) < best.distance && on_face(d, uv)) best = {E(proj.Point(i)), uv, proj.Distance(i)};
+    if (proj.Distance(i) < best.distance && on_face(d, uv)) best = {to_eigen(proj.Point(i)), uv, proj.Distance(i)};
   }
   return best;
 }
@@ -356,7 +353,7 @@ Vector3d face_point(const CadModel& model, int face, const Vector2d& uv) {
   const OcctFaceData& d = face_of(occt_of(model), face);
   MaybeLock lock(d.lock);
   try {
-    return E(d.surface->Value(uv.x(), uv.y()));
+    return to_eigen(d.surface->Value(uv.x(), uv.y()));
   } catch (const Standard_Failure& e) {
     rethrow(e, "evaluation failed on face", face);
   }
@@ -387,17 +384,17 @@ Vector3d face_normal(const CadModel& model, int face, const Vector2d& uv) {
   gp_Pnt S;
   gp_Vec Su, Sv;
   d.surface->D1(uv.x(), uv.y(), S, Su, Sv);
-  Vector3d n = E(Su).cross(E(Sv));
-  if (!(n.norm() > 1e-12 * (E(Su).norm() * E(Sv).norm() + 1e-300)) || n.norm() < 1e-300) {
+  Vector3d n = to_eigen(Su).cross(to_eigen(Sv));
+  if (!(n.norm() > 1e-12 * (to_eigen(Su).norm() * to_eigen(Sv).norm() + 1e-300)) || n.norm() < 1e-300) {
     // Singular point (pole, apex): use higher derivatives, or step slightly into the face.
     GeomLProp_SLProps props(d.surface, uv.x(), uv.y(), 2, 1e-12);
     if (props.IsNormalDefined()) {
-      n = E(gp_Vec(props.Normal().XYZ()));
+      n = to_eigen(gp_Vec(props.Normal().XYZ()));
     } else {
       const Vector2d mid(0.5 * (d.u0 + d.u1), 0.5 * (d.v0 + d.v1));
       const Vector2d q = uv + 1e-6 * (mid - uv);
       d.surface->D1(q.x(), q.y(), S, Su, Sv);
-      n = E(Su).cross(E(Sv));
+      n = to_eigen(Su).cross(to_eigen(Sv));
     }
   }
   n.normalize();
@@ -413,7 +410,7 @@ Vector3d edge_point(const CadModel& model, int edge, double t) {
   if (d.curve.IsNull()) return project_edge_impl(m, edge, Vector3d::Zero(), &t).point;
   MaybeLock lock(d.lock);
   try {
-    return E(d.curve->Value(t));
+    return to_eigen(d.curve->Value(t));
   } catch (const Standard_Failure& e) {
     rethrow(e, "evaluation failed on edge", edge);
   }
@@ -428,7 +425,7 @@ Vector3d vertex_point(const CadModel& model, int vertex) {
   const OcctModel& m = occt_of(model);
   CURVEMESH_VERIFY(vertex >= 1 && vertex <= m.vertices.Extent(), Stage::cad, ExitCode::meshing,
                    "cad: no vertex " << vertex);
-  return E(BRep_Tool::Pnt(TopoDS::Vertex(m.vertices(vertex))));
+  return to_eigen(BRep_Tool::Pnt(TopoDS::Vertex(m.vertices(vertex))));
 }
 
 double face_corner_angle_deg(const CadModel& model, int face, int vertex) {
@@ -453,7 +450,7 @@ double face_corner_angle_deg(const CadModel& model, int face, int vertex) {
         gp_Pnt p;
         gp_Vec d1;
         curve->D1(t, p, d1);
-        const Vector3d d = sign * E(d1);
+        const Vector3d d = sign * to_eigen(d1);
         if (d.norm() > 0) leaving.push_back(d.normalized());
       }
     }

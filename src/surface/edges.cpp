@@ -24,9 +24,6 @@
 namespace curvemesh::surface_detail {
 namespace {
 
-Eigen::Vector3d E(const gp_Pnt& p) { return {p.X(), p.Y(), p.Z()}; }
-Eigen::Vector3d E(const gp_Vec& p) { return {p.X(), p.Y(), p.Z()}; }
-
 struct EdgeTopo {
   int v0 = 0, v1 = 0;  // CAD vertex ids at first / last parameter
   double first = 0, last = 0, length = 0;
@@ -75,10 +72,10 @@ struct EdgeSizer {
     gp_Pnt P;
     gp_Vec d1, d2;
     curve.D2(t, P, d1, d2);
-    x = E(P);
+    x = to_eigen(P);
     speed = d1.Magnitude();
     double h = p.size;
-    if (speed > 0) h = std::min(h, curvature_size(E(d1).cross(E(d2)).norm() / std::pow(speed, 3), p));
+    if (speed > 0) h = std::min(h, curvature_size(to_eigen(d1).cross(to_eigen(d2)).norm() / std::pow(speed, 3), p));
     for (size_t i = 0; i < faces.size(); ++i) {
       const gp_Pnt2d q = pcurves[i].Value(t);
       h = std::min(h, curvature_size(faces[i]->max_curvature({q.X(), q.Y()}), p));
@@ -140,7 +137,7 @@ std::vector<EdgeMesh> discretise_edges(const OcctModel& m, const SizeParams& p, 
   }
   for (int v = 1; v <= nv; ++v) {
     const gp_Pnt P = BRep_Tool::Pnt(TopoDS::Vertex(m.vertices(v)));
-    g.add(E(P), 0, v, Eigen::Vector2d::Zero());
+    g.add(to_eigen(P), 0, v, Eigen::Vector2d::Zero());
   }
 
   TopTools_IndexedDataMapOfShapeListOfShape edge_faces;
@@ -189,7 +186,7 @@ std::vector<EdgeMesh> discretise_edges(const OcctModel& m, const SizeParams& p, 
       x[0] = g.x[t.v0 - 1];
       x[n] = g.x[t.v1 - 1];
       for (int k = 1; k < n; ++k) {
-        x[k] = E(s.curve.Value(em.t[k]));
+        x[k] = to_eigen(s.curve.Value(em.t[k]));
         em.global[k] = g.add(x[k], 1, e, Eigen::Vector2d(em.t[k], 0));
       }
       // Node size: the mean length of its segments (what the faces must grade from).

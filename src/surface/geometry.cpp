@@ -12,10 +12,6 @@
 #include "surface/surface_internal.h"
 
 namespace curvemesh::surface_detail {
-namespace {
-Eigen::Vector3d E(const gp_XYZ& p) { return {p.X(), p.Y(), p.Z()}; }
-}  // namespace
-
 SizeParams resolve_size_params(const SurfaceOptions& o) {
   SizeParams p;
   p.size = o.size;
@@ -59,7 +55,7 @@ FaceGeometry::FaceGeometry(const TopoDS_Face& face_any)
 }
 
 Eigen::Vector3d FaceGeometry::point(const Eigen::Vector2d& uv) const {
-  return E(surf_.Value(uv.x(), uv.y()).XYZ());
+  return to_eigen(surf_.Value(uv.x(), uv.y()).XYZ());
 }
 
 void FaceGeometry::d1(const Eigen::Vector2d& uv, Eigen::Vector3d& p, Eigen::Vector3d& su,
@@ -67,9 +63,9 @@ void FaceGeometry::d1(const Eigen::Vector2d& uv, Eigen::Vector3d& p, Eigen::Vect
   gp_Pnt P;
   gp_Vec U, V;
   surf_.D1(uv.x(), uv.y(), P, U, V);
-  p = E(P.XYZ());
-  su = E(U.XYZ());
-  sv = E(V.XYZ());
+  p = to_eigen(P.XYZ());
+  su = to_eigen(U.XYZ());
+  sv = to_eigen(V.XYZ());
 }
 
 double FaceGeometry::max_curvature(const Eigen::Vector2d& uv) const {
