@@ -14,17 +14,12 @@
 #include <vector>
 
 #include "curvemesh/core/error.h"
+#include "curvemesh/core/file_name.h"
 #include "curvemesh/io/atomic_file.h"
 
 extern char** environ;
 
 namespace curvemesh::app {
-
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
 
 void check_writable(const std::string& path, const char* what) {
   std::filesystem::path dir = std::filesystem::path(path).parent_path();

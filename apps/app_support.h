@@ -5,9 +5,6 @@
 
 namespace curvemesh::app {
 
-/// The extension of `path` with its dot, lower case ("" when none).
-std::string lower_extension(const std::string& path);
-
 /// Throws Error(Stage::cli, ExitCode::input) unless `path` can be created: its directory exists and
 /// is writable and `path` is not a directory. `what` names the file in the message ("output", ...).
 void check_writable(const std::string& path, const char* what);

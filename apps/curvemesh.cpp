@@ -19,6 +19,7 @@
 
 #include "app_support.h"
 #include "curvemesh/core/error.h"
+#include "curvemesh/core/file_name.h"
 #include "curvemesh/io/write_mesh.h"
 #include "curvemesh/pipeline/pipeline.h"
 #include "curvemesh/pipeline/report.h"
@@ -42,7 +43,7 @@ struct CliArguments {
 // Fails early (before any meshing) on an output that cannot be written or has no writer.
 void check_mesh_output(const std::string& path) {
   const auto supported = cm::io::supported_extensions();
-  const std::string ext = cm::app::lower_extension(path);
+  const std::string ext = cm::lower_extension(path);
   if (std::find(supported.begin(), supported.end(), ext) == supported.end()) {
     std::string list;
     for (const auto& e : supported) list += (list.empty() ? "" : " ") + e;

@@ -12,6 +12,7 @@
 #include <unistd.h>
 #include <string>
 
+#include "curvemesh/core/file_name.h"
 #include "curvemesh/pipeline/pipeline.h"
 
 namespace curvemesh::testing {
@@ -32,12 +33,6 @@ struct RegressionRow {
   double gap_rel = 0;
   double seconds = 0;
 };
-
-inline std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
 
 /// Better verdicts have smaller ranks: every certified verdict, then an uncertified mesh, then the
 /// errors (a clean rejection of bad input first).

@@ -14,6 +14,7 @@
 #include "cad/uv_domain.h"
 #include "cad/occt_model.h"
 #include "curvemesh/core/error.h"
+#include "curvemesh/core/file_name.h"
 
 using namespace curvemesh;
 namespace fs = std::filesystem;
@@ -25,8 +26,7 @@ std::vector<std::string> corpus_files() {
   const fs::path dir(CURVEMESH_CAD_REAL_DIR);
   if (!fs::is_directory(dir)) return out;
   for (const auto& entry : fs::directory_iterator(dir)) {
-    std::string ext = entry.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    const std::string ext = lower_extension(entry.path().string());
     if (ext == ".step" || ext == ".stp" || ext == ".iges" || ext == ".igs")
       out.push_back(entry.path().filename().string());
   }

@@ -2,6 +2,8 @@
 // the output contract and the angle targets (ctest label `slow`). Skips without the corpus.
 #include "surface_corpus_support.h"
 
+#include "curvemesh/core/file_name.h"
+
 namespace {
 
 using surface_corpus::Expect;
@@ -31,8 +33,7 @@ std::vector<Expect> corpus() {
   std::vector<Expect> out;
   for (const auto& e : fs::directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
-    std::string ext = e.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    const std::string ext = curvemesh::lower_extension(e.path().string());
     if (name.rfind("bad_", 0) == 0) continue;
     if (ext != ".step" && ext != ".stp" && ext != ".igs" && ext != ".iges") continue;
     Expect x{name};

@@ -20,17 +20,13 @@
 
 #include "cad/read.h"
 #include "curvemesh/core/error.h"
+#include "curvemesh/core/file_name.h"
 
 namespace curvemesh::cad_detail {
 namespace {
 
 [[noreturn]] void fail(const std::string& path, const std::string& why) {
   throw Error(Stage::cad, ExitCode::input, "cad: " + path + ": " + why);
-}
-
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
 }
 
 // OCCT's readers print to stdout through the default messenger; mute it while reading.
@@ -51,7 +47,7 @@ struct Unit {
 };
 
 Unit unit_from_step_name(std::string name) {
-  name = lower(name);
+  name = lower_case(name);
   if (name.find("milli") != std::string::npos) return {"mm", 1e-3};
   if (name.find("centi") != std::string::npos) return {"cm", 1e-2};
   if (name.find("micro") != std::string::npos) return {"um", 1e-6};
@@ -123,7 +119,7 @@ TopoDS_Shape transfer_iges(const std::string& path, Unit& unit) {
   const IGESData_GlobalSection& global = reader.IGESModel()->GlobalSection();
   unit = unit_from_iges_flag(global.UnitFlag());
   if (global.UnitFlag() == 3 && !global.UnitName().IsNull())  // unit given by name only
-    unit.name = lower(global.UnitName()->ToCString());
+    unit.name = lower_case(global.UnitName()->ToCString());
   // OCCT's own factor (mm per file unit), so that scaling back undoes its conversion exactly.
   if (global.UnitValue() > 0) unit.meters = global.UnitValue() * 1e-3;
   if (reader.NbRootsForTransfer() == 0) fail(path, "the IGES file holds no shape");
@@ -147,7 +143,7 @@ ReadResult read_cad_file(const std::string& path, const Log& log) {
   in.seekg(size - static_cast<std::streamoff>(tail.size()));
   in.read(&tail[0], tail.size());
 
-  const std::string dot = path.find_last_of('.') == std::string::npos ? "" : lower(path.substr(path.find_last_of('.')));
+  const std::string dot = lower_extension(path);
   const std::string by_ext = (dot == ".step" || dot == ".stp")   ? "step"
                              : (dot == ".iges" || dot == ".igs") ? "iges"
                                                                  : "";

@@ -4,27 +4,18 @@
 #include <cctype>
 
 #include "curvemesh/core/error.h"
+#include "curvemesh/core/file_name.h"
 #include "curvemesh/io/formats.h"
 
 namespace curvemesh::io {
 namespace {
-
-std::string extension_of(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  const auto dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string ext = path.substr(dot);
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-  return ext;
-}
 
 }  // namespace
 
 std::vector<std::string> supported_extensions() { return {".msh", ".vtu", ".inp", ".unv", ".mesh"}; }
 
 void write_mesh(const std::string& path, const VolumeMeshData& mesh, const WriteOptions& options) {
-  const std::string ext = extension_of(path);
+  const std::string ext = lower_extension(path);
   if (ext == ".msh") {
     write_msh(path, mesh, options.msh);
   } else if (ext == ".vtu") {
