@@ -31,6 +31,7 @@
 
 #include "curvemesh/cad/cad.h"
 #include "curvemesh/core/error.h"
+#include "curvemesh/core/geometry.h"
 #include "curvemesh/io/atomic_file.h"
 #include "curvemesh/io/msh.h"
 #include "curvemesh/pipeline/report.h"
@@ -189,7 +190,7 @@ int run(int argc, char** argv) {
     fidelity_options.threads = a.threads;
     fidelity = cm::nearest_face_fidelity(model, mesh.nodes, triangles, fidelity_options);
     t_geometry = watch.seconds();
-    const double mesh_diag = (mesh.nodes.colwise().maxCoeff() - mesh.nodes.colwise().minCoeff()).norm();
+    const double mesh_diag = cm::bbox_diagonal(mesh.nodes);
     if (model.info.bbox_diagonal > 0 && std::abs(std::log(mesh_diag / model.info.bbox_diagonal)) > std::log(1.5))
       log.info("warning: the mesh's size (diagonal " + std::to_string(mesh_diag) + ") differs from the CAD's (" +
                std::to_string(model.info.bbox_diagonal) + " " + model.info.units + "): different length units?");

@@ -22,6 +22,7 @@
 
 #include <sstream>
 
+#include "cad/occt_model.h"
 #include "cad/read.h"
 #include "curvemesh/core/error.h"
 
@@ -43,13 +44,6 @@ TopoDS_Shape oriented_solid(TopoDS_Solid solid) {
   const double v = signed_volume(fixed);
   if (v < 0) fixed.Reverse();
   return v == 0 ? TopoDS_Shape() : fixed;
-}
-
-double diagonal_of(const TopoDS_Shape& s) {
-  Bnd_Box box;
-  BRepBndLib::AddOptimal(s, box, Standard_False, Standard_False);
-  if (box.IsVoid()) return 0;
-  return std::sqrt(box.SquareExtent());
 }
 
 }  // namespace
@@ -95,7 +89,8 @@ ClosedShape close_into_solids(const TopoDS_Shape& input, double sew_tolerance_re
   for (TopExp_Explorer ex(shape, TopAbs_FACE); ex.More(); ex.Next())
     if (!faces_in_solids.Contains(ex.Current())) loose.Add(ex.Current());
   if (loose.Extent() > 0) {
-    out.sew_tolerance = sew_tolerance_rel * diagonal_of(shape);
+    const Eigen::AlignedBox3d box = shape_box(shape);
+    out.sew_tolerance = sew_tolerance_rel * (box.isEmpty() ? 0.0 : box.diagonal().norm());
     BRepBuilderAPI_Sewing sewing(out.sew_tolerance);
     for (int i = 1; i <= loose.Extent(); ++i) sewing.Add(loose(i));
     sewing.Perform();

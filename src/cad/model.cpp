@@ -142,6 +142,12 @@ double edge_length(const TopoDS_Edge& edge) {
 
 }  // namespace
 
+Eigen::AlignedBox3d shape_box(const TopoDS_Shape& shape) {
+  Bnd_Box box;
+  BRepBndLib::AddOptimal(shape, box, Standard_False, Standard_False);
+  return to_eigen(box);
+}
+
 TopoDS_Shape fuse_solids(const TopoDS_Shape& shape) {
   TopTools_ListOfShape args;
   for (TopExp_Explorer ex(shape, TopAbs_SOLID); ex.More(); ex.Next()) args.Append(ex.Current());
@@ -215,13 +221,11 @@ CadModel make_cad_model(const TopoDS_Shape& solids_in, const CadInfo& info_seed,
     info.edges = m->edges.Extent();
     info.vertices = m->vertices.Extent();
 
-    Bnd_Box box;
-    BRepBndLib::AddOptimal(m->shape, box, Standard_False, Standard_False);
-    double x0, y0, z0, x1, y1, z1;
-    box.Get(x0, y0, z0, x1, y1, z1);
-    info.bbox_min = {x0, y0, z0};
-    info.bbox_max = {x1, y1, z1};
-    info.bbox_diagonal = (info.bbox_max - info.bbox_min).norm();
+    const Eigen::AlignedBox3d box = shape_box(m->shape);
+    CURVEMESH_VERIFY(!box.isEmpty(), Stage::cad, ExitCode::input, "cad: the model has no extent");
+    info.bbox_min = box.min();
+    info.bbox_max = box.max();
+    info.bbox_diagonal = box.diagonal().norm();
     m->diagonal = info.bbox_diagonal;
 
     // Adjacency and the orientation of each face in its first solid.

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <BRepTopAdaptor_FClass2d.hxx>
+#include <Bnd_Box.hxx>
 #include <Geom2d_Curve.hxx>
 #include <Geom_Curve.hxx>
 #include <Geom_Surface.hxx>
@@ -32,6 +33,13 @@ inline Eigen::Vector3d to_eigen(const gp_XYZ& p) { return {p.X(), p.Y(), p.Z()};
 inline Eigen::Vector3d to_eigen(const gp_Pnt& p) { return to_eigen(p.XYZ()); }
 inline Eigen::Vector3d to_eigen(const gp_Vec& v) { return to_eigen(v.XYZ()); }
 inline gp_Pnt to_occt(const Eigen::Vector3d& p) { return gp_Pnt(p.x(), p.y(), p.z()); }
+/// An OCCT box (Bnd_Box::Get, gaps included) as an Eigen one; empty when void.
+inline Eigen::AlignedBox3d to_eigen(const Bnd_Box& box) {
+  if (box.IsVoid()) return Eigen::AlignedBox3d();
+  double x0, y0, z0, x1, y1, z1;
+  box.Get(x0, y0, z0, x1, y1, z1);
+  return Eigen::AlignedBox3d(Eigen::Vector3d(x0, y0, z0), Eigen::Vector3d(x1, y1, z1));
+}
 
 namespace cad_detail {
 struct UvDomain;  // polygonised trimming loops (src/cad/uv_domain.h)
@@ -86,6 +94,10 @@ struct OcctModel {
 /// `info_seed` supplies path, format and units; counts, bbox and volume are computed.
 CadModel make_cad_model(const TopoDS_Shape& solids, const CadInfo& info_seed,
                         const CadOptions& options);
+
+/// Axis-aligned bounding box of `shape` (BRepBndLib::AddOptimal, without the tolerances); empty
+/// when the shape has no extent.
+Eigen::AlignedBox3d shape_box(const TopoDS_Shape& shape);
 
 /// Runs the general fuse (BRepAlgoAPI_BuilderAlgo) on the solids of `shape` so that touching
 /// solids share their interface faces. Returns a compound of solids. Throws Error(cad, input).

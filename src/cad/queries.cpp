@@ -467,19 +467,13 @@ double face_corner_angle_deg(const CadModel& model, int face, int vertex) {
 Eigen::AlignedBox3d face_bounding_box(const CadModel& model, int face) {
   const OcctModel& m = occt_of(model);
   face_of(m, face);
-  Eigen::AlignedBox3d out;  // empty
   try {
     Bnd_Box box;
     BRepBndLib::Add(TopoDS::Face(m.faces(face)), box, Standard_False);
-    if (box.IsVoid()) return out;
-    double x0, y0, z0, x1, y1, z1;
-    box.Get(x0, y0, z0, x1, y1, z1);
-    out.extend(Vector3d(x0, y0, z0));
-    out.extend(Vector3d(x1, y1, z1));
+    return to_eigen(box);
   } catch (const Standard_Failure&) {
     return Eigen::AlignedBox3d();
   }
-  return out;
 }
 
 std::vector<int> face_solids(const CadModel& model, int face) {

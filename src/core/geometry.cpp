@@ -12,4 +12,9 @@ Eigen::VectorXd tet_volumes(const Points& points, const Tets& tets) {
   return volumes;
 }
 
+double bbox_diagonal(const Points& points) {
+  if (points.rows() == 0) return 0;
+  return (points.colwise().maxCoeff() - points.colwise().minCoeff()).norm();
+}
+
 }  // namespace curvemesh

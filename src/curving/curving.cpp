@@ -283,11 +283,6 @@ bool stiffen_limiting_elements(const std::vector<double>& element_theta, const s
   return changed;
 }
 
-double bbox_diagonal(const Points& v) {
-  if (v.rows() == 0) return 0;
-  return (v.colwise().maxCoeff() - v.colwise().minCoeff()).norm();
-}
-
 }  // namespace
 
 const char* theta_criterion_name(ThetaCriterion criterion) {

@@ -17,4 +17,7 @@ inline double tet_volume(const Eigen::RowVector3d& a, const Eigen::RowVector3d& 
 /// Signed volumes of all rows of `tets` (#T by 4) over `points` (#V by 3). Returns #T.
 Eigen::VectorXd tet_volumes(const Points& points, const Tets& tets);
 
+/// Length of the diagonal of the axis-aligned bounding box of `points` (0 when there are none).
+double bbox_diagonal(const Points& points);
+
 }  // namespace curvemesh
