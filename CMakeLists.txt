@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(curvemesh VERSION 0.1.0 LANGUAGES CXX)
 
 # curvemesh: CAD (STEP/IGES) -> valid curved quadratic tetrahedral mesh.
-# Layout: one static library per stage (core, cad, surface, volume, curving, quality, io, pipeline),
+# Layout: one static library per stage (core, bezier, cad, surface, volume, curving, quality, io, pipeline),
 # thin apps/ on top, GoogleTest tests per module under tests/.
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -58,20 +58,28 @@ function(curvemesh_module_includes name)
   endif()
 endfunction()
 
+# OpenCASCADE's headers and libraries, for the targets that compile against OCCT: cad, surface (which
+# meshes OCCT faces through cad's private src/cad/occt_model.h), the tests and make_samples.
+add_library(curvemesh_occt INTERFACE)
+target_include_directories(curvemesh_occt SYSTEM INTERFACE ${OpenCASCADE_INCLUDE_DIR})
+target_link_libraries(curvemesh_occt INTERFACE ${CURVEMESH_OCCT_LIBS})
+
 curvemesh_module(core Eigen3::Eigen Threads::Threads TBB::tbb)
-curvemesh_module(cad curvemesh_core ${CURVEMESH_OCCT_LIBS})
-curvemesh_module_includes(cad ${OpenCASCADE_INCLUDE_DIR})
+curvemesh_module(bezier curvemesh_core)
+curvemesh_module(cad curvemesh_core)
+target_link_libraries(curvemesh_cad PRIVATE curvemesh_occt)
 # OCC_CATCH_SIGNALS turns OCCT's signals into exceptions (src/cad/faults.h), as in OCCT's own build.
 target_compile_definitions(curvemesh_cad PRIVATE OCC_CONVERT_SIGNALS)
 curvemesh_module(surface curvemesh_cad CGAL::CGAL)
+target_link_libraries(curvemesh_surface PRIVATE curvemesh_occt)
 curvemesh_module(volume curvemesh_core)
 # TetGen itself runs in the helper apps/curvemesh_tetgen.cpp; the library looks for it next to the
 # running executable, else where this build puts it.
 target_compile_definitions(curvemesh_volume PRIVATE CURVEMESH_TETGEN_HELPER="$<TARGET_FILE:curvemesh_tetgen_app>")
-curvemesh_module(quality curvemesh_cad)
-curvemesh_module(curving curvemesh_cad curvemesh_quality ${CHOLMOD_LIBRARY})
+curvemesh_module(quality curvemesh_cad curvemesh_bezier)
+curvemesh_module(curving curvemesh_cad curvemesh_bezier ${CHOLMOD_LIBRARY})
 curvemesh_module_includes(curving ${CHOLMOD_INCLUDE_DIR})
-curvemesh_module(optimize curvemesh_cad curvemesh_curving curvemesh_quality)
+curvemesh_module(optimize curvemesh_cad curvemesh_bezier curvemesh_curving)
 curvemesh_module(io curvemesh_core)
 curvemesh_module(pipeline curvemesh_cad curvemesh_surface curvemesh_volume curvemesh_curving
                  curvemesh_optimize curvemesh_quality curvemesh_io nlohmann_json::nlohmann_json)

@@ -18,7 +18,10 @@ foreach(source ${test_sources})
   else()
     set(lib curvemesh)
   endif()
-  target_link_libraries(${name} PRIVATE ${lib} GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE ${lib} curvemesh_occt GTest::gtest GTest::gtest_main)  # tests build OCCT shapes
+  if(module STREQUAL "curving" OR module STREQUAL "optimize")  # their tests certify meshes with quality (a stage above)
+    target_link_libraries(${name} PRIVATE curvemesh_quality)
+  endif()
   if(NOT TARGET curvemesh_${module})  # end-to-end tests run the apps
     add_dependencies(${name} curvemesh_app)
     if(TARGET curvemesh_check_app)
@@ -45,3 +48,11 @@ if(Python3_Interpreter_FOUND)
                    --cases 300 --seed 20261217 --jobs 2 --time-limit 6)
   set_tests_properties(fuzz_cli PROPERTIES LABELS fuzz TIMEOUT 1200)
 endif()
+
+# The stage graph (README, Layout): no stage includes a later one; and the check fails when one does.
+add_test(NAME StageOrder.NoIncludeOfALaterStage
+         COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/check-stage-order.sh ${CMAKE_SOURCE_DIR})
+add_test(NAME StageOrder.CheckFailsOnUpwardIncludes
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_stage_order_test.sh)
+set_tests_properties(StageOrder.NoIncludeOfALaterStage StageOrder.CheckFailsOnUpwardIncludes
+                     PROPERTIES LABELS layout)

@@ -12,8 +12,9 @@
 #include <BRepClass3d_SolidClassifier.hxx>
 
 #include "cad/uv_domain.h"
-#include "curvemesh/cad/occt_model.h"
+#include "cad/occt_model.h"
 #include "curvemesh/core/error.h"
+#include "curvemesh/core/file_name.h"
 
 using namespace curvemesh;
 namespace fs = std::filesystem;
@@ -25,8 +26,7 @@ std::vector<std::string> corpus_files() {
   const fs::path dir(CURVEMESH_CAD_REAL_DIR);
   if (!fs::is_directory(dir)) return out;
   for (const auto& entry : fs::directory_iterator(dir)) {
-    std::string ext = entry.path().extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    const std::string ext = lower_extension(entry.path().string());
     if (ext == ".step" || ext == ".stp" || ext == ".iges" || ext == ".igs")
       out.push_back(entry.path().filename().string());
   }
@@ -71,9 +71,9 @@ void check_queries(const CadModel& m, const std::string& name) {
         const Eigen::Vector3d y = face_point(m, f, q), nq = face_normal(m, f, q);
         const double h = rel * m.info.bbox_diagonal;
         const Eigen::Vector3d po = y + h * nq, pi = y - h * nq;
-        cls.Perform(gp_Pnt(po.x(), po.y(), po.z()), 1e-3 * h);
+        cls.Perform(to_occt(po), 1e-3 * h);
         const TopAbs_State out = cls.State();
-        cls.Perform(gp_Pnt(pi.x(), pi.y(), pi.z()), 1e-3 * h);
+        cls.Perform(to_occt(pi), 1e-3 * h);
         const TopAbs_State in = cls.State();
         confirmed = confirmed || (out == TopAbs_OUT && in == TopAbs_IN);
         reversed = reversed || (out == TopAbs_IN && in == TopAbs_OUT);

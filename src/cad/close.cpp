@@ -28,6 +28,7 @@
 #include <sstream>
 #include <vector>
 
+#include "cad/occt_model.h"
 #include "cad/read.h"
 #include "curvemesh/core/error.h"
 
@@ -49,13 +50,6 @@ TopoDS_Shape oriented_solid(TopoDS_Solid solid) {
   const double v = signed_volume(fixed);
   if (v < 0) fixed.Reverse();
   return v == 0 ? TopoDS_Shape() : fixed;
-}
-
-double diagonal_of(const TopoDS_Shape& s) {
-  Bnd_Box box;
-  BRepBndLib::AddOptimal(s, box, Standard_False, Standard_False);
-  if (box.IsVoid()) return 0;
-  return std::sqrt(box.SquareExtent());
 }
 
 }  // namespace
@@ -171,7 +165,9 @@ ClosedShape close_into_solids(const TopoDS_Shape& input, const CadOptions& optio
   for (TopExp_Explorer ex(shape, TopAbs_FACE); ex.More(); ex.Next())
     if (!faces_in_solids.Contains(ex.Current())) loose.Add(ex.Current());
   if (loose.Extent() > 0) {
-    const std::vector<double> tolerances = sew_tolerances_to_try(options, diagonal_of(shape), file_uncertainty);
+    const Eigen::AlignedBox3d box = shape_box(shape);
+    const double diagonal = box.isEmpty() ? 0.0 : box.diagonal().norm();
+    const std::vector<double> tolerances = sew_tolerances_to_try(options, diagonal, file_uncertainty);
     Sewn kept;
     out.tolerances_tried = 0;
     for (size_t k = 0; k < tolerances.size(); ++k) {

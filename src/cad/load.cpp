@@ -7,7 +7,7 @@
 
 #include "cad/faults.h"
 #include "cad/read.h"
-#include "curvemesh/cad/occt_model.h"
+#include "cad/occt_model.h"
 #include "curvemesh/core/error.h"
 
 namespace curvemesh {

@@ -12,7 +12,7 @@
 #include "curvemesh/curving/control_net.h"
 #include "curvemesh/curving/local_step.h"
 #include "curvemesh/curving/theta.h"
-#include "curvemesh/quality/certified_theta.h"
+#include "curvemesh/bezier/certified_theta.h"
 #include "curvemesh/core/parallel.h"
 
 namespace curvemesh {
@@ -238,7 +238,7 @@ bool at_band_edge(const ControlNet& net, const Band& band, const std::vector<cha
   return false;
 }
 
-// Criterion certified: quality's certified_theta (every Bézier coefficient of det J of every
+// Criterion certified: bezier's certified_theta (every Bézier coefficient of det J of every
 // element stays >= alpha * its minimum on the current net). Only the band's elements move, so only
 // they are checked. The control net's sub-tets are not constrained: a valid curved element may
 // have a tangled net (the elasticity then assembles those sub-tets on their straight shape).
@@ -293,11 +293,6 @@ bool stiffen_limiting_elements(const std::vector<double>& element_theta, const s
   }
   for (int t : limiting_elements(element_theta, band_ids, theta, options)) stiffen(t);
   return changed;
-}
-
-double bbox_diagonal(const Points& v) {
-  if (v.rows() == 0) return 0;
-  return (v.colwise().maxCoeff() - v.colwise().minCoeff()).norm();
 }
 
 }  // namespace

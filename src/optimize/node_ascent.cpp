@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "curvemesh/quality/bezier.h"
+#include "curvemesh/bezier/bezier.h"
 
 namespace curvemesh {
 namespace detail {

@@ -8,7 +8,7 @@
 
 #include "curvemesh/core/parallel.h"
 #include "curvemesh/curving/local_step.h"
-#include "curvemesh/quality/bezier.h"
+#include "curvemesh/bezier/bezier.h"
 #include "optimize/node_ascent.h"
 #include "optimize/node_motion.h"
 

@@ -2,7 +2,7 @@
 // boundary on the CAD. Runs after curving, before the final certification.
 //
 // Quality. Per element, q = min_k N_k / max_k N_k over the 20 Bézier coefficients N_k of det J
-// (quality/bezier.h). It is the certified lower bound of the scaled Jacobian S_J = min det J / max
+// (bezier/bezier.h). It is the certified lower bound of the scaled Jacobian S_J = min det J / max
 // det J that the quality stage reports (that one tightens both bounds by subdivision, so S_J >= q),
 // it is 1 for a straight element, and q > 0 proves the element valid.
 //

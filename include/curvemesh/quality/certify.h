@@ -19,7 +19,7 @@
 
 #include "curvemesh/core/deadline.h"
 #include "curvemesh/core/mesh.h"
-#include "curvemesh/quality/bezier.h"
+#include "curvemesh/bezier/bezier.h"
 
 namespace curvemesh {
 

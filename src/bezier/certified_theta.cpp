@@ -1,4 +1,4 @@
-#include "curvemesh/quality/certified_theta.h"
+#include "curvemesh/bezier/certified_theta.h"
 
 #include <Eigen/Geometry>
 #include <algorithm>
