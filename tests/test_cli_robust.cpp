@@ -94,7 +94,7 @@ TEST(CliRobust, TimeLimitEndsTheRunWithTheStage) {
 TEST(CliRobust, TimeLimitInALaterStageNamesIt) {
   // Enough time for the CAD, surface and volume of a coarse torus, not for curving a fine one:
   // whatever stage the limit falls in, the run ends near it with that stage's code.
-  const CliRun run = run_cli("time_late", sample("torus.step"), "--relative-size 0.02 --time-limit 1.5");
+  const CliRun run = run_cli("time_late", sample("torus.step"), "--relative-size 0.008 --time-limit 1.5");
   ASSERT_NE(run.result.exit_code, 0) << "the fine torus meshed within 1.5 s: choose a finer size";
   const std::string stage = run.report["error"]["stage"].get<std::string>();
   expect_clean_failure(run, stage == "curving" || stage == "quality" ? 5 : 4, "time limit of 1.5 s reached in the " + stage);
