@@ -14,13 +14,6 @@
 namespace curvemesh::testing {
 namespace {
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 class CliThreads : public ::testing::TestWithParam<const char*> {};
 
 // A multi-solid assembly, an IGES with trimmed faces, two solids sharing a thin interface, a
@@ -49,7 +42,7 @@ TEST_P(CliThreads, SameMeshBytesForOneAndTwoThreads) {
                                         std::to_string(threads));
     ASSERT_EQ(r.exit_code, 0) << "--threads " << threads << ": " << r.output;
   }
-  const std::string one = read_file(mesh[0]), two = read_file(mesh[1]);
+  const std::string one = read_text(mesh[0]), two = read_text(mesh[1]);
   ASSERT_GT(one.size(), 1000u);
   EXPECT_TRUE(one == two) << GetParam() << ": .msh differs between --threads 1 and --threads 2";
   std::filesystem::remove_all(dir);
