@@ -48,6 +48,8 @@ double element_score(const Tets10& tets, const Points& x, const Points& u, int e
   return 1.0 + (m0 > 0 ? std::clamp(m1 / m0, 0.0, kKeptShare) : kKeptShare);
 }
 
+}  // namespace
+
 double shortest_corner_edge(const Tets10& tets, const Points& x, const int* first, const int* last) {
   double shortest = std::numeric_limits<double>::infinity();
   for (const int* e = first; e != last; ++e)
@@ -56,8 +58,6 @@ double shortest_corner_edge(const Tets10& tets, const Points& x, const int* firs
         shortest = std::min(shortest, (x.row(tets(*e, a)) - x.row(tets(*e, b))).norm());
   return shortest;
 }
-
-}  // namespace
 
 LocalStepStats improve_step_locally(const Tets10& tets, const NodeElements& around, const std::vector<char>& fixed,
                                     const Points& x, const std::vector<int>& elements,

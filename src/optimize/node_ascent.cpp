@@ -92,24 +92,23 @@ Eigen::Vector3d ascent_direction(const std::vector<AffineCoefficients>& elements
     const double hi = values.back().maxCoeff();
     if (hi > 0) worst = std::min(worst, values.back().minCoeff() / hi);
   }
-  // Calls f(value, gradient) for every ratio N_k / N_j, j tied at its element's max.
+  // Calls f(i, j, k) for every ratio N_k / N_j of element i, j tied at its element's max.
   auto for_each_ratio = [&](auto&& f) {
     for (std::size_t i = 0; i < elements.size(); ++i) {
-      const Coefficients& n = values[i];
-      const double hi = n.maxCoeff();
+      const double hi = values[i].maxCoeff();
       if (hi <= 0) continue;
-      for (int j = 0; j < 20; ++j) {
-        if (n(j) < hi * (1 - kMaxTie)) continue;
-        const Eigen::Vector3d hi_gradient = elements[i].slope.row(j).transpose();
-        for (int k = 0; k < 20; ++k)
-          f(n(k) / n(j), [&] { return Eigen::Vector3d((elements[i].slope.row(k).transpose() * n(j) - n(k) * hi_gradient) / (n(j) * n(j))); });
-      }
+      for (int j = 0; j < 20; ++j)
+        if (values[i](j) >= hi * (1 - kMaxTie))
+          for (int k = 0; k < 20; ++k) f(i, j, k);
     }
   };
   const double active_below = worst * (1 + active_gap);
   std::vector<Eigen::Vector3d> active;
-  for_each_ratio([&](double value, auto gradient) {
-    if (value <= active_below) active.push_back(project * gradient());
+  for_each_ratio([&](std::size_t i, int j, int k) {
+    const Coefficients& n = values[i];
+    if (n(k) / n(j) > active_below) return;
+    const Eigen::Matrix<double, 20, 3>& slope = elements[i].slope;
+    active.push_back(project * ((slope.row(k).transpose() * n(j) - n(k) * slope.row(j).transpose()) / (n(j) * n(j))));
   });
   *predicted = std::numeric_limits<double>::infinity();
   if (active.empty()) return Eigen::Vector3d::Zero();
@@ -117,21 +116,16 @@ Eigen::Vector3d ascent_direction(const std::vector<AffineCoefficients>& elements
   const double rate = d.squaredNorm();  // every active ratio grows at least this fast along d
   if (rate <= 0) return d;
   // Along d each ratio changes at (s_k N_j - N_k s_j) / N_j^2, s = slope d.
-  for (std::size_t i = 0; i < elements.size(); ++i) {
+  std::vector<Coefficients> along;
+  along.reserve(elements.size());
+  for (const AffineCoefficients& e : elements) along.push_back(e.slope * d);
+  for_each_ratio([&](std::size_t i, int j, int k) {
     const Coefficients& n = values[i];
-    const double hi = n.maxCoeff();
-    if (hi <= 0) continue;
-    const Coefficients along = elements[i].slope * d;
-    for (int j = 0; j < 20; ++j) {
-      if (n(j) < hi * (1 - kMaxTie)) continue;
-      for (int k = 0; k < 20; ++k) {
-        const double value = n(k) / n(j);
-        if (value <= active_below) continue;
-        const double closing = rate - (along(k) * n(j) - n(k) * along(j)) / (n(j) * n(j));
-        if (closing > 0) *predicted = std::min(*predicted, (value - worst) / closing);
-      }
-    }
-  }
+    const double value = n(k) / n(j);
+    if (value <= active_below) return;
+    const double closing = rate - (along[i](k) * n(j) - n(k) * along[i](j)) / (n(j) * n(j));
+    if (closing > 0) *predicted = std::min(*predicted, (value - worst) / closing);
+  });
   return d;
 }
 

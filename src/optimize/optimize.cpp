@@ -25,8 +25,7 @@ constexpr double kOnCadTolerance = 1e-9;
 // in [kMidRange, 1 - kMidRange]. Sliding farther bends the curved face away from the CAD between the
 // nodes (the face deviation grows) for little quality.
 constexpr double kMidRange = 0.3;
-// Coefficient ratios within this relative gap of the smallest (and maxima within it of the largest)
-// are ascended together.
+// Coefficient ratios within this relative gap of the smallest are ascended together.
 constexpr double kActiveGap = 0.02;
 // Nodes per parallel chunk: a node's visit costs tens of microseconds (CAD evaluations included).
 constexpr long long kNodeGrain = 16;
@@ -40,14 +39,6 @@ int local_row(const Tets10& tets, int t, int node) {
 // The node's two edge corners (for a mid-node), from any element using it.
 std::pair<int, int> edge_corners(const Tets10& tets, int t, int local) {
   return {tets(t, kTetEdge[local - 4][0]), tets(t, kTetEdge[local - 4][1])};
-}
-
-double shortest_edge(const Points& nodes, const Tets10& tets, const int* first, const int* last) {
-  double shortest = std::numeric_limits<double>::infinity();
-  for (const int* e = first; e != last; ++e)
-    for (int k = 0; k < 6; ++k)
-      shortest = std::min(shortest, (nodes.row(tets(*e, kTetEdge[k][0])) - nodes.row(tets(*e, kTetEdge[k][1]))).norm());
-  return shortest;
 }
 
 struct NodeWork {
@@ -71,7 +62,7 @@ bool optimise_node(const NodeWork& w, int node, NodeMotion* motion, Points* node
   const int local = local_row(w.tets, *first, node);
   const auto [a, b] = edge_corners(w.tets, *first, local);
   const Eigen::Vector3d xa = nodes->row(a).transpose(), chord = nodes->row(b).transpose() - xa;
-  const double reach = 0.25 * shortest_edge(*nodes, w.tets, first, last);
+  const double reach = 0.25 * shortest_corner_edge(w.tets, *nodes, first, last);
   Eigen::Vector3d x = origin;
   bool moved = false;
   for (int step = 0; step < w.options.node_steps && worst < w.goal; ++step) {

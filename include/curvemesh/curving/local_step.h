@@ -27,6 +27,9 @@ struct NodeElements {
 };
 NodeElements node_elements(const Tets10& tets, int num_nodes);
 
+/// The shortest corner-to-corner edge of the elements [first, last) (rows of `tets`), positions `x`.
+double shortest_corner_edge(const Tets10& tets, const Points& x, const int* first, const int* last);
+
 struct LocalStepOptions {
   double alpha = 0.9;     // the θ criterion's margin (CurvingOptions::alpha)
   int sweeps = 2;         // Gauss-Seidel sweeps over the nodes
