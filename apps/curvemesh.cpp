@@ -169,7 +169,7 @@ int run(int argc, char** argv) {
                       "step criterion: certified (Bezier det J coefficients, default) or paper (sub-tet volumes)")
       ->transform(CLI::CheckedTransformer(criteria));
   curving->add_option("--alpha", options.curving.alpha, "theta margin (default 0.9)")->check(CLI::Range(0.0, 1.0));
-  curving->add_option("--max-iterations", options.curving.max_iterations, "elasticity solves at most (default 50)")
+  curving->add_option("--max-iterations", options.curving.max_iterations, "elasticity solves at most; the repair takes over after them (default 10)")
       ->check(CLI::Range(1, 100000));
   curving->add_option("--band-layers", options.curving.band_layers,
                       "solve the elasticity on this many element layers around the moving boundary (0 = whole mesh)")
@@ -187,9 +187,9 @@ int run(int argc, char** argv) {
                       "of its straight Jacobian (0 = never; such nodes then leave the CAD, and the report counts them)")
       ->check(CLI::Range(0.0, 1.0));
   curving->add_option("--curvature-retries", options.curvature_retries,
-                      "if curving does not converge, mesh the surface again with 1.5x the segments per circle and "
-                      "retry; if it held edges back at folded corners that are not CAD cusps, mesh again refined "
-                      "there; at most N times in all (default 2; 0 = fail at once)")
+                      "if curving (the loop, then the repair) leaves boundary nodes off the CAD, mesh the surface "
+                      "again refined at their face corners (not at CAD cusps), at most N times; the attempt with "
+                      "the fewest nodes off the CAD is kept (default 2)")
       ->check(CLI::Range(0, 10));
   auto* optimize = app.add_option_group("Optimize");
   std::map<std::string, bool> optimize_modes{{"quality", true}, {"off", false}};

@@ -144,8 +144,8 @@ inline RegressionRow regression_row(const std::string& file, const PipelineResul
     }
   }
   if (result.attempts > 1)
-    why << (why.tellp() > 0 ? "; " : "") << "surface meshed " << result.attempts << " times, kept "
-        << result.segments_per_circle << " segments per circle";
+    why << (why.tellp() > 0 ? "; " : "") << "surface meshed " << result.attempts << " times, kept attempt "
+        << result.kept_attempt;
   row.message = why.str();
   return row;
 }

@@ -86,27 +86,31 @@ TEST(CliRun, DefaultSampleCurvedCertifiedAndReadByGmsh) {
   EXPECT_EQ(face_groups, r["cad"]["faces"].get<long>());
 }
 
-// wing_in_box's leading edge (radius ~0.5 against a size of 5.7) is too coarse at 8 segments per
-// circle: the loop slows down, and the pipeline meshes the surface again at 12, where it converges.
-// Without retries the same file exits 5 and writes nothing.
-TEST(CliRun, CurvingRetriesOnAFinerSurfaceWhenItDoesNotConverge) {
+// wing_in_box's leading edge (radius ~0.5 against a size of 5.7) is coarse at 8 segments per
+// circle: the elastic loop slows down and stops; the repair brings thousands of boundary nodes onto
+// the CAD, but not the few at folded face corners, where the surface is meshed again, refined (the
+// report describes the attempt kept).
+TEST(CliRun, TheRepairAndALocalRefinementPutTheWingOnTheCad) {
   const SampleRun run = run_sample("wing_in_box.step", "", "wing_retry");
   ASSERT_EQ(run.result.exit_code, 0) << run.result.output;
   const auto& r = run.report;
-  EXPECT_EQ(r["surface"]["attempts"].get<int>(), 2);
-  EXPECT_EQ(r["surface"]["segments_per_circle"].get<int>(), 12);
+  EXPECT_NE(run.result.output.find("curving: the repair brought"), std::string::npos) << run.result.output;
+  EXPECT_EQ(r["curving"]["relaxed_edges"].get<int>(), 0);
   EXPECT_TRUE(r["curving"]["converged"].get<bool>());
   EXPECT_EQ(r["quality"]["certified_valid"].get<long>(), r["mesh"]["tetrahedra"].get<long>());
   EXPECT_LT(r["geometry"]["max_boundary_node_distance_rel"].get<double>(), 1e-9);
-  EXPECT_NE(run.result.output.find("meshing again with 12"), std::string::npos) << run.result.output;
+  EXPECT_NE(run.result.output.find("meshing the surface again, refined at"), std::string::npos) << run.result.output;
+  EXPECT_EQ(r["surface"]["kept_attempt"].get<int>(), r["surface"]["attempts"].get<int>());
 
-  const SampleRun once = run_sample("wing_in_box.step", "--curvature-retries 0 --max-iterations 15", "wing_no_retry");
-  EXPECT_EQ(once.result.exit_code, 5) << once.result.output;
-  EXPECT_NE(once.result.output.find("did not converge"), std::string::npos) << once.result.output;
-  EXPECT_FALSE(std::ifstream(once.mesh).good());
-  ASSERT_TRUE(once.report.contains("error")) << once.report.dump();
-  EXPECT_EQ(once.report["error"]["exit_code"].get<int>(), 5);
-  EXPECT_EQ(once.report["error"]["stage"].get<std::string>(), "curving");
+  // Without retries the first attempt is the result: certified, and its only nodes off the CAD are
+  // the ones it reports held back.
+  const SampleRun once = run_sample("wing_in_box.step", "--curvature-retries 0", "wing_no_retry");
+  ASSERT_EQ(once.result.exit_code, 0) << once.result.output;
+  const auto& o = once.report;
+  EXPECT_EQ(o["surface"]["attempts"].get<int>(), 1);
+  EXPECT_EQ(o["quality"]["certified_valid"].get<long>(), o["mesh"]["tetrahedra"].get<long>());
+  EXPECT_EQ(o["curving"]["relaxed_edges"].get<int>() == 0,
+            o["geometry"]["max_boundary_node_distance_rel"].get<double>() < 1e-9);
 }
 
 TEST(CliRun, LinearOrderWritesFourNodeTets) {

@@ -77,3 +77,53 @@ TEST(OptimizeQuality, CornersAndFixedNodesDoNotMove) {
   EXPECT_EQ(m.nodes.topRows(5), start.nodes.topRows(5));
 }
 
+
+namespace {
+
+// The straight tet, and a repair target for its mid-node 4 at `push` (see nearly_folded_tet).
+cm::RepairTarget mid_node_target(double push) {
+  cm::RepairTarget t;
+  t.node = 4;
+  t.position = nearly_folded_tet(push).nodes.row(4).transpose();
+  return t;
+}
+
+}  // namespace
+
+TEST(RepairBoundary, ReachableTargetIsReachedExactlyAndTheElementStaysCertified) {
+  const double limit = barely_valid_push(1.0);
+  cm::QuadraticTetMesh m = nearly_folded_tet(0);
+  const double push = 0.995 * limit;
+  const cm::RepairTarget target = mid_node_target(push);
+  const cm::CadModel no_cad;
+  cm::RepairOptions options;
+  options.slide_targets = false;
+  // At the target with the other nodes straight the element is below the floor: they must make room.
+  ASSERT_LT(cm::element_coefficient_quality(nearly_folded_tet(push))[0], options.floor);
+  const cm::RepairReport r = cm::repair_boundary(no_cad, {target}, options, &m, cm::silent_log());
+  EXPECT_EQ(r.targets, 1);
+  EXPECT_EQ(r.reached, 1);
+  EXPECT_EQ(Eigen::Vector3d(m.nodes.row(4).transpose()), target.position);
+  EXPECT_EQ(r.gap_after, 0);
+  long invalid = 0;
+  EXPECT_GT(certified_min_scaled_jacobian(m, &invalid), 0);
+  EXPECT_EQ(invalid, 0);
+  EXPECT_GT(r.moved_nodes, 0) << "the other mid-nodes should have made room";
+}
+
+TEST(RepairBoundary, TargetBeyondTheFoldIsApproachedButNeverInvalidates) {
+  const double limit = barely_valid_push(1.0);
+  cm::QuadraticTetMesh m = nearly_folded_tet(0);
+  // Past the fold with the other nodes straight; the other mid-nodes cannot unfold it all.
+  const cm::RepairTarget target = mid_node_target(3 * limit);
+  const cm::CadModel no_cad;
+  cm::RepairOptions options;
+  options.slide_targets = false;
+  const double start_gap = (m.nodes.row(4).transpose() - target.position).norm();
+  const cm::RepairReport r = cm::repair_boundary(no_cad, {target}, options, &m, cm::silent_log());
+  long invalid = 0;
+  EXPECT_GT(certified_min_scaled_jacobian(m, &invalid), 0);
+  EXPECT_EQ(invalid, 0);
+  EXPECT_LT(r.gap_after, start_gap);
+  EXPECT_GE(r.min_quality_after, options.floor * (1 - 1e-6));  // the floor holds (the straight tet has q = 1)
+}

@@ -46,15 +46,21 @@ TEST(PipelineRefinement, SelfIntersectingSurfaceIsRefinedAway) {
   expect_certified_on_cad(r);
 }
 
-// hammer_45f.iges stalled at 8, 12 and 18 segments per circle; the first retry, refined at the
-// element that limited the step, converges on the CAD.
-TEST(PipelineRefinement, RetryRefinesAtTheLimitingElement) {
+// hammer_45f.iges's elastic loop crawls (it stalled at 8, 12 and 18 segments per circle, 50
+// iterations each); the loop stops after its budget, and the repair brings the thousands of boundary
+// nodes it left short onto the CAD, every element certified.
+TEST(PipelineRefinement, TheRepairFinishesWhatTheLoopLeaves) {
   PipelineOptions options;
   if (!corpus_options("hammer_45f.iges", &options)) GTEST_SKIP() << "no " << options.input;
   options.cad.sew_tolerance_rel = 1e-4;
   const PipelineResult r = run_pipeline(options, silent_log());
   expect_certified_on_cad(r);
-  EXPECT_EQ(r.attempts, 2);
+  const CurvingReport& c = r.curving->report;
+  EXPECT_NE(c.stop_reason, StopReason::converged);
+  EXPECT_LE(c.iterations, options.curving.max_iterations);
+  EXPECT_GT(c.repaired_nodes, 1000);
+  EXPECT_EQ(c.repaired_nodes, c.repair_targets);
+  EXPECT_EQ(c.relaxed_edges, 0);
 }
 
 // t20_bspline_part.step has CAD vertices where a face's two curves meet tangentially (cusps). At

@@ -181,14 +181,18 @@ QuadraticTetMesh make_quadratic_mesh(const TetMesh& mesh, const ControlNet& net,
 
 // node_param of the output mesh: the vertices' own CAD parameters, and the targets' for the edge
 // nodes that have one.
+// target_nodes: the output node of each target row.
 void attach_node_parameters(const TetMesh& mesh, const ControlNet& net, const BoundaryTargets& targets,
-                            QuadraticTetMesh* out) {
+                            QuadraticTetMesh* out, std::vector<int>* target_nodes) {
   out->node_param = Params::Zero(net.num_nodes(), 2);
   if (mesh.vertex_on.param.rows() == net.num_vertices) out->node_param.topRows(net.num_vertices) = mesh.vertex_on.param;
-  if (targets.params.rows() != targets.edges.rows()) return;
+  const bool has_params = targets.params.rows() == targets.edges.rows();
+  target_nodes->assign(targets.edges.rows(), -1);
   for (Eigen::Index b = 0; b < targets.edges.rows(); ++b) {
     const int e = find_edge(net.edges.edges, targets.edges(b, 0), targets.edges(b, 1));
-    if (e >= 0) out->node_param.row(net.num_vertices + e) = targets.params.row(b);
+    if (e < 0) continue;
+    (*target_nodes)[b] = net.num_vertices + e;
+    if (has_params) out->node_param.row(net.num_vertices + e) = targets.params.row(b);
   }
 }
 
@@ -563,7 +567,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   report.min_sub_volume_final = net.sub_tets.rows() ? min_volume(x, net.sub_tets, options.threads) : 0;
   phase = Stopwatch();
   result.mesh = make_quadratic_mesh(mesh, net, x);
-  attach_node_parameters(mesh, net, targets, &result.mesh);
+  attach_node_parameters(mesh, net, targets, &result.mesh, &result.target_nodes);
   result.control_points = std::move(x);
   report.seconds = total.seconds();
   if (log.enabled(LogLevel::verbose)) {

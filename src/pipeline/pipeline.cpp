@@ -9,6 +9,7 @@
 
 #include "curvemesh/core/error.h"
 #include "curvemesh/curving/targets.h"
+#include "curvemesh/pipeline/attempt_policy.h"
 
 namespace curvemesh {
 namespace {
@@ -34,68 +35,101 @@ auto timed(double& seconds, Fn&& stage) {
   return value;
 }
 
-// Curves `volume` onto the CAD: targets at the parametric mid-nodes first. When that converges but
-// holds boundary edges back at folded or thin corners, the targets of the folded triangles, then of
-// the folded and thin ones (ratio <= face_corner_floor), are slid along the CAD
-// (slide_folding_targets) and the mesh is curved again each time; the result that converges
-// holding the fewest edges back is taken. Neither is always better (measured at 0.1-0.15 x
-// diagonal: folded-only puts solid56 and wing_fuselage on the CAD, with thin ones too they keep
-// edges back; t20 is the reverse). Sliding is not the first try because it slows the loop on some
-// meshes (hammer's first attempt was then limited elsewhere and its retry failed; boxed_sphere's
-// second attempt went from converged to slow). Boundary-only curving (the naive baseline) is not slid.
-// A slid curving gets at most max(kSlidIterations, 2 x the plain one's) iterations: the slid ones
-// that were taken converged in 1 to 13 iterations on the corpus; m6's two slid ones ran to the 50
-// allowed at theta ~ 0.1 (45 s each) and were not taken.
-constexpr int kSlidIterations = 20;
 
+// The boundary nodes of `curved` farther than the curving's gap tolerance from their targets, with
+// those targets (exact CAD points and parameters).
+std::vector<RepairTarget> nodes_short_of_targets(const BoundaryTargets& targets, const CurvingOptions& options,
+                                                 const CurvingResult& curved) {
+  const double tolerance = options.gap_tolerance_rel * curved.report.diagonal;
+  const bool has_params = targets.params.rows() == targets.midpoints.rows();
+  std::vector<RepairTarget> wanted;
+  for (size_t b = 0; b < curved.target_nodes.size(); ++b) {
+    RepairTarget t;
+    t.node = curved.target_nodes[b];
+    if (t.node < 0) continue;
+    t.position = targets.midpoints.row(b).transpose();
+    if (has_params) t.param = targets.params.row(b).transpose();
+    if ((curved.mesh.nodes.row(t.node).transpose() - t.position).norm() > tolerance) wanted.push_back(t);
+  }
+  return wanted;
+}
+
+// Records in `c` the nodes left off the CAD (`held`, increasing) as held back: the corners of their
+// boundary edges, and the (CAD vertex, CAD face) pairs among those on a CAD vertex.
+void record_held_back(const TetMesh& volume, const QuadraticTetMesh& mesh, std::vector<int> held, CurvingReport* c) {
+  std::sort(held.begin(), held.end());
+  c->relaxed_nodes = held;
+  c->relaxed_edges = static_cast<int>(held.size());
+  c->relaxed_corner_vertices.clear();
+  c->relaxed_cad_corners.clear();
+  const bool tagged = volume.vertex_on.dim.size() == volume.vertices.rows();
+  for (Eigen::Index f = 0; f < mesh.boundary_triangles.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      if (!std::binary_search(held.begin(), held.end(), mesh.boundary_triangles(f, 3 + k))) continue;
+      for (const int corner : {mesh.boundary_triangles(f, kTriEdge[k][0]), mesh.boundary_triangles(f, kTriEdge[k][1])}) {
+        c->relaxed_corner_vertices.push_back(corner);
+        if (tagged && volume.vertex_on.dim(corner) == 0 && mesh.boundary_face.size() == mesh.boundary_triangles.rows())
+          c->relaxed_cad_corners.emplace_back(volume.vertex_on.entity(corner), mesh.boundary_face(f));
+      }
+    }
+  for (auto* list : {&c->relaxed_corner_vertices}) {
+    std::sort(list->begin(), list->end());
+    list->erase(std::unique(list->begin(), list->end()), list->end());
+  }
+  std::sort(c->relaxed_cad_corners.begin(), c->relaxed_cad_corners.end());
+  c->relaxed_cad_corners.erase(std::unique(c->relaxed_cad_corners.begin(), c->relaxed_cad_corners.end()),
+                               c->relaxed_cad_corners.end());
+}
+
+// Brings the boundary nodes that `curved` left short of their parametric targets (not reached, or
+// held back at folded face corners) onto the CAD with the optimiser's repair, which slides a
+// target out of reach along the CAD. The nodes it cannot bring there are held back: the attempt
+// is done (converged) with them off the CAD, and the policy decides whether to refine there.
+void repair_onto_cad(const TetMesh& volume, const CadModel& cad, const BoundaryTargets& targets,
+                     const CurvingOptions& options, CurvingResult* curved, const Log& log) {
+  CurvingReport& c = curved->report;
+  // Where targets fold their boundary triangles, all the triangle's mid-nodes slide first
+  // (slide_folding_targets: on the triangles alone, cheap); the repair slides further those whose
+  // slid target is still out of reach.
+  BoundaryTargets goal = targets;
+  if (c.relaxed_edges > 0) {
+    SlideOptions slide;
+    slide.threads = options.threads;
+    c.slid_targets = slide_folding_targets(volume, cad, slide, &goal).slid;
+  }
+  const std::vector<RepairTarget> wanted = nodes_short_of_targets(goal, options, *curved);
+  if (wanted.empty()) return;
+  RepairOptions repair;
+  repair.threads = options.threads;
+  repair.deadline = options.deadline;
+  const RepairReport r = repair_boundary(cad, wanted, repair, &curved->mesh, log);
+  c.repair_targets = r.targets;
+  c.repaired_nodes = r.reached;
+  c.repair_seconds = r.seconds;
+  log.info("curving: the repair brought " + std::to_string(r.reached) + " of " + std::to_string(r.targets) +
+           " boundary node(s) onto the CAD in " + std::to_string(r.rounds) + " round(s), worst q " +
+           fixed(r.min_quality_after, 4) + " [" + fixed(r.seconds, 2) + " s]");
+  c.converged = true;
+  record_held_back(volume, curved->mesh, r.unreached, &c);
+  c.boundary_gap_max = r.gap_after;
+  c.boundary_gap_rel = c.diagonal > 0 ? r.gap_after / c.diagonal : 0;
+}
+
+// Curves `volume` onto the CAD: the elastic loop toward the parametric mid-nodes, then the repair
+// of what it left (repair_onto_cad). Boundary-only curving (the naive baseline) is not repaired.
 CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const CurvingOptions& options,
                              const Log& log) {
   const BoundaryTargets targets = compute_boundary_targets(volume, cad, log);
-  CurvingResult best = curve_mesh(volume, targets, options, log);
-  if (!best.report.converged || options.mode != CurveMode::elastic) return best;
-  for (const double below : {0.0, options.face_corner_floor}) {
-    if (best.report.relaxed_edges == 0) break;
-    BoundaryTargets slid = targets;
-    SlideOptions slide;
-    slide.threads = options.threads;
-    slide.below = below;
-    const SlideStats stats = slide_folding_targets(volume, cad, slide, &slid);
-    if (below > 0 && stats.thin_before == 0) continue;  // the same slide as folded-only
-    log.info("curving: " + std::to_string(best.report.relaxed_edges) + " edge(s) held back; " +
-             std::to_string(stats.folded_before) + " curved boundary triangle(s) fold" +
-             (below > 0 ? " and " + std::to_string(stats.thin_before) + " are thin" : std::string()) +
-             " at the parametric mid-nodes, " + std::to_string(stats.slid) + " mid-node(s) slid along the CAD, " +
-             std::to_string(stats.folded_after) + " triangle(s) still fold" + (stats.slid > 0 ? "; curving again" : ""));
-    if (stats.slid == 0) continue;
-    CurvingOptions again = options;
-    again.allow_partial = true;
-    again.max_iterations = std::min(options.max_iterations, std::max(kSlidIterations, 2 * best.report.iterations));
-    CurvingResult result = curve_mesh(volume, slid, again, log);
-    if (result.report.converged && result.report.relaxed_edges < best.report.relaxed_edges) {
-      result.report.slid_targets = stats.slid;
-      best = std::move(result);
-      continue;
-    }
-    log.info("curving: with these slid mid-nodes " +
-             (result.report.converged ? std::to_string(result.report.relaxed_edges) + " edge(s) held back"
-                                      : "it did not converge (" + std::string(stop_reason_name(result.report.stop_reason)) + ")") +
-             "; not taken");
-  }
-  return best;
+  CurvingResult curved = curve_mesh(volume, targets, options, log);
+  if (options.mode == CurveMode::elastic) repair_onto_cad(volume, cad, targets, options, &curved, log);
+  return curved;
 }
 
-// An attempt that can still be retried gets at most this many curving iterations: every curving
-// of the corpus that converged took at most 11 (default and coarse sizes, session 5), while
-// hammer's first attempt ran all 50 (20 s) before its retry converged in 1.
-constexpr int kRetryableIterations = 25;
-
-// Folded face corners (curving held their edges back) that a finer surface can remove: every one
-// but those at a CAD vertex where two of the face's curves meet at less than kCuspAngleDeg, which
-// fold at any size. Each gets a size point of half its shortest boundary edge.
-constexpr double kCuspAngleDeg = 5;
-
-std::vector<SizePoint> refinement_at_folded_corners(const TetMesh& volume, const CadModel& cad,
-                                                    const CurvingReport& curving) {
+// Size points at the face corners of the nodes curving left off the CAD, except CAD cusps (which
+// fold at any size): thresholds.refine_fraction of the corner's shortest boundary edge.
+std::vector<SizePoint> refinement_at_held_back_corners(const TetMesh& volume, const CadModel& cad,
+                                                       const CurvingReport& curving,
+                                                       const AttemptThresholds& thresholds) {
   std::vector<double> shortest(volume.vertices.rows(), std::numeric_limits<double>::infinity());
   const Tris& tris = volume.boundary_triangles;
   for (Eigen::Index f = 0; f < tris.rows(); ++f)
@@ -110,30 +144,17 @@ std::vector<SizePoint> refinement_at_folded_corners(const TetMesh& volume, const
     if (volume.vertex_on.dim.size() == volume.vertices.rows() && volume.vertex_on.dim(v) == 0) {
       bool cusp = false;
       for (const auto& [vertex, face] : curving.relaxed_cad_corners)
-        cusp = cusp || (vertex == volume.vertex_on.entity(v) && face_corner_angle_deg(cad, face, vertex) < kCuspAngleDeg);
+        cusp = cusp || (vertex == volume.vertex_on.entity(v) &&
+                        face_corner_angle_deg(cad, face, vertex) < thresholds.cusp_angle_deg);
       if (cusp) continue;
     }
-    if (std::isfinite(shortest[v])) points.push_back({volume.vertices.row(v).transpose(), 0.5 * shortest[v]});
+    if (std::isfinite(shortest[v]))
+      points.push_back({volume.vertices.row(v).transpose(), thresholds.refine_fraction * shortest[v]});
   }
   return points;
 }
 
-// Size points at the corners of the element that limited the last curving step: a quarter of its
-// shortest edge (measured on hammer_45f: the loop crawled at theta ~ 0.1 on a tet spanning two
-// ridge curves at a CAD vertex; refined there it converges).
-std::vector<SizePoint> refinement_at_limiting_element(const TetMesh& volume, int element) {
-  if (element < 0 || element >= volume.tets.rows()) return {};
-  double shortest = std::numeric_limits<double>::infinity();
-  for (int a = 0; a < 4; ++a)
-    for (int b = a + 1; b < 4; ++b)
-      shortest = std::min(shortest, (volume.vertices.row(volume.tets(element, a)) -
-                                     volume.vertices.row(volume.tets(element, b))).norm());
-  std::vector<SizePoint> points;
-  for (int k = 0; k < 4; ++k) points.push_back({volume.vertices.row(volume.tets(element, k)).transpose(), 0.25 * shortest});
-  return points;
-}
-
-// mesh_surface with size points `kept` + `extra`, then, while some triangles intersect others
+// mesh_surface with size points `kept`, then, while some triangles intersect others
 // (TetGen would fail on them) and at most kSelfIntersectionFixes times, again with size points of
 // 0.3 x their longest edge at their corners, added to `kept` (later attempts keep them).
 constexpr int kSelfIntersectionFixes = 3;
@@ -153,11 +174,9 @@ void enter_stage(const PipelineOptions& options, const Deadline& deadline, Stage
 }
 
 SurfaceMesh mesh_surface_without_self_intersections(const CadModel& cad, SurfaceOptions options,
-                                                    std::vector<SizePoint>& kept, const std::vector<SizePoint>& extra,
-                                                    const Log& log) {
+                                                    std::vector<SizePoint>& kept, const Log& log) {
   for (int fix = 0;; ++fix) {
     options.size_points = kept;
-    options.size_points.insert(options.size_points.end(), extra.begin(), extra.end());
     drop_degenerate(options.size_points);
     SurfaceMesh surface = mesh_surface(cad, options, log);
     const std::vector<int> bad = self_intersecting_triangles(surface, cad);
@@ -241,88 +260,67 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
   if (volume_options.max_volume <= 0)
     volume_options.max_volume = std::pow(result.size, 3) / (6 * std::sqrt(2.0));
   const auto solids_of_faces = all_face_solids(result.cad);
-  // The last converged attempt with held-back edges, kept while a locally refined one is tried.
+  // One attempt: surface, tets, curving (attempt_policy.h says how attempts follow each other).
   struct Attempt {
     SurfaceMesh surface;
     SurfaceQuality surface_quality;
     TetMesh volume;
-    CurvingResult curving;
-    int segments_per_circle = 0, attempts = 0;
+    std::optional<CurvingResult> curving;  // order 2
+    AttemptOutcome outcome;
   };
-  std::optional<Attempt> kept;
-  // Size points: the caller's, at folded corners and at self-intersections, kept by every later
-  // attempt; and those at the element that limited the step, for the next attempt only.
-  std::vector<SizePoint> kept_points = surface_options.size_points, retry_points;
+  AttemptThresholds thresholds;
+  thresholds.max_attempts = 1 + std::max(0, options.curvature_retries);
+  // Size points: the caller's, then those of every refinement (kept by every later attempt).
+  std::vector<SizePoint> size_points = surface_options.size_points;
+  std::optional<Attempt> best;
   for (int attempt = 0;; ++attempt) {
     result.attempts = attempt + 1;
-    result.segments_per_circle = surface_options.segments_per_circle;
+    Attempt a;
+    a.outcome.attempt = attempt;
     enter_stage(options, deadline, Stage::surface, ("attempt " + std::to_string(attempt + 1)).c_str());
-    result.surface = timed(t.surface, [&] {
-      return mesh_surface_without_self_intersections(result.cad, surface_options, kept_points, retry_points, log);
-    });
-    result.surface_quality = surface_quality(result.surface, nullptr);
-    log.info("surface: " + std::to_string(result.surface.triangles.rows()) + " triangles, min angle " +
-             fixed(result.surface_quality.min_angle_deg, 1) + " deg, " +
-             fixed(result.surface_quality.pct_below_20deg, 2) + "% below 20 deg [" + fixed(t.surface, 2) + " s]");
+    a.surface = timed(t.surface, [&] { return mesh_surface_without_self_intersections(result.cad, surface_options, size_points, log); });
+    a.surface_quality = surface_quality(a.surface, nullptr);
+    log.info("surface: " + std::to_string(a.surface.triangles.rows()) + " triangles, min angle " +
+             fixed(a.surface_quality.min_angle_deg, 1) + " deg, " +
+             fixed(a.surface_quality.pct_below_20deg, 2) + "% below 20 deg [" + fixed(t.surface, 2) + " s]");
     enter_stage(options, deadline, Stage::volume, "before TetGen");
-    result.volume = timed(t.volume, [&] { return mesh_volume(result.surface, solids_of_faces, volume_options, log); });
-    log.info("volume: " + std::to_string(result.volume.vertices.rows()) + " vertices, " +
-             std::to_string(result.volume.tets.rows()) + " tetrahedra [" + fixed(t.volume, 2) + " s]");
-    if (options.order != 2) break;
-    const bool can_retry = attempt < options.curvature_retries && surface_options.segments_per_circle > 0;
-    CurvingOptions curving_options = options.curving;
-    curving_options.threads = options.threads;
-    curving_options.deadline = deadline;
-    if (can_retry || kept) {  // a failed attempt is retried, or falls back to the kept one
-      curving_options.slow_window = 10;
-      curving_options.allow_partial = true;
-    }
-    if (can_retry) curving_options.max_iterations = std::min(curving_options.max_iterations, kRetryableIterations);
-    enter_stage(options, deadline, Stage::curving, "start");
-    result.curving = timed(t.curving, [&] { return curve_onto_cad(result.volume, result.cad, curving_options, log); });
-    const CurvingReport& c = result.curving->report;
-    if (kept && (!c.converged || c.relaxed_edges >= kept->curving.report.relaxed_edges)) {
-      log.info("curving: the locally refined attempt " +
-               (c.converged ? "holds back " + std::to_string(c.relaxed_edges) + " edge(s)" : "did not converge (" + std::string(stop_reason_name(c.stop_reason)) + ")") +
-               "; keeping attempt " + std::to_string(kept->attempts) + " (" +
-               std::to_string(kept->curving.report.relaxed_edges) + " held back)");
-      result.surface = std::move(kept->surface);
-      result.surface_quality = kept->surface_quality;
-      result.volume = std::move(kept->volume);
-      result.curving = std::move(kept->curving);
-      result.segments_per_circle = kept->segments_per_circle;
-      result.attempts = kept->attempts;
-      break;
-    }
-    if (!c.converged && can_retry) {
-      const int finer = static_cast<int>(std::ceil(1.5 * surface_options.segments_per_circle));
-      // Only the first retry refines at the limiting element; a second one tries the finer
-      // curvature sizing alone (measured: block_533f converges at 18 segments per circle, but not
-      // with the size points of both earlier attempts).
-      retry_points =
-          attempt == 0 ? refinement_at_limiting_element(result.volume, c.limiting_element) : std::vector<SizePoint>{};
-      log.info("curving: did not converge (" + std::string(stop_reason_name(c.stop_reason)) + ") with " +
-               std::to_string(surface_options.segments_per_circle) + " segments per circle; meshing again with " +
-               std::to_string(finer) + (retry_points.empty() ? "" : ", refined at the element that limited the step"));
-      surface_options.segments_per_circle = finer;
-      continue;
-    }
-    log.info("curving: " + std::to_string(c.iterations) + " iteration(s), " + stop_reason_name(c.stop_reason) +
-             ", boundary gap " + fixed(c.boundary_gap_rel, 15) + " x diagonal [" + fixed(t.curving, 2) + " s]");
-    if (c.converged && attempt < options.curvature_retries) {
-      const std::vector<SizePoint> points = refinement_at_folded_corners(result.volume, result.cad, c);
-      if (!points.empty()) {
-        log.info("curving: " + std::to_string(points.size()) + " folded face corner(s) not at a CAD cusp; meshing "
-                 "again, refined there");
-        kept = Attempt{result.surface, result.surface_quality, result.volume, *result.curving,
-                       result.segments_per_circle, result.attempts};
-        kept_points.insert(kept_points.end(), points.begin(), points.end());
-        continue;
+    a.volume = timed(t.volume, [&] { return mesh_volume(a.surface, solids_of_faces, volume_options, log); });
+    log.info("volume: " + std::to_string(a.volume.vertices.rows()) + " vertices, " +
+             std::to_string(a.volume.tets.rows()) + " tetrahedra [" + fixed(t.volume, 2) + " s]");
+    std::vector<SizePoint> refinement;
+    if (options.order == 2) {
+      CurvingOptions curving_options = options.curving;
+      curving_options.threads = options.threads;
+      curving_options.deadline = deadline;
+      curving_options.allow_partial = true;  // the repair takes over where the loop stops
+      enter_stage(options, deadline, Stage::curving, "start");
+      a.curving = timed(t.curving, [&] { return curve_onto_cad(a.volume, result.cad, curving_options, log); });
+      const CurvingReport& c = a.curving->report;
+      a.outcome.nodes_off_cad = c.relaxed_edges;
+      if (c.relaxed_edges > 0) {
+        refinement = refinement_at_held_back_corners(a.volume, result.cad, c, thresholds);
+        a.outcome.refinable_corners = static_cast<int>(refinement.size());
       }
+      log.info("curving: " + std::to_string(c.iterations) + " iteration(s), " + stop_reason_name(c.stop_reason) +
+               (c.repair_targets > 0 ? ", then the repair" : "") + "; " + std::to_string(c.relaxed_edges) +
+               " boundary node(s) off the CAD, " + std::to_string(a.outcome.refinable_corners) +
+               " face corner(s) to refine [" + fixed(t.curving, 2) + " s]");
     }
-    break;
+    const AttemptDecision decision = decide(a.outcome, thresholds);
+    if (!best || better_attempt(a.outcome, best->outcome)) best = std::move(a);
+    if (decision != AttemptDecision::refine_and_retry) break;
+    log.info("curving: meshing the surface again, refined at " + std::to_string(refinement.size()) + " face corner(s)");
+    size_points.insert(size_points.end(), refinement.begin(), refinement.end());
   }
-
+  if (best->outcome.attempt + 1 < result.attempts)
+    log.info("curving: keeping attempt " + std::to_string(best->outcome.attempt + 1) + " of " +
+             std::to_string(result.attempts) + " (" + std::to_string(best->outcome.nodes_off_cad) +
+             " boundary node(s) off the CAD)");
+  result.kept_attempt = best->outcome.attempt + 1;
+  result.surface = std::move(best->surface);
+  result.surface_quality = best->surface_quality;
+  result.volume = std::move(best->volume);
+  result.curving = std::move(best->curving);
   if (options.order == 2 && options.optimize) {
     if (options.histogram_before_optimize) {
       CertifyOptions certify_options = options.certify;

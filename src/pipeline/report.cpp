@@ -33,8 +33,8 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                        {"min_angle_deg", sq.min_angle_deg},
                        {"pct_below_20deg", sq.pct_below_20deg},
                        {"pct_below_10deg", sq.pct_below_10deg},
-                       {"segments_per_circle", result.segments_per_circle},
-                       {"attempts", result.attempts}};
+                       {"attempts", result.attempts},
+                       {"kept_attempt", result.kept_attempt}};
   const bool curved = result.curving.has_value();
   const double scale = result.mesh_unit.scale_from_file;  // the "mesh" lengths are in the mesh's unit
   report["mesh"] = {{"nodes", curved ? result.curving->mesh.nodes.rows() : result.volume.vertices.rows()},
@@ -58,6 +58,9 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                          {"fully_prescribed_elements", c.fully_prescribed_elements},
                          {"relaxed_edges", c.relaxed_edges},
                          {"slid_targets", c.slid_targets},
+                         {"repair_targets", c.repair_targets},
+                         {"repaired_nodes", c.repaired_nodes},
+                         {"repair_seconds", c.repair_seconds},
                          {"stiffened_elements", c.stiffened_elements},
                          {"locally_improved_nodes", c.locally_improved_nodes},
                          {"relaxed_corners", c.relaxed_corner_vertices.size()},

@@ -134,6 +134,12 @@ struct CurvingReport {
   /// Boundary targets the caller slid along the CAD before curving (curving/targets.h's
   /// slide_folding_targets; set by the pipeline, 0 here).
   int slid_targets = 0;
+  /// After the loop, the boundary nodes it left short of their targets or held back, given to the
+  /// optimiser's repair (optimize.h's repair_boundary; set by the pipeline, 0 here), and how many
+  /// of them it brought onto the CAD. When all, converged is set and nothing is held back.
+  int repair_targets = 0;
+  int repaired_nodes = 0;
+  double repair_seconds = 0;
   int band_elements = 0;          // elements in the elasticity band (all when band_layers = 0)
   /// Elements whose 10 control points are all prescribed (every edge on a boundary triangle): the
   /// elasticity cannot move them (volume/volume.h's split_tets_with_boundary_faces removes them).
@@ -146,6 +152,7 @@ struct CurvingReport {
 struct CurvingResult {
   QuadraticTetMesh mesh;  // Lagrange nodes: #V corners (the linear vertices), then one per edge
   Points control_points;  // #V+#E by 3, the final Bézier control net (same node numbering)
+  std::vector<int> target_nodes;  // #B, the output node of each row of the targets
   CurvingReport report;
 };
 

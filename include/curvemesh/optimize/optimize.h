@@ -68,3 +68,50 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
 std::vector<double> element_coefficient_quality(const QuadraticTetMesh& mesh, int threads = 0);
 
 }  // namespace curvemesh
+
+namespace curvemesh {
+
+/// A boundary Lagrange node that curving left short of its CAD target, and that target.
+struct RepairTarget {
+  int node = -1;                                    // node of the mesh
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // on its CAD entity (mesh node_dim / node_entity)
+  Eigen::Vector2d param = Eigen::Vector2d::Zero();     // its CAD parameters there (t first, or (u, v))
+};
+
+struct RepairOptions {
+  /// A node's move toward its target may lower the q of its elements down to this (or to their
+  /// current smallest q when lower), never below: every state stays certified.
+  double floor = 0.05;
+  int rounds = 30;       // pull rounds at most (each: pull every node, then make room around those left)
+  int sweeps = 2;        // Gauss-Seidel sweeps of the room-making ascent per round
+  int node_steps = 4;
+  /// A target out of reach slides along the node's CAD entity (within the middle 40% of its
+  /// edge's chord, inside the trimmed face) to where the node gets farther.
+  bool slide_targets = true;
+  int threads = 0;       // 0 = hardware concurrency; the result does not depend on it
+  Deadline deadline;     // checked every round (--time-limit)
+};
+
+struct RepairReport {
+  int targets = 0;        // nodes to bring onto the CAD
+  int reached = 0;        // ... that reached their target (they are on the CAD, exactly)
+  int rounds = 0;
+  int moved_nodes = 0;    // other nodes moved to make room
+  double gap_before = 0;  // largest distance of a target node to its target
+  double gap_after = 0;
+  double min_quality_after = 0;  // smallest q over the mesh after
+  std::vector<int> unreached;    // the target nodes left off their targets, in the targets' order
+  double seconds = 0;
+};
+
+/// Brings the `targets`' nodes onto their CAD targets, keeping the mesh certified: each round pulls
+/// every node straight toward its target as far as its elements keep q >= floor (q is affine-ratio
+/// in the node, so the largest such step is exact), sets it exactly on the target when it gets
+/// there, and lets the nodes around those left (interior corners and mid-nodes in 3D, boundary
+/// mid-nodes sliding on the CAD) ascend in q to make room. Stops when every node is on its target or
+/// a round brings no node there and closes less than 5% of the distance left. Every element must be certified on entry.
+/// On return the reached nodes have their target's position and parameters (mesh->node_param).
+RepairReport repair_boundary(const CadModel& model, std::vector<RepairTarget> targets, const RepairOptions& options,
+                             QuadraticTetMesh* mesh, const Log& log);
+
+}  // namespace curvemesh

@@ -39,18 +39,16 @@ struct PipelineOptions {
   CadOptions cad;
   SurfaceOptions surface;              // size/min_size are filled from `size` when 0
   VolumeOptions volume;                // max_volume is filled from `size` when 0
-  CurvingOptions curving;
-  /// When curving does not converge (order 2), the surface is meshed again with 1.5 times the
-  /// segments per circle and, at the first retry, refined at the corners of the element that limited
-  /// the last step (a quarter of its shortest edge), then the volume, and curving is retried, at
-  /// most this many times. A
-  /// finer curvature sizing makes the curved faces' tangent planes tilt less at their corners, so
-  /// the flat tets along them have to deform less. Attempts that can still be retried stop as soon
-  /// as the loop slows down (CurvingOptions::slow_window = 10). 0: fail at once.
-  /// The same budget serves a converged attempt that held boundary edges back at folded face
-  /// corners other than CAD cusps (two curves of a face meeting at < 5 deg): the surface is meshed
-  /// again with a size point of half the local edge length at each such corner. A refined attempt
-  /// that holds back no fewer edges, or does not converge, is dropped for the previous one.
+  /// The elastic loop stops after 10 iterations, or once the gap has not halved in 5: the repair
+  /// takes over from there (measured on hammer_45f: 8 loop iterations then the repair put it on the
+  /// CAD at min S_J 0.53; 25 iterations, 3 times the time, gave 0.47).
+  CurvingOptions curving = [] {
+    CurvingOptions o;
+    o.max_iterations = 10;
+    o.slow_window = 5;
+    return o;
+  }();
+  /// Surface re-meshes refined where curving left boundary nodes off the CAD (attempt_policy.h).
   int curvature_retries = 2;
   /// Quality optimisation of the curved mesh (optimize/optimize.h); off: the curving's mesh as is.
   bool optimize = true;
@@ -80,7 +78,7 @@ struct PipelineResult {
   CadModel cad;
   SurfaceMesh surface;
   SurfaceQuality surface_quality;
-  int segments_per_circle = 0;         // curvature sizing of the surface kept (after retries)
+  int kept_attempt = 0;                // which attempt (1-based) the result is
   int attempts = 1;                    // surface -> volume -> curving runs (1 + retries used)
   TetMesh volume;
   std::optional<CurvingResult> curving;          // order 2 only; its mesh is the optimised one

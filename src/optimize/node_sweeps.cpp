@@ -1,0 +1,207 @@
+#include "optimize/node_sweeps.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "curvemesh/bezier/bezier.h"
+#include "curvemesh/core/parallel.h"
+#include "optimize/node_ascent.h"
+
+namespace curvemesh {
+namespace detail {
+namespace {
+
+// A boundary mid-node stays within the middle of its edge: its projection on the chord at a fraction
+// in [kMidRange, 1 - kMidRange]. Sliding farther bends the curved face away from the CAD between the
+// nodes (the face deviation grows) for little quality.
+constexpr double kMidRange = 0.3;
+// Coefficient ratios within this relative gap of the smallest are ascended together.
+constexpr double kActiveGap = 0.02;
+// Nodes per parallel chunk: a node's visit costs tens of microseconds (CAD evaluations included).
+constexpr long long kNodeGrain = 16;
+
+// Runs the ascent of one node; moves nodes->row(node) and returns whether it moved.
+bool ascend_node(const CadModel& model, const Tets10& tets, const int* first, const int* last, int node,
+                 const SweepSettings& settings, NodeMotion* motion, Points* nodes) {
+  std::vector<AffineCoefficients> forms;
+  forms.reserve(last - first);
+  for (const int* e = first; e != last; ++e) forms.push_back(affine_coefficients(*nodes, tets, *e, local_row(tets, *e, node)));
+  const Eigen::Vector3d origin = nodes->row(node).transpose();
+  double worst = worst_quality(forms, origin, origin);
+  if (!(worst > 0)) return false;
+  const int local = local_row(tets, *first, node);
+  // The chord of a boundary mid-node's edge (corners do not slide).
+  Eigen::Vector3d xa = Eigen::Vector3d::Zero(), chord = Eigen::Vector3d::Zero();
+  if (local >= 4) {
+    xa = nodes->row(tets(*first, kTetEdge[local - 4][0])).transpose();
+    chord = nodes->row(tets(*first, kTetEdge[local - 4][1])).transpose() - xa;
+  }
+  const double reach = 0.25 * shortest_corner_edge(tets, *nodes, first, last);
+  Eigen::Vector3d x = origin;
+  bool moved = false;
+  for (int step = 0; step < settings.node_steps && worst < settings.goal; ++step) {
+    const MotionFrame frame = motion_frame(model, *motion);
+    if (frame.tangent.cols() == 0) break;
+    double predicted = 0;
+    const Eigen::Vector3d d = ascent_direction(forms, origin, x, frame.tangent, kActiveGap, &predicted);
+    const double norm = d.norm();
+    if (!(norm > 0)) break;
+    double s = std::min(predicted, reach / norm);
+    bool accepted = false;
+    for (int halving = 0; halving < 12 && !accepted; ++halving, s *= 0.5) {
+      NodeMotion trial = *motion;
+      const std::optional<Eigen::Vector3d> p = moved_position(model, frame, &trial, x, s * d);
+      if (!p) continue;
+      if (motion->dim != 3 && local >= 4) {
+        const double along = (*p - xa).dot(chord) / chord.squaredNorm();
+        if (along < kMidRange || along > 1 - kMidRange) continue;
+      }
+      const double value = worst_quality(forms, origin, *p);
+      if (value > worst * (1 + 1e-9) && inside_trimmed_face(model, trial)) {
+        worst = value;
+        x = *p;
+        *motion = trial;
+        accepted = moved = true;
+      }
+    }
+    if (!accepted) break;
+  }
+  if (moved) nodes->row(node) = x.transpose();
+  return moved;
+}
+
+}  // namespace
+
+int local_row(const Tets10& tets, int t, int node) {
+  for (int k = 0; k < 10; ++k)
+    if (tets(t, k) == node) return k;
+  return -1;
+}
+
+std::vector<std::vector<int>> colour_nodes(const std::vector<int>& nodes, const Tets10& tets, const NodeElements& around,
+                                           int num_nodes) {
+  std::vector<int> colour(num_nodes, -1);
+  std::vector<std::vector<int>> groups;
+  std::vector<char> taken;
+  for (int node : nodes) {
+    taken.assign(groups.size() + 1, 0);
+    for (int i = around.start[node]; i < around.start[node + 1]; ++i)
+      for (int k = 0; k < 10; ++k) {
+        const int c = colour[tets(around.elements[i], k)];
+        if (c >= 0) taken[c] = 1;
+      }
+    const int c = static_cast<int>(std::find(taken.begin(), taken.end(), 0) - taken.begin());
+    if (c == static_cast<int>(groups.size())) groups.emplace_back();
+    groups[c].push_back(node);
+    colour[node] = c;
+  }
+  return groups;
+}
+
+double element_quality(const QuadraticTetMesh& mesh, int t) {
+  const TetJacobianCoefficients n = tet_jacobian_bezier(tet_lagrange_to_bezier(gather_tet(mesh.nodes, mesh.tets, t)));
+  return coefficient_quality(Eigen::Map<const Eigen::Matrix<double, 20, 1>>(n.data()));
+}
+
+SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads) {
+  SweepState state;
+  const Eigen::Index num_nodes = mesh.nodes.rows();
+  state.quality.resize(mesh.tets.rows());
+  parallel_for(mesh.tets.rows(), threads, [&](long long begin, long long end) {
+    for (long long t = begin; t < end; ++t) state.quality[t] = element_quality(mesh, static_cast<int>(t));
+  });
+  state.motion.resize(num_nodes);
+  state.motion_known.assign(num_nodes, 0);
+  state.moved.assign(num_nodes, 0);
+  return state;
+}
+
+SweepStats sweep_nodes(const CadModel& model, const NodeElements& around, const std::vector<int>& candidates,
+                const SweepSettings& settings, double on_cad_tolerance, QuadraticTetMesh* mesh, SweepState* state) {
+  const Tets10& tets = mesh->tets;
+  const int num_nodes = static_cast<int>(mesh->nodes.rows());
+  const bool has_params = mesh->node_param.rows() == num_nodes;
+  const bool classified = mesh->node_dim.size() == num_nodes;
+  parallel_for(static_cast<long long>(candidates.size()), settings.threads, [&](long long begin, long long end) {
+    for (long long i = begin; i < end; ++i) {
+      const int node = candidates[i];
+      if (state->motion_known[node]) continue;
+      const int dim = classified ? mesh->node_dim(node) : 3;
+      const Eigen::Vector2d guess = has_params ? Eigen::Vector2d(mesh->node_param.row(node).transpose()) : Eigen::Vector2d::Zero();
+      state->motion[node] = node_motion_at(model, dim, classified ? mesh->node_entity(node) : 0,
+                                           mesh->nodes.row(node).transpose(), on_cad_tolerance,
+                                           has_params ? &guess : nullptr);
+      state->motion_known[node] = 1;
+    }
+  }, kNodeGrain);
+  std::vector<int> nodes;
+  for (int node : candidates)
+    if (state->motion[node]) nodes.push_back(node);
+  const std::vector<std::vector<int>> colours = colour_nodes(nodes, tets, around, num_nodes);
+  std::vector<double>& quality = state->quality;
+  // The elements whose quality the moves can change.
+  std::vector<char> touched(tets.rows(), 0);
+  for (int node : nodes)
+    for (int i = around.start[node]; i < around.start[node + 1]; ++i) touched[around.elements[i]] = 1;
+  std::vector<int> region;
+  for (Eigen::Index t = 0; t < tets.rows(); ++t)
+    if (touched[t]) region.push_back(static_cast<int>(t));
+  auto region_min = [&] {
+    double m = std::numeric_limits<double>::infinity();
+    for (int e : region) m = std::min(m, quality[e]);
+    return m;
+  };
+  SweepStats stats;
+  stats.nodes = static_cast<int>(nodes.size());
+  stats.colours = static_cast<int>(colours.size());
+  int& visits = stats.visits;
+  // A node is visited again only when one of its elements changed since its last visit (stamps
+  // count colour groups).
+  std::vector<long> element_stamp(tets.rows(), 0), node_stamp(num_nodes, -1);
+  long stamp = 0;
+  for (int sweep = 0; sweep < settings.sweeps; ++sweep) {
+    check_deadline(settings.deadline, settings.stage, "sweep " + std::to_string(sweep + 1));
+    const double sweep_start = region_min();
+    std::vector<char> node_moved(num_nodes, 0);
+    for (const std::vector<int>& group : colours) {
+      ++stamp;
+      parallel_for(static_cast<long long>(group.size()), settings.threads, [&](long long begin, long long end) {
+        // The nodes of one colour share no element: each updates only its own elements.
+        for (long long i = begin; i < end; ++i) {
+          const int node = group[i];
+          const int* first = around.elements.data() + around.start[node];
+          const int* last = around.elements.data() + around.start[node + 1];
+          double worst = std::numeric_limits<double>::infinity();
+          long changed = 0;
+          for (const int* e = first; e != last; ++e) {
+            worst = std::min(worst, quality[*e]);
+            changed = std::max(changed, element_stamp[*e]);
+          }
+          if (worst >= settings.goal) continue;  // nothing around it to raise
+          if (node_stamp[node] >= 0 && changed < node_stamp[node]) continue;  // nothing changed around it
+          node_stamp[node] = stamp;
+          if (!ascend_node(model, tets, first, last, node, settings, &*state->motion[node], &mesh->nodes)) continue;
+          node_moved[node] = 1;
+          for (const int* e = first; e != last; ++e) {
+            quality[*e] = element_quality(*mesh, *e);
+            element_stamp[*e] = stamp;
+          }
+        }
+      }, kNodeGrain);
+    }
+    for (int node : nodes)
+      if (node_moved[node]) {
+        state->moved[node] = 1;
+        ++visits;
+      }
+    if (region_min() <= sweep_start * (1 + 1e-3)) break;
+  }
+  if (has_params)
+    for (int node : nodes)
+      if (state->moved[node] && state->motion[node]->dim < 3) mesh->node_param.row(node) = state->motion[node]->param.transpose();
+  return stats;
+}
+
+}  // namespace detail
+}  // namespace curvemesh

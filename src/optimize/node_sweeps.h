@@ -1,0 +1,61 @@
+// Private to optimize: Gauss-Seidel sweeps of the node-by-node max-min ascent over a set of nodes,
+// shared by the quality optimisation and the boundary repair.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "curvemesh/cad/cad.h"
+#include "curvemesh/core/deadline.h"
+#include "curvemesh/core/mesh.h"
+#include "curvemesh/curving/local_step.h"
+#include "optimize/node_motion.h"
+
+namespace curvemesh {
+namespace detail {
+
+/// What the sweeps read: the model, the mesh's topology, and the sweep parameters.
+struct SweepSettings {
+  int sweeps = 4;        // Gauss-Seidel sweeps at most (stops early when the worst q stops growing)
+  int node_steps = 6;    // ascent steps per node visit
+  double goal = 1;       // a node is not visited, and its ascent stops, once its worst q reaches it
+  int threads = 0;
+  Deadline deadline;
+  Stage stage = Stage::optimize;  // named when the deadline passes
+};
+
+/// What the sweeps change besides the node positions, kept across calls.
+struct SweepState {
+  std::vector<double> quality;                     // #T, q of each element (kept up to date)
+  std::vector<std::optional<NodeMotion>> motion;   // #N, where each node may go (empty: it stays)
+  std::vector<char> motion_known;                  // #N, motion computed
+  std::vector<char> moved;                         // #N, moved by any sweep so far
+};
+
+/// The state of `mesh` before any sweep: the quality of every element, no motions known.
+SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads);
+
+/// q of element t of `mesh` (coefficient_quality of its 20 det J coefficients).
+double element_quality(const QuadraticTetMesh& mesh, int t);
+
+/// The row (0..9) of `node` in element t, -1 if it has none.
+int local_row(const Tets10& tets, int t, int node);
+
+/// Greedy colouring of `nodes` in their order: two nodes sharing an element get different colours.
+std::vector<std::vector<int>> colour_nodes(const std::vector<int>& nodes, const Tets10& tets, const NodeElements& around,
+                                           int num_nodes);
+
+/// Sweeps the ascent over `nodes` (increasing; each must have every element around it certified):
+/// computes their motions on first use (a boundary node off its CAD entity by more than
+/// `on_cad_tolerance` gets none and stays), colours them (no two of a colour share an element), and
+/// moves the nodes of each colour in parallel. The result does not depend on `threads`.
+struct SweepStats {
+  int nodes = 0;    // candidates that can move (have a motion)
+  int colours = 0;
+  int visits = 0;   // node visits that moved a node, summed over sweeps
+};
+SweepStats sweep_nodes(const CadModel& model, const NodeElements& around, const std::vector<int>& nodes,
+                const SweepSettings& settings, double on_cad_tolerance, QuadraticTetMesh* mesh, SweepState* state);
+
+}  // namespace detail
+}  // namespace curvemesh
