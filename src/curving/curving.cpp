@@ -53,10 +53,10 @@ Prescription prescribe(const TetMesh& mesh, const ControlNet& net, const Points&
 // negative, and so has every element on it whatever the interior nodes do. Such edges are curved
 // only partway: the largest common factor s of the two edges' displacements keeps the corner value
 // (P_ab - a) x (P_ac - a) . n0 >= floor * its straight value (n0: straight normal).
-// folds_only: only corners whose value at the full targets is <= 0 (the curved triangle itself
-// folds there) are considered; the others are left exact. Returns how many edge targets were
+// Only corners whose value at the full targets is <= 0 (the curved triangle itself folds there)
+// are considered; thin ones are left exact. Returns how many edge targets were
 // pulled back; `corners` gets the (corner vertex, boundary triangle) pairs where that happened.
-int relax_face_corners(const ControlNet& net, const Points& straight, double floor, bool folds_only, Prescription* p,
+int relax_face_corners(const ControlNet& net, const Points& straight, double floor, Prescription* p,
                        std::vector<std::pair<int, int>>* corners) {
   if (floor <= 0) return 0;
   std::vector<double> factor(net.num_nodes(), 1.0);
@@ -76,7 +76,7 @@ int relax_face_corners(const ControlNet& net, const Points& straight, double flo
         auto value = [&](double s) {
           return (u1 + s * factor[e1] * d1).cross(u2 + s * factor[e2] * d2).dot(n0);
         };
-        if (value(1.0) >= floor * reference || (folds_only && value(1.0) > 0)) continue;
+        if (value(1.0) > 0) continue;  // only folded corners
         double lo = 0, hi = 1;  // value(lo) >= floor * reference > value(hi)
         for (int k = 1; k <= 32; ++k)
           if (value(k / 32.0) < floor * reference) {
@@ -334,12 +334,12 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   const double net_seconds = phase.seconds();
   Points x = straight_control_points(mesh.vertices, net.edges.edges);
   Prescription p = prescribe(mesh, net, x, targets);
-  // Folded corners are pulled back now; thin ones (0 < value < floor) only if the loop needs it
-  // (below): most meshes converge with them exact.
+  // Folded corners are pulled back; thin ones (0 < value < floor) stay exact (the repair after the
+  // loop takes what the loop cannot reach).
   const Points exact_targets = p.target;
   const std::vector<int> target_nodes = p.moving;
-  std::vector<std::pair<int, int>> fold_corners, thin_corners;  // (mesh vertex, boundary triangle)
-  report.relaxed_edges = relax_face_corners(net, x, options.face_corner_floor, true, &p, &fold_corners);
+  std::vector<std::pair<int, int>> fold_corners;  // (mesh vertex, boundary triangle)
+  report.relaxed_edges = relax_face_corners(net, x, options.face_corner_floor, &p, &fold_corners);
   if (report.relaxed_edges > 0) {
     std::vector<int> corners;
     std::vector<std::pair<int, int>> at_cad;
@@ -350,14 +350,6 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
        << " (CAD vertex, face) corner(s) among them (typically two CAD curves meeting tangentially); pulled back to "
        << options.face_corner_floor << " of the straight corner Jacobian";
     log.info(os.str());
-  }
-  std::vector<std::pair<int, Eigen::RowVector3d>> thin_corner_targets;  // node, pulled-back target
-  {
-    Prescription thin = p;
-    if (relax_face_corners(net, x, options.face_corner_floor, false, &thin, &thin_corners) > 0)
-      for (int node : p.moving)
-        if ((thin.target.row(node) - p.target.row(node)).norm() > 1e-12 * report.diagonal)
-          thin_corner_targets.emplace_back(node, thin.target.row(node));
   }
   const double tolerance = options.gap_tolerance_rel * report.diagonal;
   // Targets within tolerance of the start (e.g. on planes) are reached now: they do not drive the
@@ -421,18 +413,6 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     Points previous;
     report.stop_reason = StopReason::max_iterations;
     std::vector<double> gaps;  // at the start of each iteration
-    // The loop slows down or stalls: pull back the thin face corners too.
-    auto relax_thin_corners = [&] {
-      for (const auto& [node, target] : thin_corner_targets) p.target.row(node) = target;
-      report.relaxed_edges += static_cast<int>(thin_corner_targets.size());
-      std::ostringstream os;
-      os << "curving: iteration " << report.iterations << ": the loop slows down; " << thin_corner_targets.size()
-         << " more boundary edge(s) curved only partway (their curved triangle's corner Jacobian would drop below "
-         << options.face_corner_floor << " of the straight one)";
-      log.info(os.str());
-      thin_corner_targets.clear();
-      fold_corners.insert(fold_corners.end(), thin_corners.begin(), thin_corners.end());
-    };
     for (;;) {
       const double gap = max_gap(x, p);
       if (gap <= tolerance) {
@@ -446,11 +426,6 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       auto slower_than = [&](int window) {
         return window > 0 && static_cast<int>(gaps.size()) > window && gap > 0.5 * gaps[gaps.size() - 1 - window];
       };
-      constexpr int kThinCornerWindow = 10;
-      if (!thin_corner_targets.empty() && slower_than(kThinCornerWindow)) {
-        relax_thin_corners();
-        gaps.assign(1, gap);
-      }
       const int window = options.slow_window;
       if (slower_than(window)) {
         report.stop_reason = StopReason::slow;
@@ -535,11 +510,6 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
         log.verbose(os.str());
       }
       if (theta < options.min_theta) {
-        if (!thin_corner_targets.empty()) {
-          relax_thin_corners();
-          gaps.clear();
-          continue;
-        }
         report.stop_reason = StopReason::stalled;
         break;
       }

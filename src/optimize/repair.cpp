@@ -42,17 +42,17 @@ constexpr double kTargetSteps[] = {0.2, 0.1, 0.05, 0.025, 0.0125};
 // Slides `target` along its CAD entity (pattern search over the directions of its tangent plane or
 // line) to where the node's elements would be best with the node there, the other nodes as they
 // are: a parametric target can fold them whatever the other nodes do (two CAD curves meeting at a
-// small angle, a curve bulging across a thin face), until q there reaches `goal`. q at the target is
-// continuous (negative: the smallest coefficient), unlike the share of the way the node can go,
+// small angle, a curve bulging across a thin face), until q there reaches `level`. q at the target
+// is continuous (negative: the smallest coefficient), unlike the share of the way the node can go,
 // which is 0 over a whole region. Once q there is >= `level`, the node can go all the way (q is
 // quasi-concave along the straight path: each coefficient is affine in it). Returns the largest
 // pull keeping `level` to the target kept.
 double slide_target(const CadModel& model, const std::vector<AffineCoefficients>& forms, const Eigen::Vector3d& origin,
-                    double goal, double level, TargetFreedom* freedom, RepairTarget* target) {
+                    double level, TargetFreedom* freedom, RepairTarget* target) {
   double at_target = detail::worst_quality(forms, origin, target->position);
   const double length = freedom->chord.norm();
   for (const double fraction : kTargetSteps) {
-    for (bool improved = true; improved && at_target < goal;) {
+    for (bool improved = true; improved && at_target < level;) {
       improved = false;
       const detail::MotionFrame frame = detail::motion_frame(model, freedom->motion);
       const Eigen::MatrixXd& t = frame.tangent;
@@ -99,8 +99,10 @@ double pull_node(const CadModel& model, const Tets10& tets, const NodeElements& 
   if (!(worst > 0)) return 0;
   const Eigen::Vector3d origin = nodes->row(target->node).transpose();
   const double level = std::min(worst, floor);
-  // A target slides until the node's elements would have the floor there, whatever they have now.
-  const double s = freedom ? slide_target(model, forms, origin, floor, level, freedom, target)
+  // A target slides until the node's elements would keep the level there (measured: sliding on
+  // until they reach the floor whatever they have now moved hammer's targets farther, min S_J
+  // 0.47 -> 0.22).
+  const double s = freedom ? slide_target(model, forms, origin, level, freedom, target)
                            : largest_pull(forms, target->position - origin, level);
   if (!(s > 0)) return 0;
   nodes->row(target->node) = (s >= 1 ? target->position : Eigen::Vector3d(origin + s * (target->position - origin))).transpose();
@@ -238,8 +240,11 @@ RepairReport repair_boundary(const CadModel& model, std::vector<RepairTarget> ta
     os << "; " << sweep.visits << " move(s) of " << sweep.nodes << " node(s) around them";
     log.verbose(os.str());
   }
-  for (const RepairTarget& t : targets) report.gap_after = std::max(report.gap_after, gap_of(t));
-  for (int i : left) report.unreached.push_back(targets[i].node);
+  // The nodes that reached their targets are on the CAD (and may have slid along it since).
+  for (int i : left) {
+    report.gap_after = std::max(report.gap_after, gap_of(targets[i]));
+    report.unreached.push_back(targets[i].node);
+  }
   report.moved_nodes = static_cast<int>(std::count(state.moved.begin(), state.moved.end(), 1));
   report.min_quality_after = state.quality.empty() ? 1.0 : *std::min_element(state.quality.begin(), state.quality.end());
   report.seconds = watch.seconds();

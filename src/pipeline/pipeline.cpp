@@ -356,6 +356,10 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     fidelity_options.threads = options.threads;
     check_deadline(deadline, Stage::quality, "distance to the CAD");
     result.fidelity = timed(t.quality, [&] { return geometric_fidelity(result.cad, result.curving->mesh, fidelity_options); });
+    result.worst_element = timed(t.quality, [&] {
+      return locate_worst_element(result.cad, result.curving->mesh, scaled_jacobians(*result.certification));
+    });
+    log.verbose("quality: " + worst_element_line(*result.worst_element));
     log.info("quality: " + summary_line(*result.quality) + " [" + fixed(t.quality, 2) + " s]");
     log.info("geometry: boundary nodes within " + fixed(result.fidelity->max_node_distance_rel * 1e9, 3) +
              "e-9 x diagonal of the CAD; curved faces deviate " + fixed(result.fidelity->max_curved_deviation_rel, 6) +

@@ -85,6 +85,16 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                           {"seconds", o.seconds}};
   }
   if (result.quality) report["quality"] = quality_json(*result.quality);
+  if (result.quality && result.worst_element) {
+    const WorstElement& w = *result.worst_element;
+    nlohmann::json edges = nlohmann::json::array(), vertices = nlohmann::json::array();
+    for (const auto& [edge, angle] : w.cad_edges) edges.push_back({{"edge", edge}, {"face_normal_angle_deg", angle}});
+    for (const auto& [vertex, angle] : w.cad_vertices) vertices.push_back({{"vertex", vertex}, {"corner_angle_deg", angle}});
+    const Eigen::Vector3d c = w.centroid * result.mesh_unit.scale_from_file;
+    report["quality"]["worst_element"] = {{"tet", w.tet},           {"scaled_jacobian", w.scaled_jacobian},
+                                          {"centroid", {c(0), c(1), c(2)}}, {"cad_faces", w.cad_faces},
+                                          {"cad_edges", edges},     {"cad_vertices", vertices}};
+  }
   if (result.fidelity) report["geometry"] = geometry_json(*result.fidelity);
   const StageTimings& t = result.timings;
   report["timings_s"] = {{"cad", t.cad},         {"surface", t.surface}, {"volume", t.volume},

@@ -76,10 +76,10 @@ struct CurvingOptions {
   /// against the straight one). Where the full targets fold a corner (value <= 0: two CAD curves
   /// tangent at a CAD vertex; no interior motion can make the element there valid), its two edge
   /// targets are pulled back toward the straight midpoints until the corner keeps
-  /// face_corner_floor of the straight value, before the loop. Corners that only get thin
-  /// (0 < value < floor) stay exact, and are pulled back the same way only if the loop slows down
-  /// (gap not halved in 10 iterations) or stalls: measured on the corpus, as1 and crankshaft then
-  /// converge on the CAD in the same iterations. report.relaxed_edges counts both. 0 disables.
+  /// face_corner_floor of the straight value, before the loop (report.relaxed_edges). Corners that
+  /// only get thin (0 < value < floor) stay exact: the pipeline's repair (optimize.h) takes what the
+  /// loop cannot reach. (They were pulled back too when the loop slowed down, until the repair made
+  /// that redundant.) 0 disables.
   double face_corner_floor = 0.1;
   /// After a partial step (θ0 < 1), the elements whose own largest θ is within stiffen_window
   /// times θ0 (the limiting one and those about to limit) get their Young modulus multiplied by

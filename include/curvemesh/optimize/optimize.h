@@ -98,7 +98,7 @@ struct RepairReport {
   int rounds = 0;
   int moved_nodes = 0;    // other nodes moved to make room
   double gap_before = 0;  // largest distance of a target node to its target
-  double gap_after = 0;
+  double gap_after = 0;   // ... of an unreached node to its (slid) target
   double min_quality_after = 0;  // smallest q over the mesh after
   std::vector<int> unreached;    // the target nodes left off their targets, in the targets' order
   double seconds = 0;

@@ -19,6 +19,7 @@
 #include "curvemesh/quality/certify.h"
 #include "curvemesh/quality/fidelity.h"
 #include "curvemesh/quality/report.h"
+#include "curvemesh/quality/worst_element.h"
 #include "curvemesh/surface/surface.h"
 #include "curvemesh/volume/volume.h"
 
@@ -39,13 +40,13 @@ struct PipelineOptions {
   CadOptions cad;
   SurfaceOptions surface;              // size/min_size are filled from `size` when 0
   VolumeOptions volume;                // max_volume is filled from `size` when 0
-  /// The elastic loop stops after 10 iterations, or once the gap has not halved in 5: the repair
-  /// takes over from there (measured on hammer_45f: 8 loop iterations then the repair put it on the
-  /// CAD at min S_J 0.53; 25 iterations, 3 times the time, gave 0.47).
+  /// The elastic loop stops after 25 iterations, or once the gap has not halved in 10: the repair
+  /// takes over from there. (Measured: stopping after 10 / 5 moved impeller's and hammer's worst
+  /// elements from the loop to the repair, min S_J 0.53 -> 0.43 and 0.51 -> 0.30.)
   CurvingOptions curving = [] {
     CurvingOptions o;
-    o.max_iterations = 10;
-    o.slow_window = 5;
+    o.max_iterations = 25;
+    o.slow_window = 10;
     return o;
   }();
   /// Surface re-meshes refined where curving left boundary nodes off the CAD (attempt_policy.h).
@@ -87,6 +88,7 @@ struct PipelineResult {
   std::optional<CertificationResult> certification;
   std::optional<QualityReport> quality;
   std::optional<FidelityReport> fidelity;        // boundary nodes and faces against the CAD
+  std::optional<WorstElement> worst_element;     // where the smallest scaled Jacobian is
   StageTimings timings;
 };
 
