@@ -4,6 +4,9 @@
 #include <cmath>
 #include <thread>
 
+#include <Geom2d_Line.hxx>
+
+#include "cad/uv_domain.h"
 #include "cad_test_shapes.h"
 #include "curvemesh/core/error.h"
 
@@ -129,6 +132,48 @@ TEST(CadModel, UvOnTrimmedFace) {
   EXPECT_TRUE(uv_on_face(m, top, rim));
   EXPECT_FALSE(uv_on_face(m, top, centre));
   EXPECT_FALSE(uv_on_face(m, top, beyond));
+}
+
+// A star polygon of 600 line segments whose bands (up to 0.04 of its size) reach across the
+// grid's cells (1/24 of it), plus a bridge: the grid classifies every point as the full scan does.
+TEST(CadUvDomain, GridClassifiesAsTheFullScan) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-0.2, 1.2), R(0.25, 0.45), B(0, 0.04);
+  cad_detail::UvDomain dom;
+  dom.on_tolerance = 1e-10;
+  const int n = 600;
+  std::vector<Vector2d> corner(n);
+  for (int k = 0; k < n; ++k) {
+    const double a = 2 * M_PI * k / n, r = R(rng);
+    corner[k] = Vector2d(0.5, 0.5) + r * Vector2d(std::cos(a), std::sin(a));
+  }
+  for (int k = 0; k < n; ++k) {
+    cad_detail::UvSegment s;
+    s.a = corner[k];
+    s.b = corner[(k + 1) % n];
+    s.ta = 0;
+    s.tb = (s.b - s.a).norm();
+    s.band = B(rng);
+    s.curve = k == 0 ? -1 : static_cast<int>(dom.curves.size());
+    if (k > 0) {
+      const gp_Dir2d dir(s.b.x() - s.a.x(), s.b.y() - s.a.y());
+      dom.curves.push_back({new Geom2d_Line(gp_Pnt2d(s.a.x(), s.a.y()), dir), s.ta, s.tb, true});
+    }
+    dom.segments.push_back(s);
+  }
+  dom.grid = cad_detail::build_uv_grid(dom.segments);
+  ASSERT_EQ(dom.grid.nx, 24);
+  int differ = 0, in = 0, out = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const Vector2d p(U(rng), U(rng));
+    const cad_detail::UvState fast = cad_detail::classify_uv(dom, p), full = cad_detail::classify_uv_all_segments(dom, p);
+    differ += fast != full;
+    in += full == cad_detail::UvState::in;
+    out += full == cad_detail::UvState::out;
+  }
+  EXPECT_EQ(differ, 0);
+  EXPECT_GT(in, 1000);  // both answers occur
+  EXPECT_GT(out, 1000);
 }
 
 // Points on every face of a primitive project back onto themselves, with and without a guess;

@@ -144,6 +144,34 @@ void check_uv_rays_through_wire_gaps(const CadModel& m, const std::string& name)
   std::cout << "[cad-real] " << name << ": rays through wire gaps: " << disagree << " of " << compared << " differ\n";
 }
 
+// The grid of the uv domain only skips segments that cannot change the answer: it classifies
+// exactly as the scan over all segments, on random points and on points next to the boundary
+// (across each segment's band, and level with its end points, where rays pass through vertices).
+void check_uv_grid_matches_all_segments(const CadModel& m, const std::string& name) {
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> U(-0.1, 1.1), S(0, 1);
+  long compared = 0, differ = 0;
+  auto compare = [&](const cad_detail::UvDomain& dom, const Eigen::Vector2d& uv) {
+    ++compared;
+    differ += cad_detail::classify_uv(dom, uv) != cad_detail::classify_uv_all_segments(dom, uv);
+  };
+  for (int f = 1; f <= m.info.faces; ++f) {
+    const auto& d = m.occt->face_data[f - 1];
+    const cad_detail::UvDomain& dom = *d.domain;
+    for (int k = 0; k < 200; ++k) compare(dom, {d.u0 + U(rng) * (d.u1 - d.u0), d.v0 + U(rng) * (d.v1 - d.v0)});
+    const size_t step = std::max<size_t>(1, dom.segments.size() / 100);
+    for (size_t k = 0; k < dom.segments.size(); k += step) {
+      const cad_detail::UvSegment& s = dom.segments[k];
+      const Eigen::Vector2d along = s.b - s.a, normal(-along.y(), along.x());
+      const double scale = normal.norm() > 0 ? 1 / normal.norm() : 0;
+      const Eigen::Vector2d q = s.a + S(rng) * along;
+      for (double off : {-2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0}) compare(dom, q + off * s.band * scale * normal);
+      for (double dx : {-1e-3, 0.0, 1e-3}) compare(dom, {s.a.x() + dx * (d.u1 - d.u0), s.a.y()});
+    }
+  }
+  EXPECT_EQ(differ, 0) << name << ": " << differ << " of " << compared << " uv classifications differ from the full scan";
+}
+
 // Points of every edge project back onto it at distance ~0 without a parameter guess (the nearest
 // sample may lie on another turn of a helix: m6_screw_thread's threads).
 void check_points_on_edges(const CadModel& m, const std::string& name) {
@@ -203,6 +231,7 @@ TEST_P(CadReal, Loads) {
   check_queries(m, name);
   check_points_on_edges(m, name);
   check_uv_rays_through_wire_gaps(m, name);
+  check_uv_grid_matches_all_segments(m, name);
   std::cout << "[cad-real] " << name << ": " << m.info.solids << " solids, " << m.info.faces << " faces, units "
             << m.info.units << (m.info.sewn ? ", sewn" : "") << ", volume " << m.info.volume << ", load "
             << load_seconds << " s, queries " << clock.seconds() - load_seconds << " s\n";

@@ -12,6 +12,7 @@
 #include <gp_Pnt2d.hxx>
 #include <gp_Vec2d.hxx>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -85,7 +86,64 @@ void close_gaps(UvDomain& dom, double scale) {
   }
 }
 
+// Monotone in x (floating-point subtraction and scaling are), so a range [lo, hi] of x maps to
+// the cells index(lo)..index(hi) and every x in it to one of them.
+int grid_index(double x, double x0, double inv, int n) {
+  const double v = (x - x0) * inv;
+  if (!(v > 0)) return 0;
+  return v >= n - 1 ? n - 1 : static_cast<int>(v);
+}
+
+// Lists the items of each bucket in CSR form; `ranges(k, add)` calls add(bucket) for item k.
+template <class Ranges>
+void fill_csr(int buckets, int items, const Ranges& ranges, std::vector<int>& start, std::vector<int>& out) {
+  start.assign(buckets + 1, 0);
+  for (int k = 0; k < items; ++k) ranges(k, [&](int b) { ++start[b + 1]; });
+  for (int b = 0; b < buckets; ++b) start[b + 1] += start[b];
+  out.resize(start[buckets]);
+  std::vector<int> next(start.begin(), start.end() - 1);
+  for (int k = 0; k < items; ++k) ranges(k, [&](int b) { out[next[b]++] = k; });  // ascending k
+}
+
 }  // namespace
+
+UvGrid build_uv_grid(const std::vector<UvSegment>& segments) {
+  UvGrid g;
+  const int n = static_cast<int>(segments.size());
+  if (n == 0) return g;
+  // Band-enlarged boxes, with a margin above the round-off of point_segment_distance.
+  std::vector<Eigen::AlignedBox2d> boxes(n);
+  Eigen::AlignedBox2d all;
+  double magnitude = 0;
+  for (const UvSegment& s : segments) magnitude = std::max({magnitude, s.a.cwiseAbs().maxCoeff(), s.b.cwiseAbs().maxCoeff()});
+  for (int k = 0; k < n; ++k) {
+    const UvSegment& s = segments[k];
+    const double margin = s.band * (1 + 1e-9) + 1e-12 * magnitude + 1e-300;
+    boxes[k] = Eigen::AlignedBox2d(s.a.cwiseMin(s.b), s.a.cwiseMax(s.b));
+    boxes[k].min().array() -= margin;
+    boxes[k].max().array() += margin;
+    all.extend(boxes[k]);
+  }
+  if (!all.min().allFinite() || !all.max().allFinite()) return g;  // classified without the grid
+  g.nx = g.ny = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(n))), 1, 128);
+  g.x0 = all.min().x();
+  g.y0 = all.min().y();
+  const Eigen::Vector2d size = all.sizes();
+  g.inv_w = size.x() > 0 ? g.nx / size.x() : 0;
+  g.inv_h = size.y() > 0 ? g.ny / size.y() : 0;
+  auto row = [&](double y) { return grid_index(y, g.y0, g.inv_h, g.ny); };
+  auto col = [&](double x) { return grid_index(x, g.x0, g.inv_w, g.nx); };
+  fill_csr(g.ny, n, [&](int k, auto add) {
+    const UvSegment& s = segments[k];
+    for (int r = row(std::min(s.a.y(), s.b.y())); r <= row(std::max(s.a.y(), s.b.y())); ++r) add(r);
+  }, g.row_start, g.row_items);
+  fill_csr(g.ny * g.nx, n, [&](int k, auto add) {
+    const Eigen::AlignedBox2d& b = boxes[k];
+    for (int r = row(b.min().y()); r <= row(b.max().y()); ++r)
+      for (int c = col(b.min().x()); c <= col(b.max().x()); ++c) add(r * g.nx + c);
+  }, g.cell_start, g.cell_items);
+  return g;
+}
 
 UvDomain build_uv_domain(const TopoDS_Face& face_any) {
   const TopoDS_Face face = TopoDS::Face(face_any.Oriented(TopAbs_FORWARD));
@@ -123,27 +181,65 @@ UvDomain build_uv_domain(const TopoDS_Face& face_any) {
     }
   }
   close_gaps(dom, scale);
+  dom.grid = build_uv_grid(dom.segments);
   return dom;
 }
 
-UvState classify_uv(const UvDomain& dom, const Eigen::Vector2d& p) {
+namespace {
+
+// A ray from p towards +u crosses segment s (even-odd rule; half-open in y).
+bool ray_crosses(const UvSegment& s, const Eigen::Vector2d& p) {
+  if ((s.a.y() > p.y()) == (s.b.y() > p.y())) return false;
+  const double x = s.a.x() + (p.y() - s.a.y()) * (s.b.x() - s.a.x()) / (s.b.y() - s.a.y());
+  return x > p.x();
+}
+
+UvState classify_near(const UvDomain& dom, const Eigen::Vector2d& p, int nearest);
+
+// `crossing(visit)` and `banded(visit)` call visit(k) on (at least) every segment k that the ray
+// may cross, and whose band may hold p, in ascending k: the first nearest segment wins ties.
+template <class Crossing, class Banded>
+UvState classify_over(const UvDomain& dom, const Eigen::Vector2d& p, const Crossing& crossing, const Banded& banded) {
   bool inside = false;
+  crossing([&](int k) { inside ^= ray_crosses(dom.segments[k], p); });
   int nearest = -1;
   double nearest_d = std::numeric_limits<double>::infinity();
-  for (size_t k = 0; k < dom.segments.size(); ++k) {
+  banded([&](int k) {
     const UvSegment& s = dom.segments[k];
-    // Even-odd crossings of the ray from p towards +u.
-    if ((s.a.y() > p.y()) != (s.b.y() > p.y())) {
-      const double x = s.a.x() + (p.y() - s.a.y()) * (s.b.x() - s.a.x()) / (s.b.y() - s.a.y());
-      if (x > p.x()) inside = !inside;
-    }
     const double d = point_segment_distance(p, s.a, s.b);
     if (d <= s.band && d < nearest_d) {
       nearest_d = d;
-      nearest = static_cast<int>(k);
+      nearest = k;
     }
-  }
+  });
   if (nearest < 0) return inside ? UvState::in : UvState::out;
+  return classify_near(dom, p, nearest);
+}
+
+}  // namespace
+
+UvState classify_uv_all_segments(const UvDomain& dom, const Eigen::Vector2d& p) {
+  const auto all = [&](auto visit) {
+    for (size_t k = 0; k < dom.segments.size(); ++k) visit(static_cast<int>(k));
+  };
+  return classify_over(dom, p, all, all);
+}
+
+UvState classify_uv(const UvDomain& dom, const Eigen::Vector2d& p) {
+  const UvGrid& g = dom.grid;
+  if (g.nx == 0 || !p.allFinite()) return classify_uv_all_segments(dom, p);
+  const int r = grid_index(p.y(), g.y0, g.inv_h, g.ny), c = grid_index(p.x(), g.x0, g.inv_w, g.nx);
+  const auto list = [](const std::vector<int>& start, const std::vector<int>& items, int b) {
+    return [&start, &items, b](auto visit) {
+      for (int i = start[b]; i < start[b + 1]; ++i) visit(items[i]);
+    };
+  };
+  return classify_over(dom, p, list(g.row_start, g.row_items, r), list(g.cell_start, g.cell_items, r * g.nx + c));
+}
+
+namespace {
+
+UvState classify_near(const UvDomain& dom, const Eigen::Vector2d& p, int nearest) {
   // In the band: the side of the true pcurve at the nearest boundary point decides.
   const UvSegment& s = dom.segments[nearest];
   if (s.curve < 0) return UvState::unknown;  // next to a bridge over a gap of the wire
@@ -171,5 +267,7 @@ UvState classify_uv(const UvDomain& dom, const Eigen::Vector2d& p) {
   if (side == 0) return UvState::unknown;
   return ((side > 0) == c.material_left) ? UvState::in : UvState::out;
 }
+
+}  // namespace
 
 }  // namespace curvemesh::cad_detail

@@ -5,6 +5,8 @@
 // UvDomain keeps the boundary pcurves as polygons with a per-segment error band; points clearly
 // away from the band are classified by ray casting, points in the band by the side of the true
 // pcurve at their nearest boundary point. Only near-corner points stay undecided.
+// A uniform grid over the segments (UvGrid) limits both tests to the segments that can matter
+// for a point: those spanning its row (ray crossings) and those whose band reaches its cell.
 #pragma once
 
 #include <Geom2d_Curve.hxx>
@@ -30,17 +32,34 @@ struct UvSegment {
 
 enum class UvState { in, out, unknown };
 
+/// Segment lists of a uniform nx by ny grid over the segments' band-enlarged boxes: row r lists
+/// (ascending) every segment whose y range meets row r, cell (r, c) every segment whose
+/// band-enlarged box meets it, with a margin for round-off. Empty (nx = 0) without segments.
+struct UvGrid {
+  double x0 = 0, y0 = 0, inv_w = 0, inv_h = 0;  // cell index = floor((x - x0) * inv_w), clamped
+  int nx = 0, ny = 0;
+  std::vector<int> row_start, row_items;    // CSR, ny rows
+  std::vector<int> cell_start, cell_items;  // CSR, ny * nx cells, row-major
+};
+
 struct UvDomain {
   std::vector<UvCurve> curves;
   std::vector<UvSegment> segments;
   double on_tolerance = 0;  // uv distance under which a point counts as on the boundary
+  UvGrid grid;              // built from `segments` by build_uv_domain
 };
 
 /// Builds the domain of `face` (taken FORWARD) from the pcurves of its wires.
 UvDomain build_uv_domain(const TopoDS_Face& face);
 
+/// The grid of `segments` (UvDomain::grid; build_uv_domain calls it).
+UvGrid build_uv_grid(const std::vector<UvSegment>& segments);
+
 /// in / out of the trimmed face, or unknown (near a corner) when the caller must decide otherwise.
 /// Const and thread-safe when the pcurves are (see OcctEdgeData::lock; callers hold the face lock).
 UvState classify_uv(const UvDomain& domain, const Eigen::Vector2d& uv);
+
+/// The same test over all segments, without the grid (the reference the grid must reproduce).
+UvState classify_uv_all_segments(const UvDomain& domain, const Eigen::Vector2d& uv);
 
 }  // namespace curvemesh::cad_detail
