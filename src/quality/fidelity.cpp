@@ -7,6 +7,35 @@
 #include "curvemesh/core/parallel.h"
 
 namespace curvemesh {
+namespace {
+
+// A seeded projection closer than this (x diagonal) is taken as is; the unseeded projection
+// accepts a point on the entity at the same distance.
+constexpr double kOnCadRel = 1e-10;
+
+// Distance of a node to its CAD entity. A projection seeded from the node's own parameters
+// returns a point of the (trimmed) entity at distance ~0 within one Newton step; that point's
+// distance is the measure, so the parameters are checked, not trusted. When it is farther than
+// `on_cad` (stale parameters, or a node off its entity), the unseeded projection, which falls
+// back to a global search, measures it as well and the nearer point counts.
+double node_distance_to_cad(const CadModel& model, int dim, int entity, const Eigen::Vector3d& p,
+                            const double* param, double on_cad) {
+  switch (dim) {
+    case 0: return (vertex_point(model, entity) - p).norm();
+    case 1: {
+      const double seeded = param ? project_to_edge(model, entity, p, param).distance : HUGE_VAL;
+      return seeded <= on_cad ? seeded : std::min(seeded, project_to_edge(model, entity, p).distance);
+    }
+    case 2: {
+      const Eigen::Vector2d uv = param ? Eigen::Vector2d(param[0], param[1]) : Eigen::Vector2d::Zero();
+      const double seeded = param ? project_to_face(model, entity, p, &uv).distance : HUGE_VAL;
+      return seeded <= on_cad ? seeded : std::min(seeded, project_to_face(model, entity, p).distance);
+    }
+    default: return 0;
+  }
+}
+
+}  // namespace
 
 Eigen::Matrix<double, Eigen::Dynamic, 3> triangle_sample_points(int n) {
   Eigen::Matrix<double, Eigen::Dynamic, 3> s((n - 1) * (n - 2) / 2, 3);
@@ -47,24 +76,18 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
   r.triangle_curved_deviation = Eigen::VectorXd::Zero(nf);
   r.triangle_straight_deviation = Eigen::VectorXd::Zero(nf);
 
-  // Nodes: an unseeded projection (fast for a point on the face: it returns at distance ~0, and no
-  // seed can send it to a wrong local minimum).
+  const bool has_params = mesh.node_param.rows() == nn;
+  const double on_cad = kOnCadRel * model.info.bbox_diagonal;
   parallel_for(nn, options.threads, [&](long long begin, long long end) {
     for (long long i = begin; i < end; ++i) {
-      const Eigen::Vector3d p = mesh.nodes.row(i).transpose();
-      const int e = mesh.node_entity(i);
-      switch (mesh.node_dim(i)) {
-        case 0: r.node_distance(i) = (vertex_point(model, e) - p).norm(); break;
-        case 1: r.node_distance(i) = project_to_edge(model, e, p).distance; break;
-        case 2: r.node_distance(i) = project_to_face(model, e, p).distance; break;
-        default: break;
-      }
+      const double* param = has_params ? mesh.node_param.row(i).data() : nullptr;
+      r.node_distance(i) = node_distance_to_cad(model, mesh.node_dim(i), mesh.node_entity(i),
+                                                mesh.nodes.row(i).transpose(), param, on_cad);
     }
   }, 32);  // CAD projections: a few dozen per chunk balance the threads
   // Triangle samples are off the face, so an unseeded projection searches globally: the (u, v) of
   // a node of the triangle inside its face seeds the first sample instead (each later sample the
   // previous one's).
-  const bool has_params = mesh.node_param.rows() == nn;
   auto param_of = [&](Eigen::Index i) { return Eigen::Vector2d(mesh.node_param.row(i).transpose()); };
 
   const auto samples = triangle_sample_points(options.sample_degree);
