@@ -174,3 +174,44 @@ TEST(QualityFidelity, NodesOffsetFromBoxEdgesAndVertices) {
   m.node_entity(0) = 13;
   EXPECT_THROW(geometric_fidelity(model, m), Error);
 }
+
+// Node distances start from the nodes' own CAD parameters (node_param) but do not trust them:
+// with the right parameters, wrong ones (the antipode, a far edge parameter) or none, every node
+// gets the same distance, 0 on the CAD and the offset off it.
+TEST(QualityFidelity, NodeParametersSeedButDoNotDecide) {
+  const double r = 2.0;
+  const CadModel model = model_of(BRepPrimAPI_MakeSphere(r).Shape());
+  QuadraticTetMesh m = icosphere(r, 1, true);
+  const Eigen::Index nn = m.nodes.rows();
+  std::vector<double> expected(nn, 0.0);
+  for (Eigen::Index i = 0; i < nn; i += 3) {  // every third node off the sphere, radially
+    expected[i] = 1e-3 * (1 + i % 7);
+    m.nodes.row(i) *= (r + expected[i]) / r;
+  }
+  Params right(nn, 2), wrong(nn, 2), none;
+  for (Eigen::Index i = 0; i < nn; ++i) {
+    right.row(i) = project_to_face(model, 1, m.nodes.row(i).transpose()).uv.transpose();
+    wrong.row(i) = project_to_face(model, 1, -m.nodes.row(i).transpose()).uv.transpose();
+  }
+  for (const Params* params : {&right, &wrong, &none}) {
+    m.node_param = *params;
+    const FidelityReport f = geometric_fidelity(model, m);
+    for (Eigen::Index i = 0; i < nn; ++i) ASSERT_NEAR(f.node_distance(i), expected[i], 1e-12 * r) << i;
+  }
+  // Edge nodes: a parameter at the far end of a box edge does not change its distance either.
+  const CadModel box = model_of(BRepPrimAPI_MakeBox(1.0, 2.0, 3.0).Shape());
+  QuadraticTetMesh e;
+  e.nodes.resize(12, 3);
+  e.node_dim = Tags::Constant(12, 1);
+  e.node_entity.resize(12);
+  e.node_param = Params::Zero(12, 2);
+  for (int k = 1; k <= 12; ++k) {
+    const Eigen::Vector2d range = edge_range(box, k);
+    e.nodes.row(k - 1) = edge_point(box, k, 0.3 * range(0) + 0.7 * range(1)).transpose();
+    e.node_entity(k - 1) = k;
+    e.node_param(k - 1, 0) = range(0);
+  }
+  e.boundary_triangles.resize(0, 6);
+  e.boundary_face.resize(0);
+  EXPECT_LT(geometric_fidelity(box, e).max_node_distance, 1e-12);
+}
