@@ -72,8 +72,11 @@ TEST(CliRun, DefaultSampleCurvedCertifiedAndReadByGmsh) {
   EXPECT_EQ(r["quality"]["certified_invalid"].get<long>(), 0);
   EXPECT_EQ(r["quality"]["undecided"].get<long>(), 0);
   EXPECT_LT(r["geometry"]["max_boundary_node_distance_rel"].get<double>(), 1e-9);
-  for (const char* stage : {"cad", "surface", "volume", "curving", "quality", "write", "total"})
+  for (const char* stage :
+       {"cad", "surface", "volume", "curving", "quality", "write", "total", "quality_certify", "quality_fidelity"})
     EXPECT_GE(r["timings_s"][stage].get<double>(), 0.0) << stage;
+  EXPECT_LE(r["timings_s"]["quality_certify"].get<double>() + r["timings_s"]["quality_fidelity"].get<double>(),
+            r["timings_s"]["quality"].get<double>() * (1 + 1e-12));
 
   if (!python_has("gmsh")) GTEST_SKIP() << "python3-gmsh not installed";
   std::istringstream counts(gmsh_counts(run.mesh));

@@ -350,14 +350,15 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     certify_options.threads = options.threads;
     certify_options.deadline = deadline;
     enter_stage(options, deadline, Stage::quality, "certification");
-    result.certification = timed(t.quality, [&] {
+    result.certification = timed(t.quality_certify, [&] {
       return certify(result.curving->mesh.nodes, result.curving->mesh.tets, certify_options);
     });
     result.quality = quality_report(*result.certification);
     FidelityOptions fidelity_options = options.fidelity;
     fidelity_options.threads = options.threads;
     check_deadline(deadline, Stage::quality, "distance to the CAD");
-    result.fidelity = timed(t.quality, [&] { return geometric_fidelity(result.cad, result.curving->mesh, fidelity_options); });
+    result.fidelity = timed(t.quality_fidelity, [&] { return geometric_fidelity(result.cad, result.curving->mesh, fidelity_options); });
+    t.quality += t.quality_certify + t.quality_fidelity;
     log.info("quality: " + summary_line(*result.quality) + " [" + fixed(t.quality, 2) + " s]");
     log.info("geometry: boundary nodes within " + fixed(result.fidelity->max_node_distance_rel * 1e9, 3) +
              "e-9 x diagonal of the CAD; curved faces deviate " + fixed(result.fidelity->max_curved_deviation_rel, 6) +

@@ -86,7 +86,8 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
   const StageTimings& t = result.timings;
   report["timings_s"] = {{"cad", t.cad},         {"surface", t.surface}, {"volume", t.volume},
                          {"curving", t.curving}, {"optimize", t.optimize}, {"quality", t.quality}, {"write", t.write},
-                         {"total", t.total}};
+                         {"total", t.total},     {"quality_certify", t.quality_certify},
+                         {"quality_fidelity", t.quality_fidelity}};
   return report;
 }
 

@@ -70,6 +70,8 @@ struct PipelineOptions {
 /// Wall-clock seconds per stage.
 struct StageTimings {
   double cad = 0, surface = 0, volume = 0, curving = 0, optimize = 0, quality = 0, write = 0, total = 0;
+  /// The parts of `quality`: the final certification, and the distances to the CAD (fidelity).
+  double quality_certify = 0, quality_fidelity = 0;
 };
 
 /// Everything the job produced.

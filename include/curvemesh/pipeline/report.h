@@ -24,7 +24,9 @@ namespace curvemesh {
 ///   geometry {max_boundary_node_distance_rel, max_curved_face_deviation_rel,
 ///             max_straight_face_deviation_rel, mean_*}                                               (order 2)
 ///   timings_s {cad, surface, volume, curving, quality, write, total}: wall seconds; surface, volume
-///            and curving add up every attempt (surface.attempts > 1 after retries).
+///            and curving add up every attempt (surface.attempts > 1 after retries);
+///            quality_certify, quality_fidelity: the final certification and the distances to the
+///            CAD, both part of quality (order 2).
 nlohmann::json report_json(const PipelineResult& result, const std::string& output);
 
 /// The report of a job that failed with `error` before it had a mesh to report:
