@@ -176,7 +176,7 @@ TEST(QualityFidelity, NodesOffsetFromBoxEdgesAndVertices) {
 }
 
 // Node distances start from the nodes' own CAD parameters (node_param) but do not trust them:
-// with the right parameters, wrong ones (the antipode, a far edge parameter) or none, every node
+// with the right parameters, wrong ones (the antipode, a far edge parameter, NaN) or none, every node
 // gets the same distance, 0 on the CAD and the offset off it.
 TEST(QualityFidelity, NodeParametersSeedButDoNotDecide) {
   const double r = 2.0;
@@ -188,12 +188,12 @@ TEST(QualityFidelity, NodeParametersSeedButDoNotDecide) {
     expected[i] = 1e-3 * (1 + i % 7);
     m.nodes.row(i) *= (r + expected[i]) / r;
   }
-  Params right(nn, 2), wrong(nn, 2), none;
+  Params right(nn, 2), wrong(nn, 2), none, nan = Params::Constant(nn, 2, std::nan(""));
   for (Eigen::Index i = 0; i < nn; ++i) {
     right.row(i) = project_to_face(model, 1, m.nodes.row(i).transpose()).uv.transpose();
     wrong.row(i) = project_to_face(model, 1, -m.nodes.row(i).transpose()).uv.transpose();
   }
-  for (const Params* params : {&right, &wrong, &none}) {
+  for (const Params* params : {&right, &wrong, &none, &nan}) {
     m.node_param = *params;
     const FidelityReport f = geometric_fidelity(model, m);
     for (Eigen::Index i = 0; i < nn; ++i) ASSERT_NEAR(f.node_distance(i), expected[i], 1e-12 * r) << i;

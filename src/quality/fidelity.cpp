@@ -17,19 +17,22 @@ constexpr double kOnCadRel = 1e-10;
 // returns a point of the (trimmed) entity at distance ~0 within one Newton step; that point's
 // distance is the measure, so the parameters are checked, not trusted. When it is farther than
 // `on_cad` (stale parameters, or a node off its entity), the unseeded projection, which falls
-// back to a global search, measures it as well and the nearer point counts.
+// back to a global search, measures it as well and the nearer point counts (the unseeded one
+// when the seeded distance is NaN, from a NaN parameter).
+double nearer(double seeded, double unseeded) { return seeded < unseeded ? seeded : unseeded; }
+
 double node_distance_to_cad(const CadModel& model, int dim, int entity, const Eigen::Vector3d& p,
                             const double* param, double on_cad) {
   switch (dim) {
     case 0: return (vertex_point(model, entity) - p).norm();
     case 1: {
       const double seeded = param ? project_to_edge(model, entity, p, param).distance : HUGE_VAL;
-      return seeded <= on_cad ? seeded : std::min(seeded, project_to_edge(model, entity, p).distance);
+      return seeded <= on_cad ? seeded : nearer(seeded, project_to_edge(model, entity, p).distance);
     }
     case 2: {
       const Eigen::Vector2d uv = param ? Eigen::Vector2d(param[0], param[1]) : Eigen::Vector2d::Zero();
       const double seeded = param ? project_to_face(model, entity, p, &uv).distance : HUGE_VAL;
-      return seeded <= on_cad ? seeded : std::min(seeded, project_to_face(model, entity, p).distance);
+      return seeded <= on_cad ? seeded : nearer(seeded, project_to_face(model, entity, p).distance);
     }
     default: return 0;
   }

@@ -1,6 +1,8 @@
 // Geometric fidelity of a curved mesh's boundary against the CAD model.
 //
-//  - Nodes: distance of every boundary node (node_dim 0, 1, 2) to its CAD vertex / edge / face.
+//  - Nodes: distance of every boundary node (node_dim 0, 1, 2) to its CAD vertex / edge / face,
+//    by a projection started from the node's own parameters (node_param) when the mesh has them;
+//    one that does not come back within 1e-10 x diagonal is redone without them (a global search).
 //  - Triangles: distance to the CAD face (boundary_face) of points sampled inside every P2 boundary
 //    triangle, and the same for the straight triangle through its corners, for comparison.
 // Sample points: the interior points of the degree-n barycentric lattice (n = sample_degree;
