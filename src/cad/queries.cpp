@@ -335,6 +335,18 @@ FacePoint project_to_face(const CadModel& model, int face, const Vector3d& p, co
   }
 }
 
+FacePoint project_to_surface(const CadModel& model, int face, const Vector3d& p, const Vector2d& uv_guess) {
+  const OcctModel& m = occt_of(model);
+  const OcctFaceData& d = face_of(m, face);
+  MaybeLock lock(d.lock);
+  try {
+    return newton_face(d, p, uv_guess, 1e-13 * m.diagonal).fp;
+  } catch (const Standard_Failure& e) {
+    throw Error(Stage::cad, ExitCode::meshing,
+                "cad: projection onto the surface of face " + std::to_string(face) + " failed: " + e.GetMessageString());
+  }
+}
+
 EdgePoint project_to_edge(const CadModel& model, int edge, const Vector3d& p, const double* t_guess) {
   try {
     return project_edge_impl(occt_of(model), edge, p, t_guess);

@@ -19,6 +19,20 @@ std::string fixed(double value, int digits) {
   return os.str();
 }
 
+// Where the largest curved-face deviation is: its CAD face, its corners and mid-nodes (CAD dim/entity).
+std::string worst_triangle_line(const QuadraticTetMesh& mesh, const FidelityReport& f) {
+  const int t = f.worst_triangle;
+  if (t < 0) return "geometry: no boundary triangle";
+  std::ostringstream os;
+  os << "geometry: largest curved deviation on triangle " << t << " of CAD face " << mesh.boundary_face(t) << " ("
+     << f.triangle_curved_deviation(t) << ", straight " << f.triangle_straight_deviation(t) << "), nodes";
+  for (int k = 0; k < 6; ++k) {
+    const int n = mesh.boundary_triangles(t, k);
+    os << " " << n << ":" << mesh.node_dim(n) << "/" << mesh.node_entity(n);
+  }
+  return os.str();
+}
+
 std::vector<std::vector<int>> all_face_solids(const CadModel& model) {
   std::vector<std::vector<int>> result(model.info.faces);
   for (int f = 1; f <= model.info.faces; ++f) result[f - 1] = face_solids(model, f);
@@ -362,6 +376,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     log.info("geometry: boundary nodes within " + fixed(result.fidelity->max_node_distance_rel * 1e9, 3) +
              "e-9 x diagonal of the CAD; curved faces deviate " + fixed(result.fidelity->max_curved_deviation_rel, 6) +
              " x diagonal (straight: " + fixed(result.fidelity->max_straight_deviation_rel, 6) + ")");
+    log.verbose(worst_triangle_line(result.curving->mesh, *result.fidelity));
   }
   t.total = total.seconds();
   return result;

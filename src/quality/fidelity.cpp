@@ -16,6 +16,29 @@ Eigen::Matrix<double, Eigen::Dynamic, 3> triangle_sample_points(int n) {
   return s;
 }
 
+namespace {
+
+// The gap the CAD itself leaves at the triangle's nodes on CAD edges: the distance from the 3D
+// edge to the face's surface through the edge's pcurve on that face, at the node's curve parameter
+// (an OCCT edge tolerance bounds it; boxed_sphere has 5.5e-3 = 3e-3 x diagonal). 0 without such nodes.
+double boundary_gap(const CadModel& model, const QuadraticTetMesh& mesh, Eigen::Index f) {
+  double gap = 0;
+  const int face = mesh.boundary_face(f);
+  for (int k = 0; k < 6; ++k) {
+    const int node = mesh.boundary_triangles(f, k);
+    if (mesh.node_dim(node) != 1) continue;
+    try {
+      const Eigen::Vector2d uv = edge_uv_on_face(model, mesh.node_entity(node), face, mesh.node_param(node, 0));
+      gap = std::max(gap, (face_point(model, face, uv) - mesh.nodes.row(node).transpose()).norm());
+    } catch (const Error&) {
+      // No pcurve of this edge on the face: no gap known there.
+    }
+  }
+  return gap;
+}
+
+}  // namespace
+
 FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh& mesh,
                                   const FidelityOptions& options) {
   const Eigen::Index nn = mesh.nodes.rows(), nf = mesh.boundary_triangles.rows();
@@ -68,6 +91,7 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
   auto param_of = [&](Eigen::Index i) { return Eigen::Vector2d(mesh.node_param.row(i).transpose()); };
 
   const auto samples = triangle_sample_points(options.sample_degree);
+  const double on_cad = 1e-9 * model.info.bbox_diagonal;
   parallel_for(nf, options.threads, [&](long long begin, long long end) {
     for (long long f = begin; f < end; ++f) {
       const int face = mesh.boundary_face(f);
@@ -89,6 +113,15 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
         if (!seed || fp.distance <= (x.rowwise() - p.transpose()).rowwise().norm().minCoeff()) return fp;
         return project_to_face(model, face, p);
       };
+      // Where the nearest point of the trimmed face is on its boundary, the untrimmed surface's
+      // nearest point counts when it is within the CAD's own gap (boundary_gap) of the trimmed face:
+      // the face reaches the triangle's edge nodes only to that tolerance.
+      const double gap = has_params ? boundary_gap(model, mesh, f) : 0;
+      auto distance = [&](const Eigen::Vector3d& p, const FacePoint& fp) {
+        if (gap <= on_cad || fp.distance <= on_cad) return fp.distance;
+        const FacePoint q = project_to_surface(model, face, p, fp.uv);
+        return q.distance < fp.distance && (q.point - fp.point).norm() <= gap ? q.distance : fp.distance;
+      };
       double curved = 0, straight = 0;
       for (Eigen::Index s = 0; s < samples.rows(); ++s) {
         const Eigen::Vector3d l = samples.row(s).transpose();
@@ -97,8 +130,8 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
         guess = pc.uv;
         have_guess = true;
         const FacePoint ps = project(flat, &guess);
-        curved = std::max(curved, pc.distance);
-        straight = std::max(straight, ps.distance);
+        curved = std::max(curved, distance(bent, pc));
+        straight = std::max(straight, distance(flat, ps));
       }
       r.triangle_curved_deviation(f) = curved;
       r.triangle_straight_deviation(f) = straight;

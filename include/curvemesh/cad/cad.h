@@ -91,6 +91,11 @@ struct EdgePoint {
 FacePoint project_to_face(const CadModel& model, int face, const Eigen::Vector3d& p,
                           const Eigen::Vector2d* uv_guess = nullptr);
 
+/// Local orthogonal projection of `p` onto the untrimmed surface of face `face`, by Newton from
+/// `uv_guess` (within the surface's parameter box; the result may lie outside the trimmed face).
+FacePoint project_to_surface(const CadModel& model, int face, const Eigen::Vector3d& p,
+                             const Eigen::Vector2d& uv_guess);
+
 /// Orthogonal projection of `p` onto edge `edge` (1-based), within the edge's parameter range.
 EdgePoint project_to_edge(const CadModel& model, int edge, const Eigen::Vector3d& p,
                           const double* t_guess = nullptr);
