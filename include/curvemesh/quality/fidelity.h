@@ -3,6 +3,9 @@
 //  - Nodes: distance of every boundary node (node_dim 0, 1, 2) to its CAD vertex / edge / face.
 //  - Triangles: distance to the CAD face (boundary_face) of points sampled inside every P2 boundary
 //    triangle, and the same for the straight triangle through its corners, for comparison.
+//    Within the CAD's own tolerance: where a face's trimming curves stop short of a 3D edge that a
+//    triangle's nodes are on, the untrimmed surface counts up to that gap from the trimmed face
+//    (a sample there reads at least its distance to the face grown by the gap).
 // Sample points: the interior points of the degree-n barycentric lattice (n = sample_degree;
 // n = 6 gives 10 points per triangle). Distances are in model units; *_rel divides by the CAD
 // bounding-box diagonal.
