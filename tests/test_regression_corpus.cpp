@@ -70,6 +70,11 @@ TEST_P(Corpus, MeshesCurvesAndCertifiesOrFailsCleanly) {
       EXPECT_LT(curved_error, 0.01) << name << ": curved volume off the CAD volume";
       EXPECT_LE(curved_error, linear_error + 1e-9) << name;
     }
+    const FidelityReport& fidelity = *result.fidelity;
+    std::printf("%s: max deviation curved %.3e / straight %.3e x diagonal = %.3f; worst triangle ratio %.3f\n",
+                name.c_str(), fidelity.max_curved_deviation_rel, fidelity.max_straight_deviation_rel,
+                fidelity.max_curved_deviation_rel / std::max(fidelity.max_straight_deviation_rel, 1e-300),
+                fidelity.max_triangle_deviation_ratio);
     if (row.verdict == "certified") {
       EXPECT_LT(result.fidelity->max_node_distance_rel, kOnCad) << name;
       // Curving brings the boundary at least 4x closer to the CAD than the straight faces (flat
