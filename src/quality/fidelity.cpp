@@ -20,7 +20,8 @@ namespace {
 
 // The gap the CAD itself leaves at the triangle's nodes on CAD edges: the distance from the 3D
 // edge to the face's surface through the edge's pcurve on that face, at the node's curve parameter
-// (an OCCT edge tolerance bounds it; boxed_sphere has 5.5e-3 = 3e-3 x diagonal). 0 without such nodes.
+// (CAD points, not the node: a node held back off its edge opens no gap). An OCCT edge tolerance
+// bounds it; boxed_sphere has 5.5e-3 = 3e-3 x diagonal. 0 without such nodes.
 double boundary_gap(const CadModel& model, const QuadraticTetMesh& mesh, Eigen::Index f) {
   double gap = 0;
   const int face = mesh.boundary_face(f);
@@ -28,8 +29,9 @@ double boundary_gap(const CadModel& model, const QuadraticTetMesh& mesh, Eigen::
     const int node = mesh.boundary_triangles(f, k);
     if (mesh.node_dim(node) != 1) continue;
     try {
-      const Eigen::Vector2d uv = edge_uv_on_face(model, mesh.node_entity(node), face, mesh.node_param(node, 0));
-      gap = std::max(gap, (face_point(model, face, uv) - mesh.nodes.row(node).transpose()).norm());
+      const int edge = mesh.node_entity(node);
+      const double t = mesh.node_param(node, 0);
+      gap = std::max(gap, (face_point(model, face, edge_uv_on_face(model, edge, face, t)) - edge_point(model, edge, t)).norm());
     } catch (const Error&) {
       // No pcurve of this edge on the face: no gap known there.
     }
