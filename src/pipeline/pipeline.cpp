@@ -19,18 +19,29 @@ std::string fixed(double value, int digits) {
   return os.str();
 }
 
-// Where the largest curved-face deviation is: its CAD face, its corners and mid-nodes (CAD dim/entity).
-std::string worst_triangle_line(const QuadraticTetMesh& mesh, const FidelityReport& f) {
-  const int t = f.worst_triangle;
-  if (t < 0) return "geometry: no boundary triangle";
+// Boundary triangle t: its CAD face, deviations, and its corners and mid-nodes (node:CAD dim/entity).
+std::string triangle_line(const std::string& what, const QuadraticTetMesh& mesh, const FidelityReport& f, int t) {
   std::ostringstream os;
-  os << "geometry: largest curved deviation on triangle " << t << " of CAD face " << mesh.boundary_face(t) << " ("
+  os << "geometry: " << what << " on triangle " << t << " of CAD face " << mesh.boundary_face(t) << " (curved "
      << f.triangle_curved_deviation(t) << ", straight " << f.triangle_straight_deviation(t) << "), nodes";
   for (int k = 0; k < 6; ++k) {
     const int n = mesh.boundary_triangles(t, k);
     os << " " << n << ":" << mesh.node_dim(n) << "/" << mesh.node_entity(n);
   }
   return os.str();
+}
+
+// The triangle whose curved deviation is the largest multiple of its straight one (as
+// max_triangle_deviation_ratio counts them); -1 when none counts.
+int worst_ratio_triangle(const FidelityReport& f, double diagonal) {
+  int worst = -1;
+  double ratio = 0;
+  for (Eigen::Index t = 0; t < f.triangle_curved_deviation.size(); ++t) {
+    if (!(f.triangle_straight_deviation(t) > 1e-9 * diagonal)) continue;
+    const double r = f.triangle_curved_deviation(t) / f.triangle_straight_deviation(t);
+    if (r > ratio) ratio = r, worst = static_cast<int>(t);
+  }
+  return worst;
 }
 
 std::vector<std::vector<int>> all_face_solids(const CadModel& model) {
@@ -376,7 +387,10 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     log.info("geometry: boundary nodes within " + fixed(result.fidelity->max_node_distance_rel * 1e9, 3) +
              "e-9 x diagonal of the CAD; curved faces deviate " + fixed(result.fidelity->max_curved_deviation_rel, 6) +
              " x diagonal (straight: " + fixed(result.fidelity->max_straight_deviation_rel, 6) + ")");
-    log.verbose(worst_triangle_line(result.curving->mesh, *result.fidelity));
+    const FidelityReport& f = *result.fidelity;
+    if (f.worst_triangle >= 0) log.verbose(triangle_line("largest curved deviation", result.curving->mesh, f, f.worst_triangle));
+    const int worst_ratio = worst_ratio_triangle(f, result.cad.info.bbox_diagonal);
+    if (worst_ratio >= 0) log.verbose(triangle_line("largest curved/straight ratio", result.curving->mesh, f, worst_ratio));
   }
   t.total = total.seconds();
   return result;
