@@ -119,7 +119,7 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
   auto param_of = [&](Eigen::Index i) { return Eigen::Vector2d(mesh.node_param.row(i).transpose()); };
 
   const auto samples = triangle_sample_points(options.sample_degree);
-  const double on_cad = 1e-9 * model.info.bbox_diagonal;
+  const double no_gap = 1e-9 * model.info.bbox_diagonal;  // a CAD gap below this is none
   parallel_for(nf, options.threads, [&](long long begin, long long end) {
     for (long long f = begin; f < end; ++f) {
       const int face = mesh.boundary_face(f);
@@ -146,7 +146,7 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
       // the face reaches the triangle's edge nodes only to that tolerance.
       const double gap = has_params ? boundary_gap(model, mesh, f) : 0;
       auto distance = [&](const Eigen::Vector3d& p, const FacePoint& fp) {
-        if (gap <= on_cad || fp.distance <= on_cad) return fp.distance;
+        if (gap <= no_gap || fp.distance <= no_gap) return fp.distance;
         const FacePoint q = project_to_surface(model, face, p, fp.uv);
         return q.distance < fp.distance && (q.point - fp.point).norm() <= gap ? q.distance : fp.distance;
       };
