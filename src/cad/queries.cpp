@@ -24,6 +24,7 @@
 #include <limits>
 #include <tuple>
 
+#include "cad/surface_newton.h"
 #include "cad/uv_domain.h"
 #include "cad/occt_model.h"
 #include "curvemesh/core/error.h"
@@ -88,68 +89,13 @@ int nearest_seed(const Eigen::Matrix<double, Eigen::Dynamic, 3>& seeds, const Ve
   return best;
 }
 
-struct SurfaceLocal {
-  FacePoint fp;
-  bool converged = false;
-};
+FacePoint face_point_of(const cad_detail::SurfaceFoot& foot) { return {foot.point, foot.uv, foot.distance}; }
 
-// Damped Newton on 0.5|S(u,v) - p|^2 with a backtracking line search, staying in the uv box.
-SurfaceLocal newton_face(const OcctFaceData& d, const Vector3d& p, Vector2d uv, double tol) {
-  uv = fit_uv(d, uv);
-  gp_Pnt S;
-  gp_Vec Su, Sv, Suu, Svv, Suv;
-  d.surface->D2(uv.x(), uv.y(), S, Su, Sv, Suu, Svv, Suv);
-  Vector3d x = to_eigen(S);
-  double f = (x - p).squaredNorm();
-  SurfaceLocal out;
-  for (int it = 0; it < 40; ++it) {
-    const Vector3d r = x - p, su = to_eigen(Su), sv = to_eigen(Sv);
-    const Vector2d g(r.dot(su), r.dot(sv));
-    Eigen::Matrix2d jtj;
-    jtj << su.dot(su), su.dot(sv), su.dot(sv), sv.dot(sv);
-    Eigen::Matrix2d h = jtj;
-    h(0, 0) += r.dot(to_eigen(Suu));
-    h(1, 1) += r.dot(to_eigen(Svv));
-    h(0, 1) += r.dot(to_eigen(Suv));
-    h(1, 0) = h(0, 1);
-    const double reg = 1e-12 * (jtj.trace() + 1e-300);
-    if (!(h(0, 0) > 0 && h.determinant() > 0)) h = jtj;
-    h(0, 0) += reg;
-    h(1, 1) += reg;
-    const Vector2d step = -h.inverse() * g;
-    if (!step.allFinite()) break;
-    bool accepted = false;
-    double t = 1;
-    Vector2d cand;
-    Vector3d xc;
-    for (int k = 0; k < 30; ++k, t *= 0.5) {
-      cand = fit_uv(d, uv + t * step);
-      xc = to_eigen(d.surface->Value(cand.x(), cand.y()));
-      const double fc = (xc - p).squaredNorm();
-      if (fc <= f) {
-        f = fc;
-        accepted = true;
-        break;
-      }
-    }
-    if (!accepted) {  // no descent left: at the (numerical) minimum
-      out.converged = true;
-      break;
-    }
-    const double moved = (xc - x).norm();
-    uv = cand;
-    d.surface->D2(uv.x(), uv.y(), S, Su, Sv, Suu, Svv, Suv);
-    x = to_eigen(S);
-    f = (x - p).squaredNorm();
-    if (moved <= tol) {
-      out.converged = true;
-      break;
-    }
-  }
-  out.fp.uv = uv;
-  out.fp.point = x;
-  out.fp.distance = std::sqrt(f);
-  return out;
+// Newton from `uv` on the face's untrimmed surface, iterates kept in its uv box.
+cad_detail::SurfaceFoot newton_face(const OcctFaceData& d, const Vector3d& p, const Vector2d& uv, double tol) {
+  cad_detail::FootSearch search;
+  search.tol = tol;
+  return cad_detail::newton_foot(*d.surface, p, uv, search, [&d](const Vector2d& q) { return fit_uv(d, q); });
 }
 
 struct CurveLocal {
@@ -303,26 +249,26 @@ FacePoint project_to_face(const CadModel& model, int face, const Vector3d& p, co
   try {
     const double tol = 1e-13 * m.diagonal;
     // Fast path: Newton from the guess, then from the nearest interior sample.
-    SurfaceLocal from_guess, from_seed;
+    cad_detail::SurfaceFoot from_guess, from_seed;
     bool seed_in = false;
     {
       MaybeLock lock(d.lock);
       if (uv_guess) {
         from_guess = newton_face(d, p, *uv_guess, tol);
-        if (from_guess.converged && on_face(d, from_guess.fp.uv)) return from_guess.fp;
+        if (from_guess.converged && on_face(d, from_guess.uv)) return face_point_of(from_guess);
       }
       const Vector2d seed = d.seed_uv.row(nearest_seed(d.seed_xyz, p)).transpose();
       from_seed = newton_face(d, p, seed, tol);
-      seed_in = from_seed.converged && on_face(d, from_seed.fp.uv);
+      seed_in = from_seed.converged && on_face(d, from_seed.uv);
       // Without a guess, a point on the face must come back at distance ~0; a larger one may be a
       // local minimum next to the right one (the nearest sample on another turn of a thread).
-      if (seed_in && !uv_guess && from_seed.fp.distance <= kOnCurveRel * m.diagonal) return from_seed.fp;
+      if (seed_in && !uv_guess && from_seed.distance <= kOnCurveRel * m.diagonal) return face_point_of(from_seed);
     }
     // The local minimum is off the trimmed face: the nearest point is on the boundary, or at
     // another interior minimum (the sample's), or somewhere only a global search finds.
-    const FacePoint& near = uv_guess ? from_guess.fp : from_seed.fp;
+    const FacePoint near = face_point_of(uv_guess ? from_guess : from_seed);
     FacePoint best = project_face_boundary(m, face, p, near.uv);
-    if (seed_in && from_seed.fp.distance < best.distance) best = from_seed.fp;
+    if (seed_in && from_seed.distance < best.distance) best = face_point_of(from_seed);
     const bool any_converged = from_seed.converged || (uv_guess && from_guess.converged);
     if (!any_converged || !std::isfinite(best.distance) || (!uv_guess && best.distance > kOnCurveRel * m.diagonal)) {
       const FacePoint global = project_face_extrema(d, p);

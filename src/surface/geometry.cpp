@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cad/surface_newton.h"
 #include "curvemesh/core/error.h"
 #include "surface/surface_internal.h"
 
@@ -76,21 +77,16 @@ double FaceGeometry::max_curvature(const Eigen::Vector2d& uv) const {
   return std::max(std::abs(props_->MaxCurvature()), std::abs(props_->MinCurvature()));
 }
 
-Eigen::Vector2d FaceGeometry::project(const Eigen::Vector3d& target, Eigen::Vector2d uv) const {
-  for (int it = 0; it < 4; ++it) {
-    Eigen::Vector3d p, su, sv;
-    d1(uv, p, su, sv);
-    const Eigen::Vector3d r = target - p;
-    const double a = su.dot(su), b = su.dot(sv), c = sv.dot(sv);
-    const double reg = 1e-12 * (a + c) + 1e-300;
-    const double det = (a + reg) * (c + reg) - b * b;
-    if (!(det > 0)) break;
-    const double ru = su.dot(r), rv = sv.dot(r);
-    const Eigen::Vector2d step(((c + reg) * ru - b * rv) / det, ((a + reg) * rv - b * ru) / det);
-    uv += step;
-    if (step.cwiseProduct(scale).norm() < 1e-12 * (std::sqrt(a + c) + r.norm())) break;
-  }
-  return uv;
+Eigen::Vector2d FaceGeometry::project(const Eigen::Vector3d& target, const Eigen::Vector2d& uv) const {
+  // A few plain Gauss-Newton steps: the mesher projects points that are near the surface already
+  // (boundary nodes, smoothed positions), and its meshes were tuned with them.
+  cad_detail::FootSearch search;
+  search.max_iterations = 4;
+  search.step_scale = scale;
+  search.step_tol_rel = 1e-12;
+  search.second_order = false;
+  search.line_search = false;
+  return cad_detail::newton_foot(surf_, target, uv, search, [](const Eigen::Vector2d& q) { return q; }).uv;
 }
 
 void FaceSize::finalize() {

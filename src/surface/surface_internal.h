@@ -60,8 +60,9 @@ class FaceGeometry {
   void d1(const Eigen::Vector2d& uv, Eigen::Vector3d& p, Eigen::Vector3d& su, Eigen::Vector3d& sv) const;
   /// max(|k1|, |k2|) at uv; 0 for planes and where curvature is undefined.
   double max_curvature(const Eigen::Vector2d& uv) const;
-  /// Newton projection of `target` onto the surface starting from `uv` (a few Gauss-Newton steps).
-  Eigen::Vector2d project(const Eigen::Vector3d& target, Eigen::Vector2d uv) const;
+  /// Foot of `target` on the (untrimmed, unbounded) surface, searched from `uv`: cad's
+  /// newton_foot (src/cad/surface_newton.h): 4 Gauss-Newton steps at most.
+  Eigen::Vector2d project(const Eigen::Vector3d& target, const Eigen::Vector2d& uv) const;
 
   const TopoDS_Face& face() const { return face_; }
   /// Scale factors making (u*su, v*sv) roughly isometric (mean |S_u|, |S_v| over the uv box).
