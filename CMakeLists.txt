@@ -63,13 +63,14 @@ endfunction()
 add_library(curvemesh_occt INTERFACE)
 target_include_directories(curvemesh_occt SYSTEM INTERFACE ${OpenCASCADE_INCLUDE_DIR})
 target_link_libraries(curvemesh_occt INTERFACE ${CURVEMESH_OCCT_LIBS})
+# OCC_CATCH_SIGNALS turns OCCT's signals into exceptions (src/cad/faults.h), as in OCCT's own build;
+# every target that includes OCCT's headers sees the same definition of them.
+target_compile_definitions(curvemesh_occt INTERFACE OCC_CONVERT_SIGNALS)
 
 curvemesh_module(core Eigen3::Eigen Threads::Threads TBB::tbb)
 curvemesh_module(bezier curvemesh_core)
 curvemesh_module(cad curvemesh_core)
 target_link_libraries(curvemesh_cad PRIVATE curvemesh_occt)
-# OCC_CATCH_SIGNALS turns OCCT's signals into exceptions (src/cad/faults.h), as in OCCT's own build.
-target_compile_definitions(curvemesh_cad PRIVATE OCC_CONVERT_SIGNALS)
 curvemesh_module(surface curvemesh_cad CGAL::CGAL)
 target_link_libraries(curvemesh_surface PRIVATE curvemesh_occt)
 curvemesh_module(volume curvemesh_core)

@@ -1,13 +1,24 @@
-// Internal to the cad module: OpenCASCADE's faults (signals) as Standard_Failure exceptions.
+// Internal to the cad module (the surface module uses it too): OpenCASCADE's faults (signals) as
+// Standard_Failure exceptions, on every thread that calls OCCT.
 //
 // Damaged files make OCCT's readers and healers dereference null handles (seen: SIGSEGV in
-// StepToTopoDS_TranslateFace::Init on STEP files with a few bytes changed). With OSD's signal
-// handlers installed, OCC_CATCH_SIGNALS turns such a signal on this thread into an OSD_SIGSEGV
-// (a Standard_Failure) thrown from the guarded call, which the caller reports as a bad input.
-// The cad target is compiled with OCC_CONVERT_SIGNALS, as OCCT itself is on Linux.
+// StepToTopoDS_TranslateFace::Init on STEP files with a few bytes changed), and a model that reads
+// can still fault when it is evaluated. With OSD's signal handlers installed, OCC_CATCH_SIGNALS
+// turns such a signal on *its own thread* into an OSD_SIGSEGV (a Standard_Failure) thrown from the
+// guarded call, which the caller reports as an error. In OCCT 7.6 the handlers (sigaction) are
+// process-wide, but the OCC_CATCH_SIGNALS frames are kept per thread (Standard_ErrorHandler holds
+// the thread id): a fault on a TBB worker thread jumps to the innermost OCC_CATCH_SIGNALS of that
+// worker, and on a thread with none, OSD's handler calls exit(1) ("*** Abort *** an exception was
+// raised, but no catch was found"). Hence: the handlers are installed once for the process while
+// any OcctFaultHandlers lives (every CadModel holds one), behind a filter that leaves a fault on an
+// unguarded thread to the program's previous handler (by default: the process dies by the signal,
+// as it would without OCCT's handlers); and every task that calls OCCT runs under
+// catch_occt_signals on its own thread. The longjmp skips the destructors of the frames between
+// the fault and that call, so a guarded call must not take a lock that outlives it (take the lock
+// first, then catch_occt_signals inside it).
+// The targets that include this are compiled with OCC_CONVERT_SIGNALS, as OCCT itself is on Linux.
 #pragma once
 
-#include <OSD.hxx>
 #include <Standard_ErrorHandler.hxx>
 #include <Standard_Failure.hxx>
 
@@ -17,49 +28,54 @@
 
 namespace curvemesh::cad_detail {
 
-/// Installs OSD's signal handlers (no floating-point traps) while alive and gives back the
-/// previous handlers of every signal afterwards, so that the rest of the program keeps its own.
-/// SIGSEGV and SIGBUS are handled on an alternate stack: a damaged STEP file can make OCCT recurse
-/// without end (seen: an ORIENTED_EDGE that refers to itself, StepShape_OrientedEdge::EdgeStart /
-/// EdgeEnd), and the overflow's SIGSEGV has no stack of its own to run the handler on.
-class OcctSignalScope {
+/// While any instance is alive in the process: OSD's handlers for the fault signals (SIGSEGV,
+/// SIGBUS, SIGFPE, SIGILL, SIGSYS; no floating-point traps) behind the filter above; the other
+/// signals keep the program's handlers. The last instance to go gives the previous handlers back.
+/// SIGSEGV and SIGBUS run on the faulting thread's alternate stack when it has one (AltSignalStack).
+class OcctFaultHandlers {
  public:
-  OcctSignalScope() : alt_stack_(kAltStackBytes) {
-    for (int s = 1; s < kSignals; ++s) ::sigaction(s, nullptr, &saved_[s]);
-    stack_t stack = {};
-    stack.ss_sp = alt_stack_.data();
-    stack.ss_size = alt_stack_.size();
-    ::sigaltstack(&stack, &saved_stack_);
-    OSD::SetSignal(OSD_SignalMode_Set, Standard_False);
-    for (int s : {SIGSEGV, SIGBUS}) {
-      struct sigaction action;
-      ::sigaction(s, nullptr, &action);
-      action.sa_flags |= SA_ONSTACK;
-      ::sigaction(s, &action, nullptr);
-    }
-  }
-  ~OcctSignalScope() {
-    for (int s = 1; s < kSignals; ++s)
-      if (s != SIGKILL && s != SIGSTOP) ::sigaction(s, &saved_[s], nullptr);
-    ::sigaltstack(&saved_stack_, nullptr);
-  }
-  OcctSignalScope(const OcctSignalScope&) = delete;
-  OcctSignalScope& operator=(const OcctSignalScope&) = delete;
-
- private:
-  static constexpr int kSignals = 32;
-  static constexpr size_t kAltStackBytes = 1 << 18;
-  std::vector<char> alt_stack_;
-  stack_t saved_stack_ = {};
-  struct sigaction saved_[kSignals] = {};
+  OcctFaultHandlers();
+  ~OcctFaultHandlers();
+  OcctFaultHandlers(const OcctFaultHandlers&) = delete;
+  OcctFaultHandlers& operator=(const OcctFaultHandlers&) = delete;
 };
 
-/// Runs `fn` on this thread with its signals turned into Standard_Failure (see above).
+/// An alternate signal stack for this thread while alive. A damaged STEP file can make OCCT
+/// recurse without end (seen: an ORIENTED_EDGE that refers to itself, StepShape_OrientedEdge::
+/// EdgeStart / EdgeEnd), and the overflow's SIGSEGV has no stack of its own to run the handler on.
+class AltSignalStack {
+ public:
+  AltSignalStack() : stack_(kBytes) {
+    stack_t stack = {};
+    stack.ss_sp = stack_.data();
+    stack.ss_size = stack_.size();
+    ::sigaltstack(&stack, &saved_);
+  }
+  ~AltSignalStack() { ::sigaltstack(&saved_, nullptr); }
+  AltSignalStack(const AltSignalStack&) = delete;
+  AltSignalStack& operator=(const AltSignalStack&) = delete;
+
+ private:
+  static constexpr size_t kBytes = 1 << 18;
+  std::vector<char> stack_;
+  stack_t saved_ = {};
+};
+
+/// Runs `fn` with a fault on this thread turned into a Standard_Failure thrown from here (needs
+/// live OcctFaultHandlers, e.g. a CadModel's).
 template <typename Fn>
-auto guarded_occt_call(Fn&& fn) {
-  OcctSignalScope scope;
+auto catch_occt_signals(Fn&& fn) {
   OCC_CATCH_SIGNALS
   return std::forward<Fn>(fn)();
+}
+
+/// catch_occt_signals with the handlers installed and an alternate stack, for the CAD read
+/// (before any CadModel exists).
+template <typename Fn>
+auto guarded_occt_call(Fn&& fn) {
+  OcctFaultHandlers handlers;
+  AltSignalStack stack;
+  return catch_occt_signals(std::forward<Fn>(fn));
 }
 
 }  // namespace curvemesh::cad_detail

@@ -24,6 +24,7 @@
 #include <utility>
 #include <vector>
 
+#include "cad/faults.h"
 #include "curvemesh/cad/cad.h"
 
 namespace curvemesh {
@@ -86,6 +87,9 @@ struct OcctModel {
   /// (they differ only for a seam edge). Face taken FORWARD.
   std::map<std::pair<int, int>, std::array<Handle(Geom2d_Curve), 2>> pcurves;
   double diagonal = 0;                         // bbox diagonal (tolerance scale)
+  /// OCCT's fault handlers stay installed while a model lives, for the queries and the surface
+  /// mesher's OCCT calls on any thread (src/cad/faults.h).
+  cad_detail::OcctFaultHandlers fault_handlers;
 };
 
 /// Builds a CadModel from an in-memory shape that is already made of closed solids

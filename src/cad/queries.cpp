@@ -24,6 +24,7 @@
 #include <limits>
 #include <tuple>
 
+#include "cad/faults.h"
 #include "cad/surface_newton.h"
 #include "cad/uv_domain.h"
 #include "cad/occt_model.h"
@@ -36,6 +37,9 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 
+// Every OCCT call of a query runs under OCC_CATCH_SIGNALS (faults.h): a fault on this thread
+// becomes a Standard_Failure, which the query reports as an Error. It follows the MaybeLock of the
+// same scope, so that the exception thrown from its frame still releases the lock.
 class MaybeLock {
  public:
   explicit MaybeLock(const std::shared_ptr<std::mutex>& m) : m_(m.get()) { if (m_) m_->lock(); }
@@ -167,6 +171,7 @@ EdgePoint project_edge_impl(const OcctModel& m, int edge, const Vector3d& p, con
     return {x, t_guess ? std::clamp(*t_guess, d.t0, d.t1) : d.t0, (x - p).norm()};
   }
   MaybeLock lock(d.lock);
+  OCC_CATCH_SIGNALS
   const double tol = 1e-13 * m.diagonal;
   double t0 = t_guess ? *t_guess
                       : d.t0 + (d.t1 - d.t0) * nearest_seed(d.seed_xyz, p) / (d.seed_xyz.rows() - 1);
@@ -189,6 +194,7 @@ Vector2d pcurve_value(const OcctModel& m, int edge, int face, double t, int side
   CURVEMESH_VERIFY(!c.IsNull(), Stage::cad, ExitCode::meshing,
                    "cad: edge " << edge << " has no pcurve on face " << face);
   MaybeLock lock(m.edge_data[edge - 1].lock);
+  OCC_CATCH_SIGNALS
   const gp_Pnt2d uv = c->Value(t);
   return {uv.X(), uv.Y()};
 }
@@ -220,6 +226,7 @@ FacePoint project_face_boundary(const OcctModel& m, int face, const Vector3d& p,
   if ((uv1 - uv_near).norm() < (uv - uv_near).norm()) uv = uv1;
   uv = fit_uv(d, uv);
   MaybeLock lock(d.lock);
+  OCC_CATCH_SIGNALS
   best.uv = uv;
   best.point = to_eigen(d.surface->Value(uv.x(), uv.y()));
   best.distance = (best.point - p).norm();
@@ -231,6 +238,7 @@ FacePoint project_face_extrema(const OcctFaceData& d, const Vector3d& p) {
   FacePoint best;
   best.distance = std::numeric_limits<double>::infinity();
   MaybeLock lock(d.lock);
+  OCC_CATCH_SIGNALS
   GeomAPI_ProjectPointOnSurf proj(to_occt(p), d.surface, d.u0, d.u1, d.v0, d.v1);
   for (int i = 1; i <= proj.NbPoints(); ++i) {
     double u = 0, v = 0;
@@ -253,6 +261,7 @@ FacePoint project_to_face(const CadModel& model, int face, const Vector3d& p, co
     bool seed_in = false;
     {
       MaybeLock lock(d.lock);
+      OCC_CATCH_SIGNALS
       if (uv_guess) {
         from_guess = newton_face(d, p, *uv_guess, tol);
         if (from_guess.converged && on_face(d, from_guess.uv)) return face_point_of(from_guess);
@@ -299,6 +308,7 @@ Vector3d face_point(const CadModel& model, int face, const Vector2d& uv) {
   const OcctFaceData& d = face_of(occt_of(model), face);
   MaybeLock lock(d.lock);
   try {
+    OCC_CATCH_SIGNALS
     return to_eigen(d.surface->Value(uv.x(), uv.y()));
   } catch (const Standard_Failure& e) {
     rethrow(e, "evaluation failed on face", face);
@@ -309,6 +319,7 @@ bool uv_on_face(const CadModel& model, int face, const Vector2d& uv) {
   const OcctFaceData& d = face_of(occt_of(model), face);
   MaybeLock lock(d.lock);
   try {
+    OCC_CATCH_SIGNALS
     // Outside the parameter box (after a periodic shift towards its centre): not on the face.
     auto outside = [](double a, double lo, double hi, double period) {
       if (period > 0) a -= period * std::round((a - 0.5 * (lo + hi)) / period);
@@ -327,6 +338,7 @@ Vector3d face_normal(const CadModel& model, int face, const Vector2d& uv) {
   const OcctFaceData& d = face_of(occt_of(model), face);
   MaybeLock lock(d.lock);
   try {
+    OCC_CATCH_SIGNALS
   gp_Pnt S;
   gp_Vec Su, Sv;
   d.surface->D1(uv.x(), uv.y(), S, Su, Sv);
@@ -356,6 +368,7 @@ Vector3d edge_point(const CadModel& model, int edge, double t) {
   if (d.curve.IsNull()) return project_edge_impl(m, edge, Vector3d::Zero(), &t).point;
   MaybeLock lock(d.lock);
   try {
+    OCC_CATCH_SIGNALS
     return to_eigen(d.curve->Value(t));
   } catch (const Standard_Failure& e) {
     rethrow(e, "evaluation failed on edge", edge);
@@ -383,6 +396,7 @@ double face_corner_angle_deg(const CadModel& model, int face, int vertex) {
   std::vector<Vector3d> leaving;  // unit tangents of the edges leaving v
   TopTools_MapOfShape seen;
   try {
+    OCC_CATCH_SIGNALS
     for (TopExp_Explorer ex(m.faces(face), TopAbs_EDGE); ex.More(); ex.Next()) {
       const TopoDS_Edge& edge = TopoDS::Edge(ex.Current());
       if (BRep_Tool::Degenerated(edge) || !seen.Add(edge.Oriented(TopAbs_FORWARD))) continue;
@@ -414,6 +428,7 @@ Eigen::AlignedBox3d face_bounding_box(const CadModel& model, int face) {
   const OcctModel& m = occt_of(model);
   face_of(m, face);
   try {
+    OCC_CATCH_SIGNALS
     Bnd_Box box;
     BRepBndLib::Add(TopoDS::Face(m.faces(face)), box, Standard_False);
     return to_eigen(box);

@@ -158,6 +158,7 @@ std::vector<EdgeMesh> discretise_edges(const OcctModel& m, const SizeParams& p, 
                      "edge " << e << " has no end vertices");
     const TopoDS_Edge edge = TopoDS::Edge(m.edges(e).Oriented(TopAbs_FORWARD));
     try {
+      OCC_CATCH_SIGNALS  // a fault of OCCT on this thread: the catch below (src/cad/faults.h)
       EdgeSizer s{p, BRepAdaptor_Curve(edge), {}, {}, g.x[t.v0 - 1], g.x[t.v1 - 1],
                   vertex_h[t.v0], vertex_h[t.v1], caps ? &(*caps)[e - 1] : nullptr,
                   factors ? (*factors)[e - 1] : 1.0};

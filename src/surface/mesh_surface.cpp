@@ -38,6 +38,9 @@ void mesh_one_face(const CadModel& model, int f, const sd::SizeParams& p, const 
                    const std::vector<sd::EdgeMesh>& edges, const sd::GlobalVertices& g,
                    const sd::SegmentSet& segments, FaceResult& r) {
   try {
+    // A fault of OCCT in this face's task, on whichever thread runs it, ends up in the catch of
+    // Standard_Failure below (src/cad/faults.h; the model holds the handlers).
+    OCC_CATCH_SIGNALS
     const OcctModel& m = *model.occt;
     sd::FaceGeometry geom(TopoDS::Face(m.faces(f)));
     sd::FaceSize size(geom, p);
@@ -50,6 +53,9 @@ void mesh_one_face(const CadModel& model, int f, const sd::SizeParams& p, const 
         "face " + std::to_string(f) + ": edge polylines intersect in the (u,v) domain"));
   } catch (const Error&) {
     r.error = std::current_exception();
+  } catch (const Standard_Failure& e) {
+    r.error = std::make_exception_ptr(Error(Stage::surface, ExitCode::meshing,
+        "face " + std::to_string(f) + ": OpenCASCADE failed (" + e.DynamicType()->Name() + "): " + e.GetMessageString()));
   } catch (const std::exception& e) {
     r.error = std::make_exception_ptr(
         Error(Stage::surface, ExitCode::meshing, "face " + std::to_string(f) + ": " + e.what()));
