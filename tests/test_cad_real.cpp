@@ -41,8 +41,9 @@ double sew_tolerance_for(const std::string& name) { return name == "hammer_45f.i
 // On every face, a point offset along the normal projects back at the offset distance (with and
 // without a uv guess), and the normal points out of face_solids(face)[0]. Point classification is
 // unreliable on slivers and thin features, so a face fails the normal check only on definite
-// evidence (offset point inside and opposite point outside) with no sample classified correctly.
-void check_queries(const CadModel& m, const std::string& name) {
+// evidence (offset point inside and opposite point outside) with no sample classified correctly;
+// `confirmed_share` of the faces must have their normal confirmed.
+void check_queries(const CadModel& m, const std::string& name, double confirmed_share = 0.9) {
   const double eps = 1e-4 * m.info.bbox_diagonal;
   std::vector<std::unique_ptr<BRepClass3d_SolidClassifier>> classifiers;
   for (int s = 1; s <= m.info.solids; ++s)
@@ -83,7 +84,7 @@ void check_queries(const CadModel& m, const std::string& name) {
     EXPECT_FALSE(reversed && !confirmed) << name << " face " << f << ": normal points into solid " << face_solids(m, f)[0];
   }
   EXPECT_GT(checked, m.info.faces / 2) << name;
-  EXPECT_GE(normals_confirmed, 0.9 * checked) << name;
+  EXPECT_GE(normals_confirmed, confirmed_share * checked) << name;
   // The fast uv-domain test agrees with OCCT's face classifier wherever both are decided.
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> U(-0.05, 1.05);
@@ -192,15 +193,15 @@ TEST_P(CadReal, Loads) {
   EXPECT_EQ(m.info.free_edges, 0);
   EXPECT_GT(m.info.min_edge_length, 0);
   const double load_seconds = clock.seconds();
-  // Known: sewn, t106 passes the query checks except the normal check on 1 of its 8 faces (7 of 8
-  // confirmed, 90 % wanted), and its mesh's boundary is up to 0.014 x diagonal off the CAD
-  // (regression_expected.tsv: off_cad). Its load facts are checked; the queries wait for that fix.
-  if (name == "bad_t106_blade_surfaces.step") {
+  // t106 is sewn; the normal of 1 of its 8 faces is not confirmed: its samples on face 6, a side
+  // wall 20 mm high, lie within the 1.6 mm tolerance that sewing gave to the wall's top edge, and
+  // the solid classifier answers ON at every probe (none is reversed).
+  const bool t106 = name == "bad_t106_blade_surfaces.step";
+  if (t106) {
     EXPECT_TRUE(m.info.sewn);
     EXPECT_LE(m.info.sew_tolerance, 1.01 * options.max_sew_tolerance_rel * m.info.bbox_diagonal);
-    return;
   }
-  check_queries(m, name);
+  check_queries(m, name, t106 ? 7.0 / 8 : 0.9);
   check_points_on_edges(m, name);
   check_uv_rays_through_wire_gaps(m, name);
   std::cout << "[cad-real] " << name << ": " << m.info.solids << " solids, " << m.info.faces << " faces, units "

@@ -9,6 +9,10 @@
 #include <Bnd_Box.hxx>
 #include <GCPnts_AbscissaPoint.hxx>
 #include <GProp_GProps.hxx>
+#include <Geom2d_Curve.hxx>
+#include <Geom_Curve.hxx>
+#include <Geom_Surface.hxx>
+#include <ShapeFix_Edge.hxx>
 #include <ShapeFix_Shape.hxx>
 #include <ShapeFix_Solid.hxx>
 #include <Standard_Failure.hxx>
@@ -19,8 +23,11 @@
 #include <TopTools_ListIteratorOfListOfShape.hxx>
 #include <TopoDS.hxx>
 #include <TopoDS_Compound.hxx>
+#include <TopoDS_Edge.hxx>
+#include <TopoDS_Face.hxx>
 #include <TopoDS_Shell.hxx>
 #include <TopoDS_Solid.hxx>
+#include <gp_Pnt2d.hxx>
 
 #include <algorithm>
 #include <cmath>
@@ -78,6 +85,57 @@ ScaleFacts measure_scale(const TopoDS_Shape& shape) {
   return facts;
 }
 
+// Dense enough for a spike 0.5% of the edge long (t106's).
+constexpr int kPcurveSamples = 1000;
+
+double pcurve_deviation(const TopoDS_Edge& edge, const TopoDS_Face& face) {
+  double t0 = 0, t1 = 0, c0 = 0, c1 = 0;
+  const Handle(Geom2d_Curve) pcurve = BRep_Tool::CurveOnSurface(edge, face, t0, t1);
+  const Handle(Geom_Curve) curve = BRep_Tool::Curve(edge, c0, c1);
+  const Handle(Geom_Surface) surface = BRep_Tool::Surface(face);
+  if (pcurve.IsNull() || curve.IsNull() || surface.IsNull()) return -1;
+  double deviation = 0;
+  for (int k = 0; k <= kPcurveSamples; ++k) {
+    const double t = t0 + (t1 - t0) * k / kPcurveSamples;
+    const gp_Pnt2d uv = pcurve->Value(t);
+    deviation = std::max(deviation, surface->Value(uv.X(), uv.Y()).Distance(curve->Value(t)));
+  }
+  return deviation;
+}
+
+// Sewing recomputes the pcurves of the edges it merges by approximation, and that can fail: on
+// cad-real's bad_t106_blade_surfaces.step, the pcurve of an edge on the slab's top plane leaves its
+// 3D curve by 66 mm in a spike 0.5% of the edge long (the edge's tolerance: 0.17 mm), so that the
+// face's trimmed domain is wrong beside it (points of the face classified out, mid-nodes there
+// taken off the CAD).
+int reproject_stray_pcurves(const TopoDS_Shape& shape, double sew_tolerance) {
+  int replaced = 0;
+  ShapeFix_Edge fix;
+  for (TopExp_Explorer fx(shape, TopAbs_FACE); fx.More(); fx.Next()) {
+    const TopoDS_Face& face = TopoDS::Face(fx.Current());
+    for (TopExp_Explorer ex(face, TopAbs_EDGE); ex.More(); ex.Next()) {
+      const TopoDS_Edge& edge = TopoDS::Edge(ex.Current());
+      if (BRep_Tool::Degenerated(edge) || BRep_Tool::IsClosed(edge, face)) continue;  // seams: two pcurves
+      const double tolerance = std::max(BRep_Tool::Tolerance(edge), sew_tolerance);
+      const double before = pcurve_deviation(edge, face);
+      if (!(before > 10 * tolerance)) continue;
+      double t0 = 0, t1 = 0;
+      const Handle(Geom2d_Curve) old = BRep_Tool::CurveOnSurface(edge, face, t0, t1);
+      BRep_Builder builder;
+      builder.UpdateEdge(edge, Handle(Geom2d_Curve)(), face, BRep_Tool::Tolerance(edge));
+      fix.FixAddPCurve(edge, face, Standard_False, tolerance);  // on a plane, BRep_Tool projects by itself
+      const double after = pcurve_deviation(edge, face);
+      if (after >= 0 && after <= 0.5 * before) {
+        ++replaced;
+        continue;
+      }
+      builder.UpdateEdge(edge, old, face, BRep_Tool::Tolerance(edge));
+      builder.Range(edge, face, t0, t1);
+    }
+  }
+  return replaced;
+}
+
 int count_free_edges(const TopoDS_Shape& shape) {
   TopTools_IndexedDataMapOfShapeListOfShape edge_faces;
   TopExp::MapShapesAndAncestors(shape, TopAbs_EDGE, TopAbs_FACE, edge_faces);
@@ -103,6 +161,7 @@ struct Sewn {
   std::vector<TopoDS_Shape> solids;
   int free_edges = 0;
   int open_faces = 0;
+  int pcurves_reprojected = 0;  // reproject_stray_pcurves
 };
 
 Sewn sew_loose_faces(const TopTools_IndexedMapOfShape& loose, double tolerance) {
@@ -111,6 +170,7 @@ Sewn sew_loose_faces(const TopTools_IndexedMapOfShape& loose, double tolerance) 
   sewing.Perform();
   const TopoDS_Shape sewed = sewing.SewedShape();
   Sewn out;
+  out.pcurves_reprojected = reproject_stray_pcurves(sewed, tolerance);
   out.free_edges = count_free_edges(sewed);
   TopTools_IndexedMapOfShape faces_closed;
   for (TopExp_Explorer ex(sewed, TopAbs_SHELL); ex.More(); ex.Next()) {
@@ -176,7 +236,8 @@ ClosedShape close_into_solids(const TopoDS_Shape& input, const CadOptions& optio
       Sewn sewn = sew_loose_faces(loose, tolerances[k]);
       std::ostringstream os;
       os << "cad: sewed " << loose.Extent() << " loose faces at tol " << tolerances[k] << ": " << sewn.free_edges
-         << " free edges, " << sewn.open_faces << " faces left open";
+         << " free edges, " << sewn.open_faces << " faces left open, " << sewn.pcurves_reprojected
+         << " pcurves projected again";
       log.verbose(os.str());
       const bool closed = sewn.free_edges == 0 && sewn.open_faces == 0 && !sewn.solids.empty();
       if (k == 0 || closed) {

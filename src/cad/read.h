@@ -1,6 +1,8 @@
 // Internal to the cad module: reading STEP/IGES files and closing faces into solids.
 #pragma once
 
+#include <TopoDS_Edge.hxx>
+#include <TopoDS_Face.hxx>
 #include <TopoDS_Shape.hxx>
 
 #include <string>
@@ -54,5 +56,16 @@ ScaleFacts measure_scale(const TopoDS_Shape& shape);
 
 /// Number of non-degenerate, non-seam edges of `shape` that bound exactly one face.
 int count_free_edges(const TopoDS_Shape& shape);
+
+/// Largest distance between the pcurve of `edge` on `face`, mapped onto the surface, and the edge's
+/// 3D curve at the same parameters (1001, evenly spread over the edge; sewn edges are
+/// SameParameter); -1 when either curve is missing.
+double pcurve_deviation(const TopoDS_Edge& edge, const TopoDS_Face& face);
+
+/// Every (non-seam) pcurve of `shape` that strays from its 3D curve by more than 10 x the edge's
+/// tolerance (or `sew_tolerance` when larger) is projected again from the 3D curve, and the
+/// projection kept when it strays at most half as far (in place). Returns how many were replaced.
+/// Run on sewing's result: sewing approximates the pcurves of the edges it merges.
+int reproject_stray_pcurves(const TopoDS_Shape& shape, double sew_tolerance);
 
 }  // namespace curvemesh::cad_detail
