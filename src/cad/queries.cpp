@@ -295,7 +295,7 @@ FacePoint project_to_surface(const CadModel& model, int face, const Vector3d& p,
   const OcctFaceData& d = face_of(m, face);
   MaybeLock lock(d.lock);
   try {
-    return newton_face(d, p, uv_guess, 1e-13 * m.diagonal).fp;
+    return face_point_of(newton_face(d, p, uv_guess, 1e-13 * m.diagonal));
   } catch (const Standard_Failure& e) {
     throw Error(Stage::cad, ExitCode::meshing,
                 "cad: projection onto the surface of face " + std::to_string(face) + " failed: " + e.GetMessageString());
