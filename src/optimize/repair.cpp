@@ -170,6 +170,7 @@ RepairReport repair_boundary(const CadModel& model, std::vector<RepairTarget> ta
   const double on_cad = 1e-9 * model.info.bbox_diagonal;
   const bool has_params = mesh->node_param.rows() == num_nodes;
   const bool classified = mesh->node_dim.size() == num_nodes;
+  const double floor = options.floor;
   for (int round = 0; round < options.rounds && !left.empty(); ++round) {
     check_deadline(options.deadline, Stage::curving, "repair round " + std::to_string(round + 1));
     report.rounds = round + 1;
@@ -183,7 +184,7 @@ RepairReport repair_boundary(const CadModel& model, std::vector<RepairTarget> ta
       parallel_for(static_cast<long long>(group.size()), options.threads, [&](long long begin, long long end) {
         for (long long g = begin; g < end; ++g) {
           const int i = target_of[group[g]];
-          covered[i] = pull_node(model, tets, around, options.floor, freedom[i] ? &*freedom[i] : nullptr, &targets[i],
+          covered[i] = pull_node(model, tets, around, floor, freedom[i] ? &*freedom[i] : nullptr, &targets[i],
                                  &mesh->nodes, &state.quality);
           distance[i] = gap_of(targets[i]) / std::max(1e-300, 1 - covered[i]);  // before the pull
           for (int a = around.start[group[g]]; a < around.start[group[g] + 1]; ++a)

@@ -80,8 +80,11 @@ struct RepairTarget {
 
 struct RepairOptions {
   /// A node's move toward its target may lower the q of its elements down to this (or to their
-  /// current smallest q when lower), never below: every state stays certified.
-  double floor = 0.05;
+  /// current smallest q when lower), never below: every state stays certified. (Measured: 0.05
+  /// put block_533f on the CAD at once but left its worst element at S_J 0.095 after optimisation;
+  /// 0.2 leaves one node there to a refined second attempt, 0.335. Lowering the floor to 0.05 for
+  /// the nodes 0.2 cannot bring did not bring that one either.)
+  double floor = 0.2;
   int rounds = 30;       // pull rounds at most (each: pull every node, then make room around those left)
   int sweeps = 2;        // Gauss-Seidel sweeps of the room-making ascent per round
   int node_steps = 4;
