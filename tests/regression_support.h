@@ -63,6 +63,9 @@ struct ExpectedOutcome {
   /// The recorded min S_J (key min_sj, not a pipeline option); 0 when none. A run whose min S_J
   /// drops below kMinSjKept of it fails.
   double min_sj = 0;
+  /// The largest curved face deviation allowed, as a share of the straight one (key
+  /// deviation_share, not a pipeline option): the 1/4 unless the file's row says otherwise.
+  double deviation_share = 0.25;
 };
 inline constexpr double kMinSjKept = 0.9;
 
@@ -86,6 +89,7 @@ inline ExpectedOutcome expected_outcome(const std::string& file) {
         const std::string key = pair.substr(0, eq);
         const double value = std::stod(pair.substr(eq + 1));
         if (key == "min_sj") expected.min_sj = value;
+        else if (key == "deviation_share") expected.deviation_share = value;
         else expected.options[key] = value;
       }
     }
