@@ -123,7 +123,7 @@ struct CurvingReport {
   int limiting_element = -1;         // tet that limited θ0 in the last iteration (-1: none)
   int free_dofs = 0;
   int sub_tets = 0;
-  int relaxed_edges = 0;          // boundary targets pulled back (see face_corner_floor)
+  int relaxed_edges = 0;          // boundary targets pulled back (see face_corner_floor); after the pipeline's repair: nodes left off the CAD
   int stiffened_elements = 0;     // elements stiffened at least once (see stiffen_factor)
   int locally_improved_nodes = 0; // free nodes whose step the local pass changed (summed over iterations)
   std::vector<int> relaxed_nodes; // their output nodes (#V + edge), increasing
@@ -131,8 +131,8 @@ struct CurvingReport {
   /// Of those, the ones on a CAD vertex (mesh.vertex_on dim 0): (CAD vertex, CAD face of the
   /// folded triangle), sorted.
   std::vector<std::pair<int, int>> relaxed_cad_corners;
-  /// Boundary targets the caller slid along the CAD before curving (curving/targets.h's
-  /// slide_folding_targets; set by the pipeline, 0 here).
+  /// Targets of the repair slid along the CAD first where they fold their boundary triangle
+  /// (curving/targets.h's slide_folding_targets; set by the pipeline, 0 here).
   int slid_targets = 0;
   /// After the loop, the boundary nodes it left short of their targets or held back, given to the
   /// optimiser's repair (optimize.h's repair_boundary; set by the pipeline, 0 here), and how many
