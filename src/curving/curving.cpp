@@ -103,24 +103,6 @@ int relax_face_corners(const ControlNet& net, const Points& straight, double flo
   return relaxed;
 }
 
-// The distinct mesh vertices of `corners` ((mesh vertex, boundary triangle) pairs), increasing, and
-// the (CAD vertex, CAD face) pairs of those on a CAD vertex (mesh.vertex_on dim 0), sorted.
-void summarize_corners(const TetMesh& mesh, const std::vector<std::pair<int, int>>& corners, std::vector<int>* vertices,
-                       std::vector<std::pair<int, int>>* at_cad) {
-  vertices->clear();
-  at_cad->clear();
-  const bool tagged = mesh.vertex_on.dim.size() == mesh.vertices.rows() &&
-                      mesh.boundary_face.size() == mesh.boundary_triangles.rows();
-  for (const auto& [v, f] : corners) {
-    vertices->push_back(v);
-    if (tagged && mesh.vertex_on.dim(v) == 0) at_cad->emplace_back(mesh.vertex_on.entity(v), mesh.boundary_face(f));
-  }
-  std::sort(vertices->begin(), vertices->end());
-  vertices->erase(std::unique(vertices->begin(), vertices->end()), vertices->end());
-  std::sort(at_cad->begin(), at_cad->end());
-  at_cad->erase(std::unique(at_cad->begin(), at_cad->end()), at_cad->end());
-}
-
 // Smallest volume of `tets` (+inf when empty), without a per-tet array (a min does not depend on
 // the order, so neither on the thread count).
 double min_volume(const Points& x, const Tets& tets, int threads) {
@@ -301,6 +283,22 @@ bool stiffen_limiting_elements(const std::vector<double>& element_theta, const s
 
 }  // namespace
 
+void summarize_face_corners(const TetMesh& mesh, const std::vector<std::pair<int, int>>& corners,
+                            std::vector<int>* vertices, std::vector<std::pair<int, int>>* at_cad) {
+  vertices->clear();
+  at_cad->clear();
+  const bool tagged = mesh.vertex_on.dim.size() == mesh.vertices.rows() &&
+                      mesh.boundary_face.size() == mesh.boundary_triangles.rows();
+  for (const auto& [v, f] : corners) {
+    vertices->push_back(v);
+    if (tagged && mesh.vertex_on.dim(v) == 0) at_cad->emplace_back(mesh.vertex_on.entity(v), mesh.boundary_face(f));
+  }
+  std::sort(vertices->begin(), vertices->end());
+  vertices->erase(std::unique(vertices->begin(), vertices->end()), vertices->end());
+  std::sort(at_cad->begin(), at_cad->end());
+  at_cad->erase(std::unique(at_cad->begin(), at_cad->end()), at_cad->end());
+}
+
 const char* theta_criterion_name(ThetaCriterion criterion) {
   return criterion == ThetaCriterion::paper ? "paper" : "certified";
 }
@@ -343,7 +341,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   if (report.relaxed_edges > 0) {
     std::vector<int> corners;
     std::vector<std::pair<int, int>> at_cad;
-    summarize_corners(mesh, fold_corners, &corners, &at_cad);
+    summarize_face_corners(mesh, fold_corners, &corners, &at_cad);
     std::ostringstream os;
     os << "curving: " << report.relaxed_edges << " boundary edge(s) curved only partway: at full curvature their "
        << "curved boundary triangles fold at " << corners.size() << " corner(s), " << at_cad.size()
@@ -531,7 +529,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   }
   for (int node : target_nodes)
     if (p.target.row(node) != exact_targets.row(node)) report.relaxed_nodes.push_back(node);
-  summarize_corners(mesh, fold_corners, &report.relaxed_corner_vertices, &report.relaxed_cad_corners);
+  summarize_face_corners(mesh, fold_corners, &report.relaxed_corner_vertices, &report.relaxed_cad_corners);
   report.boundary_gap_max = max_gap(x, p);
   report.boundary_gap_rel = report.diagonal > 0 ? report.boundary_gap_max / report.diagonal : 0;
   report.min_sub_volume_final = net.sub_tets.rows() ? min_volume(x, net.sub_tets, options.threads) : 0;

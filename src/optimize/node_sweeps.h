@@ -14,6 +14,10 @@
 namespace curvemesh {
 namespace detail {
 
+/// A boundary node counts as on the CAD within this share of the model's diagonal (the regression
+/// checks 1e-9); a node farther away (held back by curving) gets no motion and does not move.
+inline constexpr double kOnCadTolerance = 1e-9;
+
 /// What the sweeps read: the model, the mesh's topology, and the sweep parameters.
 struct SweepSettings {
   int sweeps = 4;        // Gauss-Seidel sweeps at most (stops early when the worst q stops growing)

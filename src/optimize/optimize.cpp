@@ -6,17 +6,11 @@
 #include <numeric>
 #include <sstream>
 
-#include "curvemesh/core/parallel.h"
 #include "curvemesh/curving/local_step.h"
-#include "curvemesh/bezier/bezier.h"
 #include "optimize/node_sweeps.h"
 
 namespace curvemesh {
 namespace {
-
-// A boundary node counts as on the CAD within this share of the model's diagonal (the regression
-// checks 1e-9); a node farther away was held back by curving and does not move.
-constexpr double kOnCadTolerance = 1e-9;
 
 // Connected groups of `elements` (sharing a node).
 int count_patches(const std::vector<int>& elements, const Tets10& tets, const NodeElements& around) {
@@ -88,7 +82,7 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
   settings.goal = std::min(1.0, 2 * threshold);
   settings.threads = options.threads;
   settings.deadline = options.deadline;
-  const double tolerance = kOnCadTolerance * model.info.bbox_diagonal;
+  const double tolerance = detail::kOnCadTolerance * model.info.bbox_diagonal;
   for (int pass = 0; pass < options.passes; ++pass) {
     std::vector<int> bad;
     for (Eigen::Index t = 0; t < tets.rows(); ++t)

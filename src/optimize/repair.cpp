@@ -167,7 +167,7 @@ RepairReport repair_boundary(const CadModel& model, std::vector<RepairTarget> ta
   settings.threads = options.threads;
   settings.deadline = options.deadline;
   settings.stage = Stage::curving;
-  const double on_cad = 1e-9 * model.info.bbox_diagonal;
+  const double on_cad = detail::kOnCadTolerance * model.info.bbox_diagonal;
   const bool has_params = mesh->node_param.rows() == num_nodes;
   const bool classified = mesh->node_dim.size() == num_nodes;
   const double floor = options.floor;

@@ -79,31 +79,18 @@ std::vector<RepairTarget> nodes_short_of_targets(const BoundaryTargets& targets,
   return wanted;
 }
 
-// Records in `c` the nodes left off the CAD (`held`, increasing) as held back: the corners of their
-// boundary edges, and the (CAD vertex, CAD face) pairs among those on a CAD vertex.
+// Records in `c` the nodes left off the CAD (`held`) as held back, with the face corners of their
+// boundary edges (summarize_face_corners).
 void record_held_back(const TetMesh& volume, const QuadraticTetMesh& mesh, std::vector<int> held, CurvingReport* c) {
   std::sort(held.begin(), held.end());
-  c->relaxed_nodes = held;
-  c->relaxed_edges = static_cast<int>(held.size());
-  c->relaxed_corner_vertices.clear();
-  c->relaxed_cad_corners.clear();
-  const bool tagged = volume.vertex_on.dim.size() == volume.vertices.rows();
+  std::vector<std::pair<int, int>> corners;  // (mesh vertex, boundary triangle)
   for (Eigen::Index f = 0; f < mesh.boundary_triangles.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      if (!std::binary_search(held.begin(), held.end(), mesh.boundary_triangles(f, 3 + k))) continue;
-      for (const int corner : {mesh.boundary_triangles(f, kTriEdge[k][0]), mesh.boundary_triangles(f, kTriEdge[k][1])}) {
-        c->relaxed_corner_vertices.push_back(corner);
-        if (tagged && volume.vertex_on.dim(corner) == 0 && mesh.boundary_face.size() == mesh.boundary_triangles.rows())
-          c->relaxed_cad_corners.emplace_back(volume.vertex_on.entity(corner), mesh.boundary_face(f));
-      }
-    }
-  for (auto* list : {&c->relaxed_corner_vertices}) {
-    std::sort(list->begin(), list->end());
-    list->erase(std::unique(list->begin(), list->end()), list->end());
-  }
-  std::sort(c->relaxed_cad_corners.begin(), c->relaxed_cad_corners.end());
-  c->relaxed_cad_corners.erase(std::unique(c->relaxed_cad_corners.begin(), c->relaxed_cad_corners.end()),
-                               c->relaxed_cad_corners.end());
+    for (int k = 0; k < 3; ++k)
+      if (std::binary_search(held.begin(), held.end(), mesh.boundary_triangles(f, 3 + k)))
+        for (const int corner : kTriEdge[k]) corners.emplace_back(mesh.boundary_triangles(f, corner), static_cast<int>(f));
+  summarize_face_corners(volume, corners, &c->relaxed_corner_vertices, &c->relaxed_cad_corners);
+  c->relaxed_edges = static_cast<int>(held.size());
+  c->relaxed_nodes = std::move(held);
 }
 
 // Brings the boundary nodes that `curved` left short of their parametric targets (not reached, or

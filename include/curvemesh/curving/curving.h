@@ -166,6 +166,12 @@ struct CurvingResult {
 CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, const CurvingOptions& options,
                          const Log& log);
 
+/// The distinct mesh vertices of `corners` ((mesh vertex, row of mesh.boundary_triangles) pairs),
+/// increasing, and the (CAD vertex, CAD face) pairs of those on a CAD vertex (mesh.vertex_on dim 0),
+/// sorted: CurvingReport's relaxed_corner_vertices and relaxed_cad_corners.
+void summarize_face_corners(const TetMesh& mesh, const std::vector<std::pair<int, int>>& corners,
+                            std::vector<int>* vertices, std::vector<std::pair<int, int>>* at_cad);
+
 const char* theta_criterion_name(ThetaCriterion criterion);
 const char* curve_mode_name(CurveMode mode);
 
