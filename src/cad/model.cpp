@@ -34,10 +34,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
+#include <vector>
 
+#include "cad/faults.h"
 #include "cad/uv_domain.h"
 #include "cad/occt_model.h"
 #include "curvemesh/core/error.h"
+#include "curvemesh/core/parallel.h"
 
 namespace curvemesh {
 namespace {
@@ -130,6 +134,51 @@ double solid_volume(const TopoDS_Shape& solid) {
   GProp_GProps props;
   BRepGProp::VolumePropertiesGK(solid, props, 1e-7, Standard_False, Standard_True);
   return props.Mass();
+}
+
+// Evaluating the solid's surfaces and pcurves touches no shared mutable state.
+bool solid_is_thread_safe(const TopoDS_Shape& solid) {
+  for (TopExp_Explorer ex(solid, TopAbs_FACE); ex.More(); ex.Next()) {
+    const TopoDS_Face& face = TopoDS::Face(ex.Current());
+    const Handle(Geom_Surface) surface = BRep_Tool::Surface(face);
+    if (surface.IsNull() || !surface_is_thread_safe(surface)) return false;
+    for (TopExp_Explorer ee(face, TopAbs_EDGE); ee.More(); ee.Next()) {
+      double a = 0, b = 0;
+      const Handle(Geom2d_Curve) pc = BRep_Tool::CurveOnSurface(TopoDS::Edge(ee.Current()), face, a, b);
+      if (!pc.IsNull() && !pcurve_is_thread_safe(pc)) return false;
+    }
+  }
+  return true;
+}
+
+// Sum of the solids' volumes, in solid order. The integration (up to ~1 s per solid of an
+// assembly, e.g. as1's rotated bolts) runs on `threads` when every solid may be evaluated
+// concurrently, each solid on one thread under its own fault guard.
+double total_solid_volume(const TopTools_IndexedMapOfShape& solids, int threads) {
+  const int n = solids.Extent();
+  std::vector<double> volume(n, 0.0);
+  bool concurrent = threads != 1 && n > 1;
+  for (int s = 1; concurrent && s <= n; ++s) concurrent = solid_is_thread_safe(solids(s));
+  std::vector<std::string> failure(n);
+  parallel_for(
+      n, concurrent ? threads : 1,
+      [&](long long begin, long long end) {
+        for (long long s = begin; s < end; ++s) {
+          try {
+            volume[s] = cad_detail::catch_occt_signals([&] { return solid_volume(solids(static_cast<int>(s) + 1)); });
+          } catch (const Standard_Failure& e) {
+            failure[s] = e.GetMessageString();
+          }
+        }
+      },
+      1);
+  double total = 0;
+  for (int s = 0; s < n; ++s) {
+    CURVEMESH_VERIFY(failure[s].empty(), Stage::cad, ExitCode::input,
+                     "cad: OpenCASCADE failure while integrating the volume of solid " << s + 1 << ": " << failure[s]);
+    total += volume[s];
+  }
+  return total;
 }
 
 double edge_length(const TopoDS_Edge& edge) {
@@ -231,7 +280,6 @@ CadModel make_cad_model(const TopoDS_Shape& solids_in, const CadInfo& info_seed,
     // Adjacency and the orientation of each face in its first solid.
     m->face_solids.assign(info.faces, {});
     std::vector<TopAbs_Orientation> orientation(info.faces, TopAbs_FORWARD);
-    info.volume = 0;
     for (int s = 1; s <= info.solids; ++s) {
       const TopoDS_Shape& solid = m->solids(s);
       for (TopExp_Explorer ex(solid, TopAbs_FACE); ex.More(); ex.Next()) {
@@ -240,8 +288,8 @@ CadModel make_cad_model(const TopoDS_Shape& solids_in, const CadInfo& info_seed,
         if (list.empty()) orientation[f - 1] = ex.Current().Orientation();
         if (std::find(list.begin(), list.end(), s) == list.end()) list.push_back(s);
       }
-      info.volume += solid_volume(solid);
     }
+    info.volume = total_solid_volume(m->solids, options.threads);
 
     m->face_data.reserve(info.faces);
     for (int f = 1; f <= info.faces; ++f) {

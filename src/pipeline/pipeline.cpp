@@ -253,6 +253,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
   enter_stage(options, deadline, Stage::cad, "start");
   CadOptions cad_options = options.cad;
   cad_options.deadline = deadline;
+  cad_options.threads = options.threads;
   result.cad = timed(t.cad, [&] { return load_cad(options.input, cad_options, log); });
   check_deadline(deadline, Stage::cad, "after loading");
   const CadInfo& info = result.cad.info;

@@ -34,6 +34,8 @@ struct CadOptions {
   Deadline deadline;
   /// Touching solids are fused (general fuse) so that they share their interface faces.
   bool fuse_solids = true;
+  /// Threads for the solids' volume integration (0: all cores); the result does not depend on it.
+  int threads = 1;
 };
 
 /// Plain facts about a loaded model.
