@@ -10,7 +10,7 @@ For each target tet count the size is found with linear runs (--order 1, same te
 curved mesh): starting from the default size, size *= (count/target)^(1/3) until the count is
 within --tolerance (default 15%) or --search-steps runs were made. Then one full curved run
 (--order 2) at that size gives, from its JSON report, the time per stage (cad, surface, volume,
-curving, quality, write, total), and from /usr/bin/time -v the peak memory ("Maximum resident
+curving, optimize, quality, write, total; "optimize adds" = optimize / (total - optimize)), and from /usr/bin/time -v the peak memory ("Maximum resident
 set size") and bytes per tet. A run that fails is recorded with its exit code and message; after
 a run that exceeds --timeout (or a failed size search) the larger targets are skipped. Finally the exponent b of total time ~ tets^b is fitted by least
 squares on log-log over the successful runs. Writes --out (markdown) and the same name .json.
@@ -24,7 +24,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from bench_common import (REPO, default_binary, last_line, machine_info, machine_markdown, read_json,  # noqa: E402
                           run_timed, write_results)
 
-STAGES = ["cad", "surface", "volume", "curving", "quality", "write", "total"]
+STAGES = ["cad", "surface", "volume", "curving", "optimize", "quality", "write", "total"]
 
 
 def parse_args():
@@ -113,7 +113,7 @@ def fit_exponent(points):
 
 def markdown(rows, fits, info, args):
     head = ["target", "size", "tets", "iter", "invalid", "min S_J"] + ["%s s" % s for s in STAGES] + \
-           ["wall s", "peak RSS MB", "bytes/tet"]
+           ["optimize adds", "wall s", "peak RSS MB", "bytes/tet"]
     lines = ["# curvemesh scaling on %s" % os.path.basename(args.input), "",
              "Produced by `/usr/bin/python3 bench/scaling.py` (see bench/README.md). Stage times from the "
              "JSON report; wall time and peak memory of the whole process from /usr/bin/time -v; one run per size.",
@@ -124,6 +124,8 @@ def markdown(rows, fits, info, args):
         cells = [str(row["target"]), "%.5g" % row["size"], str(row.get("tets", "–")), str(row.get("iterations", "–")),
                  str(row.get("invalid", "–")), "%.3f" % row["min_sj"] if row.get("min_sj") is not None else "–"]
         cells += ["%.2f" % t[s] if s in t else "–" for s in STAGES]
+        rest = t.get("total", 0) - t.get("optimize", 0)
+        cells.append("%.1f%%" % (100 * t["optimize"] / rest) if "optimize" in t and rest > 0 else "–")
         cells += ["%.1f" % row["wall_s"], "%.0f" % (row["max_rss_kb"] / 1024.0) if row.get("max_rss_kb") else "–",
                   "%.0f" % row["bytes_per_tet"] if row.get("bytes_per_tet") else "–"]
         lines.append("| " + " | ".join(cells) + " |")
