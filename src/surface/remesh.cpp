@@ -262,7 +262,9 @@ class Remesher {
   // A cap (one angle above kCapDeg: a vertex almost on the opposite edge, typically an interior
   // vertex in a narrow wedge of the face) folds once that edge is curved onto the CAD. Its wide
   // vertex, when free, is collapsed into a neighbour (nearest first) if that leaves no cap; in a
-  // wedge this turns caps into needles, which curve. Returns the number of collapses.
+  // wedge this turns caps into needles, which curve. When no collapse is allowed (seen: a vertex
+  // 1e-6 of the uv width off a boundary edge of block_533f's face 514, whose new edges would be
+  // too long), the vertex is relaxed off that edge instead. Returns the number of changes.
   int remove_caps() {
     int done = 0;
     for (size_t t = 0; t < m_.tris.size(); ++t) {
@@ -274,11 +276,13 @@ class Remesher {
       std::vector<std::pair<double, int>> options;
       for (int w : neighbours(wide)) options.push_back({(m_.x[w] - m_.x[wide]).norm(), w});
       std::sort(options.begin(), options.end());
+      bool collapsed = false;
       for (const auto& o : options)
         if (collapse(wide, o.second, true, true)) {
-          ++done;
+          collapsed = true;
           break;
         }
+      done += collapsed || relax_vertex(wide);
     }
     return done;
   }
@@ -426,33 +430,38 @@ class Remesher {
   }
 
   void relax() {
-    for (size_t v = 0; v < m_.uv.size(); ++v) {
-      if (vdead_[v] || locked(int(v)) || vt_[v].empty()) continue;
-      Eigen::Vector3d c = Eigen::Vector3d::Zero();
-      double w = 0;
-      for (int t : vt_[v]) {
-        const Tri& T = m_.tris[t];
-        if (degenerate(T)) continue;
-        const double area = (m_.x[T[1]] - m_.x[T[0]]).cross(m_.x[T[2]] - m_.x[T[0]]).norm();
-        c += area * (m_.x[T[0]] + m_.x[T[1]] + m_.x[T[2]]) / 3;
-        w += area;
-      }
-      if (!(w > 0)) continue;
-      c /= w;
-      const Eigen::Vector2d uv0 = m_.uv[v];
-      const Eigen::Vector3d x0 = m_.x[v];
-      const double before = star_quality(int(v));
-      const Eigen::Vector2d uv1 = geom_.project(c, uv0);
-      // The projection must land near the target (not on another sheet of the surface).
-      if (!((geom_.point(uv1) - c).norm() < 0.5 * m_.h[v] + (c - x0).norm())) continue;
-      bool ok = false;
-      for (double s : {1.0, 0.5, 0.25}) {
-        m_.uv[v] = uv0 + s * (uv1 - uv0);
-        m_.x[v] = geom_.point(m_.uv[v]);
-        if (star_valid(int(v)) && star_quality(int(v)) >= std::min(before, 0.45)) { ok = true; break; }
-      }
-      if (!ok) m_.uv[v] = uv0, m_.x[v] = x0;
+    for (size_t v = 0; v < m_.uv.size(); ++v)
+      if (!vdead_[v] && !locked(int(v)) && !vt_[v].empty()) relax_vertex(int(v));
+  }
+
+  // Moves free vertex v toward the area-weighted centroid of its star (full, half or quarter step,
+  // projected onto the face) when that keeps the star valid and its smallest angle does not drop
+  // below min(current, 0.45 rad). Returns whether v moved.
+  bool relax_vertex(int v) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    double w = 0;
+    for (int t : vt_[v]) {
+      const Tri& T = m_.tris[t];
+      if (degenerate(T)) continue;
+      const double area = (m_.x[T[1]] - m_.x[T[0]]).cross(m_.x[T[2]] - m_.x[T[0]]).norm();
+      c += area * (m_.x[T[0]] + m_.x[T[1]] + m_.x[T[2]]) / 3;
+      w += area;
     }
+    if (!(w > 0)) return false;
+    c /= w;
+    const Eigen::Vector2d uv0 = m_.uv[v];
+    const Eigen::Vector3d x0 = m_.x[v];
+    const double before = star_quality(v);
+    const Eigen::Vector2d uv1 = geom_.project(c, uv0);
+    // The projection must land near the target (not on another sheet of the surface).
+    if (!((geom_.point(uv1) - c).norm() < 0.5 * m_.h[v] + (c - x0).norm())) return false;
+    for (double s : {1.0, 0.5, 0.25}) {
+      m_.uv[v] = uv0 + s * (uv1 - uv0);
+      m_.x[v] = geom_.point(m_.uv[v]);
+      if (star_valid(v) && star_quality(v) >= std::min(before, 0.45)) return true;
+    }
+    m_.uv[v] = uv0, m_.x[v] = x0;
+    return false;
   }
 
   void compact() {
