@@ -3,7 +3,9 @@
 
 #include <cmath>
 
+#include "curvemesh/bezier/bezier.h"
 #include "curvemesh/optimize/optimize.h"
+#include "optimize/node_ascent.h"
 #include "curvemesh/quality/certify.h"
 #include "curvemesh/quality/report.h"
 
@@ -69,12 +71,47 @@ TEST(OptimizeQuality, NearlyFoldedElementImprovesAndStaysCertified) {
   EXPECT_EQ(m.nodes.row(4), nearly_folded_tet(push).nodes.row(4)) << "a fixed node moved";
 }
 
-TEST(OptimizeQuality, CornersAndFixedNodesDoNotMove) {
+TEST(OptimizeQuality, BoundaryCornersAndFixedNodesDoNotMove) {
   cm::QuadraticTetMesh m = nearly_folded_tet(barely_valid_push(0.98));
+  m.node_dim.head(4).setZero();  // the corners on CAD vertices
   const cm::QuadraticTetMesh start = m;
   const cm::CadModel no_cad;
   cm::optimize_quality(no_cad, {4}, cm::OptimizeOptions{}, &m, cm::silent_log());
   EXPECT_EQ(m.nodes.topRows(5), start.nodes.topRows(5));
+}
+
+TEST(OptimizeQuality, ACornerMoveKeepsItsEdgesControlPointsAndIsExactlyAffine) {
+  const cm::QuadraticTetMesh m = nearly_folded_tet(0.3);
+  const Eigen::RowVector3d step(0.07, -0.05, 0.11);
+  for (int corner = 0; corner < 4; ++corner) {
+    cm::Tet10Nodes lagrange = cm::gather_tet(m.nodes, m.tets, 0);
+    const cm::Tet10Nodes control_before = cm::tet_lagrange_to_bezier(lagrange);
+    const cm::detail::AffineCoefficients form = cm::detail::affine_coefficients(m.nodes, m.tets, 0, corner);
+    cm::detail::move_node(corner, step, &lagrange);
+    const cm::Tet10Nodes control_after = cm::tet_lagrange_to_bezier(lagrange);
+    for (int k = 0; k < 10; ++k)
+      if (k != corner) EXPECT_LT((control_after.row(k) - control_before.row(k)).norm(), 1e-15) << corner << " " << k;
+    const cm::TetJacobianCoefficients exact = cm::tet_jacobian_bezier(control_after);
+    const Eigen::Matrix<double, 20, 1> predicted = form.base + form.slope * step.transpose();
+    for (int k = 0; k < 20; ++k) EXPECT_NEAR(predicted(k), exact[k], 1e-12) << "corner " << corner << " coefficient " << k;
+  }
+}
+
+TEST(OptimizeQuality, InteriorCornersMoveAndKeepHalfTheirStraightVolume) {
+  // Every node inside the volume except the pushed mid-node: the corners may move too.
+  cm::QuadraticTetMesh m = nearly_folded_tet(barely_valid_push(0.98));
+  const cm::QuadraticTetMesh start = m;
+  auto straight_volume = [](const cm::Points& x) {
+    return (x.row(1) - x.row(0)).dot((x.row(2) - x.row(0)).cross(x.row(3) - x.row(0)));
+  };
+  const cm::CadModel no_cad;
+  const cm::OptimizeReport r = cm::optimize_quality(no_cad, {4}, cm::OptimizeOptions{}, &m, cm::silent_log());
+  long invalid = 0;
+  EXPECT_GT(certified_min_scaled_jacobian(m, &invalid), 0.3);
+  EXPECT_EQ(invalid, 0);
+  EXPECT_GE(r.min_quality_after, 0.3);
+  EXPECT_GE(straight_volume(m.nodes), 0.5 * straight_volume(start.nodes));
+  EXPECT_EQ(m.nodes.row(4), start.nodes.row(4));
 }
 
 

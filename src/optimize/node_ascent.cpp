@@ -42,19 +42,28 @@ Eigen::Vector3d min_norm_point(const std::vector<Eigen::Vector3d>& g) {
 
 }  // namespace
 
+void move_node(int local, const Eigen::RowVector3d& step, Tet10Nodes* lagrange) {
+  lagrange->row(local) += step;
+  if (local >= 4) return;
+  for (int k = 0; k < 6; ++k)
+    if (kTetEdge[k][0] == local || kTetEdge[k][1] == local) lagrange->row(4 + k) += 0.25 * step;
+}
+
 AffineCoefficients affine_coefficients(const Points& nodes, const Tets10& tets, int t, int local) {
   Tet10Nodes lagrange = gather_tet(nodes, tets, t);
   AffineCoefficients form;
   form.base = coefficients_of(lagrange);
-  // The coefficients are affine in the node, so one finite step per axis is exact up to rounding;
+  // The coefficients are affine in the move, so one finite step per axis is exact up to rounding;
   // a step of the element's size keeps the rounding relative to the coefficients themselves.
   double size = 0;
   for (int k = 0; k < 6; ++k)
     size = std::max(size, (lagrange.row(kTetEdge[k][0]) - lagrange.row(kTetEdge[k][1])).norm());
-  const Eigen::RowVector3d origin = lagrange.row(local);
+  const Tet10Nodes start = lagrange;
   for (int d = 0; d < 3; ++d) {
-    lagrange.row(local) = origin;
-    lagrange(local, d) += size;
+    lagrange = start;
+    Eigen::RowVector3d step = Eigen::RowVector3d::Zero();
+    step(d) = size;
+    move_node(local, step, &lagrange);
     form.slope.col(d) = (coefficients_of(lagrange) - form.base) / size;
   }
   return form;

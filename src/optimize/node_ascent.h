@@ -5,13 +5,20 @@
 #include <array>
 #include <vector>
 
+#include "curvemesh/bezier/bezier.h"
 #include "curvemesh/core/mesh.h"
 
 namespace curvemesh {
 namespace detail {
 
-/// The 20 det J Bézier coefficients of one element as affine functions of one of its Lagrange
-/// nodes: N(x) = base + slope (x - origin). Exact (see optimize.h).
+/// Moves Lagrange node `local` (0..9) of one element by `step`. A corner carries the mid-nodes of
+/// its three edges along by step / 4, which keeps their Bézier control points
+/// P_ij = 2 m_ij - (x_i + x_j) / 2 where they are: the move changes one control point only, so the
+/// det J coefficients stay affine in it, as for a mid-node (whose move changes P_ij alone).
+void move_node(int local, const Eigen::RowVector3d& step, Tet10Nodes* lagrange);
+
+/// The 20 det J Bézier coefficients of one element as affine functions of the move_node position
+/// of one of its Lagrange nodes: N(x) = base + slope (x - origin). Exact (see optimize.h).
 struct AffineCoefficients {
   Eigen::Matrix<double, 20, 1> base;
   Eigen::Matrix<double, 20, 3> slope;

@@ -1,6 +1,7 @@
 #include "optimize/node_sweeps.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -21,7 +22,32 @@ constexpr double kActiveGap = 0.02;
 // Nodes per parallel chunk: a node's visit costs tens of microseconds (CAD evaluations included).
 constexpr long long kNodeGrain = 16;
 
-// Runs the ascent of one node; moves nodes->row(node) and returns whether it moved.
+// Six times the signed volume of the straight tet whose corner `corner` (0..3) is at x and whose other
+// corners are `others` (corners corner+1, corner+2, corner+3 mod 4): the sign is the tet's own.
+double corner_volume(const std::array<Eigen::Vector3d, 3>& others, const Eigen::Vector3d& x, int corner) {
+  const double v = (others[0] - x).dot((others[1] - x).cross(others[2] - x));
+  return corner % 2 == 0 ? v : -v;
+}
+
+// move_node in the whole mesh: a corner (local < 4) carries the mid-nodes of its edges in every
+// element around it (first..last) by step / 4, each once.
+void move_in_mesh(const Tets10& tets, const int* first, const int* last, int node, int local,
+                  const Eigen::Vector3d& step, Points* nodes) {
+  nodes->row(node) += step.transpose();
+  if (local >= 4) return;
+  std::vector<int> carried;
+  for (const int* e = first; e != last; ++e) {
+    const int corner = local_row(tets, *e, node);
+    for (int k = 0; k < 6; ++k)
+      if (kTetEdge[k][0] == corner || kTetEdge[k][1] == corner) carried.push_back(tets(*e, 4 + k));
+  }
+  std::sort(carried.begin(), carried.end());
+  carried.erase(std::unique(carried.begin(), carried.end()), carried.end());
+  for (int mid : carried) nodes->row(mid) += 0.25 * step.transpose();
+}
+
+// Runs the ascent of one node (a corner with its edges' mid-nodes, see move_node); moves the
+// nodes and returns whether it moved.
 bool ascend_node(const CadModel& model, const Tets10& tets, const int* first, const int* last, int node,
                  const SweepSettings& settings, NodeMotion* motion, Points* nodes) {
   std::vector<AffineCoefficients> forms;
@@ -38,6 +64,23 @@ bool ascend_node(const CadModel& model, const Tets10& tets, const int* first, co
     chord = nodes->row(tets(*first, kTetEdge[local - 4][1])).transpose() - xa;
   }
   const double reach = 0.25 * shortest_corner_edge(tets, *nodes, first, last);
+  // A corner's move also changes the straight tets of its elements, which q does not see: each
+  // keeps at least half of its volume (no sliver, no inverted corner tet).
+  std::vector<std::array<Eigen::Vector3d, 3>> opposite;  // per element: the other three corners
+  std::vector<double> min_volume;
+  if (local < 4)
+    for (const int* e = first; e != last; ++e) {
+      const int corner = local_row(tets, *e, node);
+      std::array<Eigen::Vector3d, 4> c;
+      for (int k = 0; k < 4; ++k) c[k] = nodes->row(tets(*e, k)).transpose();
+      opposite.push_back({c[(corner + 1) % 4], c[(corner + 2) % 4], c[(corner + 3) % 4]});
+      min_volume.push_back(0.5 * corner_volume(opposite.back(), origin, corner));
+    }
+  auto keeps_straight_shape = [&](const Eigen::Vector3d& p) {
+    for (size_t i = 0; i < opposite.size(); ++i)
+      if (!(corner_volume(opposite[i], p, local_row(tets, first[i], node)) >= min_volume[i])) return false;
+    return true;
+  };
   Eigen::Vector3d x = origin;
   bool moved = false;
   for (int step = 0; step < settings.node_steps && worst < settings.goal; ++step) {
@@ -58,7 +101,7 @@ bool ascend_node(const CadModel& model, const Tets10& tets, const int* first, co
         if (along < kMidRange || along > 1 - kMidRange) continue;
       }
       const double value = worst_quality(forms, origin, *p);
-      if (value > worst * (1 + 1e-9) && inside_trimmed_face(model, trial)) {
+      if (value > worst * (1 + 1e-9) && keeps_straight_shape(*p) && inside_trimmed_face(model, trial)) {
         worst = value;
         x = *p;
         *motion = trial;
@@ -67,7 +110,7 @@ bool ascend_node(const CadModel& model, const Tets10& tets, const int* first, co
     }
     if (!accepted) break;
   }
-  if (moved) nodes->row(node) = x.transpose();
+  if (moved) move_in_mesh(tets, first, last, node, local, x - origin, nodes);
   return moved;
 }
 

@@ -42,6 +42,58 @@ double min_of(const std::vector<double>& values) {
   return values.empty() ? 1.0 : *std::min_element(values.begin(), values.end());
 }
 
+// The certified elements with q below threshold.
+std::vector<int> elements_below(const std::vector<double>& quality, double threshold) {
+  std::vector<int> out;
+  for (size_t t = 0; t < quality.size(); ++t)
+    if (quality[t] > 0 && quality[t] < threshold) out.push_back(static_cast<int>(t));
+  return out;
+}
+
+// What may move: nothing, a mid-node, or a corner inside the volume (with its edges' mid-nodes).
+constexpr char kFixed = 0, kMid = 1, kCorner = 2;
+
+// Passes of one schedule: per stage (false: mid-nodes only; true: corners too), up to `passes`
+// passes, each sweeping the movable nodes of the elements below threshold and of their neighbours.
+void run_schedule(const CadModel& model, const NodeElements& around, const std::vector<char>& movable,
+                  const std::vector<bool>& stages, int passes, double threshold, const detail::SweepSettings& settings,
+                  double tolerance, const Log& log, QuadraticTetMesh* mesh, detail::SweepState* state, int* pass_count,
+                  int* iterations) {
+  const Tets10& tets = mesh->tets;
+  const std::vector<double>& quality = state->quality;
+  for (const bool with_corners : stages) {
+    for (int pass = 0; pass < passes; ++pass) {
+      const int number = ++*pass_count;
+      const std::vector<int> bad = elements_below(quality, threshold);
+      if (bad.empty()) break;
+      // The movable nodes of the bad elements and of the elements sharing a node with them: those
+      // neighbours' nodes make room for the bad elements' ones.
+      std::vector<char> in_region(tets.rows(), 0);
+      for (int e : bad)
+        for (int k = 0; k < 10; ++k) {
+          const int node = tets(e, k);
+          for (int i = around.start[node]; i < around.start[node + 1]; ++i) in_region[around.elements[i]] = 1;
+        }
+      std::vector<int> nodes;
+      for (Eigen::Index t = 0; t < tets.rows(); ++t)
+        if (in_region[t])
+          for (int k = 0; k < 10; ++k)
+            if (movable[tets(t, k)] == kMid || (with_corners && movable[tets(t, k)] == kCorner)) nodes.push_back(tets(t, k));
+      std::sort(nodes.begin(), nodes.end());
+      nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+      const double before = min_of(quality);
+      const detail::SweepStats sweep = detail::sweep_nodes(model, around, nodes, settings, tolerance, mesh, state);
+      *iterations += sweep.visits;
+      std::ostringstream os;
+      os << "optimize: pass " << number << (with_corners ? " (with corners)" : "") << ": " << bad.size()
+         << " element(s) below " << threshold << ", " << sweep.nodes << " node(s) in " << sweep.colours
+         << " colour(s), " << sweep.visits << " move(s); worst " << before << " -> " << min_of(quality);
+      log.verbose(os.str());
+      if (sweep.visits == 0) break;
+    }
+  }
+}
+
 }  // namespace
 
 std::vector<double> element_coefficient_quality(const QuadraticTetMesh& mesh, int threads) {
@@ -56,25 +108,32 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
   const int num_nodes = static_cast<int>(mesh->nodes.rows());
   const NodeElements around = node_elements(tets, num_nodes);
   detail::SweepState state = detail::initial_sweep_state(*mesh, options.threads);
-  const std::vector<double>& quality = state.quality;
-  report.min_quality_before = report.min_quality_after = min_of(quality);
+  report.min_quality_before = report.min_quality_after = min_of(state.quality);
 
-  // Which nodes may move at all: mid-nodes, not held back, whose elements are all certified.
-  std::vector<char> movable(num_nodes, 1);
+  // Which nodes may move at all: mid-nodes (kMid) and the corners inside the volume (kCorner; a
+  // boundary corner is a surface-mesh vertex), not held back, whose elements are all certified.
+  const bool classified = mesh->node_dim.size() == num_nodes;
+  std::vector<char> movable(num_nodes, kMid);
+  for (Eigen::Index t = 0; t < tets.rows(); ++t)
+    for (int k = 0; k < 4; ++k)
+      if (classified && mesh->node_dim(tets(t, k)) == 3) movable[tets(t, k)] = kCorner;
   for (Eigen::Index t = 0; t < tets.rows(); ++t)
     for (int k = 0; k < 10; ++k)
-      if (k < 4 || !(quality[t] > 0)) movable[tets(t, k)] = 0;
+      if ((k < 4 && movable[tets(t, k)] != kCorner) || !(state.quality[t] > 0)) movable[tets(t, k)] = kFixed;
   for (int node : fixed_nodes)
-    if (node >= 0 && node < num_nodes) movable[node] = 0;
+    if (node >= 0 && node < num_nodes) movable[node] = kFixed;
   for (int node = 0; node < num_nodes; ++node)
-    if (mesh->node_dim.size() == num_nodes && (mesh->node_dim(node) == 0 ||
-                                               (mesh->node_dim(node) < 3 && mesh->node_entity(node) <= 0)))
-      movable[node] = 0;
+    if (classified && (mesh->node_dim(node) == 0 ||
+                      (mesh->node_dim(node) < 3 && mesh->node_entity(node) <= 0)))
+      movable[node] = kFixed;
 
   // The elements below the target, and always the worst ones (within 10% of the smallest q, up
   // to kWorstCap): users compare meshes on the worst element.
   const double threshold = pass_threshold(options.target, report.min_quality_before);
   report.threshold = threshold;
+  const std::vector<int> bad = elements_below(state.quality, threshold);
+  report.bad_elements = static_cast<int>(bad.size());
+  report.patches = count_patches(bad, tets, around);
   detail::SweepSettings settings;
   settings.sweeps = options.sweeps;
   settings.node_steps = options.node_steps;
@@ -83,43 +142,33 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
   settings.threads = options.threads;
   settings.deadline = options.deadline;
   const double tolerance = detail::kOnCadTolerance * model.info.bbox_diagonal;
-  for (int pass = 0; pass < options.passes; ++pass) {
-    std::vector<int> bad;
-    for (Eigen::Index t = 0; t < tets.rows(); ++t)
-      if (quality[t] > 0 && quality[t] < threshold) bad.push_back(static_cast<int>(t));
-    if (pass == 0) {
-      report.bad_elements = static_cast<int>(bad.size());
-      report.patches = count_patches(bad, tets, around);
+  // The node-by-node ascent is local, and where it settles depends on the order the nodes join:
+  // two schedules, the mid-nodes alone then with the corners, and the corners from the start, run
+  // on copies; the one with the better worst element is kept (the first on a tie). Measured on
+  // one mesh each: corners from the start 0.50 against 0.31 on crankshaft, but 0.38 against 0.44
+  // on hammer.
+  const std::vector<std::vector<bool>> schedules = {{false, true}, {true}};
+  QuadraticTetMesh best_mesh;
+  detail::SweepState best_state;
+  int best_passes = 0, best_iterations = 0;
+  for (size_t i = 0; i < schedules.size(); ++i) {
+    QuadraticTetMesh trial_mesh = *mesh;
+    detail::SweepState trial_state = state;
+    int passes = 0, iterations = 0;
+    run_schedule(model, around, movable, schedules[i], options.passes, threshold, settings, tolerance, log,
+                 &trial_mesh, &trial_state, &passes, &iterations);
+    if (i == 0 || min_of(trial_state.quality) > min_of(best_state.quality)) {
+      best_mesh = std::move(trial_mesh);
+      best_state = std::move(trial_state);
+      best_passes = passes, best_iterations = iterations;
     }
-    if (bad.empty()) break;
-    // The movable nodes of the bad elements and of the elements sharing a node with them: those
-    // neighbours' nodes make room for the bad elements' ones.
-    std::vector<char> in_region(tets.rows(), 0);
-    for (int e : bad)
-      for (int k = 0; k < 10; ++k) {
-        const int node = tets(e, k);
-        for (int i = around.start[node]; i < around.start[node + 1]; ++i) in_region[around.elements[i]] = 1;
-      }
-    std::vector<int> nodes;
-    for (Eigen::Index t = 0; t < tets.rows(); ++t)
-      if (in_region[t])
-        for (int k = 4; k < 10; ++k)
-          if (movable[tets(t, k)]) nodes.push_back(tets(t, k));
-    std::sort(nodes.begin(), nodes.end());
-    nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
-    const double before = min_of(quality);
-    const detail::SweepStats sweep = detail::sweep_nodes(model, around, nodes, settings, tolerance, mesh, &state);
-    report.iterations += sweep.visits;
-    report.passes = pass + 1;
-    std::ostringstream os;
-    os << "optimize: pass " << pass + 1 << ": " << bad.size() << " element(s) below " << threshold << ", "
-       << sweep.nodes << " node(s) in " << sweep.colours << " colour(s), " << sweep.visits << " move(s); worst "
-       << before << " -> " << min_of(quality);
-    log.verbose(os.str());
-    if (sweep.visits == 0) break;
   }
-  report.min_quality_after = min_of(quality);
-  report.bad_after = static_cast<int>(std::count_if(quality.begin(), quality.end(), [&](double q) { return q < threshold; }));
+  *mesh = std::move(best_mesh);
+  state = std::move(best_state);
+  report.passes = best_passes;
+  report.iterations = best_iterations;
+  report.min_quality_after = min_of(state.quality);
+  report.bad_after = static_cast<int>(elements_below(state.quality, threshold).size());
   report.moved_nodes = static_cast<int>(std::count(state.moved.begin(), state.moved.end(), 1));
   report.seconds = watch.seconds();
   return report;

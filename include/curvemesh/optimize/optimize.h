@@ -15,8 +15,10 @@
 // grows: every element stays certified valid by construction, no element around the node falls
 // below the new minimum. Mid-nodes inside the volume move in 3D, mid-nodes on a CAD face slide in
 // its (u, v), mid-nodes on a CAD edge along t; their position is always the exact CAD point.
-// Corner nodes stay where curving put them (moving them would change the straight shape, which S_J
-// does not see).
+// Corners inside the volume move too, carrying the mid-nodes of their edges by a quarter of their
+// step: that keeps those edges' Bézier control points in place, so the move changes one control
+// point and the coefficients stay affine in it (exact, as for a mid-node). Corners on the boundary
+// are surface-mesh vertices and stay.
 //
 // Cost: only the nodes of elements below `target` and of the elements sharing a node with them are
 // visited. They are coloured (no two nodes of a colour share an element), so the nodes of one
