@@ -15,11 +15,13 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(CURVEMESH_BUILD_TESTS "Build the GoogleTest suite" ON)
+include(GNUInstallDirs)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 find_package(TBB REQUIRED)  # core/parallel.h (oneTBB, also a dependency of OCCT)
-find_package(OpenCASCADE REQUIRED COMPONENTS FoundationClasses ModelingData ModelingAlgorithms Visualization ApplicationFramework DataExchange)
+set(CURVEMESH_OCCT_COMPONENTS FoundationClasses ModelingData ModelingAlgorithms Visualization ApplicationFramework DataExchange)
+find_package(OpenCASCADE REQUIRED COMPONENTS ${CURVEMESH_OCCT_COMPONENTS})
 find_package(CGAL REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -33,35 +35,41 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 set(CURVEMESH_OCCT_LIBS TKernel TKMath TKG2d TKG3d TKGeomBase TKBRep TKGeomAlgo TKTopAlgo TKPrim
     TKBO TKBool TKShHealing TKMesh TKXSBase TKSTEP TKSTEPBase TKSTEPAttr TKSTEP209 TKIGES)
 
-# curvemesh_module(NAME DEPS...): a static library from src/NAME/*.cpp.
+# curvemesh_module(NAME DEPS...): a static library from src/NAME/*.cpp, installed and exported as
+# curvemesh::NAME (cmake/install.cmake).
 function(curvemesh_module name)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/${name}/*.cpp)
+  set(headers $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   if(sources)
     add_library(curvemesh_${name} STATIC ${sources})
-    target_include_directories(curvemesh_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                               PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+    target_include_directories(curvemesh_${name} PUBLIC ${headers} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
     target_link_libraries(curvemesh_${name} PUBLIC ${ARGN})
   else()  # a stage with headers only (or not written yet)
     add_library(curvemesh_${name} INTERFACE)
-    target_include_directories(curvemesh_${name} INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_include_directories(curvemesh_${name} INTERFACE ${headers})
     target_link_libraries(curvemesh_${name} INTERFACE ${ARGN})
   endif()
+  set_target_properties(curvemesh_${name} PROPERTIES EXPORT_NAME ${name})
+  set_property(GLOBAL APPEND PROPERTY CURVEMESH_MODULES curvemesh_${name})
 endfunction()
 
-# Extra include directories that a module's users need too.
+# Extra include directories that a module's users in this build need too (the installed headers
+# include none of them).
 function(curvemesh_module_includes name)
   get_target_property(kind curvemesh_${name} TYPE)
+  set(scope PUBLIC)
   if(kind STREQUAL "INTERFACE_LIBRARY")
-    target_include_directories(curvemesh_${name} SYSTEM INTERFACE ${ARGN})
-  else()
-    target_include_directories(curvemesh_${name} SYSTEM PUBLIC ${ARGN})
+    set(scope INTERFACE)
   endif()
+  foreach(dir ${ARGN})
+    target_include_directories(curvemesh_${name} SYSTEM ${scope} $<BUILD_INTERFACE:${dir}>)
+  endforeach()
 endfunction()
 
 # OpenCASCADE's headers and libraries, for the targets that compile against OCCT: cad, surface (which
 # meshes OCCT faces through cad's private src/cad/occt_model.h), the tests and make_samples.
 add_library(curvemesh_occt INTERFACE)
-target_include_directories(curvemesh_occt SYSTEM INTERFACE ${OpenCASCADE_INCLUDE_DIR})
+target_include_directories(curvemesh_occt SYSTEM INTERFACE $<BUILD_INTERFACE:${OpenCASCADE_INCLUDE_DIR}>)
 target_link_libraries(curvemesh_occt INTERFACE ${CURVEMESH_OCCT_LIBS})
 # OCC_CATCH_SIGNALS turns OCCT's signals into exceptions (src/cad/faults.h), as in OCCT's own build;
 # every target that includes OCCT's headers sees the same definition of them.
@@ -74,9 +82,14 @@ target_link_libraries(curvemesh_cad PRIVATE curvemesh_occt)
 curvemesh_module(surface curvemesh_cad CGAL::CGAL)
 target_link_libraries(curvemesh_surface PRIVATE curvemesh_occt)
 curvemesh_module(volume curvemesh_core)
-# TetGen itself runs in the helper apps/curvemesh_tetgen.cpp; the library looks for it next to the
-# running executable, else where this build puts it.
-target_compile_definitions(curvemesh_volume PRIVATE CURVEMESH_TETGEN_HELPER="$<TARGET_FILE:curvemesh_tetgen_app>")
+# TetGen itself runs in the helper apps/curvemesh_tetgen.cpp, installed in libexec/curvemesh/; the
+# library looks for it next to the running executable, then as installed (relative to it, then in
+# the configured prefix), then where this build puts it (VolumeOptions::tetgen_helper).
+set(CURVEMESH_HELPER_DIR ${CMAKE_INSTALL_LIBEXECDIR}/curvemesh)
+file(RELATIVE_PATH tetgen_from_bin ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBEXECDIR}/curvemesh)
+target_compile_definitions(curvemesh_volume PRIVATE CURVEMESH_TETGEN_HELPER="$<TARGET_FILE:curvemesh_tetgen_app>"
+  CURVEMESH_TETGEN_FROM_BIN="${tetgen_from_bin}"
+  CURVEMESH_TETGEN_INSTALLED="${CMAKE_INSTALL_FULL_LIBEXECDIR}/curvemesh/curvemesh-tetgen")
 curvemesh_module(quality curvemesh_cad curvemesh_bezier)
 curvemesh_module(curving curvemesh_cad curvemesh_bezier ${CHOLMOD_LIBRARY})
 curvemesh_module_includes(curving ${CHOLMOD_INCLUDE_DIR})
@@ -88,9 +101,12 @@ curvemesh_module(pipeline curvemesh_cad curvemesh_surface curvemesh_volume curve
 # One target for users and tests: everything.
 add_library(curvemesh INTERFACE)
 target_link_libraries(curvemesh INTERFACE curvemesh_pipeline)
+target_compile_features(curvemesh INTERFACE cxx_std_17)
+add_library(curvemesh::curvemesh ALIAS curvemesh)
 
 add_subdirectory(apps)
 add_subdirectory(cad-samples)
+include(cmake/install.cmake)
 
 if(CURVEMESH_BUILD_TESTS)
   enable_testing()

@@ -56,3 +56,10 @@ add_test(NAME StageOrder.CheckFailsOnUpwardIncludes
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_stage_order_test.sh)
 set_tests_properties(StageOrder.NoIncludeOfALaterStage StageOrder.CheckFailsOnUpwardIncludes
                      PROPERTIES LABELS layout)
+
+# Install and package (cmake/install.cmake): the build installed to a temporary prefix runs, and
+# examples/ builds against it with find_package(curvemesh) and writes a certified mesh.
+add_test(NAME Install.ExampleAgainstInstalledPrefix
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_COMMAND} ${CMAKE_BINARY_DIR}
+                 ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/cad-samples/torus.step "${CMAKE_CXX_COMPILER_LAUNCHER}")
+set_tests_properties(Install.ExampleAgainstInstalledPrefix PROPERTIES LABELS install TIMEOUT 600)

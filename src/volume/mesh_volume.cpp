@@ -156,6 +156,7 @@ TetMesh mesh_volume(const SurfaceMesh& surface, const std::vector<std::vector<in
   Stopwatch tetgen_clock;
   TetgenOutput out = run_tetgen(surface, options);
   const double tetgen_seconds = tetgen_clock.seconds();
+  log.verbose("volume: TetGen ran in " + out.helper);
   if (!out.printed.empty() && log.enabled(LogLevel::verbose))
     log.verbose("TetGen output:\n" + out.printed);
 

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <filesystem>
 #include <sstream>
+#include <vector>
 
 #include "curvemesh/core/deadline.h"
 #include "curvemesh/core/error.h"
@@ -87,16 +88,31 @@ bool write_input(const SurfaceMesh& s, const VolumeOptions& o, int fd) {
          tp::write_all(fd, s.triangles.data(), sizeof(int) * s.triangles.size());
 }
 
-// The helper executable: next to the running binary (installed or build tree), else where this
-// build put it (tests and other programs linking the library).
-std::string helper_path() {
+bool executable(const std::filesystem::path& path) { return ::access(path.c_str(), X_OK) == 0; }
+
+// The helper executable (VolumeOptions::tetgen_helper): a given one must exist; otherwise the first
+// found of next to the running binary, the install layout relative to it (bin/ -> libexec/curvemesh/,
+// so a relocated install works), the configured install prefix (programs linking the installed
+// library), this build tree's (programs linking it from outside its bin/).
+std::string helper_path(const VolumeOptions& options) {
+  if (!options.tetgen_helper.empty()) {
+    if (!executable(options.tetgen_helper)) fail("the TetGen helper " + options.tetgen_helper + " is not an executable");
+    return options.tetgen_helper;
+  }
+  std::vector<std::filesystem::path> candidates;
   char exe[PATH_MAX];
   const ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
   if (n > 0) {
-    const std::filesystem::path next = std::filesystem::path(std::string(exe, n)).parent_path() / "curvemesh-tetgen";
-    if (::access(next.c_str(), X_OK) == 0) return next.string();
+    const std::filesystem::path dir = std::filesystem::path(std::string(exe, n)).parent_path();
+    candidates.push_back(dir / "curvemesh-tetgen");
+    candidates.push_back((dir / CURVEMESH_TETGEN_FROM_BIN / "curvemesh-tetgen").lexically_normal());
   }
-  return CURVEMESH_TETGEN_HELPER;
+  candidates.push_back(CURVEMESH_TETGEN_INSTALLED);
+  candidates.push_back(CURVEMESH_TETGEN_HELPER);
+  for (const auto& path : candidates)
+    if (executable(path)) return path.string();
+  fail("no curvemesh-tetgen helper next to the program, in " + candidates[candidates.size() - 2].string() +
+       " or this build (set VolumeOptions::tetgen_helper)");
 }
 
 // posix_spawn, not fork: after fork() a multi-threaded parent's child may only make
@@ -147,9 +163,10 @@ TetgenOutput run_tetgen(const SurfaceMesh& surface, const VolumeOptions& options
   TempFile input, result, printed;
   if (!input.f || !result.f || !printed.f) fail("cannot create a temporary file for TetGen");
   if (!write_input(surface, options, ::fileno(input.f))) fail("cannot write TetGen's input file");
-  const pid_t pid = spawn_helper(helper_path(), ::fileno(input.f), ::fileno(printed.f), ::fileno(result.f));
-  const int status = wait_for_child(pid, options.deadline);
   TetgenOutput o;
+  o.helper = helper_path(options);
+  const pid_t pid = spawn_helper(o.helper, ::fileno(input.f), ::fileno(printed.f), ::fileno(result.f));
+  const int status = wait_for_child(pid, options.deadline);
   o.printed = read_text(printed.f);
   const std::string tail = tail_lines(o.printed, 3);
   const std::string said = tail.empty() ? "" : " [TetGen: " + tail + "]";

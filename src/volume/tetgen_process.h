@@ -23,12 +23,13 @@ struct TetgenOutput {
   Tets neighbors;                  // #T by 4, neighbor opposite corner j, -1 = none
   std::vector<double> attributes;  // #T, region attribute (-A)
   std::string printed;             // whatever TetGen printed (normally nothing: -Q)
+  std::string helper;              // the curvemesh-tetgen executable that ran
 };
 
 /// Runs TetGen with tetgen_switches(options) (exact numeric values set on tetgenbehavior) on the
 /// PLC whose facets are the surface triangles. Throws Error(Stage::volume, ExitCode::meshing)
-/// with TetGen's reason on any failure, including a crash of the child process. The helper
-/// curvemesh-tetgen is taken next to the running executable, else from this build's apps/.
+/// with TetGen's reason on any failure, including a crash of the child process, or when no
+/// curvemesh-tetgen is found (VolumeOptions::tetgen_helper says where it is looked for).
 TetgenOutput run_tetgen(const SurfaceMesh& surface, const VolumeOptions& options);
 
 }  // namespace curvemesh

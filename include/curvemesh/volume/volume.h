@@ -45,6 +45,11 @@ struct VolumeOptions {
   int split_min_boundary_faces = 2;  // 1..5 (5: only the all-edges rule)
   /// TetGen's process is killed at this deadline (Error(volume, meshing) naming the time limit).
   Deadline deadline;
+  /// The curvemesh-tetgen executable; empty = the first found of: next to the running program, in
+  /// libexec/curvemesh/ beside its bin/ (installed apps), the install prefix configured at build
+  /// time, this build tree's. A program linking a relocated install sets it from the CMake target
+  /// curvemesh::tetgen (examples/).
+  std::string tetgen_helper;
 };
 
 /// The TetGen switch string used for `options` (for logs; numeric values are set exactly
