@@ -3,6 +3,9 @@
 #   cmake --build build-example && build-example/mesh_part cad-samples/torus.step torus.msh
 cmake_minimum_required(VERSION 3.16)
 project(curvemesh_example LANGUAGES CXX)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
 
 find_package(curvemesh 0.1 REQUIRED)
 

@@ -5,8 +5,10 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <filesystem>
 
 #include "curvemesh/core/error.h"
+#include "curvemesh/core/log.h"
 #include "curvemesh/volume/volume.h"
 #include "test_volume_boxes.h"
 
@@ -237,6 +239,33 @@ TEST(VolumeMesh, InconsistentFaceSolidsFail) {
   EXPECT_EQ(error_code_of(s, one_solid(5)), ExitCode::meshing);
   s.triangles(0, 0) = 99;
   EXPECT_EQ(error_code_of(s, one_solid(6)), ExitCode::meshing);
+}
+
+TEST(VolumeMesh, GivenTetgenHelperIsTheOneRun) {
+  const SurfaceMesh s = unit_cube(1);
+  // A copy elsewhere than the one the library would find by itself (next to this test).
+  const std::filesystem::path dir = std::filesystem::path(CURVEMESH_BINARY_DIR) / "test_volume_mesh_helper";
+  std::filesystem::create_directories(dir);
+  std::filesystem::copy_file(std::filesystem::path(CURVEMESH_BINARY_DIR) / "bin" / "curvemesh-tetgen",
+                             dir / "curvemesh-tetgen", std::filesystem::copy_options::overwrite_existing);
+  VolumeOptions o;
+  o.tetgen_helper = (dir / "curvemesh-tetgen").string();
+  std::string said;
+  Log log;
+  log.level = LogLevel::verbose;
+  log.sink = [&said](LogLevel, const std::string& m) { said += m + "\n"; };
+  expect_valid(mesh_volume(s, one_solid(6), o, log), s);
+  EXPECT_NE(said.find("TetGen ran in " + o.tetgen_helper + "\n"), std::string::npos) << said;
+
+  o.tetgen_helper = std::string(CURVEMESH_BINARY_DIR) + "/no-such-curvemesh-tetgen";
+  try {
+    mesh_volume(s, one_solid(6), o, silent_log());
+    ADD_FAILURE() << "a missing helper was run";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.stage(), Stage::volume);
+    EXPECT_EQ(e.code(), ExitCode::meshing);
+    EXPECT_NE(std::string(e.what()).find(o.tetgen_helper + " is not an executable"), std::string::npos) << e.what();
+  }
 }
 
 TEST(VolumeMesh, Deterministic) {
