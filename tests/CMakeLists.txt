@@ -58,8 +58,13 @@ set_tests_properties(StageOrder.NoIncludeOfALaterStage StageOrder.CheckFailsOnUp
                      PROPERTIES LABELS layout)
 
 # Install and package (cmake/install.cmake): the build installed to a temporary prefix runs, and
-# examples/ builds against it with find_package(curvemesh) and writes a certified mesh.
+# examples/ builds against it with find_package(curvemesh) and writes a certified mesh. Both need the
+# whole build (cpack builds what is missing first).
 add_test(NAME Install.ExampleAgainstInstalledPrefix
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_COMMAND} ${CMAKE_BINARY_DIR}
                  ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/cad-samples/torus.step "${CMAKE_CXX_COMPILER_LAUNCHER}")
-set_tests_properties(Install.ExampleAgainstInstalledPrefix PROPERTIES LABELS install TIMEOUT 600)
+# cpack -G DEB: the packages declare the Debian packages their binaries need, and their files run.
+add_test(NAME Install.DebianPackages
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_CPACK_COMMAND} ${CMAKE_BINARY_DIR}
+                 ${CMAKE_SOURCE_DIR}/cad-samples/torus.step)
+set_tests_properties(Install.ExampleAgainstInstalledPrefix Install.DebianPackages PROPERTIES LABELS install TIMEOUT 600)
