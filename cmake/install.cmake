@@ -5,7 +5,7 @@
 # The module libraries are installed as they are built (static, one per stage) and exported as
 # curvemesh::<stage>; curvemesh::curvemesh links them all. A static library's private dependencies
 # (OCCT for cad and surface, CHOLMOD for curving) reach the consumer's link line only, through the
-# export, so its compile line gets Eigen's and nlohmann_json's include paths and no others.
+# export, so its compile line gets no OCCT or SuiteSparse include path.
 include(CMakePackageConfigHelpers)
 
 set(CURVEMESH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/curvemesh)

@@ -107,12 +107,13 @@ std::string helper_path(const VolumeOptions& options) {
     candidates.push_back(dir / "curvemesh-tetgen");
     candidates.push_back((dir / CURVEMESH_TETGEN_FROM_BIN / "curvemesh-tetgen").lexically_normal());
   }
-  candidates.push_back(CURVEMESH_TETGEN_INSTALLED);
+  const std::filesystem::path installed = CURVEMESH_TETGEN_INSTALLED;
+  candidates.push_back(installed);
   candidates.push_back(CURVEMESH_TETGEN_HELPER);
   for (const auto& path : candidates)
     if (executable(path)) return path.string();
-  fail("no curvemesh-tetgen helper next to the program, in " + candidates[candidates.size() - 2].string() +
-       " or this build (set VolumeOptions::tetgen_helper)");
+  fail("no curvemesh-tetgen next to the program, in " CURVEMESH_TETGEN_FROM_BIN " from it, at " + installed.string() +
+       " or in this build (set VolumeOptions::tetgen_helper)");
 }
 
 // posix_spawn, not fork: after fork() a multi-threaded parent's child may only make
