@@ -249,6 +249,7 @@ class Remesher {
   }
 
   static constexpr double kCapDeg = 160;
+  static constexpr double kFlatDeg = 179;  // a cap this flat has its wide vertex on the opposite edge
   // Largest 3D angle of t (radians) and its corner's position in t (-1: every corner degenerate).
   std::pair<double, int> widest_corner(const Tri& t) const {
     const std::array<double, 3> angles = corner_angles(m_.x[t[0]], m_.x[t[1]], m_.x[t[2]]);
@@ -262,9 +263,10 @@ class Remesher {
   // A cap (one angle above kCapDeg: a vertex almost on the opposite edge, typically an interior
   // vertex in a narrow wedge of the face) folds once that edge is curved onto the CAD. Its wide
   // vertex, when free, is collapsed into a neighbour (nearest first) if that leaves no cap; in a
-  // wedge this turns caps into needles, which curve. When no collapse is allowed (seen: a vertex
-  // 1e-6 of the uv width off a boundary edge of block_533f's face 514, whose new edges would be
-  // too long), the vertex is relaxed off that edge instead. Returns the number of changes.
+  // wedge this turns caps into needles, which curve. When no collapse is allowed and the cap is flat
+  // (above kFlatDeg; seen: a vertex 1e-6 of the uv width off a boundary edge of block_533f's face
+  // 514, whose new edges would be too long), the vertex is relaxed off that edge instead. Returns
+  // the number of changes.
   int remove_caps() {
     int done = 0;
     for (size_t t = 0; t < m_.tris.size(); ++t) {
@@ -282,7 +284,7 @@ class Remesher {
           collapsed = true;
           break;
         }
-      done += collapsed || relax_vertex(wide);
+      done += collapsed || (angle > kFlatDeg * M_PI / 180 && relax_vertex(wide));
     }
     return done;
   }
