@@ -126,6 +126,9 @@ int run(int argc, char** argv) {
   CliArguments cli;
 
   app.add_option("input", options.input, "STEP (.step/.stp) or IGES (.iges/.igs) file")->required();
+  app.add_option("--mesh", options.input_mesh,
+                 "curve this linear tet mesh of the input CAD (Gmsh .msh 2.2/4.1, Medit .mesh; in the CAD's unit) "
+                 "instead of meshing it; prisms and pyramids are split into tets");
   app.add_option("-o,--output", cli.output, "output mesh: .msh .vtu .inp .unv .mesh")->required();
   auto* size = app.add_option("--size", options.size,
                                "target edge length in model units, or --units (default: 0.05 x bounding-box diagonal)");
@@ -255,10 +258,11 @@ int run(int argc, char** argv) {
     write_options.msh.binary = cli.binary;
     write_options.scale = result.mesh_unit.scale_from_file;
     cm::Stopwatch watch;
-    if (result.curving)
-      cm::io::write_mesh(cli.output, result.curving->mesh, write_options);
-    else
-      cm::io::write_mesh(cli.output, result.volume, write_options);
+    cm::io::VolumeMeshData data = result.curving ? cm::io::to_volume_mesh_data(result.curving->mesh)
+                                                 : cm::io::to_volume_mesh_data(result.volume);
+    if (result.output_tet_group.size() == data.tets.rows()) data.tet_region = result.output_tet_group;
+    if (result.output_triangle_group.size() == data.triangles.rows()) data.triangle_face = result.output_triangle_group;
+    cm::io::write_mesh(cli.output, data, write_options);
     result.timings.write = watch.seconds();
     result.timings.total += result.timings.write;
     log.info("write: " + cli.output + " (in " + result.mesh_unit.name + ")");

@@ -84,7 +84,7 @@ void write_medit(const std::string& path, const VolumeMeshData& d) {
   });
 }
 
-VolumeMeshData read_medit(const std::string& path) {
+VolumeMeshData read_medit(const std::string& path, MixedVolumeElements* mixed) {
   const std::string data = detail::load_file(path);
   detail::Cursor c(data, path);
   VolumeMeshData d;
@@ -145,6 +145,17 @@ VolumeMeshData read_medit(const std::string& path) {
       elements(6, tri6, ref6);
     } else if (kw == "TetrahedraP2") {
       elements(10, tet10, ref10);
+    } else if (mixed && kw == "Prisms") {
+      elements(6, mixed->prisms, mixed->prism_region);
+      mixed->prism_entity = mixed->prism_region;
+    } else if (mixed && kw == "Pyramids") {
+      elements(5, mixed->pyramids, mixed->pyramid_region);
+      mixed->pyramid_entity = mixed->pyramid_region;
+    } else if (mixed && kw == "Hexahedra") {
+      IndexMatrix hexes;
+      Tags refs;
+      elements(8, hexes, refs);
+      mixed->other += static_cast<std::size_t>(hexes.rows());
     } else if (kw == "TrianglesP2Ordering") {
       ordering(tri_slot_to_internal, internal_bezier<3>);
     } else if (kw == "TetrahedraP2Ordering") {

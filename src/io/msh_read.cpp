@@ -39,7 +39,8 @@ struct Raw {
   std::vector<std::int64_t> node_tag;
   std::vector<double> xyz;
   std::vector<int> node_dim, node_entity;
-  std::map<int, ElementList> by_type;  // only types 2, 9, 4, 11
+  std::map<int, ElementList> by_type;  // only types 2, 9, 4, 11 and linear prisms 6, pyramids 7
+  std::size_t other_volume = 0;        // hexahedra, high-order prisms and pyramids
   std::map<std::pair<int, int>, int> entity_physical;
   std::size_t ignored = 0;
   bool binary = false;
@@ -57,10 +58,12 @@ struct Reader {
 
 void keep_element(Raw& raw, int type, std::int64_t tag, int entity, int physical,
                   const std::int64_t* nodes) {
-  if (type != 2 && type != 9 && type != 4 && type != 11) {
+  if (type != 2 && type != 9 && type != 4 && type != 11 && type != 6 && type != 7) {
     ++raw.ignored;
+    if (type == 5 || type == 12 || type == 13 || type == 14 || type == 17 || type == 18 || type == 19) ++raw.other_volume;
     return;
   }
+  if (type == 6 || type == 7) ++raw.ignored;
   ElementList& l = raw.by_type[type];
   l.nodes_per = nodes_of_type(type);
   l.tag.push_back(tag);
@@ -350,6 +353,14 @@ MshReadResult read_msh(const std::string& path) {
           m.tets, m.tet_region, out.tet_entity, out.tet_physical);
   convert(tris != raw.by_type.end() ? tris->second : (m.order == 2 ? kEmpty6 : kEmpty3), index, c,
           m.triangles, m.triangle_face, out.triangle_entity, out.triangle_physical);
+  for (const auto& [type, list] : raw.by_type) {
+    if (type != 6 && type != 7) continue;
+    Tags physical;
+    MixedVolumeElements& x = out.mixed;
+    convert(list, index, c, type == 6 ? x.prisms : x.pyramids, type == 6 ? x.prism_region : x.pyramid_region,
+            type == 6 ? x.prism_entity : x.pyramid_entity, physical);
+  }
+  out.mixed.other = raw.other_volume;
   out.ignored_elements = raw.ignored;
   out.version = raw.version;
   out.binary = raw.binary;

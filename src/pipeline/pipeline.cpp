@@ -10,15 +10,22 @@
 #include "curvemesh/core/error.h"
 #include "curvemesh/curving/targets.h"
 #include "curvemesh/pipeline/attempt_policy.h"
+#include "pipeline/input_mesh.h"
+#include "pipeline/stages.h"
 
 namespace curvemesh {
-namespace {
+namespace pipeline_detail {
 
 std::string fixed(double value, int digits) {
   std::ostringstream os;
   os << std::fixed << std::setprecision(digits) << value;
   return os.str();
 }
+
+}  // namespace pipeline_detail
+namespace {
+
+using namespace pipeline_detail;
 
 // Boundary triangle t: its CAD face, deviations, and its corners and mid-nodes (node:CAD dim/entity).
 std::string triangle_line(const std::string& what, const QuadraticTetMesh& mesh, const FidelityReport& f, int t) {
@@ -49,15 +56,6 @@ std::vector<std::vector<int>> all_face_solids(const CadModel& model) {
   std::vector<std::vector<int>> result(model.info.faces);
   for (int f = 1; f <= model.info.faces; ++f) result[f - 1] = face_solids(model, f);
   return result;
-}
-
-// Runs `stage` and adds its wall time to `seconds`.
-template <typename Fn>
-auto timed(double& seconds, Fn&& stage) {
-  Stopwatch watch;
-  auto value = stage();
-  seconds += watch.seconds();
-  return value;
 }
 
 
@@ -127,8 +125,10 @@ void repair_onto_cad(const TetMesh& volume, const CadModel& cad, const BoundaryT
   c.boundary_gap_rel = c.diagonal > 0 ? r.gap_after / c.diagonal : 0;
 }
 
-// Curves `volume` onto the CAD: the elastic loop toward the parametric mid-nodes, then the repair
-// of what it left (repair_onto_cad). Boundary-only curving (the naive baseline) is not repaired.
+}  // namespace
+
+namespace pipeline_detail {
+
 CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const CurvingOptions& options,
                              const Log& log) {
   const BoundaryTargets targets = compute_boundary_targets(volume, cad, log);
@@ -136,6 +136,94 @@ CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const C
   if (options.mode == CurveMode::elastic) repair_onto_cad(volume, cad, targets, options, &curved, log);
   return curved;
 }
+
+void enter_stage(const PipelineOptions& options, const Deadline& deadline, Stage stage, const char* where) {
+  check_deadline(deadline, stage, where);
+  if (options.on_stage) options.on_stage(stage);
+}
+
+// Certifies and measures result->curving's mesh into result's quality facts.
+void certify_stage(const PipelineOptions& options, const Deadline& deadline, PipelineResult* result, const Log& log) {
+  StageTimings* t = &result->timings;
+  CertifyOptions certify_options = options.certify;
+  certify_options.threads = options.threads;
+  certify_options.deadline = deadline;
+  enter_stage(options, deadline, Stage::quality, "certification");
+  result->certification = timed(t->quality_certify, [&] {
+    return certify(result->curving->mesh.nodes, result->curving->mesh.tets, certify_options);
+  });
+  result->quality = quality_report(*result->certification);
+  FidelityOptions fidelity_options = options.fidelity;
+  fidelity_options.threads = options.threads;
+  check_deadline(deadline, Stage::quality, "distance to the CAD");
+  result->fidelity = timed(t->quality_fidelity, [&] { return geometric_fidelity(result->cad, result->curving->mesh, fidelity_options); });
+  t->quality += t->quality_certify + t->quality_fidelity;
+  result->worst_element = timed(t->quality, [&] {
+    return locate_worst_element(result->cad, result->curving->mesh, scaled_jacobians(*result->certification));
+  });
+  log.verbose("quality: " + worst_element_line(*result->worst_element));
+  log.info("quality: " + summary_line(*result->quality) + " [" + fixed(t->quality, 2) + " s]");
+  log.info("geometry: boundary nodes within " + fixed(result->fidelity->max_node_distance_rel * 1e9, 3) +
+           "e-9 x diagonal of the CAD; curved faces deviate " + fixed(result->fidelity->max_curved_deviation_rel, 6) +
+           " x diagonal (straight: " + fixed(result->fidelity->max_straight_deviation_rel, 6) + ")");
+  const FidelityReport& f = *result->fidelity;
+  if (f.worst_triangle >= 0) log.verbose(triangle_line("largest curved deviation", result->curving->mesh, f, f.worst_triangle));
+  const int worst_ratio = worst_ratio_triangle(f, result->cad.info.bbox_diagonal);
+  if (worst_ratio >= 0) log.verbose(triangle_line("largest curved/straight ratio", result->curving->mesh, f, worst_ratio));
+}
+
+void optimize_and_certify(const PipelineOptions& options, const Deadline& deadline, PipelineResult* result,
+                          const Log& log) {
+  StageTimings* t = &result->timings;
+  if (options.optimize) {
+    if (options.histogram_before_optimize) {
+      CertifyOptions certify_options = options.certify;
+      certify_options.threads = options.threads;
+      result->histogram_before_optimize = timed(t->quality, [&] {
+        return quality_report(certify(result->curving->mesh.nodes, result->curving->mesh.tets, certify_options)).histogram;
+      });
+    }
+    OptimizeOptions optimize_options = options.optimize_options;
+    optimize_options.threads = options.threads;
+    optimize_options.deadline = deadline;
+    enter_stage(options, deadline, Stage::optimize, "start");
+    result->optimization = timed(t->optimize, [&] {
+      return optimize_quality(result->cad, result->curving->report.relaxed_nodes, optimize_options,
+                              &result->curving->mesh, log);
+    });
+    const OptimizeReport& o = *result->optimization;
+    log.info("optimize: " + std::to_string(o.bad_elements) + " element(s) below " + fixed(o.threshold, 2) +
+             " in " + std::to_string(o.patches) + " patch(es), " + std::to_string(o.moved_nodes) +
+             " node(s) moved; worst coefficient quality " + fixed(o.min_quality_before, 4) + " -> " +
+             fixed(o.min_quality_after, 4) + " [" + fixed(t->optimize, 2) + " s]");
+  }
+  certify_stage(options, deadline, result, log);
+}
+
+void load_cad_stage(const PipelineOptions& options, const Deadline& deadline, PipelineResult* result, const Log& log) {
+  enter_stage(options, deadline, Stage::cad, "start");
+  CadOptions cad_options = options.cad;
+  cad_options.deadline = deadline;
+  result->cad = timed(result->timings.cad, [&] { return load_cad(options.input, cad_options, log); });
+  check_deadline(deadline, Stage::cad, "after loading");
+  const CadInfo& info = result->cad.info;
+  log.info("cad: " + std::to_string(info.solids) + " solid(s), " + std::to_string(info.faces) + " faces, " +
+           std::to_string(info.edges) + " edges, units " + info.units + ", diagonal " +
+           fixed(info.bbox_diagonal, 4) + (info.sewn ? " (sewn)" : "") + " [" + fixed(result->timings.cad, 2) + " s]");
+  result->mesh_unit = io::mesh_unit(options.units, info.units, info.unit_in_meters);
+}
+
+CurvingOptions attempt_curving_options(const PipelineOptions& options, const Deadline& deadline) {
+  CurvingOptions curving_options = options.curving;
+  curving_options.threads = options.threads;
+  curving_options.deadline = deadline;
+  curving_options.allow_partial = true;  // the repair takes over where the loop stops
+  return curving_options;
+}
+
+}  // namespace pipeline_detail
+
+namespace {
 
 // Size points at the face corners of the nodes curving left off the CAD, except CAD cusps (which
 // fold at any size): thresholds.refine_fraction of the corner's shortest boundary edge.
@@ -177,12 +265,6 @@ void drop_degenerate(std::vector<SizePoint>& points) {
   points.erase(std::remove_if(points.begin(), points.end(),
                               [](const SizePoint& p) { return !(p.h > 0 && std::isfinite(p.h) && p.x.allFinite()); }),
                points.end());
-}
-
-// Tells options.on_stage that `stage` starts, after checking the deadline.
-void enter_stage(const PipelineOptions& options, const Deadline& deadline, Stage stage, const char* where) {
-  check_deadline(deadline, stage, where);
-  if (options.on_stage) options.on_stage(stage);
 }
 
 SurfaceMesh mesh_surface_without_self_intersections(const CadModel& cad, SurfaceOptions options,
@@ -244,23 +326,15 @@ std::optional<Error> certification_error(const PipelineResult& result) {
 PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log& log) {
   CURVEMESH_VERIFY(options.order == 1 || options.order == 2, Stage::cli, ExitCode::usage,
                    "--order must be 1 or 2, not " << options.order);
+  if (!options.input_mesh.empty()) return run_pipeline_on_mesh(options, log);
   Stopwatch total;
   const Deadline deadline = deadline_in(options.time_limit_seconds);
   PipelineResult result;
   result.input = options.input;
   StageTimings& t = result.timings;
 
-  enter_stage(options, deadline, Stage::cad, "start");
-  CadOptions cad_options = options.cad;
-  cad_options.deadline = deadline;
-  result.cad = timed(t.cad, [&] { return load_cad(options.input, cad_options, log); });
-  check_deadline(deadline, Stage::cad, "after loading");
+  load_cad_stage(options, deadline, &result, log);
   const CadInfo& info = result.cad.info;
-  log.info("cad: " + std::to_string(info.solids) + " solid(s), " + std::to_string(info.faces) + " faces, " +
-           std::to_string(info.edges) + " edges, units " + info.units + ", diagonal " +
-           fixed(info.bbox_diagonal, 4) + (info.sewn ? " (sewn)" : "") + " [" + fixed(t.cad, 2) + " s]");
-
-  result.mesh_unit = io::mesh_unit(options.units, info.units, info.unit_in_meters);
   result.size = resolve_size(options, info);
   SurfaceOptions surface_options = options.surface;
   if (surface_options.size <= 0) surface_options.size = result.size;
@@ -301,10 +375,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
              std::to_string(a.volume.tets.rows()) + " tetrahedra [" + fixed(t.volume, 2) + " s]");
     std::vector<SizePoint> refinement;
     if (options.order == 2) {
-      CurvingOptions curving_options = options.curving;
-      curving_options.threads = options.threads;
-      curving_options.deadline = deadline;
-      curving_options.allow_partial = true;  // the repair takes over where the loop stops
+      const CurvingOptions curving_options = attempt_curving_options(options, deadline);
       enter_stage(options, deadline, Stage::curving, "start");
       a.curving = timed(t.curving, [&] { return curve_onto_cad(a.volume, result.cad, curving_options, log); });
       const CurvingReport& c = a.curving->report;
@@ -333,55 +404,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
   result.surface_quality = best->surface_quality;
   result.volume = std::move(best->volume);
   result.curving = std::move(best->curving);
-  if (options.order == 2 && options.optimize) {
-    if (options.histogram_before_optimize) {
-      CertifyOptions certify_options = options.certify;
-      certify_options.threads = options.threads;
-      result.histogram_before_optimize = timed(t.quality, [&] {
-        return quality_report(certify(result.curving->mesh.nodes, result.curving->mesh.tets, certify_options)).histogram;
-      });
-    }
-    OptimizeOptions optimize_options = options.optimize_options;
-    optimize_options.threads = options.threads;
-    optimize_options.deadline = deadline;
-    enter_stage(options, deadline, Stage::optimize, "start");
-    result.optimization = timed(t.optimize, [&] {
-      return optimize_quality(result.cad, result.curving->report.relaxed_nodes, optimize_options,
-                              &result.curving->mesh, log);
-    });
-    const OptimizeReport& o = *result.optimization;
-    log.info("optimize: " + std::to_string(o.bad_elements) + " element(s) below " + fixed(o.threshold, 2) +
-             " in " + std::to_string(o.patches) + " patch(es), " + std::to_string(o.moved_nodes) +
-             " node(s) moved; worst coefficient quality " + fixed(o.min_quality_before, 4) + " -> " +
-             fixed(o.min_quality_after, 4) + " [" + fixed(t.optimize, 2) + " s]");
-  }
-  if (options.order == 2) {
-    CertifyOptions certify_options = options.certify;
-    certify_options.threads = options.threads;
-    certify_options.deadline = deadline;
-    enter_stage(options, deadline, Stage::quality, "certification");
-    result.certification = timed(t.quality_certify, [&] {
-      return certify(result.curving->mesh.nodes, result.curving->mesh.tets, certify_options);
-    });
-    result.quality = quality_report(*result.certification);
-    FidelityOptions fidelity_options = options.fidelity;
-    fidelity_options.threads = options.threads;
-    check_deadline(deadline, Stage::quality, "distance to the CAD");
-    result.fidelity = timed(t.quality_fidelity, [&] { return geometric_fidelity(result.cad, result.curving->mesh, fidelity_options); });
-    t.quality += t.quality_certify + t.quality_fidelity;
-    result.worst_element = timed(t.quality, [&] {
-      return locate_worst_element(result.cad, result.curving->mesh, scaled_jacobians(*result.certification));
-    });
-    log.verbose("quality: " + worst_element_line(*result.worst_element));
-    log.info("quality: " + summary_line(*result.quality) + " [" + fixed(t.quality, 2) + " s]");
-    log.info("geometry: boundary nodes within " + fixed(result.fidelity->max_node_distance_rel * 1e9, 3) +
-             "e-9 x diagonal of the CAD; curved faces deviate " + fixed(result.fidelity->max_curved_deviation_rel, 6) +
-             " x diagonal (straight: " + fixed(result.fidelity->max_straight_deviation_rel, 6) + ")");
-    const FidelityReport& f = *result.fidelity;
-    if (f.worst_triangle >= 0) log.verbose(triangle_line("largest curved deviation", result.curving->mesh, f, f.worst_triangle));
-    const int worst_ratio = worst_ratio_triangle(f, result.cad.info.bbox_diagonal);
-    if (worst_ratio >= 0) log.verbose(triangle_line("largest curved/straight ratio", result.curving->mesh, f, worst_ratio));
-  }
+  if (options.order == 2) optimize_and_certify(options, deadline, &result, log);
   t.total = total.seconds();
   return result;
 }

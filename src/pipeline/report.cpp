@@ -35,6 +35,22 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                        {"pct_below_10deg", sq.pct_below_10deg},
                        {"attempts", result.attempts},
                        {"kept_attempt", result.kept_attempt}};
+  report["volume_from"] = result.input_mesh ? "input mesh" : "tetgen";
+  if (result.input_mesh) {
+    const InputMeshReport& m = *result.input_mesh;
+    report["input_mesh"] = {{"path", m.path},
+                            {"format", m.format},
+                            {"input_tetrahedra", m.input_tets},
+                            {"prisms_split", m.prisms},
+                            {"pyramids_split", m.pyramids},
+                            {"boundary_triangles", m.boundary_triangles},
+                            {"triangles_by_tag", m.triangles_by_tag},
+                            {"triangles_by_projection", m.triangles_by_projection},
+                            {"nodes_on_cad_vertices", m.nodes_on_vertices},
+                            {"nodes_on_cad_edges", m.nodes_on_edges},
+                            {"nodes_on_cad_faces", m.nodes_on_faces},
+                            {"max_snap_rel", m.max_snap_rel}};
+  }
   const bool curved = result.curving.has_value();
   const double scale = result.mesh_unit.scale_from_file;  // the "mesh" lengths are in the mesh's unit
   report["mesh"] = {{"nodes", curved ? result.curving->mesh.nodes.rows() : result.volume.vertices.rows()},

@@ -132,6 +132,18 @@ Eigen::AlignedBox3d face_bounding_box(const CadModel& model, int face);
 /// The solids (1-based) that face `face` bounds: one for an outer face, two for an interface.
 std::vector<int> face_solids(const CadModel& model, int face);
 
+/// Ids of the edges bounding face `face`, each once (seams and degenerate edges included).
+std::vector<int> face_edges(const CadModel& model, int face);
+
+/// Whether edge `edge` is a seam of face `face` (the face lies on both of its sides).
+bool edge_is_seam(const CadModel& model, int edge, int face);
+
+/// Whether edge `edge` is degenerate (no 3D curve: a pole of a sphere, an apex of a cone).
+bool edge_is_degenerate(const CadModel& model, int edge);
+
+/// The CAD vertices (1-based) at the ends of edge `edge`: two, one for a closed edge, none without.
+std::vector<int> edge_vertices(const CadModel& model, int edge);
+
 /// Parameters of CAD edge `edge` on face `face` (the edge's pcurve) at curve parameter `t`.
 /// For a seam edge, `side` (0 or 1) selects which of the two pcurves.
 Eigen::Vector2d edge_uv_on_face(const CadModel& model, int edge, int face, double t, int side = 0);

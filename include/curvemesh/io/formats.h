@@ -41,7 +41,8 @@ void write_medit(const std::string& path, const VolumeMeshData& mesh);
 
 /// Reads a Medit ASCII .mesh: Vertices, Triangles, Tetrahedra (order 1) or TrianglesP2,
 /// TetrahedraP2 (order 2, honouring *P2Ordering keywords when present). Element refs become
-/// triangle_face / tet_region. Other keywords are skipped. Throws Error(io, input).
-VolumeMeshData read_medit(const std::string& path);
+/// triangle_face / tet_region. With `mixed`, Prisms and Pyramids are listed there (and Hexahedra
+/// counted); other keywords are skipped. Throws Error(io, input).
+VolumeMeshData read_medit(const std::string& path, MixedVolumeElements* mixed = nullptr);
 
 }  // namespace curvemesh::io

@@ -54,13 +54,14 @@ struct MshReadResult {
   Tags tet_entity, tet_physical;            // #T each
   std::vector<MshPhysicalName> physical_names;
   std::size_t ignored_elements = 0;          // points, lines and other element types skipped
+  MixedVolumeElements mixed;                 // linear prisms and pyramids (also in ignored_elements)
   double version = 0;                        // 2.2 or 4.1
   bool binary = false;
 };
 
 /// Reads MSH 4.1 or 2.2, ASCII or binary (little-endian). Keeps tets (4- or 10-node, not mixed)
-/// and triangles (3- or 6-node, matching the tets' order); other elements are counted in
-/// ignored_elements. Throws Error(io, input) for a missing/unreadable/malformed file.
+/// and triangles (3- or 6-node, matching the tets' order), and lists linear prisms and pyramids
+/// (and counts other volume elements) in `mixed`; every other element counts in ignored_elements. Throws Error(io, input) for a missing/unreadable/malformed file.
 MshReadResult read_msh(const std::string& path);
 
 }  // namespace curvemesh::io

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstddef>
 
 #include "curvemesh/core/mesh.h"
 
@@ -27,6 +28,17 @@ struct VolumeMeshData {
 
   int nodes_per_tet() const { return order == 2 ? 10 : 4; }
   int nodes_per_triangle() const { return order == 2 ? 6 : 3; }
+};
+
+/// Linear volume elements other than tets, as a reader found them (0-based node indices).
+/// Prisms: triangle 0 1 2, then 3 4 5 with node i + 3 joined to node i (Gmsh and Medit order);
+/// pyramids: quadrilateral 0 1 2 3, then the apex 4. Region tags as VolumeMeshData::tet_region.
+struct MixedVolumeElements {
+  IndexMatrix prisms = IndexMatrix(0, 6);
+  Tags prism_region, prism_entity;      // entity: Gmsh's elementary tag (Medit: the ref)
+  IndexMatrix pyramids = IndexMatrix(0, 5);
+  Tags pyramid_region, pyramid_entity;
+  std::size_t other = 0;  // hexahedra and high-order non-tet volume elements (not kept)
 };
 
 /// Copies a linear mesh (order 1). Node classification comes from vertex_on.dim/entity.

@@ -29,6 +29,9 @@ namespace curvemesh {
 /// model's by default.
 struct PipelineOptions {
   std::string input;                   // STEP or IGES path
+  /// A linear tet mesh made elsewhere from `input` (Gmsh .msh 2.2/4.1, Medit .mesh), in the CAD
+  /// file's unit: it replaces the surface and volume stages (input_mesh.cpp). Empty: TetGen's.
+  std::string input_mesh;
   /// Target edge length; 0 = default_size_fraction * bbox diagonal.
   double size = 0;
   double default_size_fraction = 0.05;
@@ -73,6 +76,18 @@ struct StageTimings {
   double quality_certify = 0, quality_fidelity = 0;
 };
 
+/// How a mesh made elsewhere (PipelineOptions::input_mesh) was put on the CAD.
+struct InputMeshReport {
+  std::string path, format;
+  long long input_tets = 0, prisms = 0, pyramids = 0;  // tets = input_tets + 3 prisms + 2 pyramids
+  long long boundary_triangles = 0;
+  long long triangles_by_tag = 0;         // on the CAD face their own entity tag names (checked)
+  long long triangles_by_projection = 0;  // found by projection (no tag, or the tag did not fit)
+  long long nodes_on_vertices = 0, nodes_on_edges = 0, nodes_on_faces = 0;
+  /// Largest distance a boundary node moved onto its CAD entity, over its local edge length.
+  double max_snap_rel = 0;
+};
+
 /// Everything the job produced.
 struct PipelineResult {
   std::string input;
@@ -91,6 +106,10 @@ struct PipelineResult {
   std::optional<QualityReport> quality;
   std::optional<FidelityReport> fidelity;        // boundary nodes and faces against the CAD
   std::optional<WorstElement> worst_element;     // where the smallest scaled Jacobian is
+  std::optional<InputMeshReport> input_mesh;     // with options.input_mesh
+  /// With options.input_mesh: the input's groups, per tet and per boundary triangle (the input's
+  /// tag where it lists the triangle, else the CAD face id), for the writers; empty otherwise.
+  Tags output_tet_group, output_triangle_group;
   StageTimings timings;
 };
 

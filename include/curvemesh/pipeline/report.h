@@ -13,6 +13,10 @@ namespace curvemesh {
 ///   input, output, version, units,
 ///   cad {solids, faces, edges, vertices, bbox_diagonal, volume, sewn, free_edges, min_edge_length},
 ///   surface {triangles, min_angle_deg, pct_below_20deg, pct_below_10deg},
+///   volume_from: "tetgen", or "input mesh" (--mesh), then also
+///   input_mesh {path, format, input_tetrahedra, prisms_split, pyramids_split, boundary_triangles,
+///               triangles_by_tag, triangles_by_projection, nodes_on_cad_vertices / edges / faces,
+///               max_snap_rel (largest move of a boundary node onto the CAD / its local edge length)},
 ///   mesh {nodes, tetrahedra, boundary_triangles, order, units, scale_from_file, size, linear_volume}:
 ///        units is the unit of the written coordinates (--units), scale_from_file what the file's
 ///        coordinates were multiplied by; size and linear_volume are in that unit, every other

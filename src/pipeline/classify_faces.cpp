@@ -1,0 +1,205 @@
+// The boundary triangles of a mesh made elsewhere, each on its CAD face (classify_mesh.h).
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "curvemesh/core/error.h"
+#include "curvemesh/core/parallel.h"
+#include "pipeline/classify_mesh.h"
+
+namespace curvemesh::pipeline_detail {
+namespace {
+
+using Eigen::Vector3d;
+
+// Outward faces of a positively oriented tet: the face opposite corner k.
+constexpr int kOutwardFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+
+Vector3d node(const Points& nodes, int v) { return nodes.row(v).transpose(); }
+
+double longest_edge(const Points& nodes, const int* t) {
+  double h = 0;
+  for (int k = 0; k < 3; ++k) h = std::max(h, (node(nodes, t[k]) - node(nodes, t[(k + 1) % 3])).norm());
+  return h;
+}
+
+// How far triangle `t` is from CAD face `face`, in units of its tolerances (<= 1: on it); the
+// centroid first, whose projection's uv goes to `uv`.
+double misfit(const CadModel& cad, int face, const Points& nodes, const int* t, const std::vector<double>& h,
+              Eigen::Vector2d* uv) {
+  const Vector3d c = (node(nodes, t[0]) + node(nodes, t[1]) + node(nodes, t[2])) / 3;
+  const FacePoint fc = project_to_face(cad, face, c);
+  *uv = fc.uv;
+  double worst = fc.distance / (kCentroidTolerance * longest_edge(nodes, t));
+  if (!(worst <= 1)) return worst;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector2d* guess = &fc.uv;
+    const FacePoint fv = project_to_face(cad, face, node(nodes, t[k]), guess);
+    worst = std::max(worst, fv.distance / (kNodeTolerance * h[t[k]]));
+  }
+  return worst;
+}
+
+struct Fit {
+  int face = 0;
+  double misfit = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();
+  bool by_tag = false;
+};
+
+Fit classify_one(const CadModel& cad, const std::vector<Eigen::AlignedBox3d>& boxes, const Points& nodes,
+                 const int* t, const std::vector<double>& h, int hint) {
+  Fit best;
+  if (hint >= 1 && hint <= cad.info.faces) {
+    best.face = hint;
+    best.misfit = misfit(cad, hint, nodes, t, h, &best.uv);
+    best.by_tag = true;
+    if (best.misfit <= 1) return best;
+    best.by_tag = false;
+  }
+  Eigen::AlignedBox3d box;
+  for (int k = 0; k < 3; ++k) box.extend(node(nodes, t[k]));
+  const double margin = kCentroidTolerance * longest_edge(nodes, t);
+  for (int f = 1; f <= cad.info.faces; ++f) {
+    if (f == hint || boxes[f - 1].isEmpty()) continue;
+    Eigen::AlignedBox3d grown = boxes[f - 1];
+    grown.min().array() -= margin;
+    grown.max().array() += margin;
+    if (!grown.contains(box)) continue;
+    Fit fit;
+    fit.face = f;
+    fit.misfit = misfit(cad, f, nodes, t, h, &fit.uv);
+    if (fit.misfit < best.misfit) best = fit;
+  }
+  return best;
+}
+
+}  // namespace
+
+std::string point_text(const Vector3d& p) {
+  std::ostringstream os;
+  os << "(" << p(0) << ", " << p(1) << ", " << p(2) << ")";
+  return os.str();
+}
+
+CandidateFaces candidate_faces(const Tets& tets, const Tags& group) {
+  std::vector<std::pair<std::array<int, 3>, int>> faces;  // sorted corners, 4 * tet + local face
+  faces.reserve(static_cast<size_t>(tets.rows()) * 4);
+  for (Eigen::Index t = 0; t < tets.rows(); ++t)
+    for (int k = 0; k < 4; ++k) {
+      std::array<int, 3> key{tets(t, kOutwardFace[k][0]), tets(t, kOutwardFace[k][1]), tets(t, kOutwardFace[k][2])};
+      std::sort(key.begin(), key.end());
+      faces.emplace_back(key, static_cast<int>(4 * t + k));
+    }
+  std::sort(faces.begin(), faces.end());
+  CandidateFaces out;
+  std::vector<std::array<int, 3>> tris;
+  for (size_t i = 0; i < faces.size();) {
+    size_t j = i;
+    while (j < faces.size() && faces[j].first == faces[i].first) ++j;
+    CURVEMESH_VERIFY(j - i <= 2, Stage::volume, ExitCode::input,
+                     "the input mesh is not a manifold: a triangle is a face of " << j - i << " tetrahedra");
+    const int a = faces[i].second, b = j - i == 2 ? faces[i + 1].second : -1;
+    if (b < 0 || group(a / 4) != group(b / 4)) {
+      const int* local = kOutwardFace[a % 4];
+      tris.push_back({tets(a / 4, local[0]), tets(a / 4, local[1]), tets(a / 4, local[2])});
+      out.inside.push_back(a / 4);
+      out.outside.push_back(b < 0 ? -1 : b / 4);
+    }
+    i = j;
+  }
+  out.tris.resize(static_cast<Eigen::Index>(tris.size()), 3);
+  for (size_t f = 0; f < tris.size(); ++f)
+    for (int k = 0; k < 3; ++k) out.tris(static_cast<Eigen::Index>(f), k) = tris[f][static_cast<size_t>(k)];
+  return out;
+}
+
+std::vector<double> local_edge_length(const Points& nodes, const Tris& tris) {
+  std::vector<double> sum(static_cast<size_t>(nodes.rows()), 0.0);
+  std::vector<int> count(static_cast<size_t>(nodes.rows()), 0);
+  for (Eigen::Index f = 0; f < tris.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = tris(f, k), b = tris(f, (k + 1) % 3);
+      const double length = (node(nodes, a) - node(nodes, b)).norm();
+      sum[a] += length, sum[b] += length;
+      ++count[a], ++count[b];
+    }
+  for (size_t v = 0; v < sum.size(); ++v) sum[v] = count[v] > 0 ? sum[v] / count[v] : 0;
+  return sum;
+}
+
+void check_units(const CadModel& cad, const Points& nodes) {
+  Eigen::AlignedBox3d box;
+  for (Eigen::Index v = 0; v < nodes.rows(); ++v) box.extend(node(nodes, v));
+  const CadInfo& info = cad.info;
+  const Eigen::AlignedBox3d cad_box(info.bbox_min, info.bbox_max);
+  const double ratio = box.diagonal().norm() / info.bbox_diagonal;
+  const double offset = (box.center() - cad_box.center()).norm() / info.bbox_diagonal;
+  if (ratio > 0.8 && ratio < 1.25 && offset < 0.1) return;
+  std::ostringstream os;
+  os << "the input mesh's bounding box " << point_text(box.min()) << " - " << point_text(box.max())
+     << " is not the CAD's " << point_text(cad_box.min()) << " - " << point_text(cad_box.max()) << " (diagonal ratio "
+     << ratio << "): the mesh must be in the CAD file's unit (" << info.units
+     << "; Gmsh writes meshes of STEP files in mm unless Geometry.OCCTargetUnit says otherwise)";
+  throw Error(Stage::volume, ExitCode::input, os.str());
+}
+
+FaceClassification classify_faces(const CadModel& cad, const Points& nodes, const Tris& tris,
+                                  const std::vector<double>& h, const std::vector<int>& hint, int threads) {
+  std::vector<Eigen::AlignedBox3d> boxes(static_cast<size_t>(cad.info.faces));
+  for (int f = 1; f <= cad.info.faces; ++f) boxes[f - 1] = face_bounding_box(cad, f);
+  const long long n = tris.rows();
+  std::vector<Fit> fits(static_cast<size_t>(n));
+  auto classify = [&](const std::vector<int>& hints, const std::vector<char>& redo) {
+    parallel_for(n, threads, [&](long long begin, long long end) {
+      for (long long f = begin; f < end; ++f)
+        if (redo.empty() || redo[f]) fits[f] = classify_one(cad, boxes, nodes, &tris(f, 0), h, hints[f]);
+    }, 64);
+  };
+  classify(hint, {});
+  // A tag is a CAD face id only if every triangle of it fits that face: where one does not, the
+  // tag does not name our face, and its other triangles are found by projection too.
+  std::vector<char> wrong_tag(static_cast<size_t>(cad.info.faces) + 1, 0);
+  for (long long f = 0; f < n; ++f)
+    if (hint[f] >= 1 && hint[f] <= cad.info.faces && !fits[f].by_tag) wrong_tag[hint[f]] = 1;
+  std::vector<char> redo(static_cast<size_t>(n), 0);
+  bool any = false;
+  for (long long f = 0; f < n; ++f)
+    if (fits[f].by_tag && wrong_tag[fits[f].face]) redo[f] = 1, any = true;
+  if (any) classify(std::vector<int>(static_cast<size_t>(n), 0), redo);
+  FaceClassification out;
+  for (long long f = 0; f < n; ++f) {
+    const bool ok = fits[f].misfit <= 1;
+    out.face.push_back(ok ? fits[f].face : 0);
+    out.nearest.push_back(fits[f].face);
+    out.misfit.push_back(fits[f].misfit);
+    out.centroid_uv.push_back(fits[f].uv);
+    out.by_tag.push_back(ok && fits[f].by_tag);
+  }
+  return out;
+}
+
+void check_classified(const CadModel& cad, const Points& nodes, const Tris& tris, const FaceClassification& faces,
+                      const std::vector<char>& needed) {
+  long long bad = 0, first = -1, n = 0;
+  for (size_t f = 0; f < faces.face.size(); ++f) {
+    if (!needed[f]) continue;
+    ++n;
+    if (faces.face[f] == 0 && bad++ == 0) first = static_cast<long long>(f);
+  }
+  if (bad == 0) return;
+  const int* t = &tris(first, 0);
+  const Vector3d c = (node(nodes, t[0]) + node(nodes, t[1]) + node(nodes, t[2])) / 3;
+  std::ostringstream os;
+  os << bad << " of " << n << " boundary triangles of the input mesh lie on no CAD face (within "
+     << kNodeTolerance << " x the local edge length at the nodes, " << kCentroidTolerance
+     << " x the longest edge at the centroid); the first at " << point_text(c);
+  if (faces.nearest[first] > 0)
+    os << ", nearest CAD face " << faces.nearest[first] << " at " << faces.misfit[first] << " x the tolerance";
+  os << " (is the mesh made from this CAD file, in its unit " << cad.info.units << "?)";
+  throw Error(Stage::volume, ExitCode::input, os.str());
+}
+
+}  // namespace curvemesh::pipeline_detail

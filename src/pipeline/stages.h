@@ -1,0 +1,40 @@
+// pipeline, private: the stages that pipeline.cpp chains and input_mesh_run.cpp reuses.
+#pragma once
+
+#include <string>
+
+#include "curvemesh/core/deadline.h"
+#include "curvemesh/pipeline/pipeline.h"
+
+namespace curvemesh::pipeline_detail {
+
+std::string fixed(double value, int digits);
+
+/// Tells options.on_stage that `stage` starts, after checking the deadline.
+void enter_stage(const PipelineOptions& options, const Deadline& deadline, Stage stage, const char* where);
+
+/// Runs `stage` and adds its wall time to `seconds`.
+template <typename Fn>
+auto timed(double& seconds, Fn&& stage) {
+  Stopwatch watch;
+  auto value = stage();
+  seconds += watch.seconds();
+  return value;
+}
+
+/// The cad stage: loads options.input into result->cad, times and logs it.
+void load_cad_stage(const PipelineOptions& options, const Deadline& deadline, PipelineResult* result, const Log& log);
+
+/// options.curving for one attempt (threads, deadline; partial steps left to the repair).
+CurvingOptions attempt_curving_options(const PipelineOptions& options, const Deadline& deadline);
+
+/// Curves `volume` onto the CAD: the elastic loop toward the parametric mid-nodes, then the repair
+/// of what it left. Boundary-only curving (the naive baseline) is not repaired.
+CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const CurvingOptions& options, const Log& log);
+
+/// The stages after curving (order 2): optimize (with options.optimize), then certify and measure
+/// result->curving's mesh into result's quality facts.
+void optimize_and_certify(const PipelineOptions& options, const Deadline& deadline, PipelineResult* result,
+                          const Log& log);
+
+}  // namespace curvemesh::pipeline_detail
