@@ -16,7 +16,7 @@ namespace curvemesh::pipeline_detail {
 /// length; a triangle's centroid (or an edge's midpoint) up to kCentroidTolerance x its longest
 /// edge (the sagitta of a straight facet on a curved face).
 inline constexpr double kNodeTolerance = 0.02;
-inline constexpr double kCentroidTolerance = 0.25;
+inline constexpr double kCentroidTolerance = 0.5;
 
 /// The faces of the tets that bound a group of the input: faces of one tet, and faces between tets
 /// of different groups. Each is oriented out of `inside` (a tet); `outside` is -1 for an outer face.

@@ -96,6 +96,15 @@ std::vector<int> classify_edges(const CadModel& cad, const Points& nodes, const 
     os << bad << " boundary edges of the input mesh join triangles on different CAD faces but lie on no CAD edge "
        << "of both; the first at " << point_text(0.5 * (node(nodes, e.a) + node(nodes, e.b))) << " between faces";
     for (int f : e.faces) os << " " << f;
+    int nearest = 0;
+    double misfit = std::numeric_limits<double>::infinity();
+    for (int f : e.faces)
+      for (int c : face_curves[f - 1])
+        if (!edge_is_degenerate(cad, c)) {
+          const double m = edge_misfit(cad, c, nodes, e.a, e.b, h);
+          if (m < misfit) misfit = m, nearest = c;
+        }
+    if (nearest > 0) os << "; the nearest CAD edge of theirs is " << nearest << " at " << misfit << " x the tolerance";
     reject(os.str());
   }
   return curve;

@@ -1,0 +1,238 @@
+// Curving a linear mesh made elsewhere (PipelineOptions::input_mesh, the CLI's --mesh): Gmsh meshes
+// cad-samples and corpus files in each input format; the curved mesh must be certified valid, have
+// every boundary node on the CAD, the CAD's volume more closely than the linear mesh, the input's
+// tets (3 per prism), its groups; a node moved off the CAD and a mesh in another unit are refused.
+// Skips when gmsh (or, for the corpus cases, ../shared/cad-real) is absent.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+#include <random>
+#include <set>
+
+#include "curvemesh/io/formats.h"
+#include "curvemesh/io/msh.h"
+#include "curvemesh/pipeline/pipeline.h"
+#include "curvemesh/quality/curved_volume.h"
+#include "gmsh_mesh_support.h"
+#include "pipeline/input_mesh.h"
+
+namespace curvemesh::testing {
+namespace {
+
+constexpr double kOnCad = 1e-9;  // x diagonal, as the regression suite
+
+std::string sample(const std::string& name) { return std::string(CURVEMESH_SAMPLES_DIR) + "/" + name; }
+std::string corpus(const std::string& name) { return std::string(CURVEMESH_CAD_REAL_DIR) + "/" + name; }
+
+Log silent() {
+  Log log;
+  log.level = LogLevel::quiet;
+  return log;
+}
+
+PipelineResult curve(const std::string& cad, const std::string& mesh, int threads = 2) {
+  PipelineOptions options;
+  options.input = cad;
+  options.input_mesh = mesh;
+  options.threads = threads;
+  return run_pipeline(options, silent());
+}
+
+// The properties every curved input mesh must have.
+void expect_curved_on_cad(const PipelineResult& r, long long input_tets, const std::string& what) {
+  ASSERT_TRUE(r.curving && r.quality && r.fidelity && r.input_mesh) << what;
+  EXPECT_EQ(r.quality->certified_invalid, 0) << what;
+  EXPECT_EQ(r.quality->undecided, 0) << what;
+  EXPECT_EQ(r.curving->mesh.tets.rows(), input_tets) << what;
+  EXPECT_EQ(r.curving->report.relaxed_edges, 0) << what << ": boundary nodes held back";
+  EXPECT_LT(r.fidelity->max_node_distance_rel, kOnCad) << what;
+  const double cad_volume = r.cad.info.volume;
+  const double linear = std::abs(mesh_volume_sum(r.volume.vertices, r.volume.tets) / cad_volume - 1);
+  const double curved = std::abs(mesh_curved_volume(r.curving->mesh.nodes, r.curving->mesh.tets) / cad_volume - 1);
+  EXPECT_LT(curved, 0.01) << what;
+  EXPECT_LE(curved, linear + 1e-9) << what;
+  EXPECT_EQ(r.input_mesh->triangles_by_tag + r.input_mesh->triangles_by_projection, r.volume.boundary_triangles.rows());
+}
+
+long long msh_tets(const std::string& path) { return io::read_msh(path).mesh.tets.rows(); }
+
+#define SKIP_WITHOUT_GMSH() \
+  if (!have_gmsh()) GTEST_SKIP() << kGmshBinary << " absent"
+
+TEST(InputMesh, GmshMeshesOfSamplesInEveryFormat) {
+  SKIP_WITHOUT_GMSH();
+  const std::string dir = gmsh_work_dir("formats");
+  struct Case {
+    std::string step, format, file;
+    bool binary;
+  };
+  for (const Case& c : {Case{"cylinder_hole.step", "msh22", "a.msh", false}, Case{"sphere_in_box.step", "msh41", "b.msh", true},
+                        Case{"wing_in_box.step", "mesh", "c.mesh", false}}) {
+    const std::string mesh = dir + "/" + c.file;
+    ASSERT_EQ(gmsh_linear(sample(c.step), mesh, c.format, c.binary).exit_code, 0) << c.step;
+    const long long tets = c.format == "mesh" ? io::read_medit(mesh).tets.rows() : msh_tets(mesh);
+    const PipelineResult r = curve(sample(c.step), mesh);
+    expect_curved_on_cad(r, tets, c.step + " " + c.format);
+    // Gmsh's entity tags of a STEP file it meshed are our CAD face ids; Medit files carry none.
+    EXPECT_EQ(c.format == "mesh" ? r.input_mesh->triangles_by_tag : r.input_mesh->triangles_by_projection, 0)
+        << c.step;
+  }
+}
+
+TEST(InputMesh, TwoTouchingSolidsMeshedConformally) {
+  SKIP_WITHOUT_GMSH();
+  const std::string dir = gmsh_work_dir("two_boxes");
+  write_text(dir + "/two.geo", fragment_geo(sample("two_boxes.step")));
+  ASSERT_EQ(gmsh_linear(dir + "/two.geo", dir + "/two.msh", "msh41").exit_code, 0);
+  const PipelineResult r = curve(sample("two_boxes.step"), dir + "/two.msh");
+  expect_curved_on_cad(r, msh_tets(dir + "/two.msh"), "two_boxes");
+  std::set<int> regions(r.volume.tet_region.data(), r.volume.tet_region.data() + r.volume.tet_region.size());
+  EXPECT_EQ(regions, (std::set<int>{1, 2}));
+  bool interface = false;  // triangles on the shared face, between the two solids
+  for (Eigen::Index f = 0; f < r.volume.boundary_face.size(); ++f)
+    interface = interface || face_solids(r.cad, r.volume.boundary_face(f)).size() == 2;
+  EXPECT_TRUE(interface);
+}
+
+TEST(InputMesh, WithoutFragmentingTheSolidsTheMeshIsRefused) {
+  SKIP_WITHOUT_GMSH();
+  const std::string dir = gmsh_work_dir("two_boxes_apart");
+  ASSERT_EQ(gmsh_linear(sample("two_boxes.step"), dir + "/two.msh", "msh22").exit_code, 0);
+  try {
+    curve(sample("two_boxes.step"), dir + "/two.msh");
+    FAIL() << "a mesh not conforming at the interface was curved";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::input);
+    EXPECT_NE(std::string(e.what()).find("no tets on one side of CAD face"), std::string::npos) << e.what();
+  }
+}
+
+TEST(InputMesh, CorpusFilesInTheirOwnUnits) {
+  SKIP_WITHOUT_GMSH();
+  if (!std::filesystem::is_directory(CURVEMESH_CAD_REAL_DIR)) GTEST_SKIP() << "corpus absent";
+  const std::string dir = gmsh_work_dir("corpus");
+  // t20: B-spline faces (mm); cube_cylinder: two solids in m, so Gmsh must write metres.
+  write_text(dir + "/cc.geo", fragment_geo(corpus("cube_cylinder_2solids.step"), "M"));
+  struct Case {
+    std::string step, source, mesh;
+  };
+  for (const Case& c : {Case{"t20_bspline_part.step", corpus("t20_bspline_part.step"), dir + "/t20.msh"},
+                        Case{"cube_cylinder_2solids.step", dir + "/cc.geo", dir + "/cc.msh"}}) {
+    ASSERT_EQ(gmsh_linear(c.source, c.mesh, "msh41", true).exit_code, 0) << c.step;
+    expect_curved_on_cad(curve(corpus(c.step), c.mesh), msh_tets(c.mesh), c.step);
+  }
+}
+
+TEST(InputMesh, PrismsAreSplitIntoThreeTetsEach) {
+  SKIP_WITHOUT_GMSH();
+  const std::string dir = gmsh_work_dir("prisms");
+  // The CAD: an OCC cylinder (r 10, h 5). The mesh: Gmsh's built-in kernel extrudes a triangulated
+  // disc of the same circle in 4 layers of prisms (Recombine keeps them prisms).
+  write_text(dir + "/cad.geo", "SetFactory(\"OpenCASCADE\");\nCylinder(1) = {0, 0, 0, 0, 0, 5, 10};\n");
+  ASSERT_EQ(run_command(kGmshBinary + " " + shell_quote(dir + "/cad.geo") + " -0 -v 0 -o " +
+                        shell_quote(dir + "/cylinder.step")).exit_code, 0);
+  write_text(dir + "/prisms.geo",
+             "Point(1) = {0, 0, 0, 3}; Point(2) = {10, 0, 0, 3}; Point(3) = {0, 10, 0, 3};\n"
+             "Point(4) = {-10, 0, 0, 3}; Point(5) = {0, -10, 0, 3};\n"
+             "Circle(1) = {2, 1, 3}; Circle(2) = {3, 1, 4}; Circle(3) = {4, 1, 5}; Circle(4) = {5, 1, 2};\n"
+             "Curve Loop(1) = {1, 2, 3, 4}; Plane Surface(1) = {1};\n"
+             "Extrude {0, 0, 5} { Surface{1}; Layers{4}; Recombine; }\n");
+  ASSERT_EQ(gmsh_linear(dir + "/prisms.geo", dir + "/prisms.msh", "msh41").exit_code, 0);
+  const io::MshReadResult read = io::read_msh(dir + "/prisms.msh");
+  ASSERT_GT(read.mixed.prisms.rows(), 0);
+  const PipelineResult r = curve(dir + "/cylinder.step", dir + "/prisms.msh");
+  expect_curved_on_cad(r, read.mesh.tets.rows() + 3 * read.mixed.prisms.rows(), "prisms");
+  EXPECT_EQ(r.input_mesh->prisms, read.mixed.prisms.rows());
+}
+
+TEST(InputMesh, PhysicalGroupsAreTheOutputGroups) {
+  SKIP_WITHOUT_GMSH();
+  const std::string dir = gmsh_work_dir("groups");
+  write_text(dir + "/groups.geo", "SetFactory(\"OpenCASCADE\");\nMerge \"" + sample("cylinder_hole.step") +
+                                      "\";\nPhysical Surface(\"wall\", 100) = {1, 2};\n"
+                                      "Physical Volume(\"body\", 7) = {1};\n");
+  ASSERT_EQ(gmsh_linear(dir + "/groups.geo", dir + "/groups.msh", "msh22").exit_code, 0);
+  const io::MshReadResult read = io::read_msh(dir + "/groups.msh");
+  const PipelineResult r = curve(sample("cylinder_hole.step"), dir + "/groups.msh");
+  ASSERT_EQ(r.output_tet_group.size(), r.volume.tets.rows());
+  EXPECT_TRUE((r.output_tet_group.array() == 7).all());
+  long long walls = 0;
+  for (Eigen::Index f = 0; f < r.output_triangle_group.size(); ++f) walls += r.output_triangle_group(f) == 100;
+  ASSERT_GT(read.mesh.triangles.rows(), 0);
+  EXPECT_EQ(walls, read.mesh.triangles.rows());  // Gmsh saved exactly the triangles of "wall"
+  EXPECT_GT(r.volume.boundary_triangles.rows(), walls);
+}
+
+TEST(InputMesh, ANodeMovedOffTheCadIsRefused) {
+  SKIP_WITHOUT_GMSH();
+  const std::string dir = gmsh_work_dir("moved");
+  ASSERT_EQ(gmsh_linear(sample("sphere_in_box.step"), dir + "/in.mesh", "mesh").exit_code, 0);
+  io::VolumeMeshData data = io::read_medit(dir + "/in.mesh");
+  // A corner of the first boundary triangle, moved along its normal by 0.3 x its longest edge.
+  const Eigen::Vector3d a = data.nodes.row(data.triangles(0, 0)), b = data.nodes.row(data.triangles(0, 1)),
+                        c = data.nodes.row(data.triangles(0, 2));
+  const double edge = std::max({(a - b).norm(), (b - c).norm(), (c - a).norm()});
+  data.nodes.row(data.triangles(0, 0)) += 0.3 * edge * (b - a).cross(c - a).normalized().transpose();
+  io::write_medit(dir + "/moved.mesh", data);
+  try {
+    curve(sample("sphere_in_box.step"), dir + "/moved.mesh");
+    FAIL() << "a node 0.3 edge lengths off the CAD was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::input);
+    EXPECT_NE(std::string(e.what()).find("lie on no CAD face"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("the first at"), std::string::npos) << e.what();
+  }
+}
+
+TEST(InputMesh, AMeshInAnotherUnitIsRefused) {
+  SKIP_WITHOUT_GMSH();
+  const std::string dir = gmsh_work_dir("units");
+  ASSERT_EQ(gmsh_linear(sample("bracket.step"), dir + "/m.msh", "msh41", false,
+                        "-setstring Geometry.OCCTargetUnit M").exit_code, 0);
+  try {
+    curve(sample("bracket.step"), dir + "/m.msh");
+    FAIL() << "a mesh in metres of a CAD in mm was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::input);
+    EXPECT_NE(std::string(e.what()).find("the CAD file's unit (mm"), std::string::npos) << e.what();
+  }
+}
+
+// Two elements sharing a quadrilateral face cut it by the same diagonal, whatever the numbering.
+TEST(InputMesh, SplitsAreConformingAcrossSharedQuads) {
+  using pipeline_detail::split_prism;
+  using pipeline_detail::split_pyramid;
+  // Prism A = (0 1 2 / 3 4 5), prism B = (1 6 2 / 4 7 5) share the quad (1 2 5 4); pyramid C on
+  // A's quad (0 1 4 3) with apex 8.
+  std::vector<int> ids(9);
+  std::mt19937 random(20261217);
+  for (int seed = 0; seed < 500; ++seed) {
+    std::iota(ids.begin(), ids.end(), 0);
+    std::shuffle(ids.begin(), ids.end(), random);  // every numbering of the 9 vertices, in effect
+    auto g = [&](std::initializer_list<int> local) {
+      std::vector<int> v;
+      for (int i : local) v.push_back(ids[i]);
+      return v;
+    };
+    const auto a = g({0, 1, 2, 3, 4, 5}), b = g({1, 6, 2, 4, 7, 5}), c = g({0, 1, 4, 3, 8});
+    // The diagonal each split uses on a quad: the quad's pair of opposite corners that share a tet edge.
+    auto diagonal = [](const Tets& tets, int p, int q, int r, int s) {
+      int pr = 0, qs = 0;
+      for (Eigen::Index t = 0; t < tets.rows(); ++t) {
+        std::set<int> v(tets.row(t).data(), tets.row(t).data() + 4);
+        pr += v.count(p) && v.count(r);
+        qs += v.count(q) && v.count(s);
+      }
+      EXPECT_TRUE((pr > 0) != (qs > 0)) << "one diagonal per quad";
+      return pr > 0 ? 0 : 1;
+    };
+    const Tets ta = split_prism(a.data()), tb = split_prism(b.data()), tc = split_pyramid(c.data());
+    EXPECT_EQ(diagonal(ta, ids[1], ids[2], ids[5], ids[4]), diagonal(tb, ids[1], ids[2], ids[5], ids[4])) << seed;
+    EXPECT_EQ(diagonal(ta, ids[0], ids[1], ids[4], ids[3]), diagonal(tc, ids[0], ids[1], ids[4], ids[3])) << seed;
+  }
+}
+
+}  // namespace
+}  // namespace curvemesh::testing
