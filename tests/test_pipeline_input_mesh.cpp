@@ -75,9 +75,8 @@ TEST(InputMesh, GmshMeshesOfSamplesInEveryFormat) {
     const long long tets = c.format == "mesh" ? io::read_medit(mesh).tets.rows() : msh_tets(mesh);
     const PipelineResult r = curve(sample(c.step), mesh);
     expect_curved_on_cad(r, tets, c.step + " " + c.format);
-    // Gmsh's entity tags of a STEP file it meshed are our CAD face ids; Medit files carry none.
-    EXPECT_EQ(c.format == "mesh" ? r.input_mesh->triangles_by_tag : r.input_mesh->triangles_by_projection, 0)
-        << c.step;
+    // Gmsh's entity tags (Medit: its refs) of a STEP file it meshed are our CAD face ids.
+    EXPECT_EQ(r.input_mesh->triangles_by_projection, 0) << c.step;
   }
 }
 
@@ -145,6 +144,9 @@ TEST(InputMesh, PrismsAreSplitIntoThreeTetsEach) {
   const PipelineResult r = curve(dir + "/cylinder.step", dir + "/prisms.msh");
   expect_curved_on_cad(r, read.mesh.tets.rows() + 3 * read.mixed.prisms.rows(), "prisms");
   EXPECT_EQ(r.input_mesh->prisms, read.mixed.prisms.rows());
+  // The tags are those of Gmsh's built-in model, not of the STEP file: they are checked, and the
+  // triangles they do not place are found by projection.
+  EXPECT_GT(r.input_mesh->triangles_by_projection, 0);
 }
 
 TEST(InputMesh, PhysicalGroupsAreTheOutputGroups) {

@@ -123,6 +123,7 @@ InputMesh read_input_mesh(const std::string& path) {
   } else if (ext == ".mesh") {
     in.format = "medit";
     data = io::read_medit(path, &mixed);
+    entity = data.triangle_face;  // Gmsh writes its elementary tags as the refs
   } else {
     throw Error(Stage::cli, ExitCode::usage, "--mesh " + path + ": unknown extension '" + ext + "' (use .msh or .mesh)");
   }
