@@ -124,11 +124,13 @@ TEST(InputMesh, CorpusFilesInTheirOwnUnits) {
   }
 }
 
-TEST(InputMesh, PrismsAreSplitIntoThreeTetsEach) {
+TEST(InputMesh, ALayerOfPrismsUnderTetsIsSplitThreeTetsPerPrism) {
   SKIP_WITHOUT_GMSH();
   const std::string dir = gmsh_work_dir("prisms");
-  // The CAD: an OCC cylinder (r 10, h 5). The mesh: Gmsh's built-in kernel extrudes a triangulated
-  // disc of the same circle in 4 layers of prisms (Recombine keeps them prisms).
+  // The CAD: an OCC cylinder (r 10, h 5), one solid. The mesh (Gmsh's built-in kernel, the same
+  // circle): a triangulated disc extruded in 2 layers of prisms up to z = 2 (Recombine keeps them
+  // prisms), then a second volume of tets up to z = 5 on the prisms' top triangles. Two volumes
+  // of the mesh in one CAD solid: the faces between them are not boundary.
   write_text(dir + "/cad.geo", "SetFactory(\"OpenCASCADE\");\nCylinder(1) = {0, 0, 0, 0, 0, 5, 10};\n");
   ASSERT_EQ(run_command(kGmshBinary + " " + shell_quote(dir + "/cad.geo") + " -0 -v 0 -o " +
                         shell_quote(dir + "/cylinder.step")).exit_code, 0);
@@ -137,10 +139,12 @@ TEST(InputMesh, PrismsAreSplitIntoThreeTetsEach) {
              "Point(4) = {-10, 0, 0, 3}; Point(5) = {0, -10, 0, 3};\n"
              "Circle(1) = {2, 1, 3}; Circle(2) = {3, 1, 4}; Circle(3) = {4, 1, 5}; Circle(4) = {5, 1, 2};\n"
              "Curve Loop(1) = {1, 2, 3, 4}; Plane Surface(1) = {1};\n"
-             "Extrude {0, 0, 5} { Surface{1}; Layers{4}; Recombine; }\n");
+             "layer[] = Extrude {0, 0, 2} { Surface{1}; Layers{2}; Recombine; };\n"
+             "Extrude {0, 0, 3} { Surface{layer[0]}; }\n");
   ASSERT_EQ(gmsh_linear(dir + "/prisms.geo", dir + "/prisms.msh", "msh41").exit_code, 0);
   const io::MshReadResult read = io::read_msh(dir + "/prisms.msh");
   ASSERT_GT(read.mixed.prisms.rows(), 0);
+  ASSERT_GT(read.mesh.tets.rows(), 0);
   const PipelineResult r = curve(dir + "/cylinder.step", dir + "/prisms.msh");
   expect_curved_on_cad(r, read.mesh.tets.rows() + 3 * read.mixed.prisms.rows(), "prisms");
   EXPECT_EQ(r.input_mesh->prisms, read.mixed.prisms.rows());
