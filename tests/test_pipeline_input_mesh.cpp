@@ -56,6 +56,17 @@ void expect_curved_on_cad(const PipelineResult& r, long long input_tets, const s
   EXPECT_EQ(r.input_mesh->triangles_by_tag + r.input_mesh->triangles_by_projection, r.volume.boundary_triangles.rows());
 }
 
+// Curving `mesh` fails with exit 3 and a message holding `expected`.
+void expect_refused(const std::string& cad, const std::string& mesh, const std::string& expected) {
+  try {
+    curve(cad, mesh);
+    ADD_FAILURE() << mesh << " was curved";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::input) << e.what();
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+  }
+}
+
 long long msh_tets(const std::string& path) { return io::read_msh(path).mesh.tets.rows(); }
 
 #define SKIP_WITHOUT_GMSH() \
@@ -99,13 +110,7 @@ TEST(InputMesh, WithoutFragmentingTheSolidsTheMeshIsRefused) {
   SKIP_WITHOUT_GMSH();
   const std::string dir = gmsh_work_dir("two_boxes_apart");
   ASSERT_EQ(gmsh_linear(sample("two_boxes.step"), dir + "/two.msh", "msh22").exit_code, 0);
-  try {
-    curve(sample("two_boxes.step"), dir + "/two.msh");
-    FAIL() << "a mesh not conforming at the interface was curved";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ExitCode::input);
-    EXPECT_NE(std::string(e.what()).find("no tets on one side of CAD face"), std::string::npos) << e.what();
-  }
+  expect_refused(sample("two_boxes.step"), dir + "/two.msh", "no tets on one side of CAD face");
 }
 
 TEST(InputMesh, CorpusFilesInTheirOwnUnits) {
@@ -182,14 +187,8 @@ TEST(InputMesh, ANodeMovedOffTheCadIsRefused) {
   const double edge = std::max({(a - b).norm(), (b - c).norm(), (c - a).norm()});
   data.nodes.row(data.triangles(0, 0)) += 0.3 * edge * (b - a).cross(c - a).normalized().transpose();
   io::write_medit(dir + "/moved.mesh", data);
-  try {
-    curve(sample("sphere_in_box.step"), dir + "/moved.mesh");
-    FAIL() << "a node 0.3 edge lengths off the CAD was accepted";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ExitCode::input);
-    EXPECT_NE(std::string(e.what()).find("lie on no CAD face"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("the first at"), std::string::npos) << e.what();
-  }
+  expect_refused(sample("sphere_in_box.step"), dir + "/moved.mesh", "lie on no CAD face");
+  expect_refused(sample("sphere_in_box.step"), dir + "/moved.mesh", "the first at (");
 }
 
 TEST(InputMesh, AMeshInAnotherUnitIsRefused) {
@@ -197,13 +196,7 @@ TEST(InputMesh, AMeshInAnotherUnitIsRefused) {
   const std::string dir = gmsh_work_dir("units");
   ASSERT_EQ(gmsh_linear(sample("bracket.step"), dir + "/m.msh", "msh41", false,
                         "-setstring Geometry.OCCTargetUnit M").exit_code, 0);
-  try {
-    curve(sample("bracket.step"), dir + "/m.msh");
-    FAIL() << "a mesh in metres of a CAD in mm was accepted";
-  } catch (const Error& e) {
-    EXPECT_EQ(e.code(), ExitCode::input);
-    EXPECT_NE(std::string(e.what()).find("the CAD file's unit (mm"), std::string::npos) << e.what();
-  }
+  expect_refused(sample("bracket.step"), dir + "/m.msh", "the CAD file's unit (mm");
 }
 
 // Two elements sharing a quadrilateral face cut it by the same diagonal, whatever the numbering.

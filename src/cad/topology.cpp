@@ -1,6 +1,9 @@
 // cad topology queries: which edges bound a face, which vertices end an edge, seams.
 #include <BRep_Tool.hxx>
 #include <TopExp.hxx>
+#include <TopExp_Explorer.hxx>
+
+#include <algorithm>
 #include <TopoDS.hxx>
 #include <TopoDS_Edge.hxx>
 #include <TopoDS_Face.hxx>
@@ -38,6 +41,17 @@ bool edge_is_seam(const CadModel& model, int edge, int face) {
 bool edge_is_degenerate(const CadModel& model, int edge) {
   CURVEMESH_VERIFY(edge >= 1, Stage::cad, ExitCode::meshing, "cad: no edge " << edge);
   return model_of(model, 0, edge).edge_data[edge - 1].curve.IsNull();
+}
+
+double face_tolerance(const CadModel& model, int face) {
+  CURVEMESH_VERIFY(face >= 1, Stage::cad, ExitCode::meshing, "cad: no face " << face);
+  const TopoDS_Face& f = TopoDS::Face(model_of(model, face, 0).faces(face));
+  double tolerance = BRep_Tool::Tolerance(f);
+  for (TopExp_Explorer ex(f, TopAbs_EDGE); ex.More(); ex.Next())
+    tolerance = std::max(tolerance, BRep_Tool::Tolerance(TopoDS::Edge(ex.Current())));
+  for (TopExp_Explorer ex(f, TopAbs_VERTEX); ex.More(); ex.Next())
+    tolerance = std::max(tolerance, BRep_Tool::Tolerance(TopoDS::Vertex(ex.Current())));
+  return tolerance;
 }
 
 std::vector<int> edge_vertices(const CadModel& model, int edge) {

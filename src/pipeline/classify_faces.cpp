@@ -17,28 +17,46 @@ using Eigen::Vector3d;
 // Outward faces of a positively oriented tet: the face opposite corner k.
 constexpr int kOutwardFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
-Vector3d node(const Points& nodes, int v) { return nodes.row(v).transpose(); }
-
 double longest_edge(const Points& nodes, const int* t) {
   double h = 0;
   for (int k = 0; k < 3; ++k) h = std::max(h, (node(nodes, t[k]) - node(nodes, t[(k + 1) % 3])).norm());
   return h;
 }
 
-// How far triangle `t` is from CAD face `face`, in units of its tolerances (<= 1: on it); the
-// centroid first, whose projection's uv goes to `uv`.
-double misfit(const CadModel& cad, int face, const Points& nodes, const int* t, const std::vector<double>& h,
-              Eigen::Vector2d* uv) {
+// The distances of triangle `t`'s centroid and nodes to CAD face `face` (the nodes projected from
+// the centroid's uv, which goes to `uv`).
+struct Distances {
+  double centroid = 0;
+  std::array<double, 3> nodes{};
+};
+Distances distances(const CadModel& cad, int face, const Points& nodes, const int* t, Eigen::Vector2d* uv,
+                    bool centroid_only) {
   const Vector3d c = (node(nodes, t[0]) + node(nodes, t[1]) + node(nodes, t[2])) / 3;
   const FacePoint fc = project_to_face(cad, face, c);
   *uv = fc.uv;
-  double worst = fc.distance / (kCentroidTolerance * longest_edge(nodes, t));
-  if (!(worst <= 1)) return worst;
+  Distances d;
+  d.centroid = fc.distance;
+  if (centroid_only) return d;
   for (int k = 0; k < 3; ++k) {
-    const Eigen::Vector2d* guess = &fc.uv;
-    const FacePoint fv = project_to_face(cad, face, node(nodes, t[k]), guess);
-    worst = std::max(worst, fv.distance / (kNodeTolerance * h[t[k]]));
+    // From the centroid's uv Newton may end in a local minimum (across a seam): then a global search.
+    const Vector3d x = node(nodes, t[k]);
+    d.nodes[k] = project_to_face(cad, face, x, &fc.uv).distance;
+    if (d.nodes[k] > 1e-9 * cad.info.bbox_diagonal) d.nodes[k] = std::min(d.nodes[k], project_to_face(cad, face, x).distance);
   }
+  return d;
+}
+
+// How far triangle `t` is from CAD face `face`, in units of its tolerances (<= 1: on it); the
+// centroid first (the nodes only if it fits).
+double misfit(const CadModel& cad, int face, double cad_tolerance, const Points& nodes, const int* t,
+              const std::vector<double>& h, Eigen::Vector2d* uv) {
+  const double longest = longest_edge(nodes, t);
+  const Distances d0 = distances(cad, face, nodes, t, uv, true);
+  double worst = d0.centroid / (kCentroidTolerance * longest);
+  if (!(worst <= 1)) return worst;
+  const Distances d = distances(cad, face, nodes, t, uv, false);
+  for (int k = 0; k < 3; ++k)
+    worst = std::max(worst, d.nodes[k] / std::max(kNodeTolerance * h[t[k]], kCadToleranceFactor * cad_tolerance));
   return worst;
 }
 
@@ -49,12 +67,19 @@ struct Fit {
   bool by_tag = false;
 };
 
-Fit classify_one(const CadModel& cad, const std::vector<Eigen::AlignedBox3d>& boxes, const Points& nodes,
-                 const int* t, const std::vector<double>& h, int hint) {
+// Per CAD face: its box, and its OpenCASCADE tolerance (face_tolerance).
+struct FaceBounds {
+  std::vector<Eigen::AlignedBox3d> box;
+  std::vector<double> tolerance;
+};
+
+Fit classify_one(const CadModel& cad, const FaceBounds& bounds, const Points& nodes, const int* t,
+                 const std::vector<double>& h, int hint) {
+  const auto& boxes = bounds.box;
   Fit best;
   if (hint >= 1 && hint <= cad.info.faces) {
     best.face = hint;
-    best.misfit = misfit(cad, hint, nodes, t, h, &best.uv);
+    best.misfit = misfit(cad, hint, bounds.tolerance[hint - 1], nodes, t, h, &best.uv);
     best.by_tag = true;
     if (best.misfit <= 1) return best;
     best.by_tag = false;
@@ -70,7 +95,7 @@ Fit classify_one(const CadModel& cad, const std::vector<Eigen::AlignedBox3d>& bo
     if (!grown.contains(box)) continue;
     Fit fit;
     fit.face = f;
-    fit.misfit = misfit(cad, f, nodes, t, h, &fit.uv);
+    fit.misfit = misfit(cad, f, bounds.tolerance[f - 1], nodes, t, h, &fit.uv);
     if (fit.misfit < best.misfit) best = fit;
   }
   return best;
@@ -143,19 +168,22 @@ void check_units(const CadModel& cad, const Points& nodes) {
      << " is not the CAD's " << point_text(cad_box.min()) << " - " << point_text(cad_box.max()) << " (diagonal ratio "
      << ratio << "): the mesh must be in the CAD file's unit (" << info.units
      << "; Gmsh writes meshes of STEP files in mm unless Geometry.OCCTargetUnit says otherwise)";
-  throw Error(Stage::volume, ExitCode::input, os.str());
+  reject(os.str());
 }
 
 FaceClassification classify_faces(const CadModel& cad, const Points& nodes, const Tris& tris,
                                   const std::vector<double>& h, const std::vector<int>& hint, int threads) {
-  std::vector<Eigen::AlignedBox3d> boxes(static_cast<size_t>(cad.info.faces));
-  for (int f = 1; f <= cad.info.faces; ++f) boxes[f - 1] = face_bounding_box(cad, f);
+  FaceBounds bounds;
+  for (int f = 1; f <= cad.info.faces; ++f) {
+    bounds.box.push_back(face_bounding_box(cad, f));
+    bounds.tolerance.push_back(face_tolerance(cad, f));
+  }
   const long long n = tris.rows();
   std::vector<Fit> fits(static_cast<size_t>(n));
   auto classify = [&](const std::vector<int>& hints, const std::vector<char>& redo) {
     parallel_for(n, threads, [&](long long begin, long long end) {
       for (long long f = begin; f < end; ++f)
-        if (redo.empty() || redo[f]) fits[f] = classify_one(cad, boxes, nodes, &tris(f, 0), h, hints[f]);
+        if (redo.empty() || redo[f]) fits[f] = classify_one(cad, bounds, nodes, &tris(f, 0), h, hints[f]);
     }, 64);
   };
   classify(hint, {});
@@ -194,12 +222,18 @@ void check_classified(const CadModel& cad, const Points& nodes, const Tris& tris
   const Vector3d c = (node(nodes, t[0]) + node(nodes, t[1]) + node(nodes, t[2])) / 3;
   std::ostringstream os;
   os << bad << " of " << n << " boundary triangles of the input mesh lie on no CAD face (within "
-     << kNodeTolerance << " x the local edge length at the nodes, " << kCentroidTolerance
+     << kNodeTolerance << " x the local edge length at the nodes, or " << kCadToleranceFactor
+     << " x the face's own tolerance, " << kCentroidTolerance
      << " x the longest edge at the centroid); the first at " << point_text(c);
-  if (faces.nearest[first] > 0)
-    os << ", nearest CAD face " << faces.nearest[first] << " at " << faces.misfit[first] << " x the tolerance";
+  if (faces.nearest[first] > 0) {
+    Eigen::Vector2d uv;
+    const Distances d = distances(cad, faces.nearest[first], nodes, t, &uv, false);
+    os << ", nearest CAD face " << faces.nearest[first] << " at " << faces.misfit[first]
+       << " x the tolerance (its centroid " << d.centroid << " off it, its nodes " << d.nodes[0] << ", "
+       << d.nodes[1] << ", " << d.nodes[2] << ")";
+  }
   os << " (is the mesh made from this CAD file, in its unit " << cad.info.units << "?)";
-  throw Error(Stage::volume, ExitCode::input, os.str());
+  reject(os.str());
 }
 
 }  // namespace curvemesh::pipeline_detail

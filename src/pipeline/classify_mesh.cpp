@@ -18,15 +18,11 @@ namespace {
 using Eigen::Vector3d;
 using Key = std::array<int, 3>;
 
-Vector3d node(const Points& nodes, int v) { return nodes.row(v).transpose(); }
-
 Key sorted_key(int a, int b, int c) {
   Key k{a, b, c};
   std::sort(k.begin(), k.end());
   return k;
 }
-
-[[noreturn]] void reject(const std::string& message) { throw Error(Stage::volume, ExitCode::input, message); }
 
 // Per candidate face: the input triangle's elementary tag there (0: the file lists none).
 std::vector<int> tag_hints(const InputMesh& in, const Tris& tris, std::map<Key, int>* group_of) {

@@ -7,15 +7,19 @@
 #include <Eigen/Core>
 
 #include "curvemesh/cad/cad.h"
+#include "curvemesh/core/error.h"
 #include "curvemesh/core/mesh.h"
 #include "curvemesh/pipeline/pipeline.h"
 
 namespace curvemesh::pipeline_detail {
 
 /// A distance of a node to the CAD counts as "on it" up to kNodeTolerance x the node's local edge
-/// length; a triangle's centroid (or an edge's midpoint) up to kCentroidTolerance x its longest
+/// length, or to a face up to kCadToleranceFactor x the face's OpenCASCADE tolerance (the edges'
+/// 3D curves, where Gmsh puts its nodes, may stray that far from the surface: crankshaft_fillets,
+/// 0.008 in); a triangle's centroid (or an edge's midpoint) up to kCentroidTolerance x its longest
 /// edge (the sagitta of a straight facet on a curved face).
-inline constexpr double kNodeTolerance = 0.02;
+inline constexpr double kNodeTolerance = 0.1;
+inline constexpr double kCadToleranceFactor = 2;
 inline constexpr double kCentroidTolerance = 0.5;
 
 /// The faces of the tets that bound a group of the input: faces of one tet, and faces between tets
@@ -68,5 +72,11 @@ void check_units(const CadModel& cad, const Points& nodes);
 
 /// "(x, y, z)" of a point, for messages.
 std::string point_text(const Eigen::Vector3d& p);
+
+/// Node v of `nodes` as a column vector.
+inline Eigen::Vector3d node(const Points& nodes, int v) { return nodes.row(v).transpose(); }
+
+/// Throws the classification's error: the mesh does not fit the CAD (exit 3).
+[[noreturn]] inline void reject(const std::string& message) { throw Error(Stage::volume, ExitCode::input, message); }
 
 }  // namespace curvemesh::pipeline_detail

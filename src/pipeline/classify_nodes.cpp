@@ -15,10 +15,6 @@ namespace {
 
 using Eigen::Vector3d;
 
-Vector3d node(const Points& nodes, int v) { return nodes.row(v).transpose(); }
-
-[[noreturn]] void reject(const std::string& message) { throw Error(Stage::volume, ExitCode::input, message); }
-
 // One boundary edge (a < b) with the sorted CAD faces of its triangles.
 struct MeshEdge {
   int a = 0, b = 0;

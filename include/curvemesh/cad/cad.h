@@ -141,6 +141,10 @@ bool edge_is_seam(const CadModel& model, int edge, int face);
 /// Whether edge `edge` is degenerate (no 3D curve: a pole of a sphere, an apex of a cone).
 bool edge_is_degenerate(const CadModel& model, int edge);
 
+/// The largest OpenCASCADE tolerance of face `face`, its edges and its vertices (model units): how
+/// far its edges' 3D curves and its vertices may lie from its surface.
+double face_tolerance(const CadModel& model, int face);
+
 /// The CAD vertices (1-based) at the ends of edge `edge`: two, one for a closed edge, none without.
 std::vector<int> edge_vertices(const CadModel& model, int edge);
 
