@@ -129,6 +129,26 @@ TEST(InputMesh, CorpusFilesInTheirOwnUnits) {
   }
 }
 
+// crankshaft_fillets (inches): the 3D curves of some edges stray 0.008 in from their faces (their
+// OpenCASCADE tolerance), and Gmsh puts its edge nodes on those curves. Every triangle still goes
+// on the face its Gmsh tag names, and the nodes are on our edges exactly. Gmsh's default size is
+// coarse at the fillets: curving holds some nodes back, which the report must say.
+TEST(InputMesh, EdgeNodesWithinTheCadsOwnToleranceOfTheirFaces) {
+  SKIP_WITHOUT_GMSH();
+  if (!std::filesystem::is_directory(CURVEMESH_CAD_REAL_DIR)) GTEST_SKIP() << "corpus absent";
+  const std::string dir = gmsh_work_dir("crankshaft");
+  write_text(dir + "/in.geo", "SetFactory(\"OpenCASCADE\");\nGeometry.OCCTargetUnit = \"INCH\";\nMerge \"" +
+                                  corpus("crankshaft_fillets.stp") + "\";\n");
+  ASSERT_EQ(gmsh_linear(dir + "/in.geo", dir + "/in.msh", "msh41", true).exit_code, 0);
+  const PipelineResult r = curve(corpus("crankshaft_fillets.stp"), dir + "/in.msh");
+  ASSERT_TRUE(r.quality && r.fidelity && r.input_mesh);
+  EXPECT_EQ(r.quality->certified_invalid + r.quality->undecided, 0);
+  EXPECT_EQ(r.curving->mesh.tets.rows(), msh_tets(dir + "/in.msh"));
+  EXPECT_EQ(r.input_mesh->triangles_by_tag, r.volume.boundary_triangles.rows());
+  EXPECT_LT(r.input_mesh->max_snap_rel, 1e-9);
+  EXPECT_EQ(r.curving->report.relaxed_edges == 0, r.fidelity->max_node_distance_rel < kOnCad);
+}
+
 TEST(InputMesh, ALayerOfPrismsUnderTetsIsSplitThreeTetsPerPrism) {
   SKIP_WITHOUT_GMSH();
   const std::string dir = gmsh_work_dir("prisms");
