@@ -4,6 +4,7 @@
 //   curvemesh cad-samples/bracket.step -o bracket.msh
 //   curvemesh part.step -o part.msh --size 5 --report part.json -v
 //   curvemesh part.igs -o part.inp --order 2 --curve boundary-only --allow-partial
+//   curvemesh part.step --mesh gmsh_linear.msh -o curved.msh    (curve a mesh made elsewhere)
 //
 // Exit codes: 0 ok, 2 usage, 3 input unreadable/missing/no closed solid/absurd scale or output not
 // writable, 4 meshing failed (or --time-limit in cad/surface/volume), 5 curving failed or the curved

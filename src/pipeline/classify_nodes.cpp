@@ -48,37 +48,51 @@ double edge_misfit(const CadModel& cad, int curve, const Points& nodes, int a, i
   return worst;
 }
 
+// Per CAD face: its edges that have a curve (sorted), and its seams.
+struct FaceCurves {
+  std::vector<std::vector<int>> edges, seams;
+};
+
+FaceCurves face_curves_of(const CadModel& cad) {
+  FaceCurves fc;
+  for (int f = 1; f <= cad.info.faces; ++f) {
+    std::vector<int> edges, seams;
+    for (int e : face_edges(cad, f)) {
+      if (edge_is_degenerate(cad, e)) continue;
+      edges.push_back(e);
+      if (edge_is_seam(cad, e, f)) seams.push_back(e);
+    }
+    std::sort(edges.begin(), edges.end());
+    fc.edges.push_back(std::move(edges));
+    fc.seams.push_back(std::move(seams));
+  }
+  return fc;
+}
+
 // The CAD edges a mesh edge may lie on: those its faces share (between faces), or the seams of its face.
-std::vector<int> edge_candidates(const CadModel& cad, const std::vector<std::vector<int>>& face_curves,
-                                 const std::vector<int>& faces) {
-  std::vector<int> common = face_curves[faces[0] - 1];
+std::vector<int> edge_candidates(const FaceCurves& fc, const std::vector<int>& faces) {
+  if (faces.size() == 1) return fc.seams[faces[0] - 1];
+  std::vector<int> common = fc.edges[faces[0] - 1];
   for (size_t i = 1; i < faces.size(); ++i) {
-    const std::vector<int>& other = face_curves[faces[i] - 1];
+    const std::vector<int>& other = fc.edges[faces[i] - 1];
     std::vector<int> both;
     std::set_intersection(common.begin(), common.end(), other.begin(), other.end(), std::back_inserter(both));
     common = std::move(both);
   }
-  std::vector<int> out;
-  for (int e : common)
-    if (!edge_is_degenerate(cad, e) && (faces.size() > 1 || edge_is_seam(cad, e, faces[0]))) out.push_back(e);
-  return out;
+  return common;
 }
 
 // The CAD edge of every boundary edge that lies on one (0: none).
 std::vector<int> classify_edges(const CadModel& cad, const Points& nodes, const std::vector<MeshEdge>& edges,
                                 const std::vector<double>& h, int threads) {
-  std::vector<std::vector<int>> face_curves(static_cast<size_t>(cad.info.faces));
-  for (int f = 1; f <= cad.info.faces; ++f) {
-    face_curves[f - 1] = face_edges(cad, f);
-    std::sort(face_curves[f - 1].begin(), face_curves[f - 1].end());
-  }
+  const FaceCurves face_curves = face_curves_of(cad);
   std::vector<int> curve(edges.size(), 0);
   std::vector<char> failed(edges.size(), 0);
   parallel_for(static_cast<long long>(edges.size()), threads, [&](long long begin, long long end) {
     for (long long i = begin; i < end; ++i) {
       const MeshEdge& e = edges[i];
       double best = 1;
-      for (int c : edge_candidates(cad, face_curves, e.faces)) {
+      for (int c : edge_candidates(face_curves, e.faces)) {
         const double misfit = edge_misfit(cad, c, nodes, e.a, e.b, h);
         if (misfit <= best) best = misfit, curve[i] = c;
       }
@@ -95,11 +109,10 @@ std::vector<int> classify_edges(const CadModel& cad, const Points& nodes, const 
     int nearest = 0;
     double misfit = std::numeric_limits<double>::infinity();
     for (int f : e.faces)
-      for (int c : face_curves[f - 1])
-        if (!edge_is_degenerate(cad, c)) {
-          const double m = edge_misfit(cad, c, nodes, e.a, e.b, h);
-          if (m < misfit) misfit = m, nearest = c;
-        }
+      for (int c : face_curves.edges[f - 1]) {
+        const double m = edge_misfit(cad, c, nodes, e.a, e.b, h);
+        if (m < misfit) misfit = m, nearest = c;
+      }
     if (nearest > 0) os << "; the nearest CAD edge of theirs is " << nearest << " at " << misfit << " x the tolerance";
     reject(os.str());
   }

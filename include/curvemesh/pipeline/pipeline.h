@@ -1,6 +1,8 @@
 // pipeline: the whole job, CAD file -> certified curved mesh, as one function over the stages
 //   cad (load_cad) -> surface (mesh_surface) -> volume (mesh_volume)
 //   -> curving (compute_boundary_targets, curve_mesh) -> quality (certify) ; then write.
+// With PipelineOptions::input_mesh, a linear mesh made elsewhere, classified on the CAD
+// (src/pipeline/input_mesh*.cpp, classify_*.cpp), replaces surface and volume.
 // Each stage stays a plain function of its own module; this file only chains them, times them and
 // collects the facts that go into the report.
 #pragma once
