@@ -1,14 +1,10 @@
 // classify_input_mesh (input_mesh.h): solids of the tets, the boundary, its CAD edges and vertices.
 #include <algorithm>
 #include <array>
-#include <limits>
 #include <map>
-#include <set>
 #include <sstream>
 
 #include "curvemesh/core/error.h"
-#include "curvemesh/core/geometry.h"
-#include "curvemesh/core/parallel.h"
 #include "pipeline/classify_mesh.h"
 #include "pipeline/input_mesh.h"
 

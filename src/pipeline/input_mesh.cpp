@@ -52,7 +52,7 @@ void collect_tets(const std::string& path, const io::VolumeMeshData& data, const
     list.add(split_pyramid(&mixed.pyramids(p, 0)), mixed.pyramid_region(p), mixed.pyramid_entity(p));
   }
   const auto& tets = list.tets;
-  if (tets.empty()) fail(path, "it holds no tetrahedra");
+  if (tets.empty()) fail(path, "it holds no tetrahedra, prisms or pyramids");
   in->tets.resize(static_cast<Eigen::Index>(tets.size()), 4);
   in->tet_group.resize(in->tets.rows());
   in->tet_entity.resize(in->tets.rows());

@@ -62,6 +62,7 @@ PipelineResult run_pipeline_on_mesh(const PipelineOptions& options, const Log& l
   const Deadline deadline = deadline_in(options.time_limit_seconds);
   PipelineResult result;
   result.input = options.input;
+  result.kept_attempt = result.attempts = 1;
   load_cad_stage(options, deadline, &result, log);
   volume_from_input(options, deadline, &result, log);
   if (options.order == 2) {
