@@ -6,6 +6,7 @@
 #include <Bnd_Box.hxx>
 #include <GeomAPI_ProjectPointOnCurve.hxx>
 #include <GeomAPI_ProjectPointOnSurf.hxx>
+#include <GeomAdaptor_Surface.hxx>
 #include <GeomLProp_SLProps.hxx>
 #include <Standard_Failure.hxx>
 #include <TopExp.hxx>
@@ -22,6 +23,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <tuple>
 
 #include "cad/faults.h"
@@ -95,11 +97,23 @@ int nearest_seed(const Eigen::Matrix<double, Eigen::Dynamic, 3>& seeds, const Ve
 
 FacePoint face_point_of(const cad_detail::SurfaceFoot& foot) { return {foot.point, foot.uv, foot.distance}; }
 
-// Newton from `uv` on the face's untrimmed surface, iterates kept in its uv box.
-cad_detail::SurfaceFoot newton_face(const OcctFaceData& d, const Vector3d& p, const Vector2d& uv, double tol) {
+// Newton from `uv` on the face's untrimmed surface (`surface`: d.surface or an adaptor of it),
+// iterates kept in its uv box.
+// `lean`: FootSearch::derivatives_at_full_step, and stop_before_small_step at 1e-5 (distances
+// change by <= 5e-11 relative): one evaluation per step, none for the steps that would only
+// confirm the foot or ascend by round-off (an adaptor's Value costs nearly its D2).
+template <class Surface>
+cad_detail::SurfaceFoot newton_face(const OcctFaceData& d, const Surface& surface, const Vector3d& p,
+                                    const Vector2d& uv, double tol, bool lean = false) {
   cad_detail::FootSearch search;
   search.tol = tol;
-  return cad_detail::newton_foot(*d.surface, p, uv, search, [&d](const Vector2d& q) { return fit_uv(d, q); });
+  search.derivatives_at_full_step = lean;
+  search.stop_before_small_step = lean;
+  search.small_step_rel = 1e-5;
+  return cad_detail::newton_foot(surface, p, uv, search, [&d](const Vector2d& q) { return fit_uv(d, q); });
+}
+cad_detail::SurfaceFoot newton_face(const OcctFaceData& d, const Vector3d& p, const Vector2d& uv, double tol) {
+  return newton_face(d, *d.surface, p, uv, tol);
 }
 
 struct CurveLocal {
@@ -302,6 +316,55 @@ FacePoint project_to_surface(const CadModel& model, int face, const Vector3d& p,
   }
 }
 
+[[noreturn]] static void rethrow(const Standard_Failure& e, const char* what, int id) {
+  throw Error(Stage::cad, ExitCode::meshing,
+              std::string("cad: ") + what + " " + std::to_string(id) + ": " + e.GetMessageString());
+}
+
+struct FaceProjector::Impl {
+  const OcctFaceData& d;
+  double tol;
+  // Empty when evaluating the face's surface mutates shared state (OcctFaceData::lock): then
+  // every query goes through the locked functions above.
+  std::optional<GeomAdaptor_Surface> surface;
+};
+
+FaceProjector::FaceProjector(const CadModel& model, int face)
+    : model_(model), face_(face),
+      impl_(new Impl{face_of(occt_of(model), face), 1e-13 * occt_of(model).diagonal, std::nullopt}) {
+  if (!impl_->d.lock) impl_->surface.emplace(impl_->d.surface);
+}
+
+FaceProjector::~FaceProjector() = default;
+
+FacePoint FaceProjector::project_to_face(const Vector3d& p, const Vector2d& uv_guess) const {
+  if (impl_->surface) {
+    try {
+      OCC_CATCH_SIGNALS
+      const cad_detail::SurfaceFoot foot = newton_face(impl_->d, *impl_->surface, p, uv_guess, impl_->tol, true);
+      if (foot.converged && on_face(impl_->d, foot.uv)) return face_point_of(foot);
+    } catch (const Standard_Failure& e) {
+      rethrow(e, "projection failed on face", face_);
+    }
+  }
+  return curvemesh::project_to_face(model_, face_, p, &uv_guess);
+}
+
+FacePoint FaceProjector::project_to_surface(const Vector3d& p, const Vector2d& uv_guess) const {
+  if (!impl_->surface) return curvemesh::project_to_surface(model_, face_, p, uv_guess);
+  try {
+    OCC_CATCH_SIGNALS
+    return face_point_of(newton_face(impl_->d, *impl_->surface, p, uv_guess, impl_->tol, true));
+  } catch (const Standard_Failure& e) {
+    rethrow(e, "projection failed on the surface of face", face_);
+  }
+}
+
+Vector2d FaceProjector::unwrap_near(const Vector2d& uv, const Vector2d& ref) const {
+  auto near = [](double a, double r, double period) { return period > 0 ? a - period * std::round((a - r) / period) : a; };
+  return {near(uv.x(), ref.x(), impl_->d.u_period), near(uv.y(), ref.y(), impl_->d.v_period)};
+}
+
 EdgePoint project_to_edge(const CadModel& model, int edge, const Vector3d& p, const double* t_guess) {
   try {
     return project_edge_impl(occt_of(model), edge, p, t_guess);
@@ -309,11 +372,6 @@ EdgePoint project_to_edge(const CadModel& model, int edge, const Vector3d& p, co
     throw Error(Stage::cad, ExitCode::meshing,
                 "cad: projection onto edge " + std::to_string(edge) + " failed: " + e.GetMessageString());
   }
-}
-
-[[noreturn]] static void rethrow(const Standard_Failure& e, const char* what, int id) {
-  throw Error(Stage::cad, ExitCode::meshing,
-              std::string("cad: ") + what + " " + std::to_string(id) + ": " + e.GetMessageString());
 }
 
 Vector3d face_point(const CadModel& model, int face, const Vector2d& uv) {

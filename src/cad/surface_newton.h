@@ -7,6 +7,7 @@
 #include <gp_Vec.hxx>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 #include "cad/occt_model.h"
@@ -39,6 +40,15 @@ struct FootSearch {
   /// Backtrack (30 halvings) until f does not increase; a step that cannot is a numerical minimum.
   /// False: the full step is taken.
   bool line_search = true;
+  /// The line search's full step is evaluated with its derivatives, kept when accepted (one
+  /// evaluation per iteration instead of two, for evaluators where Value costs nearly a D2).
+  bool derivatives_at_full_step = false;
+  /// A step whose first-order movement |S_u du + S_v dv| is at most max(tol, small_step_rel x
+  /// |S - p|) ends the search before it is taken (converged). Stopping short of the foot by m
+  /// changes the distance by ~m^2 / (2 |S - p|), i.e. by <= small_step_rel^2 / 2 relative. Without
+  /// it such a step is evaluated and, where round-off makes it ascend, backtracked to nothing.
+  bool stop_before_small_step = false;
+  double small_step_rel = 0;
 };
 
 /// Foot of `p` on surface S, searched from `uv`: (Gauss-)Newton steps on f(u,v) = |S(u,v) - p|^2,
@@ -78,16 +88,23 @@ SurfaceFoot newton_foot(const Surface& surface, const Eigen::Vector3d& p, Eigen:
     const double ru = su.dot(r), rv = sv.dot(r);
     const Eigen::Vector2d step(((hvv + reg) * ru - huv * rv) / det, ((huu + reg) * rv - huv * ru) / det);
     if (!step.allFinite()) break;
+    if (search.stop_before_small_step &&
+        (step.x() * su + step.y() * sv).norm() <= std::max(search.tol, search.small_step_rel * r.norm())) {
+      out.converged = true;
+      break;
+    }
     const bool small_step = search.step_scale.x() > 0 &&
                             step.cwiseProduct(search.step_scale).norm() < search.step_tol_rel * (std::sqrt(a + c) + r.norm());
     Eigen::Vector2d cand;
     Eigen::Vector3d xc;  // S(cand)
+    bool evaluated = false;  // S and its derivatives already at cand
     if (search.line_search) {
       bool accepted = false;
       double t = 1;
       for (int k = 0; k < 30; ++k, t *= 0.5) {
         cand = fit(Eigen::Vector2d(uv + t * step));
-        xc = to_eigen(surface.Value(cand.x(), cand.y()));
+        evaluated = k == 0 && search.derivatives_at_full_step;
+        xc = evaluated ? evaluate(cand) : to_eigen(surface.Value(cand.x(), cand.y()));
         if ((xc - p).squaredNorm() <= f) {
           accepted = true;
           break;
@@ -100,7 +117,7 @@ SurfaceFoot newton_foot(const Surface& surface, const Eigen::Vector3d& p, Eigen:
     }
     uv = search.line_search ? cand : fit(Eigen::Vector2d(uv + step));
     const Eigen::Vector3d previous = x;
-    x = evaluate(uv);
+    x = evaluated ? xc : evaluate(uv);
     f = (x - p).squaredNorm();
     if (small_step || ((search.line_search ? xc : x) - previous).norm() <= search.tol) {
       out.converged = true;

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <utility>
+#include <vector>
 
 #include "curvemesh/core/error.h"
 #include "curvemesh/core/parallel.h"
@@ -22,7 +25,7 @@ constexpr double kOnCadRel = 1e-10;
 double nearer(double seeded, double unseeded) { return seeded < unseeded ? seeded : unseeded; }
 
 double node_distance_to_cad(const CadModel& model, int dim, int entity, const Eigen::Vector3d& p,
-                            const double* param, double on_cad) {
+                            const double* param, double on_cad, std::unique_ptr<FaceProjector>& projector) {
   switch (dim) {
     case 0: return (vertex_point(model, entity) - p).norm();
     case 1: {
@@ -30,8 +33,8 @@ double node_distance_to_cad(const CadModel& model, int dim, int entity, const Ei
       return seeded <= on_cad ? seeded : nearer(seeded, project_to_edge(model, entity, p).distance);
     }
     case 2: {
-      const Eigen::Vector2d uv = param ? Eigen::Vector2d(param[0], param[1]) : Eigen::Vector2d::Zero();
-      const double seeded = param ? project_to_face(model, entity, p, &uv).distance : HUGE_VAL;
+      if (!projector || projector->face() != entity) projector = std::make_unique<FaceProjector>(model, entity);
+      const double seeded = param ? projector->project_to_face(p, Eigen::Vector2d(param[0], param[1])).distance : HUGE_VAL;
       return seeded <= on_cad ? seeded : nearer(seeded, project_to_face(model, entity, p).distance);
     }
     default: return 0;
@@ -71,6 +74,39 @@ double boundary_gap(const CadModel& model, const QuadraticTetMesh& mesh, Eigen::
   return gap;
 }
 
+
+// The P2 shape functions at barycentric `l` (corners 0-2, then the mid-nodes of kTriEdge).
+Eigen::Matrix<double, 6, 1> p2_weights(const Eigen::Vector3d& l) {
+  Eigen::Matrix<double, 6, 1> w;
+  for (int i = 0; i < 3; ++i) w(i) = l(i) * (2 * l(i) - 1);
+  for (int k = 0; k < 3; ++k) w(3 + k) = 4 * l(kTriEdge[k][0]) * l(kTriEdge[k][1]);
+  return w;
+}
+
+// The (u, v) of triangle f's nodes on its face, as one patch (periodic parameters unwrapped next
+// to the first node inside the face): a node's own parameters when it is inside the face, else
+// its foot on the surface searched from that first node's (a node on a CAD edge or vertex).
+// Without any node inside the face, the unseeded projection of a mid-node gives the reference.
+Eigen::Matrix<double, 6, 2> node_uvs(const CadModel& model, const FaceProjector& proj, const QuadraticTetMesh& mesh,
+                                     Eigen::Index f, const Eigen::Matrix<double, 6, 3>& x, bool has_params) {
+  const int face = mesh.boundary_face(f);
+  bool inside[6] = {};
+  int ref = -1;
+  for (int k : {3, 4, 5, 0, 1, 2}) {
+    const int node = mesh.boundary_triangles(f, k);
+    inside[k] = has_params && mesh.node_dim(node) == 2 && mesh.node_entity(node) == face;
+    if (inside[k] && ref < 0) ref = k;
+  }
+  auto param = [&](int k) { return Eigen::Vector2d(mesh.node_param.row(mesh.boundary_triangles(f, k)).transpose()); };
+  const Eigen::Vector2d r = ref >= 0 ? param(ref) : project_to_face(model, face, x.row(3).transpose()).uv;
+  Eigen::Matrix<double, 6, 2> uv;
+  for (int k = 0; k < 6; ++k) {
+    const Eigen::Vector2d q = inside[k] ? param(k) : proj.project_to_surface(x.row(k).transpose(), r).uv;
+    uv.row(k) = proj.unwrap_near(q, r).transpose();
+  }
+  return uv;
+}
+
 }  // namespace
 
 FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh& mesh,
@@ -106,39 +142,39 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
 
   const bool has_params = mesh.node_param.rows() == nn;
   const double on_cad = kOnCadRel * model.info.bbox_diagonal;
-  parallel_for(nn, options.threads, [&](long long begin, long long end) {
-    for (long long i = begin; i < end; ++i) {
+  // Nodes face by face (then by index), so that a chunk reuses one face's evaluator.
+  std::vector<int> measured;
+  for (Eigen::Index i = 0; i < nn; ++i)
+    if (mesh.node_dim(i) >= 0 && mesh.node_dim(i) <= 2) measured.push_back(static_cast<int>(i));
+  std::vector<int> by_entity = measured;
+  std::stable_sort(by_entity.begin(), by_entity.end(), [&](int a, int b) {
+    return std::make_pair(mesh.node_dim(a), mesh.node_entity(a)) < std::make_pair(mesh.node_dim(b), mesh.node_entity(b));
+  });
+  parallel_for(static_cast<long long>(by_entity.size()), options.threads, [&](long long begin, long long end) {
+    std::unique_ptr<FaceProjector> projector;
+    for (long long k = begin; k < end; ++k) {
+      const int i = by_entity[k];
       const double* param = has_params ? mesh.node_param.row(i).data() : nullptr;
       r.node_distance(i) = node_distance_to_cad(model, mesh.node_dim(i), mesh.node_entity(i),
-                                                mesh.nodes.row(i).transpose(), param, on_cad);
+                                                mesh.nodes.row(i).transpose(), param, on_cad, projector);
     }
-  }, 32);  // CAD projections: a few dozen per chunk balance the threads
-  // Triangle samples are off the face, so an unseeded projection searches globally: the (u, v) of
-  // a node of the triangle inside its face seeds the first sample instead (each later sample the
-  // previous one's).
-  auto param_of = [&](Eigen::Index i) { return Eigen::Vector2d(mesh.node_param.row(i).transpose()); };
-
+  }, 64);  // CAD projections: a few dozen per chunk balance the threads
   const auto samples = triangle_sample_points(options.sample_degree);
   const double no_gap = 1e-9 * model.info.bbox_diagonal;  // a CAD gap below this is none
   parallel_for(nf, options.threads, [&](long long begin, long long end) {
+    std::unique_ptr<FaceProjector> projector;  // of the chunk's current face (triangles come face by face)
     for (long long f = begin; f < end; ++f) {
       const int face = mesh.boundary_face(f);
+      if (!projector || projector->face() != face) projector = std::make_unique<FaceProjector>(model, face);
+      const FaceProjector& proj = *projector;
       Eigen::Matrix<double, 6, 3> x;
       for (int k = 0; k < 6; ++k) x.row(k) = mesh.nodes.row(mesh.boundary_triangles(f, k));
-      Eigen::Vector2d guess;
-      bool have_guess = false;
-      for (int k : {3, 4, 5, 0, 1, 2}) {  // a node inside this face: its (u, v) seeds the first sample
-        const int node = mesh.boundary_triangles(f, k);
-        if (has_params && !have_guess && mesh.node_dim(node) == 2 && mesh.node_entity(node) == face) {
-          guess = param_of(node);
-          have_guess = true;
-        }
-      }
+      const Eigen::Matrix<double, 6, 2> uv = node_uvs(model, proj, mesh, f, x, has_params);
       // A seeded projection farther than the nearest node of the triangle (a point of the face) is
       // a wrong local minimum (measured on periodic_bspline): then the unseeded one.
-      auto project = [&](const Eigen::Vector3d& p, const Eigen::Vector2d* seed) {
-        const FacePoint fp = project_to_face(model, face, p, seed);
-        if (!seed || fp.distance <= (x.rowwise() - p.transpose()).rowwise().norm().minCoeff()) return fp;
+      auto project = [&](const Eigen::Vector3d& p, const Eigen::Vector2d& seed) {
+        const FacePoint fp = proj.project_to_face(p, seed);
+        if (fp.distance <= (x.rowwise() - p.transpose()).rowwise().norm().minCoeff()) return fp;
         return project_to_face(model, face, p);
       };
       // Where the nearest point of the trimmed face is on its boundary, the untrimmed surface's
@@ -147,17 +183,17 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
       const double gap = has_params ? boundary_gap(model, mesh, f) : 0;
       auto distance = [&](const Eigen::Vector3d& p, const FacePoint& fp) {
         if (gap <= no_gap || fp.distance <= no_gap) return fp.distance;
-        const FacePoint q = project_to_surface(model, face, p, fp.uv);
+        const FacePoint q = proj.project_to_surface(p, fp.uv);
         return q.distance < fp.distance && (q.point - fp.point).norm() <= gap ? q.distance : fp.distance;
       };
       double curved = 0, straight = 0;
       for (Eigen::Index s = 0; s < samples.rows(); ++s) {
         const Eigen::Vector3d l = samples.row(s).transpose();
         const Eigen::Vector3d flat = straight_triangle_point(x, l), bent = p2_triangle_point(x, l);
-        const FacePoint pc = project(bent, have_guess ? &guess : nullptr);
-        guess = pc.uv;
-        have_guess = true;
-        const FacePoint ps = project(flat, &guess);
+        // The P2 face is the map of the nodes' (u, v) by the same shape functions: its point's
+        // foot is within the surface's P2 interpolation error of that (u, v).
+        const FacePoint pc = project(bent, uv.transpose() * p2_weights(l));
+        const FacePoint ps = project(flat, pc.uv);
         curved = std::max(curved, distance(bent, pc));
         straight = std::max(straight, distance(flat, ps));
       }
@@ -166,9 +202,6 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
     }
   }, 32);
 
-  std::vector<int> measured;
-  for (Eigen::Index i = 0; i < nn; ++i)
-    if (mesh.node_dim(i) >= 0 && mesh.node_dim(i) <= 2) measured.push_back(static_cast<int>(i));
   summarize_fidelity(r, measured, model.info.bbox_diagonal);
   return r;
 }

@@ -96,6 +96,31 @@ FacePoint project_to_face(const CadModel& model, int face, const Eigen::Vector3d
 FacePoint project_to_surface(const CadModel& model, int face, const Eigen::Vector3d& p,
                              const Eigen::Vector2d& uv_guess);
 
+/// project_to_face (with a guess) and project_to_surface on one face, for many nearby points:
+/// the surface is evaluated through one OCCT adaptor that keeps the B-spline span it last used
+/// (evaluating a Geom_BSplineSurface directly redoes de Boor's recursion at every call). Same
+/// results as the two functions up to round-off; a local search that does not come back on the
+/// trimmed face is handed to project_to_face. Not thread-safe: one per thread or per
+/// parallel_for chunk (a chunk's results then do not depend on the thread count).
+class FaceProjector {
+ public:
+  FaceProjector(const CadModel& model, int face);
+  ~FaceProjector();
+  FaceProjector(const FaceProjector&) = delete;
+  FaceProjector& operator=(const FaceProjector&) = delete;
+  int face() const { return face_; }
+  FacePoint project_to_face(const Eigen::Vector3d& p, const Eigen::Vector2d& uv_guess) const;
+  FacePoint project_to_surface(const Eigen::Vector3d& p, const Eigen::Vector2d& uv_guess) const;
+  /// `uv` with each periodic parameter moved by whole periods to the copy nearest `ref`.
+  Eigen::Vector2d unwrap_near(const Eigen::Vector2d& uv, const Eigen::Vector2d& ref) const;
+
+ private:
+  struct Impl;
+  const CadModel& model_;
+  int face_;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// Orthogonal projection of `p` onto edge `edge` (1-based), within the edge's parameter range.
 EdgePoint project_to_edge(const CadModel& model, int edge, const Eigen::Vector3d& p,
                           const double* t_guess = nullptr);
