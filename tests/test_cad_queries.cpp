@@ -405,3 +405,46 @@ TEST(CadModel, BadIdsThrow) {
   EXPECT_THROW(edge_point(m, 13, 0), Error);
   EXPECT_THROW(vertex_point(m, 9), Error);
 }
+
+// FaceProjector (one cached adaptor, lean Newton) measures what project_to_face and
+// project_to_surface measure: on B-spline faces (the adaptor path), on the revolved face
+// (serialised, delegated) and for points whose foot is off the trimmed face (handed over).
+void check_face_projector(const CadModel& m) {
+  const double diag = m.info.bbox_diagonal;
+  for (int f = 1; f <= m.info.faces; ++f) {
+    const FaceProjector proj(m, f);
+    ASSERT_EQ(proj.face(), f);
+    for (const Vector2d& uv : face_samples(m, f, 25)) {
+      const Vector3d x = face_point(m, f, uv), n = face_normal(m, f, uv);
+      for (double offset : {0.0, 1e-6, 1e-3, 5e-2}) {
+        for (const Vector3d& q : {Vector3d(x + offset * diag * n), Vector3d(x - offset * diag * n + Vector3d(0.3, -0.2, 0.1) * diag)}) {
+          const Vector2d guess = uv + Vector2d(0.02, -0.01);
+          const FacePoint a = proj.project_to_face(q, guess), b = project_to_face(m, f, q, &guess);
+          EXPECT_NEAR(a.distance, b.distance, 1e-10 * b.distance + 1e-14 * diag) << "face " << f;
+          const FacePoint c = proj.project_to_surface(q, guess), d = project_to_surface(m, f, q, guess);
+          EXPECT_NEAR(c.distance, d.distance, 1e-10 * d.distance + 1e-14 * diag) << "face " << f;
+        }
+      }
+    }
+  }
+}
+
+TEST(CadProjection, FaceProjectorMatchesNurbsSphere) {
+  check_face_projector(model_of(BRepBuilderAPI_NurbsConvert(cadtest::sphere(2), Standard_True).Shape()));
+}
+TEST(CadProjection, FaceProjectorMatchesRevolvedAndTrimmedBox) {
+  check_face_projector(model_of(revolved_bspline()));
+  check_face_projector(model_of(cadtest::box(0, 0, 0, 1, 2, 3)));
+}
+
+TEST(CadProjection, FaceProjectorUnwrapsPeriods) {
+  const CadModel m = model_of(cadtest::cylinder(1, 2));
+  for (int f = 1; f <= m.info.faces; ++f) {
+    const auto& d = m.occt->face_data[f - 1];
+    const FaceProjector proj(m, f);
+    const Vector2d uv = proj.unwrap_near(Vector2d(d.u0 + 0.1, 0.5), Vector2d(d.u0 + 0.1 + 5 * M_PI, 0.5));
+    if (d.u_period > 0) EXPECT_NEAR(uv.x(), d.u0 + 0.1 + 6 * M_PI, 1e-12);  // the copy nearest the reference
+    else EXPECT_EQ(uv.x(), d.u0 + 0.1);
+    EXPECT_EQ(uv.y(), 0.5);
+  }
+}

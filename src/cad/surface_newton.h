@@ -7,7 +7,6 @@
 #include <gp_Vec.hxx>
 
 #include <Eigen/Dense>
-#include <algorithm>
 #include <cmath>
 
 #include "cad/occt_model.h"
@@ -43,10 +42,11 @@ struct FootSearch {
   /// The line search's full step is evaluated with its derivatives, kept when accepted (one
   /// evaluation per iteration instead of two, for evaluators where Value costs nearly a D2).
   bool derivatives_at_full_step = false;
-  /// A step whose first-order movement |S_u du + S_v dv| is at most max(tol, small_step_rel x
-  /// |S - p|) ends the search before it is taken (converged). Stopping short of the foot by m
-  /// changes the distance by ~m^2 / (2 |S - p|), i.e. by <= small_step_rel^2 / 2 relative. Without
-  /// it such a step is evaluated and, where round-off makes it ascend, backtracked to nothing.
+  /// A step whose first-order movement |S_u du + S_v dv| is at most small_step_rel x |S - p| ends
+  /// the search before it is taken (converged). Stopping short of the foot by m changes the
+  /// distance by ~m^2 / (2 |S - p|), i.e. by <= small_step_rel^2 / 2 relative (a point on the
+  /// surface still converges to round-off). Without it such a step is evaluated and, where
+  /// round-off makes it ascend, backtracked to nothing.
   bool stop_before_small_step = false;
   double small_step_rel = 0;
 };
@@ -89,7 +89,7 @@ SurfaceFoot newton_foot(const Surface& surface, const Eigen::Vector3d& p, Eigen:
     const Eigen::Vector2d step(((hvv + reg) * ru - huv * rv) / det, ((huu + reg) * rv - huv * ru) / det);
     if (!step.allFinite()) break;
     if (search.stop_before_small_step &&
-        (step.x() * su + step.y() * sv).norm() <= std::max(search.tol, search.small_step_rel * r.norm())) {
+        (step.x() * su + step.y() * sv).norm() <= search.small_step_rel * r.norm()) {
       out.converged = true;
       break;
     }
