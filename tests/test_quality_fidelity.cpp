@@ -3,6 +3,7 @@
 // nodes offset by known distances from the edges and vertices of a box.
 #include <gtest/gtest.h>
 
+#include <BRepBuilderAPI_NurbsConvert.hxx>
 #include <BRepPrimAPI_MakeBox.hxx>
 #include <BRepPrimAPI_MakeSphere.hxx>
 
@@ -98,6 +99,26 @@ Eigen::VectorXd analytic_deviation(const QuadraticTetMesh& m, double r, bool cur
 }
 
 }  // namespace
+
+// The same on the sphere converted to NURBS (the cached B-spline evaluator), with every node's own
+// (u, v): each sample's foot is then searched from the P2 map of the nodes' parameters, across the
+// seam and next to the poles too, and still measures the analytic distance.
+TEST(QualityFidelity, NodeParametersSeedTheSamplesOnNurbsSphere) {
+  const double r = 2.0;
+  const CadModel model = model_of(BRepBuilderAPI_NurbsConvert(BRepPrimAPI_MakeSphere(r).Shape(), Standard_True).Shape());
+  ASSERT_EQ(model.info.faces, 1);
+  QuadraticTetMesh curved = icosphere(r, 2, true);
+  curved.node_param.resize(curved.nodes.rows(), 2);
+  for (Eigen::Index i = 0; i < curved.nodes.rows(); ++i)
+    curved.node_param.row(i) = project_to_face(model, 1, curved.nodes.row(i).transpose()).uv.transpose();
+  const FidelityReport c = geometric_fidelity(model, curved);
+  EXPECT_LT(c.max_node_distance_rel, 1e-12);
+  const Eigen::VectorXd ac = analytic_deviation(curved, r, true, 6), as = analytic_deviation(curved, r, false, 6);
+  for (Eigen::Index t = 0; t < ac.size(); ++t) {
+    ASSERT_NEAR(c.triangle_curved_deviation(t), ac(t), 1e-9 * ac(t) + 1e-14 * r) << t;
+    ASSERT_NEAR(c.triangle_straight_deviation(t), as(t), 1e-9 * as(t) + 1e-14 * r) << t;
+  }
+}
 
 TEST(QualityFidelity, CurvedIcosphereOnSphere) {
   const double r = 2.0;

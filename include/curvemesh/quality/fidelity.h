@@ -9,8 +9,11 @@
 //    triangle's nodes are on, the untrimmed surface counts up to that gap from the trimmed face
 //    (a sample there reads at least its distance to the face grown by the gap).
 // Sample points: the interior points of the degree-n barycentric lattice (n = sample_degree;
-// n = 6 gives 10 points per triangle). Distances are in model units; *_rel divides by the CAD
-// bounding-box diagonal.
+// n = 6 gives 10 points per triangle, the centroid and the points a sixth of the way in from the
+// corners and edges; none is a node, where the deviation is the node's). Each curved sample's
+// foot is searched from the P2 interpolation of the nodes' (u, v) on the face (the P2 face is
+// that map), the straight sample's from the curved one's, by a FaceProjector per face and chunk.
+// Distances are in model units; *_rel divides by the CAD bounding-box diagonal.
 #pragma once
 
 #include <vector>
