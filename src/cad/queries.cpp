@@ -324,15 +324,35 @@ FacePoint project_to_surface(const CadModel& model, int face, const Vector3d& p,
 struct FaceProjector::Impl {
   const OcctFaceData& d;
   double tol;
-  // Empty when evaluating the face's surface mutates shared state (OcctFaceData::lock): then
-  // every query goes through the locked functions above.
+  // Of the face's surface, or of a private copy of it when evaluating the shared one mutates
+  // shared state (OcctFaceData::lock; the classification then still takes the lock, for the
+  // pcurves). Empty if the copy fails: every query goes through the locked functions above.
   std::optional<GeomAdaptor_Surface> surface;
 };
+
+// on_face under the face's lock (the pcurves of a face with a lock may not be thread-safe).
+bool on_face_locked(const OcctFaceData& d, const Vector2d& uv) {
+  MaybeLock lock(d.lock);
+  OCC_CATCH_SIGNALS
+  return on_face(d, uv);
+}
 
 FaceProjector::FaceProjector(const CadModel& model, int face)
     : model_(model), face_(face),
       impl_(new Impl{face_of(occt_of(model), face), 1e-13 * occt_of(model).diagonal, std::nullopt}) {
-  if (!impl_->d.lock) impl_->surface.emplace(impl_->d.surface);
+  const OcctFaceData& d = impl_->d;
+  if (!d.lock) {
+    impl_->surface.emplace(d.surface);
+    return;
+  }
+  MaybeLock lock(d.lock);
+  try {
+    OCC_CATCH_SIGNALS
+    const Handle(Geom_Surface) copy = Handle(Geom_Surface)::DownCast(d.surface->Copy());
+    if (!copy.IsNull()) impl_->surface.emplace(copy);
+  } catch (const Standard_Failure&) {
+    // No private copy: the locked path.
+  }
 }
 
 FaceProjector::~FaceProjector() = default;
@@ -342,7 +362,8 @@ FacePoint FaceProjector::project_to_face(const Vector3d& p, const Vector2d& uv_g
     try {
       OCC_CATCH_SIGNALS
       const cad_detail::SurfaceFoot foot = newton_face(impl_->d, *impl_->surface, p, uv_guess, impl_->tol, true);
-      if (foot.converged && on_face(impl_->d, foot.uv)) return face_point_of(foot);
+      if (foot.converged && (impl_->d.lock ? on_face_locked(impl_->d, foot.uv) : on_face(impl_->d, foot.uv)))
+        return face_point_of(foot);
     } catch (const Standard_Failure& e) {
       rethrow(e, "projection failed on face", face_);
     }
