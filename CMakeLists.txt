@@ -15,6 +15,9 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(CURVEMESH_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(CURVEMESH_PYTHON "Build the Python module (pybind11)" ON)
+# The stage libraries also go into the Python module, a shared object.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 include(GNUInstallDirs)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -106,6 +109,15 @@ add_library(curvemesh::curvemesh ALIAS curvemesh)
 
 add_subdirectory(apps)
 add_subdirectory(cad-samples)
+if(CURVEMESH_PYTHON)
+  # Debian's python3 (its numpy and meshio), not another interpreter first on PATH.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  add_subdirectory(python)
+endif()
 include(cmake/install.cmake)
 
 if(CURVEMESH_BUILD_TESTS)

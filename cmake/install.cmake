@@ -41,6 +41,11 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME curvemesh)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)  # dpkg-shlibdeps: libocct-*, libtbb12, libcholmod3, ...
+if(CURVEMESH_PYTHON)  # the module is built for this python3's ABI, and returns numpy arrays
+  math(EXPR next_minor "${Python3_VERSION_MINOR} + 1")
+  set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS
+      "python3 (>= ${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}), python3 (<< ${Python3_VERSION_MAJOR}.${next_minor}), python3-numpy")
+endif()
 set(CPACK_DEBIAN_DEV_PACKAGE_NAME curvemesh-dev)
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
 # What curvemeshConfig.cmake finds (find_dependency) and the static libraries link.

@@ -11,6 +11,7 @@ build_packages=(
   libocct-data-exchange-dev libocct-ocaf-dev libocct-visualization-dev libtbb-dev
   libtet1.5-dev libeigen3-dev libcgal-dev libsuitesparse-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev
+  python3-dev pybind11-dev  # the Python module (python/)
   dpkg-dev file  # cpack -G DEB: dpkg-shlibdeps finds the runtime packages of the binaries
 )
 test_packages=(gmsh python3-gmsh python3-meshio python3-numpy calculix-ccx freecad-python3 xvfb xauth librsvg2-bin time)

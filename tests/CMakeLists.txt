@@ -68,3 +68,12 @@ add_test(NAME Install.DebianPackages
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_CPACK_COMMAND} ${CMAKE_BINARY_DIR}
                  ${CMAKE_SOURCE_DIR}/cad-samples/torus.step)
 set_tests_properties(Install.ExampleAgainstInstalledPrefix Install.DebianPackages PROPERTIES LABELS install TIMEOUT 600)
+
+# The Python module (python/): a certified mesh as numpy arrays, meshio round trip, errors.
+if(CURVEMESH_PYTHON)
+  add_test(NAME Python.MeshAsNumpyArraysCertifiedOnTheCad
+           COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_BINARY_DIR}/python
+                   ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_python_module.py
+                   ${CMAKE_SOURCE_DIR}/cad-samples/torus.step)
+  set_tests_properties(Python.MeshAsNumpyArraysCertifiedOnTheCad PROPERTIES LABELS python TIMEOUT 300)
+endif()

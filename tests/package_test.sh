@@ -27,9 +27,11 @@ dpkg-deb -x "$runtime" "$root"
 dpkg-deb -x "$dev" "$root"
 mapfile -t binaries < <(find "$root" -type f -perm -u+x)
 [[ ${#binaries[@]} -eq 3 ]] || fail "expected curvemesh, curvemesh-check and curvemesh-tetgen, found: ${binaries[*]}"
-for bin in "${binaries[@]}"; do
+mapfile -t modules < <(find "$root" -type f -name '_curvemesh*.so')  # the Python module, if built
+for bin in "${binaries[@]}" "${modules[@]}"; do
   for needed in $(objdump -p "$bin" | awk '$1 == "NEEDED" {print $2}'); do
-    path=$(ldd "$bin" | awk -v lib="$needed" '$1 == lib {print $3}')
+    # ldd lists the dynamic loader (NEEDED by PIE binaries) by its path: "/lib64/ld-linux-x86-64.so.2 (0x...)".
+    path=$(ldd "$bin" | awk -v lib="$needed" '$1 == lib {print $3} $1 ~ ("/" lib "$") {print $1}')
     [[ -n $path ]] || fail "$(basename "$bin"): $needed not found"
     owner=$(dpkg -S "$path" 2>/dev/null || dpkg -S "$(realpath "$path")" 2>/dev/null) ||
       fail "$(basename "$bin"): no package owns $path"
@@ -51,4 +53,13 @@ helper=$(find "$root" -path '*/libexec/curvemesh/curvemesh-tetgen')
 "$curvemesh" "$sample" -o "$work/sample.msh" -v 2>"$work/run.log" || fail "the packaged curvemesh failed: $(tail -3 "$work/run.log")"
 grep -qF "TetGen ran in $helper" "$work/run.log" || fail "the packaged curvemesh did not run the packaged helper"
 "$check" "$work/sample.msh" --cad "$sample" || fail "the packaged curvemesh's mesh is not certified"
+if [[ ${#modules[@]} -gt 0 ]]; then  # the packaged Python module imports and meshes the sample certified
+  PYTHONPATH=$(dirname "$(dirname "${modules[0]}")") /usr/bin/python3 -c '
+import sys, curvemesh
+r = curvemesh.mesh(sys.argv[1])
+q = r["report"]["quality"]
+assert q["certified_invalid"] == 0 and q["certified_valid"] == len(r["tets"]) > 0, q
+assert curvemesh.__file__.startswith(sys.argv[2]), curvemesh.__file__
+' "$sample" "$root" || fail "the packaged Python module failed"
+fi
 echo "package_test: $(basename "$runtime") and $(basename "$dev") declare their dependencies and run"
