@@ -20,31 +20,32 @@ namespace cm = curvemesh;
 
 namespace {
 
-// A dict of the mesh as numpy arrays (copies) and the report as a Python dict (through JSON text).
+// The mesh's arrays (copies) into `out`; the same keys for the linear and the curved mesh.
+template <class Tets, class Tris>
+void put_mesh(int order, const cm::Points& nodes, const Tets& tets, const cm::Tags& region, const Tris& triangles,
+              const cm::Tags& faces, const cm::Tags& dim, const cm::Tags& entity, py::dict* out) {
+  (*out)["order"] = order;
+  (*out)["nodes"] = nodes;
+  (*out)["tets"] = tets;
+  (*out)["tet_region"] = region;
+  (*out)["boundary_triangles"] = triangles;
+  (*out)["boundary_face"] = faces;
+  (*out)["node_dim"] = dim;
+  (*out)["node_entity"] = entity;
+}
+
+// A dict of the mesh as numpy arrays and the report as a Python dict (through JSON text).
 py::dict result_dict(const cm::PipelineResult& result) {
   py::dict out;
   const py::module_ json = py::module_::import("json");
   out["report"] = json.attr("loads")(cm::report_json(result, "").dump());
   if (result.curving) {
     const cm::QuadraticTetMesh& m = result.curving->mesh;
-    out["order"] = 2;
-    out["nodes"] = m.nodes;
-    out["tets"] = m.tets;
-    out["tet_region"] = m.tet_region;
-    out["boundary_triangles"] = m.boundary_triangles;
-    out["boundary_face"] = m.boundary_face;
-    out["node_dim"] = m.node_dim;
-    out["node_entity"] = m.node_entity;
+    put_mesh(2, m.nodes, m.tets, m.tet_region, m.boundary_triangles, m.boundary_face, m.node_dim, m.node_entity, &out);
   } else {
     const cm::TetMesh& m = result.volume;
-    out["order"] = 1;
-    out["nodes"] = m.vertices;
-    out["tets"] = m.tets;
-    out["tet_region"] = m.tet_region;
-    out["boundary_triangles"] = m.boundary_triangles;
-    out["boundary_face"] = m.boundary_face;
-    out["node_dim"] = m.vertex_on.dim;
-    out["node_entity"] = m.vertex_on.entity;
+    put_mesh(1, m.vertices, m.tets, m.tet_region, m.boundary_triangles, m.boundary_face, m.vertex_on.dim,
+             m.vertex_on.entity, &out);
   }
   return out;
 }

@@ -2,8 +2,8 @@
 """The Python module on a cad-sample (run by ctest with PYTHONPATH at build/python):
 curvemesh.mesh gives a certified P2 mesh as numpy arrays whose boundary nodes are on the CAD and whose
 curved volume (exact quadrature of det J) is closer to the CAD volume than the straight tets'; the
-same mesh for threads=1 and 2; to_meshio round-trips through a VTU file that meshio reads back; bad
-input raises curvemesh.Error with the CLI's exit code.
+same mesh for threads=1 and 2; to_meshio round-trips through a VTU file that meshio reads back, and
+converts the linear (order=1) mesh too; bad input raises curvemesh.Error with the CLI's exit code.
     test_python_module.py SAMPLE.step
 """
 import os
@@ -73,6 +73,10 @@ def main():
         assert np.allclose(back.points, nodes)
         # meshio's (VTK's) order back to Gmsh's: the same elements
         assert np.array_equal(tet10[0][:, [0, 1, 2, 3, 4, 5, 6, 7, 9, 8]], tets)
+
+    linear = curvemesh.mesh(sample, order=1)
+    assert linear["order"] == 1 and linear["tets"].shape[1] == 4
+    assert [c.type for c in curvemesh.to_meshio(linear).cells] == ["tetra", "triangle"]
 
     try:
         curvemesh.mesh(os.path.join(tmp, "missing.step"))
