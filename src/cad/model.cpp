@@ -136,30 +136,17 @@ double solid_volume(const TopoDS_Shape& solid) {
   return props.Mass();
 }
 
-// Evaluating the solid's surfaces and pcurves touches no shared mutable state.
-bool solid_is_thread_safe(const TopoDS_Shape& solid) {
-  for (TopExp_Explorer ex(solid, TopAbs_FACE); ex.More(); ex.Next()) {
-    const TopoDS_Face& face = TopoDS::Face(ex.Current());
-    const Handle(Geom_Surface) surface = BRep_Tool::Surface(face);
-    if (surface.IsNull() || !surface_is_thread_safe(surface)) return false;
-    for (TopExp_Explorer ee(face, TopAbs_EDGE); ee.More(); ee.Next()) {
-      double a = 0, b = 0;
-      const Handle(Geom2d_Curve) pc = BRep_Tool::CurveOnSurface(TopoDS::Edge(ee.Current()), face, a, b);
-      if (!pc.IsNull() && !pcurve_is_thread_safe(pc)) return false;
-    }
-  }
-  return true;
-}
-
 // Sum of the solids' volumes, in solid order. The integration (up to ~1 s per solid of an
-// assembly, e.g. as1's rotated bolts) runs on `threads` when every solid may be evaluated
-// concurrently, each solid on one thread under its own fault guard.
-double total_solid_volume(const TopTools_IndexedMapOfShape& solids, int threads) {
-  const int n = solids.Extent();
+// assembly, e.g. as1's rotated bolts) runs on `threads` when the model's geometry may be evaluated
+// concurrently (no face or edge needs a lock), each solid on one thread under its own fault guard.
+double total_solid_volume(const OcctModel& m, int threads) {
+  const int n = m.solids.Extent();
+  const bool concurrent =
+      std::none_of(m.face_data.begin(), m.face_data.end(), [](const OcctFaceData& f) { return bool(f.lock); }) &&
+      std::none_of(m.edge_data.begin(), m.edge_data.end(), [](const OcctEdgeData& e) { return bool(e.lock); });
   std::vector<double> volume(n, 0.0);
-  bool concurrent = threads != 1 && n > 1;
-  for (int s = 1; concurrent && s <= n; ++s) concurrent = solid_is_thread_safe(solids(s));
   std::vector<std::string> failure(n);
+  const TopTools_IndexedMapOfShape& solids = m.solids;
   parallel_for(
       n, concurrent ? threads : 1,
       [&](long long begin, long long end) {
@@ -289,7 +276,6 @@ CadModel make_cad_model(const TopoDS_Shape& solids_in, const CadInfo& info_seed,
         if (std::find(list.begin(), list.end(), s) == list.end()) list.push_back(s);
       }
     }
-    info.volume = total_solid_volume(m->solids, options.threads);
 
     m->face_data.reserve(info.faces);
     for (int f = 1; f <= info.faces; ++f) {
@@ -321,6 +307,7 @@ CadModel make_cad_model(const TopoDS_Shape& solids_in, const CadInfo& info_seed,
         m->pcurves[{e, f}] = pc;
       }
     }
+    info.volume = total_solid_volume(*m, options.threads);
     model.occt = m;
     return model;
   } catch (const Standard_Failure& e) {

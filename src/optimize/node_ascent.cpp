@@ -46,7 +46,7 @@ void move_node(int local, const Eigen::RowVector3d& step, Tet10Nodes* lagrange) 
   lagrange->row(local) += step;
   if (local >= 4) return;
   for (int k = 0; k < 6; ++k)
-    if (kTetEdge[k][0] == local || kTetEdge[k][1] == local) lagrange->row(4 + k) += 0.25 * step;
+    if (kTetEdge[k][0] == local || kTetEdge[k][1] == local) lagrange->row(4 + k) += kCornerCarry * step;
 }
 
 AffineCoefficients affine_coefficients(const Points& nodes, const Tets10& tets, int t, int local) {

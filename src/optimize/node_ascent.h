@@ -16,6 +16,9 @@ namespace detail {
 /// P_ij = 2 m_ij - (x_i + x_j) / 2 where they are: the move changes one control point only, so the
 /// det J coefficients stay affine in it, as for a mid-node (whose move changes P_ij alone).
 void move_node(int local, const Eigen::RowVector3d& step, Tet10Nodes* lagrange);
+/// The share of a corner's step its edges' mid-nodes take (move_node, and its mesh-wide twin in
+/// node_sweeps.cpp): P_ij moves by 2 x share - 1/2 of the step, i.e. not at all.
+inline constexpr double kCornerCarry = 0.25;
 
 /// The 20 det J Bézier coefficients of one element as affine functions of the move_node position
 /// of one of its Lagrange nodes: N(x) = base + slope (x - origin). Exact (see optimize.h).

@@ -30,7 +30,7 @@ double corner_volume(const std::array<Eigen::Vector3d, 3>& others, const Eigen::
 }
 
 // move_node in the whole mesh: a corner (local < 4) carries the mid-nodes of its edges in every
-// element around it (first..last) by step / 4, each once.
+// element around it (first..last) by kCornerCarry x step, each once.
 void move_in_mesh(const Tets10& tets, const int* first, const int* last, int node, int local,
                   const Eigen::Vector3d& step, Points* nodes) {
   nodes->row(node) += step.transpose();
@@ -43,7 +43,7 @@ void move_in_mesh(const Tets10& tets, const int* first, const int* last, int nod
   }
   std::sort(carried.begin(), carried.end());
   carried.erase(std::unique(carried.begin(), carried.end()), carried.end());
-  for (int mid : carried) nodes->row(mid) += 0.25 * step.transpose();
+  for (int mid : carried) nodes->row(mid) += kCornerCarry * step.transpose();
 }
 
 // Runs the ascent of one node (a corner with its edges' mid-nodes, see move_node); moves the
@@ -67,18 +67,20 @@ bool ascend_node(const CadModel& model, const Tets10& tets, const int* first, co
   // A corner's move also changes the straight tets of its elements, which q does not see: each
   // keeps at least half of its volume (no sliver, no inverted corner tet).
   std::vector<std::array<Eigen::Vector3d, 3>> opposite;  // per element: the other three corners
+  std::vector<int> corner;                                 // ... the node's corner in it
   std::vector<double> min_volume;
   if (local < 4)
     for (const int* e = first; e != last; ++e) {
-      const int corner = local_row(tets, *e, node);
+      corner.push_back(local_row(tets, *e, node));
       std::array<Eigen::Vector3d, 4> c;
       for (int k = 0; k < 4; ++k) c[k] = nodes->row(tets(*e, k)).transpose();
-      opposite.push_back({c[(corner + 1) % 4], c[(corner + 2) % 4], c[(corner + 3) % 4]});
-      min_volume.push_back(0.5 * corner_volume(opposite.back(), origin, corner));
+      const int i = corner.back();
+      opposite.push_back({c[(i + 1) % 4], c[(i + 2) % 4], c[(i + 3) % 4]});
+      min_volume.push_back(0.5 * corner_volume(opposite.back(), origin, i));
     }
   auto keeps_straight_shape = [&](const Eigen::Vector3d& p) {
     for (size_t i = 0; i < opposite.size(); ++i)
-      if (!(corner_volume(opposite[i], p, local_row(tets, first[i], node)) >= min_volume[i])) return false;
+      if (!(corner_volume(opposite[i], p, corner[i]) >= min_volume[i])) return false;
     return true;
   };
   Eigen::Vector3d x = origin;
