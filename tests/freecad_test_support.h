@@ -41,11 +41,15 @@ inline std::string freecad_env(const std::string& dir) {
 
 /// Runs Python `script` inside freecadcmd (as `freecadcmd -c`, so an uncaught exception gives
 /// exit code 1) with the working directory `dir`. Output: stdout and stderr merged.
-inline CommandResult run_freecad(const std::string& dir, const std::string& script) {
+/// `env` (VAR=value ..., quoted) is added to the environment.
+inline CommandResult run_freecad_with(const std::string& dir, const std::string& env, const std::string& script) {
   const std::string path = dir + "/freecad_script.py";
   { std::ofstream(path) << script; }
-  return run_command("cd " + shell_quote(dir) + " && " + freecad_env(dir) + "freecadcmd -c " +
+  return run_command("cd " + shell_quote(dir) + " && " + freecad_env(dir) + env + " freecadcmd -c " +
                      shell_quote("exec(open(" + std::string("'") + path + "').read())"));
+}
+inline CommandResult run_freecad(const std::string& dir, const std::string& script) {
+  return run_freecad_with(dir, "", script);
 }
 
 /// What follows `marker` on each line of `output` that holds it (FreeCAD's progress output

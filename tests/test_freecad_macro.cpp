@@ -1,6 +1,6 @@
 // freecad/CurvedMesh.FCMacro run headless with freecadcmd on documents made by FreeCAD itself,
 // with the curvemesh binary of this build (CURVEMESH_BIN). Skips when freecadcmd is missing
-// (scripts/install-deps.sh --test installs freecad-python3 and calculix-ccx).
+// (scripts/install-deps.sh --test installs freecad-python3; the CalculiX route is test_freecad_fem.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -63,65 +63,18 @@ if obj is not None:
     print("#CM# INVERTED %d" % inverted)
     print("#CM# VOLUME %.17g %.17g %.17g" % (m.Volume.Value, linear, solid.Shape.Volume))
     print("#CM# SHAPE_FACES %d" % len(solid.Shape.Faces))
-    for g in m.Groups:
-        name = m.getGroupName(g)
+    print("#CM# FEMMESH_GROUPS %d" % m.GroupCount)
+    for name, ranges in sorted(obj.ElementGroups.items()):  # "a-b c ..." element id ranges
+        ids = [i for r in ranges.split() for i in range(int(r.split("-")[0]), int(r.split("-")[-1]) + 1)]
+        types = set(m.getElementType(i) for i in ids)
         worst = -1.0
         if name.startswith("face_"):
             face = solid.Shape.Faces[int(name[5:]) - 1]
             nodes = set()
-            for e in m.getGroupElements(g):
+            for e in ids:
                 nodes.update(m.getElementNodes(e))
             worst = max(face.distToShape(Part.Vertex(m.getNodeById(n)))[0] for n in nodes)
-        print("#CM# GROUP %s %s %d %.17g" % (name, m.getGroupElementType(g), len(m.getGroupElements(g)), worst))
-)PY";
-
-// FreeCAD's own CalculiX route on the macro's mesh: material, fixed face x = 0, force on face
-// x = 20 (faces found by FreeCAD through the mesh's Part link), ccxtools writes the deck with its
-// own writer and runs ccx.
-constexpr const char* kCalculix = R"PY(
-import FreeCAD as App, ObjectsFem, math
-from femtools import ccxtools
-doc = App.openDocument(PATH)
-plate = doc.getObject("Plate")
-analysis = doc.getObject("Analysis")
-def face_at(x):
-    for i, f in enumerate(plate.Shape.Faces):
-        if abs(f.BoundBox.XMin - x) < 1e-9 and abs(f.BoundBox.XMax - x) < 1e-9:
-            return "Face%d" % (i + 1)
-fixed = ObjectsFem.makeConstraintFixed(doc, "Fixed")
-fixed.References = [(plate, face_at(0))]
-force = ObjectsFem.makeConstraintForce(doc, "Force")
-force.References = [(plate, face_at(20))]
-force.Force = 1000
-force.Direction = (plate, [face_at(20)])
-material = ObjectsFem.makeMaterialSolid(doc, "Steel")
-mat = material.Material
-mat["Name"] = "Steel"
-mat["YoungsModulus"] = "210000 MPa"
-mat["PoissonRatio"] = "0.3"
-material.Material = mat
-solver = ObjectsFem.makeSolverCalculixCcxTools(doc, "Solver")
-for o in (fixed, force, material, solver):
-    analysis.addObject(o)
-doc.recompute()
-fea = ccxtools.FemToolsCcx(analysis, solver)
-fea.update_objects()
-fea.setup_working_dir(WORKDIR)
-fea.setup_ccx()
-print("#CM# PREREQUISITES '%s'" % fea.check_prerequisites())
-fea.write_inp_file()
-deck = open(fea.inp_file_name).read()
-print("#CM# C3D10 %d" % deck.count("C3D10"))
-fea.ccx_run()
-out = (fea.ccx_stdout or "") + (fea.ccx_stderr or "")
-print("#CM# JACOBIAN_ERROR %d" % ("nonpositive jacobian" in out.lower()))
-print("#CM# JOB_FINISHED %d" % ("Job finished" in out))
-fea.load_results()
-results = [o for o in analysis.Group if o.isDerivedFrom("Fem::FemResultObject")]
-print("#CM# RESULTS %d" % len(results))
-if results:
-    d = results[0].DisplacementLengths
-    print("#CM# DISPLACEMENT %d %.17g" % (all(math.isfinite(x) for x in d), max(d)))
+        print("#CM# GROUP %s %s %d %.17g" % (name, "/".join(sorted(types)), len(ids), worst))
 )PY";
 
 // GUI run under Xvfb: two solids, the cylinder selected, the options dialog accepted by a timer
@@ -253,7 +206,9 @@ TEST_F(FreecadMacro, MeshesTheOnlySolidIntoCertifiedQuadraticTets) {
   const double fem = as_double(t, "VOLUME", 0), linear = as_double(t, "VOLUME", 1), cad = as_double(t, "VOLUME", 2);
   EXPECT_LT(std::abs(fem - cad), std::abs(linear - cad)) << fem << " " << linear << " " << cad;
   EXPECT_LT(std::abs(fem - cad), 0.01 * cad);
-  // One group per CAD face, and group face_<k> lies on FreeCAD's Face<k>, mid nodes included.
+  // One group per CAD face, and group face_<k> lies on FreeCAD's Face<k>, mid nodes included. The
+  // groups are on the mesh object, not in the FemMesh (FreeCAD's writer would take them for its own).
+  EXPECT_EQ(as_int(t, "FEMMESH_GROUPS"), 0);
   const int shape_faces = as_int(t, "SHAPE_FACES");
   int face_groups = 0, solid_groups = 0;
   for (const auto& g : t.groups) {
@@ -270,27 +225,6 @@ TEST_F(FreecadMacro, MeshesTheOnlySolidIntoCertifiedQuadraticTets) {
   }
   EXPECT_EQ(face_groups, shape_faces);
   EXPECT_EQ(solid_groups, 1);
-}
-
-TEST_F(FreecadMacro, CalculixSolvesOnTheMacroMeshThroughFreecad) {
-  if (!have_program("ccx")) GTEST_SKIP() << "ccx not installed (apt-get install calculix-ccx)";
-  const std::string doc = document("plate");
-  const auto run = run_macro(doc, "--size 2.5");
-  ASSERT_EQ(run.exit_code, 0) << run.output;
-  std::filesystem::create_directories(dir_ + "/ccx");
-  const auto solve = run_freecad(dir_, "PATH = '" + doc + "'\nWORKDIR = '" + dir_ + "/ccx'\n" + kCalculix);
-  ASSERT_EQ(solve.exit_code, 0) << solve.output;
-  const Tagged t = parse(solve.output);
-  EXPECT_EQ(t.one.at("PREREQUISITES").at(0), "''") << solve.output;
-  EXPECT_GT(as_int(t, "C3D10"), 0) << "FreeCAD's writer wrote no C3D10 element";
-  EXPECT_EQ(as_int(t, "JACOBIAN_ERROR"), 0) << solve.output;
-  EXPECT_EQ(as_int(t, "JOB_FINISHED"), 1) << solve.output;
-  ASSERT_EQ(as_int(t, "RESULTS"), 1) << solve.output;
-  EXPECT_EQ(as_int(t, "DISPLACEMENT", 0), 1) << "non-finite displacement";
-  // 1000 N on a 10 x 10 mm steel section over 20 mm: about 1e-3 mm (the hole weakens it).
-  const double u = as_double(t, "DISPLACEMENT", 1);
-  EXPECT_GT(u, 0.5 * 1000 * 20 / (210000 * 100.0));
-  EXPECT_LT(u, 5 * 1000 * 20 / (210000 * 100.0));
 }
 
 // FreeCAD exports STEP in inches when its preference says so; the mesh must still be in mm, the
