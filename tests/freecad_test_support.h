@@ -65,6 +65,20 @@ inline std::vector<std::string> tagged_lines(const std::string& output, const st
   return lines;
 }
 
+/// A tagged line's whitespace-separated fields: the key and its values.
+struct KeyValues {
+  std::string key;
+  std::vector<std::string> values;
+};
+inline KeyValues split_fields(const std::string& line) {
+  KeyValues fields;
+  std::istringstream in(line);
+  in >> fields.key;
+  std::string value;
+  while (in >> value) fields.values.push_back(value);
+  return fields;
+}
+
 /// Runs CalculiX on `dir`/`job`.inp (one thread); output merged.
 inline CommandResult run_ccx(const std::string& dir, const std::string& job) {
   return run_command("cd " + shell_quote(dir) + " && env OMP_NUM_THREADS=1 CCX_NPROC_EQUATION_SOLVER=1 ccx -i " +

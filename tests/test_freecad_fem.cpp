@@ -22,11 +22,8 @@ using Values = std::map<std::string, std::vector<std::string>>;
 Values parse_values(const std::string& output) {
   Values values;
   for (const auto& line : tagged_lines(output, "#CM# ")) {
-    std::istringstream in(line);
-    std::string key, value;
-    in >> key;
-    auto& list = values[key];
-    while (in >> value) list.push_back(value);
+    auto fields = split_fields(line);
+    values[fields.key] = std::move(fields.values);
   }
   return values;
 }

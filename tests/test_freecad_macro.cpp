@@ -135,11 +135,7 @@ struct Tagged {
 Tagged parse(const std::string& output) {
   Tagged t;
   for (const auto& line : tagged_lines(output, "#CM# ")) {
-    std::istringstream in(line);
-    std::string key, value;
-    in >> key;
-    std::vector<std::string> values;
-    while (in >> value) values.push_back(value);
+    const auto [key, values] = split_fields(line);
     if (key == "GROUP")
       t.groups.push_back(values);
     else if (key == "NODES_PER_VOLUME")
@@ -337,10 +333,8 @@ TEST_F(FreecadMacro, GuiUsesTheSelectionAndTheDialog) {
   EXPECT_EQ(t.one.at("DIALOG").at(0), "Curved_mesh_of_Cyl");
   std::map<std::string, std::vector<std::string>> mesh;
   for (const auto& line : tagged_lines(text, "#CM# MESH ")) {
-    std::istringstream fields(line);
-    std::string name, value;
-    fields >> name;
-    while (fields >> value) mesh[name].push_back(value);
+    auto fields = split_fields(line);
+    mesh[fields.key] = std::move(fields.values);
   }
   ASSERT_EQ(mesh["Cyl"].size(), 3u) << text;
   EXPECT_GT(std::stoi(mesh["Cyl"][0]), 0);
