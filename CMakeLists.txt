@@ -32,6 +32,8 @@ find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)
 find_library(TETGEN_LIBRARY NAMES tet REQUIRED)
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+find_path(METIS_INCLUDE_DIR metis.h REQUIRED)  # io/partition.cpp (--partitions)
+find_library(METIS_LIBRARY metis REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
@@ -97,7 +99,8 @@ curvemesh_module(quality curvemesh_cad curvemesh_bezier)
 curvemesh_module(curving curvemesh_cad curvemesh_bezier ${CHOLMOD_LIBRARY})
 curvemesh_module_includes(curving ${CHOLMOD_INCLUDE_DIR})
 curvemesh_module(optimize curvemesh_cad curvemesh_bezier curvemesh_curving)
-curvemesh_module(io curvemesh_core)
+curvemesh_module(io curvemesh_core ${METIS_LIBRARY})
+target_include_directories(curvemesh_io SYSTEM PRIVATE ${METIS_INCLUDE_DIR})
 curvemesh_module(pipeline curvemesh_cad curvemesh_surface curvemesh_volume curvemesh_curving
                  curvemesh_optimize curvemesh_quality curvemesh_io nlohmann_json::nlohmann_json)
 

@@ -5,10 +5,12 @@
 //   curvemesh part.step -o part.msh --size 5 --report part.json -v
 //   curvemesh part.igs -o part.inp --order 2 --curve boundary-only --allow-partial
 //   curvemesh part.step --mesh gmsh_linear.msh -o curved.msh    (curve a mesh made elsewhere)
+//   curvemesh part.step -o part.msh --partitions 4              (Gmsh's partitioned MSH 4.1)
 //
-// Exit codes: 0 ok, 2 usage, 3 input unreadable/missing/no closed solid/absurd scale or output not
-// writable, 4 meshing failed (or --time-limit in cad/surface/volume), 5 curving failed or the curved
-// mesh is not certified valid (or --time-limit in curving/quality).
+// Exit codes: 0 ok, 2 usage (also --partitions below 1, above the tet count, or without .msh/.vtu
+// output), 3 input unreadable/missing/no closed solid/absurd scale or output not writable, 4 meshing
+// failed (or --time-limit in cad/surface/volume), 5 curving failed or the curved mesh is not
+// certified valid (or --time-limit in curving/quality).
 // With --report, a failed run still writes the report, with an "error" object (stage, exit_code,
 // message); the mesh file is written only when the mesh is certified.
 #include <CLI/CLI.hpp>
@@ -59,6 +61,15 @@ void check_mesh_output(const std::string& path) {
                     "unsupported output extension '" + ext + "' (use one of: " + list + ")");
   }
   cm::app::check_writable(path, "output");
+}
+
+// Partitions go where a solver reads them: Gmsh's partitioned entities, or a VTU cell array.
+void check_partitions(int partitions, const std::string& path) {
+  CURVEMESH_VERIFY(partitions >= 1, cm::Stage::cli, cm::ExitCode::usage,
+                   "--partitions must be at least 1, not " << partitions);
+  const std::string ext = cm::lower_extension(path);
+  CURVEMESH_VERIFY(partitions == 1 || ext == ".msh" || ext == ".vtu", cm::Stage::cli, cm::ExitCode::usage,
+                   "--partitions needs .msh or .vtu output, not " << ext);
 }
 
 // A backstop of --time-limit for what the stages cannot check themselves (OpenCASCADE's reader runs
@@ -211,6 +222,9 @@ int run(int argc, char** argv) {
   output->add_option("--msh-version", cli.msh_version, "MSH version for .msh: 4.1 (default) or 2.2")
       ->check(CLI::IsMember({"4.1", "2.2"}));
   output->add_flag("--binary", cli.binary, "binary MSH");
+  output->add_option("--partitions", options.partitions,
+                     "partition the mesh's tets into N parts with METIS (.msh: Gmsh's partitioned entities, "
+                     ".vtu: a 'partition' cell array; other formats: error; N at most the tet count; default 1 = none)");
   output->add_option("--units", options.units,
                      "unit of the written mesh, and of --size and --min-size: file (the CAD file's, default), "
                      "mm, m or in")
@@ -227,6 +241,7 @@ int run(int argc, char** argv) {
   cm::Log log;
   log.level = cli.quiet ? cm::LogLevel::quiet : (cli.verbose ? cm::LogLevel::verbose : cm::LogLevel::info);
   check_mesh_output(cli.output);
+  check_partitions(options.partitions, cli.output);
   if (!cli.report.empty()) cm::app::check_writable(cli.report, "report");
   std::string plot_converter;
   if (!cli.plot.empty()) {
@@ -263,6 +278,7 @@ int run(int argc, char** argv) {
                                                  : cm::io::to_volume_mesh_data(result.volume);
     if (result.output_tet_group.size() == data.tets.rows()) data.tet_region = result.output_tet_group;
     if (result.output_triangle_group.size() == data.triangles.rows()) data.triangle_face = result.output_triangle_group;
+    if (result.partition) data.tet_partition = result.partition->tet_partition;
     cm::io::write_mesh(cli.output, data, write_options);
     result.timings.write = watch.seconds();
     result.timings.total += result.timings.write;

@@ -40,7 +40,7 @@ set(CPACK_COMPONENTS_ALL runtime dev)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME curvemesh)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SECTION science)
-set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)  # dpkg-shlibdeps: libocct-*, libtbb12, libcholmod3, ...
+set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)  # dpkg-shlibdeps: libocct-*, libtbb12, libcholmod3, libmetis5, ...
 if(CURVEMESH_PYTHON)  # the module is built for this python3's ABI, and returns numpy arrays
   math(EXPR next_minor "${Python3_VERSION_MINOR} + 1")
   set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS
@@ -50,5 +50,5 @@ set(CPACK_DEBIAN_DEV_PACKAGE_NAME curvemesh-dev)
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
 # What curvemeshConfig.cmake finds (find_dependency) and the static libraries link.
 set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS
-    "curvemesh (= ${PROJECT_VERSION}), libocct-foundation-dev, libocct-modeling-data-dev, libocct-modeling-algorithms-dev, libocct-data-exchange-dev, libocct-ocaf-dev, libocct-visualization-dev, libtbb-dev, libeigen3-dev, libcgal-dev, libsuitesparse-dev, nlohmann-json3-dev")
+    "curvemesh (= ${PROJECT_VERSION}), libocct-foundation-dev, libocct-modeling-data-dev, libocct-modeling-algorithms-dev, libocct-data-exchange-dev, libocct-ocaf-dev, libocct-visualization-dev, libtbb-dev, libeigen3-dev, libcgal-dev, libsuitesparse-dev, libmetis-dev, nlohmann-json3-dev")
 include(CPack)

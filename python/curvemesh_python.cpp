@@ -47,11 +47,12 @@ py::dict result_dict(const cm::PipelineResult& result) {
     put_mesh(1, m.vertices, m.tets, m.tet_region, m.boundary_triangles, m.boundary_face, m.vertex_on.dim,
              m.vertex_on.entity, &out);
   }
+  if (result.partition) out["tet_partition"] = result.partition->tet_partition;
   return out;
 }
 
 py::dict mesh(const std::string& path, double size, int order, int threads, bool optimize, double time_limit,
-              bool verbose) {
+              bool verbose, int partitions) {
   cm::PipelineOptions options;
   options.input = path;
   options.size = size;
@@ -59,6 +60,7 @@ py::dict mesh(const std::string& path, double size, int order, int threads, bool
   options.threads = threads;
   options.optimize = optimize;
   options.time_limit_seconds = time_limit;
+  options.partitions = partitions;
   cm::PipelineResult result;
   {
     py::gil_scoped_release release;  // the job runs its own threads; Python waits
@@ -85,10 +87,11 @@ PYBIND11_MODULE(_curvemesh, m) {
     }
   });
   m.def("mesh", &mesh, py::arg("path"), py::arg("size") = 0.0, py::arg("order") = 2, py::arg("threads") = 0,
-        py::arg("optimize") = true, py::arg("time_limit") = 0.0, py::arg("verbose") = false,
+        py::arg("optimize") = true, py::arg("time_limit") = 0.0, py::arg("verbose") = false, py::arg("partitions") = 1,
         "Meshes a STEP/IGES file: a certified curved mesh (order 2) or the linear one (order 1), as a dict of\n"
         "numpy arrays (nodes, tets in Gmsh's node order, tet_region, boundary_triangles, boundary_face,\n"
-        "node_dim, node_entity) and 'report', the CLI's JSON report. size 0: 0.05 x the bounding-box\n"
-        "diagonal; threads 0: all cores (the mesh does not depend on it). Raises curvemesh.Error (with\n"
-        ".stage and .exit_code, as the CLI's) on bad input or a mesh that cannot be certified.");
+        "node_dim, node_entity; with partitions > 1 also tet_partition, 1..partitions, by METIS) and\n"
+        "'report', the CLI's JSON report. size 0: 0.05 x the bounding-box diagonal; threads 0: all cores\n"
+        "(the mesh does not depend on it). Raises curvemesh.Error (with .stage and .exit_code, as the\n"
+        "CLI's) on bad input or a mesh that cannot be certified.");
 }

@@ -9,7 +9,7 @@ build_packages=(
   build-essential cmake pkg-config
   libocct-foundation-dev libocct-modeling-data-dev libocct-modeling-algorithms-dev
   libocct-data-exchange-dev libocct-ocaf-dev libocct-visualization-dev libtbb-dev
-  libtet1.5-dev libeigen3-dev libcgal-dev libsuitesparse-dev
+  libtet1.5-dev libeigen3-dev libcgal-dev libsuitesparse-dev libmetis-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev
   python3-dev pybind11-dev  # the Python module (python/)
   dpkg-dev file  # cpack -G DEB: dpkg-shlibdeps finds the runtime packages of the binaries

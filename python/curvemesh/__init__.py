@@ -19,7 +19,8 @@ _TET10_GMSH_TO_VTK = [0, 1, 2, 3, 4, 5, 6, 7, 9, 8]
 
 def to_meshio(result):
     """A meshio.Mesh of a curvemesh.mesh() result: tetra10 (or tetra) cells with cell data
-    "solid" (CAD solid id), and triangle6 (or triangle) boundary cells with "cad_face"."""
+    "solid" (CAD solid id) and, when partitioned, "partition", and triangle6 (or triangle) boundary
+    cells with "cad_face"."""
     import meshio
     import numpy as np
 
@@ -28,7 +29,8 @@ def to_meshio(result):
         cells = [("tetra10", tets), ("triangle6", np.asarray(result["boundary_triangles"]))]
     else:
         cells = [("tetra", np.asarray(result["tets"])), ("triangle", np.asarray(result["boundary_triangles"]))]
-    return meshio.Mesh(np.asarray(result["nodes"]), cells,
-                       cell_data={"solid": [np.asarray(result["tet_region"]), np.zeros(len(cells[1][1]), dtype=int)],
-                                  "cad_face": [np.zeros(len(cells[0][1]), dtype=int),
-                                               np.asarray(result["boundary_face"])]})
+    cell_data = {"solid": [np.asarray(result["tet_region"]), np.zeros(len(cells[1][1]), dtype=int)],
+                 "cad_face": [np.zeros(len(cells[0][1]), dtype=int), np.asarray(result["boundary_face"])]}
+    if "tet_partition" in result:  # mesh(..., partitions=N): triangles get 0 (not assigned)
+        cell_data["partition"] = [np.asarray(result["tet_partition"]), np.zeros(len(cells[1][1]), dtype=int)]
+    return meshio.Mesh(np.asarray(result["nodes"]), cells, cell_data=cell_data)

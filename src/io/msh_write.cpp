@@ -208,29 +208,109 @@ void write_elements41(TextWriter& w, Emitter& out, const VolumeMeshData& d,
   end_section(w, out, "Elements");
 }
 
-void write41(AtomicFile& file, const VolumeMeshData& d, bool binary) {
-  TextWriter w(file);
-  EntityGroup faces = group_elements(d.triangles, d.triangle_face, d.nodes);
-  EntityGroup regions = group_elements(d.tets, d.tet_region, d.nodes);
+// The node and element blocks of MSH 4.1: one entity per distinct triangle / tet entity tag.
+struct Blocks41 {
+  EntityGroup faces, regions;
+};
+
+Blocks41 blocks41(const VolumeMeshData& d, const Tags& triangle_entity, const Tags& tet_entity) {
+  Blocks41 b{group_elements(d.triangles, triangle_entity, d.nodes), group_elements(d.tets, tet_entity, d.nodes)};
   Tags dim, entity;
-  detail::classify_nodes_by_elements(d, dim, entity);
+  detail::classify_nodes_by_elements(d, triangle_entity, tet_entity, dim, entity);
   for (Eigen::Index v = 0; v < d.nodes.rows(); ++v) {
-    EntityGroup& g = dim(v) == 2 ? faces : regions;
+    EntityGroup& g = dim(v) == 2 ? b.faces : b.regions;
     g.nodes[entity(v)].push_back(static_cast<int>(v));
     if (dim(v) == 3 && !std::binary_search(g.tags.begin(), g.tags.end(), entity(v))) {
       g.tags.insert(std::lower_bound(g.tags.begin(), g.tags.end(), entity(v)), entity(v));
       g.box[entity(v)];
     }
   }
-  for (int r : regions.tags) regions.box[r];  // unused fallback entity: keep a (degenerate) box
-  for (auto& [tag, nodes] : regions.nodes)
-    for (int v : nodes) regions.box[tag].add(d.nodes, v);
+  for (int r : b.regions.tags) b.regions.box[r];  // unused fallback entity: keep a (degenerate) box
+  for (auto& [tag, nodes] : b.regions.nodes)
+    for (int v : nodes) b.regions.box[tag].add(d.nodes, v);
+  return b;
+}
+
+// Gmsh's partitioned entities: one per (CAD entity, partition) holding elements, tagged after the
+// dimension's largest CAD entity tag in increasing (entity, partition) order.
+struct PartitionedTags {
+  Tags element_tag;                          // per element: its partitioned entity
+  std::map<int, std::pair<int, int>> parent;  // partitioned tag -> (CAD entity tag, partition)
+};
+
+PartitionedTags partitioned_tags(const Tags& entity, const Tags& partition) {
+  std::map<std::pair<int, int>, int> index;
+  for (Eigen::Index e = 0; e < entity.size(); ++e) index[{entity(e), partition(e)}];
+  PartitionedTags p;
+  int next = entity.size() > 0 ? entity.maxCoeff() + 1 : 1;
+  for (auto& [key, tag] : index) {
+    tag = next++;
+    p.parent[tag] = key;
+  }
+  p.element_tag.resize(entity.size());
+  for (Eigen::Index e = 0; e < entity.size(); ++e) p.element_tag(e) = index.at({entity(e), partition(e)});
+  return p;
+}
+
+void write_partitioned_entities41(TextWriter& w, Emitter& out, int partitions, const Blocks41& b,
+                                  const PartitionedTags& faces, const PartitionedTags& regions) {
+  w << "$PartitionedEntities\n";
+  out.size(static_cast<std::size_t>(partitions));
+  out.eol();
+  out.size(0);  // no ghost entities
+  out.eol();
+  out.size(0);
+  out.size(0);
+  out.size(b.faces.tags.size());
+  out.size(b.regions.tags.size());
+  out.eol();
+  auto entities = [&](int dim, const EntityGroup& g, const PartitionedTags& p) {
+    for (int tag : g.tags) {
+      const auto [parent, partition] = p.parent.at(tag);
+      out.i32(tag);
+      out.i32(dim);
+      out.i32(parent);
+      out.size(1);
+      out.i32(partition);
+      const Box& box = g.box.at(tag);
+      for (double v : box.lo) out.f64(v);
+      for (double v : box.hi) out.f64(v);
+      out.size(1);  // the CAD entity's physical group
+      out.i32(parent);
+      out.size(0);
+      out.eol();
+    }
+  };
+  entities(2, b.faces, faces);
+  entities(3, b.regions, regions);
+  end_section(w, out, "PartitionedEntities");
+}
+
+void write41(AtomicFile& file, const VolumeMeshData& d, bool binary) {
+  TextWriter w(file);
   write_header(w, "4.1", binary);
-  write_physical_names(w, faces, regions);
   Emitter out(w, binary);
+  if (d.tet_partition.size() == 0) {
+    const Blocks41 b = blocks41(d, d.triangle_face, d.tet_region);
+    write_physical_names(w, b.faces, b.regions);
+    write_entities41(w, out, b.faces, b.regions);
+    write_nodes41(w, out, d, b.faces, b.regions);
+    write_elements41(w, out, d, b.faces, b.regions);
+    return;
+  }
+  // Partitioned as Gmsh writes it: the CAD entities in $Entities, the partitioned ones (each naming
+  // its CAD entity and carrying its physical group) in $PartitionedEntities, and the node and
+  // element blocks in the partitioned entities.
+  const EntityGroup faces = group_elements(d.triangles, d.triangle_face, d.nodes);
+  const EntityGroup regions = group_elements(d.tets, d.tet_region, d.nodes);
+  const PartitionedTags pf = partitioned_tags(d.triangle_face, detail::triangle_partitions(d));
+  const PartitionedTags pr = partitioned_tags(d.tet_region, d.tet_partition);
+  const Blocks41 b = blocks41(d, pf.element_tag, pr.element_tag);
+  write_physical_names(w, faces, regions);
   write_entities41(w, out, faces, regions);
-  write_nodes41(w, out, d, faces, regions);
-  write_elements41(w, out, d, faces, regions);
+  write_partitioned_entities41(w, out, d.tet_partition.maxCoeff(), b, pf, pr);
+  write_nodes41(w, out, d, b.faces, b.regions);
+  write_elements41(w, out, d, b.faces, b.regions);
 }
 
 void write22(AtomicFile& file, const VolumeMeshData& d, bool binary) {
@@ -250,28 +330,37 @@ void write22(AtomicFile& file, const VolumeMeshData& d, bool binary) {
   }
   if (binary) w << '\n';
   w << "$EndNodes\n$Elements\n" << d.triangles.rows() + d.tets.rows() << '\n';
-  auto elements = [&](const IndexMatrix& elems, const Tags& tag, int type, Eigen::Index offset) {
+  // Tags: physical, elementary, and for a partitioned mesh Gmsh's partition count (1) and partition.
+  const bool partitioned = d.tet_partition.size() > 0;
+  const int tags = partitioned ? 4 : 2;
+  auto elements = [&](const IndexMatrix& elems, const Tags& tag, const Tags& partition, int type, Eigen::Index offset) {
     if (elems.rows() == 0) return;
     if (binary) {
       w.binary<std::int32_t>(type);
       w.binary<std::int32_t>(static_cast<std::int32_t>(elems.rows()));
-      w.binary<std::int32_t>(2);
+      w.binary<std::int32_t>(tags);
     }
     for (Eigen::Index e = 0; e < elems.rows(); ++e) {
       if (binary) {
         w.binary<std::int32_t>(static_cast<std::int32_t>(offset + e + 1));
         w.binary<std::int32_t>(tag(e));
         w.binary<std::int32_t>(tag(e));
+        if (partitioned) {
+          w.binary<std::int32_t>(1);
+          w.binary<std::int32_t>(partition(e));
+        }
         for (Eigen::Index k = 0; k < elems.cols(); ++k) w.binary<std::int32_t>(elems(e, k) + 1);
       } else {
-        w << offset + e + 1 << ' ' << type << " 2 " << tag(e) << ' ' << tag(e);
+        w << offset + e + 1 << ' ' << type << ' ' << tags << ' ' << tag(e) << ' ' << tag(e);
+        if (partitioned) w << " 1 " << partition(e);
         for (Eigen::Index k = 0; k < elems.cols(); ++k) w << ' ' << elems(e, k) + 1;
         w << '\n';
       }
     }
   };
-  elements(d.triangles, d.triangle_face, d.order == 2 ? 9 : 2, 0);
-  elements(d.tets, d.tet_region, d.order == 2 ? 11 : 4, d.triangles.rows());
+  const Tags triangle_partition = partitioned ? detail::triangle_partitions(d) : Tags();
+  elements(d.triangles, d.triangle_face, triangle_partition, d.order == 2 ? 9 : 2, 0);
+  elements(d.tets, d.tet_region, d.tet_partition, d.order == 2 ? 11 : 4, d.triangles.rows());
   if (binary) w << '\n';
   w << "$EndElements\n";
 }

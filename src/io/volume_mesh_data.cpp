@@ -57,6 +57,8 @@ void validate(const VolumeMeshData& d) {
     fail("triangle node index out of range");
   if (d.node_dim.size() != 0 && (d.node_dim.size() != n || d.node_entity.size() != n))
     fail("node classification size differs from node count");
+  if (d.tet_partition.size() != 0 && (d.tet_partition.size() != d.tets.rows() || d.tet_partition.minCoeff() < 1))
+    fail("tet_partition must hold one partition >= 1 per tet");
 }
 
 namespace {
@@ -111,6 +113,11 @@ std::vector<int> distinct(const Tags& tags) {
 }
 
 void classify_nodes_by_elements(const VolumeMeshData& d, Tags& dim, Tags& entity) {
+  classify_nodes_by_elements(d, d.triangle_face, d.tet_region, dim, entity);
+}
+
+void classify_nodes_by_elements(const VolumeMeshData& d, const Tags& triangle_entity, const Tags& tet_entity,
+                                Tags& dim, Tags& entity) {
   const Eigen::Index n = d.nodes.rows();
   dim = Tags::Constant(n, -1);
   entity = Tags::Zero(n);
@@ -119,7 +126,7 @@ void classify_nodes_by_elements(const VolumeMeshData& d, Tags& dim, Tags& entity
       const int v = d.triangles(f, k);
       if (dim(v) < 0) {
         dim(v) = 2;
-        entity(v) = d.triangle_face(f);
+        entity(v) = triangle_entity(f);
       }
     }
   for (Eigen::Index t = 0; t < d.tets.rows(); ++t)
@@ -127,10 +134,10 @@ void classify_nodes_by_elements(const VolumeMeshData& d, Tags& dim, Tags& entity
       const int v = d.tets(t, k);
       if (dim(v) < 0) {
         dim(v) = 3;
-        entity(v) = d.tet_region(t);
+        entity(v) = tet_entity(t);
       }
     }
-  const int fallback = d.tet_region.size() > 0 ? d.tet_region.minCoeff() : 1;
+  const int fallback = tet_entity.size() > 0 ? tet_entity.minCoeff() : 1;
   for (Eigen::Index v = 0; v < n; ++v)
     if (dim(v) < 0) {
       dim(v) = 3;
@@ -179,6 +186,15 @@ void boundary_owners(const VolumeMeshData& d, std::vector<int>& owner_tet,
         owner_face[static_cast<std::size_t>(it->second)] = s;
       }
     }
+}
+
+Tags triangle_partitions(const VolumeMeshData& d) {
+  std::vector<int> owner_tet, owner_face;
+  boundary_owners(d, owner_tet, owner_face);
+  Tags partition = Tags::Ones(d.triangles.rows());
+  for (Eigen::Index f = 0; f < partition.size(); ++f)
+    if (owner_tet[static_cast<std::size_t>(f)] >= 0) partition(f) = d.tet_partition(owner_tet[static_cast<std::size_t>(f)]);
+  return partition;
 }
 
 }  // namespace detail

@@ -4,6 +4,7 @@
 
 #include "curvemesh/io/formats.h"
 #include "curvemesh/io/node_ordering.h"
+#include "mesh_topology.h"
 #include "text_writer.h"
 
 namespace curvemesh::io {
@@ -16,11 +17,13 @@ void write_vtu(const std::string& path, const VolumeMeshData& d) {
   const std::uint64_t nc = nt + nf;
   const int pt = d.nodes_per_tet(), pf = d.nodes_per_triangle();
   const std::uint64_t nconn = nt * static_cast<std::uint64_t>(pt) + nf * static_cast<std::uint64_t>(pf);
-  // Appended blocks: 8-byte length header + data, in this order.
-  const std::uint64_t sizes[] = {nv * 3 * 8, nconn * 8, nc * 8, nc, nc * 4, nc * 4};
-  std::uint64_t offsets[6];
+  // Appended blocks: 8-byte length header + data, in this order (the last for a partitioned mesh).
+  const bool partitioned = d.tet_partition.size() > 0;
+  const int blocks = partitioned ? 7 : 6;
+  const std::uint64_t sizes[] = {nv * 3 * 8, nconn * 8, nc * 8, nc, nc * 4, nc * 4, nc * 4};
+  std::uint64_t offsets[7];
   std::uint64_t at = 0;
-  for (int i = 0; i < 6; ++i) {
+  for (int i = 0; i < blocks; ++i) {
     offsets[i] = at;
     at += 8 + sizes[i];
   }
@@ -42,6 +45,7 @@ void write_vtu(const std::string& path, const VolumeMeshData& d) {
     w << "</Cells>\n<CellData>\n";
     array("Int32", "region", 1, 4);
     array("Int32", "cad_face", 1, 5);
+    if (partitioned) array("Int32", "partition", 1, 6);
     w << "</CellData>\n</Piece>\n</UnstructuredGrid>\n<AppendedData encoding=\"raw\">\n_";
     w.binary<std::uint64_t>(sizes[0]);
     file.write(d.nodes.data(), static_cast<std::size_t>(sizes[0]));
@@ -82,6 +86,13 @@ void write_vtu(const std::string& path, const VolumeMeshData& d) {
     w.binary<std::uint64_t>(sizes[5]);
     for (std::uint64_t c = 0; c < nc; ++c)
       w.binary<std::int32_t>(c < nt ? 0 : d.triangle_face(static_cast<Eigen::Index>(c - nt)));
+    if (partitioned) {
+      const Tags triangle_partition = detail::triangle_partitions(d);
+      w.binary<std::uint64_t>(sizes[6]);
+      for (std::uint64_t c = 0; c < nc; ++c)
+        w.binary<std::int32_t>(c < nt ? d.tet_partition(static_cast<Eigen::Index>(c))
+                                      : triangle_partition(static_cast<Eigen::Index>(c - nt)));
+    }
     w << "\n</AppendedData>\n</VTKFile>\n";
   });
 }

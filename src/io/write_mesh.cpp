@@ -24,6 +24,8 @@ void write_mesh(const std::string& path, const VolumeMeshData& mesh, const Write
     return;
   }
   const std::string ext = lower_extension(path);
+  CURVEMESH_VERIFY(mesh.tet_partition.size() == 0 || ext == ".msh" || ext == ".vtu", Stage::io, ExitCode::usage,
+                   "a partitioned mesh is written as .msh or .vtu only, not " << (ext.empty() ? path : ext));
   if (ext == ".msh") {
     write_msh(path, mesh, options.msh);
   } else if (ext == ".vtu") {

@@ -324,10 +324,24 @@ std::optional<Error> certification_error(const PipelineResult& result) {
   return Error(Stage::quality, ExitCode::curving, os.str());
 }
 
-PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log& log) {
-  CURVEMESH_VERIFY(options.order == 1 || options.order == 2, Stage::cli, ExitCode::usage,
-                   "--order must be 1 or 2, not " << options.order);
-  if (!options.input_mesh.empty()) return run_pipeline_on_mesh(options, log);
+namespace {
+
+// The final mesh's tets (their corners) into options.partitions parts.
+void partition_stage(const PipelineOptions& options, PipelineResult* result, const Log& log) {
+  if (options.partitions <= 1) return;
+  Stopwatch watch;
+  result->partition = result->curving ? io::partition_tets(result->curving->mesh.tets, options.partitions)
+                                      : io::partition_tets(result->volume.tets, options.partitions);
+  result->partition_seconds = watch.seconds();
+  result->timings.total += result->partition_seconds;
+  const io::TetPartition& p = *result->partition;
+  const auto [fewest, most] = std::minmax_element(p.elements.begin(), p.elements.end());
+  log.info("partition: " + std::to_string(p.count) + " partitions of " + std::to_string(*fewest) + " to " +
+           std::to_string(*most) + " tetrahedra, " + std::to_string(p.interface_faces) + " interface faces [" +
+           fixed(result->partition_seconds, 2) + " s]");
+}
+
+PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
   Stopwatch total;
   const Deadline deadline = deadline_in(options.time_limit_seconds);
   PipelineResult result;
@@ -407,6 +421,18 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
   result.curving = std::move(best->curving);
   if (options.order == 2) optimize_and_certify(options, deadline, &result, log);
   t.total = total.seconds();
+  return result;
+}
+
+}  // namespace
+
+PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log& log) {
+  CURVEMESH_VERIFY(options.order == 1 || options.order == 2, Stage::cli, ExitCode::usage,
+                   "--order must be 1 or 2, not " << options.order);
+  CURVEMESH_VERIFY(options.partitions >= 1, Stage::cli, ExitCode::usage,
+                   "--partitions must be at least 1, not " << options.partitions);
+  PipelineResult result = options.input_mesh.empty() ? mesh_from_cad(options, log) : run_pipeline_on_mesh(options, log);
+  partition_stage(options, &result, log);
   return result;
 }
 

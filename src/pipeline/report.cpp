@@ -112,6 +112,15 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                                           {"cad_edges", edges},     {"cad_vertices", vertices}};
   }
   if (result.fidelity) report["geometry"] = geometry_json(*result.fidelity);
+  if (result.partition) {
+    const io::TetPartition& p = *result.partition;
+    report["partitions"] = {{"count", p.count},
+                            {"method", "metis_kway"},
+                            {"contiguous", p.contiguous},
+                            {"elements", p.elements},
+                            {"interface_faces", p.interface_faces},
+                            {"seconds", result.partition_seconds}};
+  }
   const StageTimings& t = result.timings;
   report["timings_s"] = {{"cad", t.cad},         {"surface", t.surface}, {"volume", t.volume},
                          {"curving", t.curving}, {"optimize", t.optimize}, {"quality", t.quality}, {"write", t.write},

@@ -15,7 +15,8 @@ namespace curvemesh::io {
 /// VTK XML unstructured grid (.vtu), raw binary appended data (UInt64 headers, little-endian).
 /// Cells: tets (VTK_TETRA 10 / VTK_QUADRATIC_TETRA 24) first, then triangles (VTK_TRIANGLE 5 /
 /// VTK_QUADRATIC_TRIANGLE 22). Cell data: "region" (tets: region id, triangles: 0) and
-/// "cad_face" (triangles: CAD face id, tets: 0). Readable by VTK/ParaView and meshio.
+/// "cad_face" (triangles: CAD face id, tets: 0), and for a partitioned mesh "partition" (1..P; a
+/// triangle: its tet's). Readable by VTK/ParaView and meshio.
 void write_vtu(const std::string& path, const VolumeMeshData& mesh);
 
 /// Abaqus / CalculiX input deck (.inp): *NODE, one *ELEMENT block per region (TYPE=C3D4 or

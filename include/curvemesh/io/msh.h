@@ -12,6 +12,13 @@
 //    any other node in the volume of its first tet. Triangles (type 2 or 9) sit in their face's
 //    block, tets (type 4 or 11) in their region's block.
 //  - 2.2: every element carries 2 tags: physical = elementary = CAD face id / region id.
+// A partitioned mesh (VolumeMeshData::tet_partition; a boundary triangle is in its tet's partition):
+//  - 4.1 as Gmsh writes it: the CAD entities above in $Entities, then $PartitionedEntities (no
+//    ghosts): one surface / volume per (CAD face / region, partition) with elements, tagged after
+//    the dimension's largest CAD tag in increasing (CAD tag, partition) order, naming its parent
+//    and partition and carrying the parent's physical group; the node and element blocks are those
+//    of the partitioned entities (a node in that of its first triangle, else of its first tet).
+//  - 2.2: 4 tags per element: physical, elementary, 1 (partitions), the partition.
 #pragma once
 
 #include <cstddef>

@@ -25,6 +25,9 @@ struct VolumeMeshData {
   /// Readers fill it from MSH 4.1 node blocks; writers do not need it.
   Tags node_dim;
   Tags node_entity;
+  /// Optional (#T or empty): the tet's partition 1..P (io/partition.h). The .msh and .vtu writers
+  /// write it (boundary triangles take their tet's); the other writers refuse a partitioned mesh.
+  Tags tet_partition;
 
   int nodes_per_tet() const { return order == 2 ? 10 : 4; }
   int nodes_per_triangle() const { return order == 2 ? 6 : 3; }

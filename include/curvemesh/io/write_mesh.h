@@ -24,7 +24,9 @@ std::vector<std::string> supported_extensions();
 ///   .msh  Gmsh MSH (options.msh)       .vtu  VTK XML unstructured grid
 ///   .inp  Abaqus / CalculiX (C3D10)    .unv  I-DEAS universal
 ///   .mesh Medit (P2 per the paper's Appendix A + libMeshb keywords)
-/// Throws Error(Stage::io, ExitCode::usage) for any other extension (nothing is written),
+/// A partitioned mesh (mesh.tet_partition) goes to .msh or .vtu only.
+/// Throws Error(Stage::io, ExitCode::usage) for any other extension, or a partitioned mesh in
+/// another format (nothing is written),
 /// Error(Stage::io, ExitCode::input) if the file cannot be written (no file is left).
 void write_mesh(const std::string& path, const VolumeMeshData& mesh, const WriteOptions& options = {});
 void write_mesh(const std::string& path, const QuadraticTetMesh& mesh, const WriteOptions& options = {});

@@ -16,6 +16,7 @@
 #include "curvemesh/core/log.h"
 #include "curvemesh/core/mesh.h"
 #include "curvemesh/curving/curving.h"
+#include "curvemesh/io/partition.h"
 #include "curvemesh/io/units.h"
 #include "curvemesh/optimize/optimize.h"
 #include "curvemesh/quality/certify.h"
@@ -69,6 +70,9 @@ struct PipelineOptions {
   std::function<void(Stage)> on_stage;
   CertifyOptions certify;
   FidelityOptions fidelity;
+  /// Partitions of the final mesh's tets (METIS, io/partition.h); 1: none. More than the mesh's
+  /// tets: Error(Stage::io, ExitCode::usage) after meshing; below 1: Error(Stage::cli, usage).
+  int partitions = 1;
 };
 
 /// Wall-clock seconds per stage.
@@ -109,6 +113,8 @@ struct PipelineResult {
   std::optional<FidelityReport> fidelity;        // boundary nodes and faces against the CAD
   std::optional<WorstElement> worst_element;     // where the smallest scaled Jacobian is
   std::optional<InputMeshReport> input_mesh;     // with options.input_mesh
+  std::optional<io::TetPartition> partition;     // with options.partitions > 1
+  double partition_seconds = 0;                  // its wall time (also in timings.total)
   /// With options.input_mesh: the input's groups, per tet and per boundary triangle (the input's
   /// tag where it lists the triangle, else the CAD face id), for the writers; empty otherwise.
   Tags output_tet_group, output_triangle_group;
@@ -119,7 +125,8 @@ struct PipelineResult {
 /// neither absurdly small nor large (Error(Stage::cli, ExitCode::usage) with the estimate).
 double resolve_size(const PipelineOptions& options, const CadInfo& info);
 
-/// Runs cad -> surface -> volume, and for order 2 curving -> quality. Logs progress per stage.
+/// Runs cad -> surface -> volume, and for order 2 curving -> quality, then partitions the final mesh
+/// with options.partitions > 1. Logs progress per stage.
 /// Throws curvemesh::Error of the failing stage. A curved mesh that is not certified valid (any
 /// invalid or undecided element) throws Error(Stage::quality, ExitCode::curving) — after the
 /// result's facts were filled, see run_pipeline_unchecked.
