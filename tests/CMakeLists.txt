@@ -69,6 +69,23 @@ add_test(NAME Install.DebianPackages
                  ${CMAKE_SOURCE_DIR}/cad-samples/torus.step)
 set_tests_properties(Install.ExampleAgainstInstalledPrefix Install.DebianPackages PROPERTIES LABELS install TIMEOUT 600)
 
+# --partitions (tests/test_partitions.py): Gmsh's Python API reads the partitioned files back. The
+# samples: also determinism, binary and 2.2 files, the VTU array, the Python module and the errors;
+# three corpus files (skipped, exit 77, without the corpus).
+if(Python3_Interpreter_FOUND)
+  set(partition_args ${CMAKE_CURRENT_SOURCE_DIR}/test_partitions.py --bin $<TARGET_FILE:curvemesh_app>)
+  if(CURVEMESH_PYTHON)
+    list(APPEND partition_args --python-path ${CMAKE_BINARY_DIR}/python)
+  endif()
+  add_test(NAME Partitions.SamplesReadBackByGmsh
+           COMMAND ${Python3_EXECUTABLE} ${partition_args} --samples ${CMAKE_SOURCE_DIR}/cad-samples/two_boxes.step)
+  add_test(NAME Partitions.CorpusReadBackByGmsh
+           COMMAND ${Python3_EXECUTABLE} ${partition_args} ${CURVEMESH_CAD_REAL_DIR}/cube_cylinder_2solids.step
+                   ${CURVEMESH_CAD_REAL_DIR}/box_cyl_hole.stp ${CURVEMESH_CAD_REAL_DIR}/model1_trimmed_28f.igs)
+  set_tests_properties(Partitions.SamplesReadBackByGmsh Partitions.CorpusReadBackByGmsh
+                       PROPERTIES LABELS "io;partitions" TIMEOUT 600 SKIP_RETURN_CODE 77)
+endif()
+
 # The Python module (python/): a certified mesh as numpy arrays, meshio round trip, errors.
 if(CURVEMESH_PYTHON)
   add_test(NAME Python.MeshAsNumpyArraysCertifiedOnTheCad

@@ -42,6 +42,7 @@ struct Raw {
   std::map<int, ElementList> by_type;  // only types 2, 9, 4, 11 and linear prisms 6, pyramids 7
   std::size_t other_volume = 0;        // hexahedra, high-order prisms and pyramids
   std::map<std::pair<int, int>, int> entity_physical;
+  std::map<std::pair<int, int>, int> entity_parent;  // partitioned (dim, tag) -> its entity of that dim
   std::size_t ignored = 0;
   bool binary = false;
   double version = 0;
@@ -125,6 +126,46 @@ void read_entities41(Cursor& c, Raw& raw) {
   c.expect_end("Entities");
 }
 
+// Gmsh's partitioned entities: their physical groups, and the entity each one is a part of.
+void read_partitioned_entities41(Cursor& c, Raw& raw) {
+  if (raw.binary) c.skip_line();
+  Reader r{c, raw.binary};
+  r.size();  // partitions
+  const std::int64_t ghosts = r.size();
+  for (std::int64_t g = 0; g < ghosts; ++g) {
+    r.i32();
+    r.i32();
+  }
+  std::int64_t count[4];
+  for (auto& n : count) n = r.size();
+  for (int dim = 0; dim < 4; ++dim)
+    for (std::int64_t e = 0; e < count[dim]; ++e) {
+      const int tag = r.i32();
+      const int parent_dim = r.i32();
+      const int parent = r.i32();
+      const std::int64_t partitions = r.size();
+      for (std::int64_t k = 0; k < partitions; ++k) r.i32();
+      for (int k = 0; k < (dim == 0 ? 3 : 6); ++k) r.f64();
+      const std::int64_t nphys = r.size();
+      for (std::int64_t k = 0; k < nphys; ++k) {
+        const int p = r.i32();
+        if (k == 0) raw.entity_physical[{dim, tag}] = p;
+      }
+      if (dim > 0) {
+        const std::int64_t nb = r.size();
+        for (std::int64_t k = 0; k < nb; ++k) r.i32();
+      }
+      if (parent_dim == dim) raw.entity_parent[{dim, tag}] = parent;
+    }
+  c.expect_end("PartitionedEntities");
+}
+
+// A partitioned entity's tag -> that of the entity it is a part of (other tags as they are).
+int unpartitioned(const Raw& raw, int dim, int tag) {
+  const auto it = raw.entity_parent.find({dim, tag});
+  return it == raw.entity_parent.end() ? tag : it->second;
+}
+
 void read_nodes41(Cursor& c, Raw& raw) {
   if (raw.binary) c.skip_line();
   Reader r{c, raw.binary};
@@ -136,7 +177,7 @@ void read_nodes41(Cursor& c, Raw& raw) {
   raw.xyz.reserve(static_cast<std::size_t>(total) * 3);
   for (std::int64_t b = 0; b < blocks; ++b) {
     const int dim = r.i32();
-    const int tag = r.i32();
+    const int tag = unpartitioned(raw, dim, r.i32());
     const int parametric = r.i32();
     const std::int64_t n = r.size();
     const std::size_t first = raw.node_tag.size();
@@ -162,11 +203,13 @@ void read_elements41(Cursor& c, Raw& raw) {
   std::vector<std::int64_t> nodes;
   for (std::int64_t b = 0; b < blocks; ++b) {
     const int dim = r.i32();
-    const int entity = r.i32();
+    const int block_entity = r.i32();
     const int type = r.i32();
     const std::int64_t n = r.size();
     const int per = nodes_of_type(type);
-    const auto phys = raw.entity_physical.find({dim, entity});
+    const int entity = unpartitioned(raw, dim, block_entity);
+    auto phys = raw.entity_physical.find({dim, block_entity});
+    if (phys == raw.entity_physical.end()) phys = raw.entity_physical.find({dim, entity});
     const int physical = phys == raw.entity_physical.end() ? 0 : phys->second;
     if (per == 0) {
       if (raw.binary) c.fail("unknown element type " + std::to_string(type));
@@ -297,6 +340,8 @@ MshReadResult read_msh(const std::string& path) {
       read_physical_names(c, out);
     } else if (name == "Entities" && v4) {
       read_entities41(c, raw);
+    } else if (name == "PartitionedEntities" && v4) {
+      read_partitioned_entities41(c, raw);
     } else if (name == "Nodes") {
       v4 ? read_nodes41(c, raw) : read_nodes22(c, raw);
     } else if (name == "Elements") {

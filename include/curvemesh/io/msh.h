@@ -54,7 +54,9 @@ struct MshPhysicalName {
 /// What read_msh returns. In `mesh`, triangle_face / tet_region is the element's (first)
 /// physical tag, or its entity (elementary) tag when it has none; node_dim/node_entity are the
 /// node blocks' entities (4.1 only; empty for 2.2). Nodes are ordered by increasing node tag,
-/// elements of each kind by increasing element tag.
+/// elements of each kind by increasing element tag. A partitioned MSH 4.1 file (Gmsh's -part N, or
+/// ours) reads as the unpartitioned mesh: a partitioned entity's elements and nodes are given its
+/// parent entity's tag, and its physical group (else the parent's); the partitions are not kept.
 struct MshReadResult {
   VolumeMeshData mesh;
   Tags triangle_entity, triangle_physical;  // #F each; physical 0 = none
