@@ -104,6 +104,21 @@ void read_physical_names(Cursor& c, MshReadResult& out) {
   c.expect_end("PhysicalNames");
 }
 
+// The rest of an entity's line after its tags: the point or box, the physical groups (the first
+// kept), the bounding entities.
+void read_entity_rest(Reader& r, int dim, int tag, Raw& raw) {
+  for (int k = 0; k < (dim == 0 ? 3 : 6); ++k) r.f64();
+  const std::int64_t nphys = r.size();
+  for (std::int64_t k = 0; k < nphys; ++k) {
+    const int p = r.i32();
+    if (k == 0) raw.entity_physical[{dim, tag}] = p;
+  }
+  if (dim > 0) {
+    const std::int64_t nb = r.size();
+    for (std::int64_t k = 0; k < nb; ++k) r.i32();
+  }
+}
+
 void read_entities41(Cursor& c, Raw& raw) {
   if (raw.binary) c.skip_line();
   Reader r{c, raw.binary};
@@ -112,16 +127,7 @@ void read_entities41(Cursor& c, Raw& raw) {
   for (int dim = 0; dim < 4; ++dim)
     for (std::int64_t e = 0; e < count[dim]; ++e) {
       const int tag = r.i32();
-      for (int k = 0; k < (dim == 0 ? 3 : 6); ++k) r.f64();
-      const std::int64_t nphys = r.size();
-      for (std::int64_t k = 0; k < nphys; ++k) {
-        const int p = r.i32();
-        if (k == 0) raw.entity_physical[{dim, tag}] = p;
-      }
-      if (dim > 0) {
-        const std::int64_t nb = r.size();
-        for (std::int64_t k = 0; k < nb; ++k) r.i32();
-      }
+      read_entity_rest(r, dim, tag, raw);
     }
   c.expect_end("Entities");
 }
@@ -145,16 +151,7 @@ void read_partitioned_entities41(Cursor& c, Raw& raw) {
       const int parent = r.i32();
       const std::int64_t partitions = r.size();
       for (std::int64_t k = 0; k < partitions; ++k) r.i32();
-      for (int k = 0; k < (dim == 0 ? 3 : 6); ++k) r.f64();
-      const std::int64_t nphys = r.size();
-      for (std::int64_t k = 0; k < nphys; ++k) {
-        const int p = r.i32();
-        if (k == 0) raw.entity_physical[{dim, tag}] = p;
-      }
-      if (dim > 0) {
-        const std::int64_t nb = r.size();
-        for (std::int64_t k = 0; k < nb; ++k) r.i32();
-      }
+      read_entity_rest(r, dim, tag, raw);
       if (parent_dim == dim) raw.entity_parent[{dim, tag}] = parent;
     }
   c.expect_end("PartitionedEntities");
