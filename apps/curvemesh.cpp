@@ -278,6 +278,8 @@ int run(int argc, char** argv) {
                                                  : cm::io::to_volume_mesh_data(result.volume);
     if (result.output_tet_group.size() == data.tets.rows()) data.tet_region = result.output_tet_group;
     if (result.output_triangle_group.size() == data.triangles.rows()) data.triangle_face = result.output_triangle_group;
+    data.region_names = result.output_region_names;
+    data.face_names = result.output_face_names;
     if (result.partition) data.tet_partition = result.partition->tet_partition;
     cm::io::write_mesh(cli.output, data, write_options);
     result.timings.write = watch.seconds();

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <tuple>
 
 #include "curvemesh/io/msh.h"
 #include "gmsh_mesh_support.h"
@@ -60,6 +61,16 @@ TEST(CliInputMesh, AGmshMeshIsCurvedWithItsTetsAndGroupsWhateverTheThreads) {
   const std::set<int> faces(out.mesh.triangle_face.data(), out.mesh.triangle_face.data() + out.mesh.triangle_face.size());
   EXPECT_EQ(regions, (std::set<int>{9}));
   EXPECT_EQ(faces, (std::set<int>{50, 60}));
+  // The input's group names are carried to every format that names groups.
+  std::set<std::tuple<int, int, std::string>> names;
+  for (const io::MshPhysicalName& p : out.physical_names) names.insert({p.dim, p.tag, p.name});
+  EXPECT_EQ(names, (std::set<std::tuple<int, int, std::string>>{{2, 50, "outer"}, {2, 60, "ball"}, {3, 9, "gap"}}));
+  const MeshRun inp = curvemesh_on_mesh(sample("sphere_in_box.step"), dir + "/in.msh", dir + "/one.inp", "--threads 2");
+  ASSERT_EQ(inp.result.exit_code, 0) << inp.result.output;
+  const std::string deck = read_text(dir + "/one.inp");
+  for (const char* line : {"ELSET=gap\n", "NSET=outer\n", "NSET=ball\n", "*SURFACE, NAME=ball, TYPE=ELEMENT"})
+    EXPECT_NE(deck.find(line), std::string::npos) << line;
+  EXPECT_EQ(deck.find("solid_9"), std::string::npos);
 }
 
 TEST(CliInputMesh, AMeshOfAnotherShapeFailsWithExit3AndNoOutput) {

@@ -184,7 +184,7 @@ Eigen::AlignedBox3d shape_box(const TopoDS_Shape& shape) {
   return to_eigen(box);
 }
 
-TopoDS_Shape fuse_solids(const TopoDS_Shape& shape) {
+TopoDS_Shape fuse_solids(const TopoDS_Shape& shape, bool parallel) {
   TopTools_ListOfShape args;
   for (TopExp_Explorer ex(shape, TopAbs_SOLID); ex.More(); ex.Next()) args.Append(ex.Current());
   if (args.Extent() < 2) {
@@ -200,7 +200,7 @@ TopoDS_Shape fuse_solids(const TopoDS_Shape& shape) {
     // back, so touching solids stay separate solids that share their interface faces.
     BOPAlgo_CellsBuilder cells;
     cells.SetArguments(args);
-    cells.SetRunParallel(Standard_False);
+    cells.SetRunParallel(parallel ? Standard_True : Standard_False);
     cells.SetNonDestructive(Standard_True);
     cells.SetUseOBB(Standard_True);
     cells.Perform();
@@ -236,7 +236,7 @@ CadModel make_cad_model(const TopoDS_Shape& solids_in, const CadInfo& info_seed,
     for (TopExp_Explorer ex(solids_in, TopAbs_SOLID); ex.More(); ex.Next()) ++n_in;
     CURVEMESH_VERIFY(n_in > 0, Stage::cad, ExitCode::input, "cad: the model has no solid");
     if (options.fuse_solids && n_in > 1) {
-      m->shape = fuse_solids(solids_in);
+      m->shape = fuse_solids(solids_in, options.threads != 1);
     } else {
       TopoDS_Compound out;
       BRep_Builder b;

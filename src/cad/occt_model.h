@@ -105,6 +105,7 @@ Eigen::AlignedBox3d shape_box(const TopoDS_Shape& shape);
 
 /// Runs the general fuse (BRepAlgoAPI_BuilderAlgo) on the solids of `shape` so that touching
 /// solids share their interface faces. Returns a compound of solids. Throws Error(cad, input).
-TopoDS_Shape fuse_solids(const TopoDS_Shape& shape);
+/// `parallel`: OCCT's own parallel loops (the result is the same).
+TopoDS_Shape fuse_solids(const TopoDS_Shape& shape, bool parallel);
 
 }  // namespace curvemesh

@@ -65,7 +65,7 @@ void write_abaqus(const std::string& path, const VolumeMeshData& d) {
     }
     const char* type = d.order == 2 ? "C3D10" : "C3D4";
     for (const auto& [region, tets] : region_tets) {
-      w << "*ELEMENT, TYPE=" << type << ", ELSET=solid_" << region << '\n';
+      w << "*ELEMENT, TYPE=" << type << ", ELSET=" << group_name(d, false, region, true) << '\n';
       int row[10];
       for (int t : tets) {
         if (d.order == 2) {
@@ -81,19 +81,20 @@ void write_abaqus(const std::string& path, const VolumeMeshData& d) {
     for (auto& [face, nodes] : face_nodes) {
       std::sort(nodes.begin(), nodes.end());
       nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
-      w << "*NSET, NSET=face_" << face << '\n';
+      w << "*NSET, NSET=" << group_name(d, true, face, true) << '\n';
       id_lines(w, nodes);
     }
     for (auto& [face, labels] : surface) {
+      const std::string name = group_name(d, true, face, true);
       for (int k = 0; k < 4; ++k) {
         if (labels[k].empty()) continue;
         std::sort(labels[k].begin(), labels[k].end());
-        w << "*ELSET, ELSET=face_" << face << "_S" << k + 1 << '\n';
+        w << "*ELSET, ELSET=" << name << "_S" << k + 1 << '\n';
         id_lines(w, labels[k]);
       }
-      w << "*SURFACE, NAME=face_" << face << ", TYPE=ELEMENT\n";
+      w << "*SURFACE, NAME=" << name << ", TYPE=ELEMENT\n";
       for (int k = 0; k < 4; ++k)
-        if (!labels[k].empty()) w << "face_" << face << "_S" << k + 1 << ", S" << k + 1 << '\n';
+        if (!labels[k].empty()) w << name << "_S" << k + 1 << ", S" << k + 1 << '\n';
     }
   });
 }

@@ -402,6 +402,12 @@ MshReadResult read_msh(const std::string& path) {
     convert(list, index, c, type == 6 ? x.prisms : x.pyramids, type == 6 ? x.prism_region : x.pyramid_region,
             type == 6 ? x.prism_entity : x.pyramid_entity, physical);
   }
+  // Names go with the tags only when every element's tag is its physical one.
+  auto all_physical = [](const Tags& physical) { return physical.size() > 0 && (physical.array() > 0).all(); };
+  for (const MshPhysicalName& p : out.physical_names) {
+    if (p.dim == 3 && all_physical(out.tet_physical)) m.region_names[p.tag] = p.name;
+    if (p.dim == 2 && all_physical(out.triangle_physical)) m.face_names[p.tag] = p.name;
+  }
   out.mixed.other = raw.other_volume;
   out.ignored_elements = raw.ignored;
   out.version = raw.version;

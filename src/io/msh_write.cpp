@@ -100,10 +100,14 @@ void write_header(TextWriter& w, const char* version, bool binary) {
   w << "$EndMeshFormat\n";
 }
 
-void write_physical_names(TextWriter& w, const EntityGroup& faces, const EntityGroup& regions) {
+void write_physical_names(TextWriter& w, const VolumeMeshData& d, const EntityGroup& faces, const EntityGroup& regions) {
+  auto quoted = [](std::string name) {
+    std::replace(name.begin(), name.end(), '"', '\'');  // MSH has no escape inside its quotes
+    return '"' + name + '"';
+  };
   w << "$PhysicalNames\n" << faces.tags.size() + regions.tags.size() << '\n';
-  for (int f : faces.tags) w << "2 " << f << " \"face_" << f << "\"\n";
-  for (int r : regions.tags) w << "3 " << r << " \"solid_" << r << "\"\n";
+  for (int f : faces.tags) w << "2 " << f << ' ' << quoted(group_name(d, true, f)) << '\n';
+  for (int r : regions.tags) w << "3 " << r << ' ' << quoted(group_name(d, false, r)) << '\n';
   w << "$EndPhysicalNames\n";
 }
 
@@ -292,7 +296,7 @@ void write41(AtomicFile& file, const VolumeMeshData& d, bool binary) {
   Emitter out(w, binary);
   if (d.tet_partition.size() == 0) {
     const Blocks41 b = blocks41(d, d.triangle_face, d.tet_region);
-    write_physical_names(w, b.faces, b.regions);
+    write_physical_names(w, d, b.faces, b.regions);
     write_entities41(w, out, b.faces, b.regions);
     write_nodes41(w, out, d, b.faces, b.regions);
     write_elements41(w, out, d, b.faces, b.regions);
@@ -306,7 +310,7 @@ void write41(AtomicFile& file, const VolumeMeshData& d, bool binary) {
   const PartitionedTags pf = partitioned_tags(d.triangle_face, detail::triangle_partitions(d));
   const PartitionedTags pr = partitioned_tags(d.tet_region, d.tet_partition);
   const Blocks41 b = blocks41(d, pf.element_tag, pr.element_tag);
-  write_physical_names(w, faces, regions);
+  write_physical_names(w, d, faces, regions);
   write_entities41(w, out, faces, regions);
   write_partitioned_entities41(w, out, d.tet_partition.maxCoeff(), b, pf, pr);
   write_nodes41(w, out, d, b.faces, b.regions);
@@ -318,7 +322,7 @@ void write22(AtomicFile& file, const VolumeMeshData& d, bool binary) {
   const EntityGroup faces = group_elements(d.triangles, d.triangle_face, d.nodes);
   const EntityGroup regions = group_elements(d.tets, d.tet_region, d.nodes);
   write_header(w, "2.2", binary);
-  write_physical_names(w, faces, regions);
+  write_physical_names(w, d, faces, regions);
   w << "$Nodes\n" << d.nodes.rows() << '\n';
   for (Eigen::Index v = 0; v < d.nodes.rows(); ++v) {
     if (binary) {

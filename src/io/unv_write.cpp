@@ -89,9 +89,9 @@ void write_unv(const std::string& path, const VolumeMeshData& d) {
     finish(w);
     begin(w, 2467);
     int number = 1;
-    for (const auto& [face, elems] : face_elems) group(w, number++, "face_" + std::to_string(face), elems);
+    for (const auto& [face, elems] : face_elems) group(w, number++, group_name(d, true, face, true), elems);
     for (const auto& [region, elems] : region_elems)
-      group(w, number++, "solid_" + std::to_string(region), elems);
+      group(w, number++, group_name(d, false, region, true), elems);
     finish(w);
   });
 }

@@ -1,5 +1,7 @@
 #include "curvemesh/io/volume_mesh_data.h"
 
+#include <cctype>
+
 #include <algorithm>
 #include <array>
 #include <unordered_map>
@@ -198,4 +200,15 @@ Tags triangle_partitions(const VolumeMeshData& d) {
 }
 
 }  // namespace detail
+std::string group_name(const VolumeMeshData& data, bool face, int tag, bool identifier) {
+  const std::map<int, std::string>& names = face ? data.face_names : data.region_names;
+  const auto it = names.find(tag);
+  if (it == names.end() || it->second.empty()) return (face ? "face_" : "solid_") + std::to_string(tag);
+  std::string name = it->second;
+  if (!identifier) return name;
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') c = '_';
+  return std::isalpha(static_cast<unsigned char>(name[0])) ? name : "g_" + name;
+}
+
 }  // namespace curvemesh::io

@@ -52,7 +52,8 @@ struct MshPhysicalName {
 };
 
 /// What read_msh returns. In `mesh`, triangle_face / tet_region is the element's (first)
-/// physical tag, or its entity (elementary) tag when it has none; node_dim/node_entity are the
+/// physical tag, or its entity (elementary) tag when it has none; region_names / face_names are
+/// the physical names of dimension 3 / 2 when every tet / triangle has a physical tag. node_dim/node_entity are the
 /// node blocks' entities (4.1 only; empty for 2.2). Nodes are ordered by increasing node tag,
 /// elements of each kind by increasing element tag. A partitioned MSH 4.1 file (Gmsh's -part N, or
 /// ours) reads as the unpartitioned mesh: a partitioned entity's elements and nodes are given its

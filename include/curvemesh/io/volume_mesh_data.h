@@ -5,6 +5,8 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <map>
+#include <string>
 
 #include "curvemesh/core/mesh.h"
 
@@ -28,6 +30,9 @@ struct VolumeMeshData {
   /// Optional (#T or empty): the tet's partition 1..P (io/partition.h). The .msh and .vtu writers
   /// write it (boundary triangles take their tet's); the other writers refuse a partitioned mesh.
   Tags tet_partition;
+  /// Optional group names by tag (a mesh read with --mesh keeps its physical names); a tag without
+  /// a name is written as solid_<tag> / face_<tag> (group_name).
+  std::map<int, std::string> region_names, face_names;
 
   int nodes_per_tet() const { return order == 2 ? 10 : 4; }
   int nodes_per_triangle() const { return order == 2 ? 6 : 3; }
@@ -58,5 +63,11 @@ TetMesh to_tet_mesh(const VolumeMeshData& data);
 
 /// Checks shapes and index ranges; throws Error(Stage::io, ExitCode::input) naming the defect.
 void validate(const VolumeMeshData& data);
+
+/// The name the writers give region (face = false) or CAD-face group `tag`: its entry in
+/// region_names / face_names, else solid_<tag> / face_<tag>. identifier = true (Abaqus, UNV):
+/// characters other than letters, digits and '_' become '_', and a name that does not start with
+/// a letter gets the prefix "g_".
+std::string group_name(const VolumeMeshData& data, bool face, int tag, bool identifier = false);
 
 }  // namespace curvemesh::io

@@ -9,6 +9,7 @@
 
 #include <functional>
 #include <optional>
+#include <map>
 #include <string>
 
 #include "curvemesh/cad/cad.h"
@@ -118,6 +119,8 @@ struct PipelineResult {
   /// With options.input_mesh: the input's groups, per tet and per boundary triangle (the input's
   /// tag where it lists the triangle, else the CAD face id), for the writers; empty otherwise.
   Tags output_tet_group, output_triangle_group;
+  /// With options.input_mesh: the input's group names by tag (its MSH physical names), if any.
+  std::map<int, std::string> output_region_names, output_face_names;
   StageTimings timings;
 };
 
