@@ -68,6 +68,15 @@ add_test(NAME Install.DebianPackages
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh ${CMAKE_CPACK_COMMAND} ${CMAKE_BINARY_DIR}
                  ${CMAKE_SOURCE_DIR}/cad-samples/torus.step)
 set_tests_properties(Install.ExampleAgainstInstalledPrefix Install.DebianPackages PROPERTIES LABELS install TIMEOUT 600)
+# The packages on a fresh Debian 12 (scripts/fresh-debian-check.sh): a debootstrapped bookworm chroot
+# installs them with apt, runs curvemesh and the Python module, and builds examples/ against them.
+# Skipped (77) when not root, without debootstrap or network, unless CURVEMESH_FRESH_DEBIAN=required.
+add_test(NAME FreshDebian.PackagesInstallAndRunOnBookworm
+         COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/fresh-debian-check.sh ${CMAKE_BINARY_DIR} ${CMAKE_CPACK_COMMAND})
+set_tests_properties(FreshDebian.PackagesInstallAndRunOnBookworm PROPERTIES LABELS fresh-debian TIMEOUT 1500
+                     SKIP_RETURN_CODE 77)
+# Both run cpack, which first builds its preinstall target in this build tree.
+set_tests_properties(Install.DebianPackages FreshDebian.PackagesInstallAndRunOnBookworm PROPERTIES RESOURCE_LOCK cpack)
 
 # The Python module (python/): a certified mesh as numpy arrays, meshio round trip, errors.
 if(CURVEMESH_PYTHON)
