@@ -41,10 +41,12 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME curvemesh)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)  # dpkg-shlibdeps: libocct-*, libtbb12, libcholmod3, ...
-if(CURVEMESH_PYTHON)  # the module is built for this python3's ABI, and returns numpy arrays
+# The module is built for this python3's ABI, returns numpy arrays and converts them to meshio's Mesh
+# (to_meshio: without python3-meshio a fresh Debian 12 raises ModuleNotFoundError).
+if(CURVEMESH_PYTHON)
   math(EXPR next_minor "${Python3_VERSION_MINOR} + 1")
   set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS
-      "python3 (>= ${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}), python3 (<< ${Python3_VERSION_MAJOR}.${next_minor}), python3-numpy")
+      "python3 (>= ${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}), python3 (<< ${Python3_VERSION_MAJOR}.${next_minor}), python3-numpy, python3-meshio")
 endif()
 set(CPACK_DEBIAN_DEV_PACKAGE_NAME curvemesh-dev)
 set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)

@@ -4,7 +4,8 @@
 #   1. apt-get install ./curvemesh_*.deb alone (apt resolves its Depends from Debian's mirrors, no
 #      Recommends): the installed curvemesh meshes cad-samples/torus.step (exit 0, a mesh that
 #      curvemesh-check certifies, the installed TetGen helper ran), and
-#      python3 -c "import curvemesh; ..." meshes it certified from /usr/lib/python3/dist-packages;
+#      python3 -c "import curvemesh; ..." meshes it certified from /usr/lib/python3/dist-packages,
+#      and its to_meshio() writes a VTU that meshio reads back;
 #   2. apt-get install ./curvemesh-dev_*.deb cmake g++ make: examples/ configures with
 #      find_package(curvemesh) from /usr, builds, and its mesh_part writes a certified mesh.
 # So a Depends missing from cmake/install.cmake fails the check.
@@ -53,13 +54,17 @@ r = curvemesh.mesh(sys.argv[1])
 q = r["report"]["quality"]
 assert q["certified_invalid"] == 0 and q["certified_valid"] == len(r["tets"]) > 0, q
 assert curvemesh.__file__.startswith("/usr/lib/python3/dist-packages/curvemesh/"), curvemesh.__file__
+curvemesh.to_meshio(r).write("python.vtu")
+import meshio
+back = meshio.read("python.vtu")
+assert back.points.shape == r["nodes"].shape and len(back.cells_dict["tetra10"]) == len(r["tets"]), back
 print("fresh-debian:   python3: %d certified tets from %s" % (len(r["tets"]), curvemesh.__file__))
-' "$sample_name" || fail "python3 -c 'import curvemesh' did not mesh $sample_name certified"
+' "$sample_name" || fail "python3 -c 'import curvemesh' did not mesh $sample_name certified, or to_meshio failed"
 }
 
 check_example() {
   cmake -S examples -B build-example -DCMAKE_BUILD_TYPE=Release >example.log 2>&1 ||
-    fail "examples/ does not configure against the package: $(tail -5 example.log)"
+    fail "examples/ does not configure against the package: $(grep -m1 -A3 'CMake Error' example.log || tail -5 example.log)"
   grep -q '^curvemesh_DIR:PATH=/usr/lib/' build-example/CMakeCache.txt || fail "find_package(curvemesh) did not find it in /usr/lib"
   cmake --build build-example -j "$(nproc)" >>example.log 2>&1 || fail "examples/ does not build: $(tail -5 example.log)"
   build-example/mesh_part "$sample_name" example.msh 2>>example.log || fail "mesh_part exited $?: $(tail -3 example.log)"
@@ -77,7 +82,7 @@ inside() {  # each step timed; no && chains (set -e does not reach into a functi
   elapsed "installed curvemesh meshes $sample_name, certified" "$t"
   t=$(date +%s)
   check_python
-  elapsed "python3 -c 'import curvemesh' meshes it, certified" "$t"
+  elapsed "python3 -c 'import curvemesh' meshes it, certified, VTU through meshio" "$t"
   t=$(date +%s)
   install_packages ./curvemesh-dev_*.deb cmake g++ make
   elapsed "install curvemesh-dev cmake g++ make" "$t"
