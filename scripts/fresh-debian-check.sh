@@ -168,7 +168,9 @@ main() {
   mkdir -p "$base/cache"
   exec 9>"$base/lock"
   flock -n 9 || fail "another fresh-debian check runs in $base"
+  unmount_under "$base"  # what a killed run (SIGKILL: no trap) left mounted, before anything is deleted
   trap cleanup EXIT
+  trap 'exit 130' INT TERM  # so that the EXIT trap unmounts
   local t=$(date +%s)
   make_debs
   make_root
