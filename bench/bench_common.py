@@ -157,7 +157,8 @@ def machine_info(binary, commit=None):
         "uptime": sh("uptime"),
         "commit": commit or (sh("git rev-parse --short HEAD") +
                              (" (uncommitted changes in the tree)" if sh("git status --porcelain -uno") else "")),
-        "binary": binary,
+        # Relative to the repository: the figures must not name one machine's folders.
+        "binary": os.path.relpath(os.path.abspath(binary), REPO),
         "gmsh": sh("gmsh -version 2>&1"),
     }
 
