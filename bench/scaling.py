@@ -161,7 +161,7 @@ def main():
         fits = {s: fit_exponent([(r["tets"], r["timings_s"][s]) for r in ok if r["timings_s"].get(s, 0) > 0])
                 for s in ("total", "surface", "volume", "curving")}
         write_results(args.out, markdown(rows, fits, info, args),
-                      {"machine": info, "input": os.path.relpath(os.path.abspath(args.input), bench_common.REPO), "rows": rows, "fits": fits})
+                      {"machine": info, "input": os.path.relpath(os.path.abspath(args.input), REPO), "rows": rows, "fits": fits})
         if row.get("timed_out") or found["tets"] is None:
             print("  stopping: larger targets skipped", flush=True)
             break
