@@ -432,8 +432,11 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       for (int node : p.moving) g.row(node) = p.target.row(node) - x.row(node);
       Stopwatch watch;
       ElasticitySolveStats stats;
+      const double final_tolerance = options.elasticity.cg_tolerance;
+      const bool trial = options.trial_cg_tolerance > final_tolerance;
       // The remaining boundary data is (1 - θ) times the previous one: so is a good first guess.
-      Points u = elastic->solve(x, g, &stats, previous.rows() ? &previous : nullptr);
+      Points u = elastic->solve(x, g, &stats, previous.rows() ? &previous : nullptr,
+                                trial ? options.trial_cg_tolerance : 0);
       report.solve_seconds += watch.seconds();
       const Tets& band_sub = band.whole ? net.sub_tets : band.sub_tets;
       const std::vector<int>* band_ids = band.whole ? nullptr : &band.elements;
@@ -457,6 +460,19 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
           report.iterations > 0)
         level = options.alpha * min_volume(x, net.sub_tets, options.threads);
       double theta = step(u);
+      if (trial && theta < 1.0 && !stats.used_cholmod) {
+        // The loose solve does not reach the targets in one step: a smoother (converged)
+        // displacement is needed, the CG continues from where it stopped.
+        watch = Stopwatch();
+        ElasticitySolveStats more;
+        u = elastic->refine(u, final_tolerance, &more);
+        report.solve_seconds += watch.seconds();
+        stats.solve_seconds += more.solve_seconds;
+        stats.factor_seconds += more.factor_seconds;
+        stats.cg_iterations += more.cg_iterations;
+        stats.cg_error = more.cg_error;
+        theta = step(u);
+      }
       if (theta < 1.0 && options.local_step_sweeps > 0 && !element_theta.empty()) {
         const std::vector<int> near = limiting_elements(element_theta, band_ids, theta, options);
         LocalStepOptions local;

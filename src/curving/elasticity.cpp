@@ -36,7 +36,8 @@ struct ElasticitySolver::Impl {
   bool use_cholmod = false;
   std::unique_ptr<Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower>> cholmod;
   bool analyzed = false;
-  Eigen::VectorXd rhs;     // of the last solve
+  Eigen::VectorXd rhs;     // of the last solve (kept for refine)
+  bool assembled = false;
   Points reference;        // set_reference_shape (empty: none)
   Eigen::VectorXd reference_det;  // #tets, det of each tet's edge matrix at `reference`
   double reference_fraction = 0;
@@ -370,6 +371,7 @@ Points ElasticitySolver::solve(const Points& nodes, const Points& prescribed, El
   local.used_cholmod = s.use_cholmod;
   Points displacement = prescribed;
   for (int f : s.free_nodes) displacement.row(f).setZero();
+  s.assembled = true;
   if (s.free_nodes.empty()) {
     if (stats) *stats = local;
     return displacement;
@@ -403,6 +405,26 @@ Points ElasticitySolver::solve(const Points& nodes, const Points& prescribed, El
   for (size_t f = 0; f < s.free_nodes.size(); ++f) displacement.row(s.free_nodes[f]) = x.segment<3>(3 * f).transpose();
   if (stats) *stats = local;
   return displacement;
+}
+
+Points ElasticitySolver::refine(const Points& displacement, double tolerance, ElasticitySolveStats* stats) {
+  Impl& s = *impl_;
+  CURVEMESH_VERIFY(s.assembled, Stage::curving, ExitCode::curving, "elasticity: refine before any solve");
+  CURVEMESH_VERIFY(displacement.rows() == s.num_nodes, Stage::curving, ExitCode::curving,
+                   "elasticity: displacement does not match the mesh");
+  ElasticitySolveStats local;
+  local.free_dofs = free_dofs();
+  local.nonzeros = s.matrix.nonZeros();
+  local.used_cholmod = s.use_cholmod;
+  Points out = displacement;
+  if (!s.use_cholmod && !s.free_nodes.empty() && s.rhs.squaredNorm() > 0) {
+    Eigen::VectorXd x(s.rhs.size());
+    for (size_t f = 0; f < s.free_nodes.size(); ++f) x.segment<3>(3 * f) = displacement.row(s.free_nodes[f]).transpose();
+    s.iterate(x, tolerance, local);
+    for (size_t f = 0; f < s.free_nodes.size(); ++f) out.row(s.free_nodes[f]) = x.segment<3>(3 * f).transpose();
+  }
+  if (stats) *stats = local;
+  return out;
 }
 
 }  // namespace curvemesh

@@ -67,6 +67,11 @@ struct CurvingOptions {
   /// nodes that move (curving/band.h); the other nodes keep a zero displacement. 0 = whole mesh.
   /// The band is widened (doubled) when its edge limits θ0 or θ0 stops growing.
   int band_layers = 2;
+  /// Each iteration first solves the elasticity to this relative CG residual; only if that θ0 < 1
+  /// the CG continues to elasticity.cg_tolerance (from where it stopped) and θ0 is recomputed: a
+  /// step that reaches the targets is certified valid whatever the residual, a partial step needs
+  /// the smooth (converged) displacement. <= elasticity.cg_tolerance: always solve to it.
+  double trial_cg_tolerance = 1e-3;
   /// Face corners of curved boundary triangles (the corner Jacobian (P_ab - a) x (P_ac - a) . n0,
   /// against the straight one). Where the full targets fold a corner (value <= 0: two CAD curves
   /// tangent at a CAD vertex; no interior motion can make the element there valid), its two edge

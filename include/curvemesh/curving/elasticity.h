@@ -38,10 +38,8 @@ struct ElasticityOptions {
   CgPreconditioner cg_preconditioner = CgPreconditioner::block_jacobi;
   /// Relative residual |r| / |b| for conjugate_gradient. The displacement only has to be a smooth
   /// extension of the boundary data (the θ step checks validity exactly and the boundary nodes are
-  /// prescribed, not solved), so a loose tolerance is enough. Measured on block_533f (130k tets,
-  /// 373k DOFs, 25 iterations): 1e-3 takes ~6x fewer CG iterations than 1e-6 for the same θ steps
-  /// and min S_J (0.491 against 0.487).
-  double cg_tolerance = 1e-3;
+  /// prescribed, not solved), so a loose tolerance is enough.
+  double cg_tolerance = 1e-6;
   int cg_max_iterations = 5000;
   int threads = 0;  // assembly threads; 0 = hardware concurrency. Results do not depend on it.
 };
@@ -79,6 +77,12 @@ class ElasticitySolver {
   /// `tolerance` > 0 overrides options.cg_tolerance for this solve.
   Points solve(const Points& nodes, const Points& prescribed, ElasticitySolveStats* stats = nullptr,
                const Points* guess = nullptr, double tolerance = 0);
+
+  /// Continues the last solve from `displacement` (#N by 3, its result) down to `tolerance`
+  /// (conjugate_gradient; the same matrix and right-hand side, nothing is re-assembled). With
+  /// cholmod the solution is already exact and is returned as is. Throws Error(Stage::curving)
+  /// when called before any solve.
+  Points refine(const Points& displacement, double tolerance, ElasticitySolveStats* stats = nullptr);
 
   /// From now on, a tet whose current volume is <= fraction x its volume at `reference` (#N by 3,
   /// every tet positive there) is assembled on its reference shape instead of throwing: the
