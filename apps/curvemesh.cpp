@@ -162,6 +162,27 @@ int run(int argc, char** argv) {
   surface->add_option("--min-size", options.surface.min_size,
                       "smallest edge length of the curvature refinement (default size/20)");
 
+  auto* layer = app.add_option_group("Boundary layer");
+  options.boundary_layer.layers = 10;
+  auto* bl_faces = layer->add_option("--bl-faces", options.boundary_layer_faces,
+                                     "grow prism layers (split into tets) on these CAD faces: ids 3,5,7, solid:N (its "
+                                     "outer faces) or all; needs --bl-first or --bl-thickness");
+  layer->add_option("--bl-layers", options.boundary_layer.layers, "number of layers (default 10)")
+      ->check(CLI::Range(1, 1000))
+      ->needs(bl_faces);
+  auto* bl_first = layer->add_option("--bl-first", options.boundary_layer.first_height,
+                                     "height of the first layer, in --units")
+                       ->check(CLI::PositiveNumber)
+                       ->needs(bl_faces);
+  layer->add_option("--bl-thickness", options.boundary_layer.thickness,
+                    "total height of the layers instead of --bl-first, in --units")
+      ->check(CLI::PositiveNumber)
+      ->needs(bl_faces)
+      ->excludes(bl_first);
+  layer->add_option("--bl-growth", options.boundary_layer.growth, "ratio of consecutive layer heights (default 1.2)")
+      ->check(CLI::Range(1.0, 10.0))
+      ->needs(bl_faces);
+
   auto* curving = app.add_option_group("Curving");
   std::map<std::string, cm::CurveMode> modes{{"elastic", cm::CurveMode::elastic},
                                              {"boundary-only", cm::CurveMode::boundary_only}};
@@ -263,6 +284,7 @@ int run(int argc, char** argv) {
                                                  : cm::io::to_volume_mesh_data(result.volume);
     if (result.output_tet_group.size() == data.tets.rows()) data.tet_region = result.output_tet_group;
     if (result.output_triangle_group.size() == data.triangles.rows()) data.triangle_face = result.output_triangle_group;
+    data.region_names = result.output_region_names;
     cm::io::write_mesh(cli.output, data, write_options);
     result.timings.write = watch.seconds();
     result.timings.total += result.timings.write;

@@ -127,6 +127,13 @@ TopoDS_Shape wing_in_box() {
   return cut(box, loft.Shape());
 }
 
+// A cylinder r 5 across a 80 x 40 x 20 box, wall to wall along z (a 2.5D cylinder in a channel):
+// its face meets both walls, where a boundary layer on it must lie on them.
+TopoDS_Shape cylinder_in_box() {
+  const TopoDS_Shape box = BRepPrimAPI_MakeBox(gp_Pnt(-20, -20, 0), 80, 40, 20).Shape();
+  return cut(box, BRepPrimAPI_MakeCylinder(gp_Ax2(gp_Pnt(0, 0, -5), gp::DZ()), 5, 30).Shape());
+}
+
 TopoDS_Shape torus() { return BRepPrimAPI_MakeTorus(20, 6).Shape(); }
 
 TopoDS_Shape two_boxes() {
@@ -169,7 +176,7 @@ int main(int argc, char** argv) {
     TopoDS_Shape (*make)();
   };
   const Sample samples[] = {{"bracket", bracket},   {"cylinder_hole", cylinder_hole}, {"sphere_in_box", sphere_in_box},
-                            {"wing_in_box", wing_in_box}, {"torus", torus},       {"two_boxes", two_boxes}};
+                            {"wing_in_box", wing_in_box}, {"torus", torus},       {"two_boxes", two_boxes}, {"cylinder_in_box", cylinder_in_box}};
   try {
     for (const Sample& s : samples) {
       const std::string path = dir + "/" + s.name + ".step";

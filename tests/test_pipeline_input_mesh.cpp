@@ -221,8 +221,8 @@ TEST(InputMesh, AMeshInAnotherUnitIsRefused) {
 
 // Two elements sharing a quadrilateral face cut it by the same diagonal, whatever the numbering.
 TEST(InputMesh, SplitsAreConformingAcrossSharedQuads) {
-  using pipeline_detail::split_prism;
-  using pipeline_detail::split_pyramid;
+  using curvemesh::split_prism;
+  using curvemesh::split_pyramid;
   // Prism A = (0 1 2 / 3 4 5), prism B = (1 6 2 / 4 7 5) share the quad (1 2 5 4); pyramid C on
   // A's quad (0 1 4 3) with apex 8.
   std::vector<int> ids(9);

@@ -100,10 +100,14 @@ void write_header(TextWriter& w, const char* version, bool binary) {
   w << "$EndMeshFormat\n";
 }
 
-void write_physical_names(TextWriter& w, const EntityGroup& faces, const EntityGroup& regions) {
+void write_physical_names(TextWriter& w, const EntityGroup& faces, const EntityGroup& regions,
+                          const std::map<int, std::string>& region_names) {
   w << "$PhysicalNames\n" << faces.tags.size() + regions.tags.size() << '\n';
   for (int f : faces.tags) w << "2 " << f << " \"face_" << f << "\"\n";
-  for (int r : regions.tags) w << "3 " << r << " \"solid_" << r << "\"\n";
+  for (int r : regions.tags) {
+    const auto name = region_names.find(r);
+    w << "3 " << r << " \"" << (name != region_names.end() ? name->second : "solid_" + std::to_string(r)) << "\"\n";
+  }
   w << "$EndPhysicalNames\n";
 }
 
@@ -226,7 +230,7 @@ void write41(AtomicFile& file, const VolumeMeshData& d, bool binary) {
   for (auto& [tag, nodes] : regions.nodes)
     for (int v : nodes) regions.box[tag].add(d.nodes, v);
   write_header(w, "4.1", binary);
-  write_physical_names(w, faces, regions);
+  write_physical_names(w, faces, regions, d.region_names);
   Emitter out(w, binary);
   write_entities41(w, out, faces, regions);
   write_nodes41(w, out, d, faces, regions);
@@ -238,7 +242,7 @@ void write22(AtomicFile& file, const VolumeMeshData& d, bool binary) {
   const EntityGroup faces = group_elements(d.triangles, d.triangle_face, d.nodes);
   const EntityGroup regions = group_elements(d.tets, d.tet_region, d.nodes);
   write_header(w, "2.2", binary);
-  write_physical_names(w, faces, regions);
+  write_physical_names(w, faces, regions, d.region_names);
   w << "$Nodes\n" << d.nodes.rows() << '\n';
   for (Eigen::Index v = 0; v < d.nodes.rows(); ++v) {
     if (binary) {

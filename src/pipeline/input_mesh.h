@@ -29,12 +29,6 @@ struct InputMesh {
 /// when it holds no tets, quadratic elements, hexahedra, a degenerate element or a bad index.
 InputMesh read_input_mesh(const std::string& path);
 
-/// The tets of prisms (3 each) and pyramids (2 each), cut conformingly: every quadrilateral face is
-/// cut by the diagonal through its vertex of smallest index, from both elements that share it
-/// (Dompierre et al. 1999). Orientation is fixed afterwards by the caller.
-Tets split_prism(const int* v);
-Tets split_pyramid(const int* v);
-
 /// A mesh on the CAD: the TetMesh the curving stage takes (boundary nodes snapped onto their CAD
 /// entity), with the input's groups for the writers.
 struct ClassifiedMesh {

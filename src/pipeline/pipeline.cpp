@@ -327,6 +327,8 @@ std::optional<Error> certification_error(const PipelineResult& result) {
 PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log& log) {
   CURVEMESH_VERIFY(options.order == 1 || options.order == 2, Stage::cli, ExitCode::usage,
                    "--order must be 1 or 2, not " << options.order);
+  CURVEMESH_VERIFY(options.input_mesh.empty() || options.boundary_layer_faces.empty(), Stage::cli, ExitCode::usage,
+                   "--bl-faces makes layers on a mesh of curvemesh's own; it cannot be combined with --mesh");
   if (!options.input_mesh.empty()) return run_pipeline_on_mesh(options, log);
   Stopwatch total;
   const Deadline deadline = deadline_in(options.time_limit_seconds);
@@ -353,6 +355,8 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     SurfaceQuality surface_quality;
     TetMesh volume;
     std::optional<CurvingResult> curving;  // order 2
+    std::optional<BoundaryLayerReport> boundary_layer;
+    Tags tet_layer, output_tet_group;
     AttemptOutcome outcome;
   };
   AttemptThresholds thresholds;
@@ -371,7 +375,23 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
              fixed(a.surface_quality.min_angle_deg, 1) + " deg, " +
              fixed(a.surface_quality.pct_below_20deg, 2) + "% below 20 deg [" + fixed(t.surface, 2) + " s]");
     enter_stage(options, deadline, Stage::volume, "before TetGen");
-    a.volume = timed(t.volume, [&] { return mesh_volume(a.surface, solids_of_faces, volume_options, log); });
+    try {
+      a.volume = timed(t.volume, [&] {
+        if (options.boundary_layer_faces.empty()) return mesh_volume(a.surface, solids_of_faces, volume_options, log);
+        TetMesh layered = mesh_with_boundary_layer(a.surface, solids_of_faces, options, volume_options, &result, log);
+        a.boundary_layer = std::move(result.boundary_layer);
+        a.tet_layer = std::move(result.tet_layer);
+        a.output_tet_group = std::move(result.output_tet_group);
+        return layered;
+      });
+    } catch (const Error& e) {
+      // A surface refined for curving can be too fine for the layer's side faces: the earlier
+      // attempt stays the result.
+      if (!best || options.boundary_layer_faces.empty() || e.stage() != Stage::volume) throw;
+      log.info("volume: attempt " + std::to_string(attempt + 1) + " takes no boundary layer (" + e.what() +
+               "); keeping an earlier attempt");
+      break;
+    }
     log.info("volume: " + std::to_string(a.volume.vertices.rows()) + " vertices, " +
              std::to_string(a.volume.tets.rows()) + " tetrahedra [" + fixed(t.volume, 2) + " s]");
     std::vector<SizePoint> refinement;
@@ -405,6 +425,9 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
   result.surface_quality = best->surface_quality;
   result.volume = std::move(best->volume);
   result.curving = std::move(best->curving);
+  result.boundary_layer = std::move(best->boundary_layer);
+  result.tet_layer = std::move(best->tet_layer);
+  result.output_tet_group = std::move(best->output_tet_group);
   if (options.order == 2) optimize_and_certify(options, deadline, &result, log);
   t.total = total.seconds();
   return result;

@@ -5,6 +5,34 @@
 #include "curvemesh/volume/volume.h"
 
 namespace curvemesh {
+namespace {
+
+// Lengths in the mesh's unit (scale from the file's).
+nlohmann::json boundary_layer_json(const BoundaryLayerReport& b, double scale) {
+  nlohmann::json shrunk = nlohmann::json::array();
+  for (const LayerShrink& s : b.shrunk)
+    shrunk.push_back({{"face", s.face}, {"gap", s.gap}, {"angle", s.angle}, {"side", s.side}, {"flat", s.flat}});
+  return {{"faces", b.faces},
+          {"layers", b.layers},
+          {"growth", b.growth},
+          {"first_height", b.first_height * scale},
+          {"thickness", b.thickness * scale},
+          {"columns", b.columns},
+          {"side_columns", b.side_columns},
+          {"prisms", b.prisms},
+          {"layer_tetrahedra", b.layer_tets},
+          {"core_tetrahedra", b.core_tets},
+          {"lowered_columns", b.lowered_columns},
+          {"min_thickness", b.min_thickness * scale},
+          {"median_thickness", b.median_thickness * scale},
+          {"max_thickness", b.max_thickness * scale},
+          {"min_first_aspect_ratio", b.min_first_aspect},
+          {"median_first_aspect_ratio", b.median_first_aspect},
+          {"lowered_by_face", shrunk},
+          {"volume_group", b.region}};
+}
+
+}  // namespace
 
 nlohmann::json report_json(const PipelineResult& result, const std::string& output) {
   using nlohmann::json;
@@ -51,6 +79,7 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                             {"nodes_on_cad_faces", m.nodes_on_faces},
                             {"max_snap_rel", m.max_snap_rel}};
   }
+  if (result.boundary_layer) report["boundary_layer"] = boundary_layer_json(*result.boundary_layer, result.mesh_unit.scale_from_file);
   const bool curved = result.curving.has_value();
   const double scale = result.mesh_unit.scale_from_file;  // the "mesh" lengths are in the mesh's unit
   report["mesh"] = {{"nodes", curved ? result.curving->mesh.nodes.rows() : result.volume.vertices.rows()},

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "curvemesh/core/deadline.h"
 #include "curvemesh/pipeline/pipeline.h"
@@ -36,5 +37,16 @@ CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const C
 /// result->curving's mesh into result's quality facts.
 void optimize_and_certify(const PipelineOptions& options, const Deadline& deadline, PipelineResult* result,
                           const Log& log);
+
+/// The CAD faces `spec` names: "all", "solid:N" (the faces bounding solid N) or ids "3,5,7".
+/// Throws Error(cli, usage) naming what is wrong.
+std::vector<int> boundary_layer_faces(const std::string& spec, const CadModel& cad);
+
+/// A mesh with options.boundary_layer on `surface`: the layer (extrude_boundary_layer), TetGen's
+/// core against its top, joined; the layer's side nodes put onto their CAD face or edge. Fills
+/// result->boundary_layer, tet_layer, output_tet_group and output_region_names.
+TetMesh mesh_with_boundary_layer(const SurfaceMesh& surface, const std::vector<std::vector<int>>& face_solids,
+                                 const PipelineOptions& options, const VolumeOptions& volume_options,
+                                 PipelineResult* result, const Log& log);
 
 }  // namespace curvemesh::pipeline_detail

@@ -5,6 +5,8 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <map>
+#include <string>
 
 #include "curvemesh/core/mesh.h"
 
@@ -21,6 +23,8 @@ struct VolumeMeshData {
   Tags tet_region;          // #T, 1-based solid (region) id
   IndexMatrix triangles;    // #F by 3 or 6, boundary/interface triangles
   Tags triangle_face;       // #F, 1-based CAD face id
+  /// Names of volume groups (MSH physical names; "solid_<id>" for a region not listed).
+  std::map<int, std::string> region_names;
   /// Optional per-node classification (#N each, or both empty): dim 0..3 and 1-based entity id.
   /// Readers fill it from MSH 4.1 node blocks; writers do not need it.
   Tags node_dim;

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -23,6 +24,7 @@
 #include "curvemesh/quality/report.h"
 #include "curvemesh/quality/worst_element.h"
 #include "curvemesh/surface/surface.h"
+#include "curvemesh/volume/boundary_layer.h"
 #include "curvemesh/volume/volume.h"
 
 namespace curvemesh {
@@ -45,6 +47,10 @@ struct PipelineOptions {
   CadOptions cad;
   SurfaceOptions surface;              // size/min_size are filled from `size` when 0
   VolumeOptions volume;                // max_volume is filled from `size` when 0
+  /// Boundary layers (the CLI's --bl-*): the faces as "all", "solid:N" or ids "3,5" (empty: no
+  /// layers); boundary_layer.faces is filled from it once the CAD is loaded. Lengths in `units`.
+  std::string boundary_layer_faces;
+  BoundaryLayerOptions boundary_layer;
   /// The elastic loop stops after 25 iterations, or once the gap has not halved in 10: the repair
   /// takes over from there. (Measured: stopping after 10 / 5 moved impeller's and hammer's worst
   /// elements from the loop to the repair, min S_J 0.53 -> 0.43 and 0.51 -> 0.30.)
@@ -90,6 +96,20 @@ struct InputMeshReport {
   double max_snap_rel = 0;
 };
 
+/// The boundary layer made (PipelineOptions::boundary_layer_faces). Lengths in model units.
+struct BoundaryLayerReport {
+  std::vector<int> faces;
+  int layers = 0;
+  double growth = 0, first_height = 0, thickness = 0;  // asked (first_height x growth^k sums to thickness)
+  long long columns = 0, side_columns = 0, prisms = 0, layer_tets = 0, core_tets = 0;
+  long long lowered_columns = 0;                    // columns below the asked thickness
+  double min_thickness = 0, median_thickness = 0, max_thickness = 0;  // per column, measured base to top
+  /// Per column, the mean length of its base's edges on layered faces over its first layer's height.
+  double min_first_aspect = 0, median_first_aspect = 0;
+  std::vector<LayerShrink> shrunk;                  // where columns were lowered, and why
+  int region = 0;                                   // the output volume group of the layer's tets
+};
+
 /// Everything the job produced.
 struct PipelineResult {
   std::string input;
@@ -109,8 +129,14 @@ struct PipelineResult {
   std::optional<FidelityReport> fidelity;        // boundary nodes and faces against the CAD
   std::optional<WorstElement> worst_element;     // where the smallest scaled Jacobian is
   std::optional<InputMeshReport> input_mesh;     // with options.input_mesh
+  std::optional<BoundaryLayerReport> boundary_layer;  // with options.boundary_layer_faces
+  /// With a boundary layer: per tet of volume, its layer (1..layers) or 0 in the core.
+  Tags tet_layer;
+  /// Names of output volume groups other than "solid_<id>" (the layer's "boundary_layer").
+  std::map<int, std::string> output_region_names;
   /// With options.input_mesh: the input's groups, per tet and per boundary triangle (the input's
-  /// tag where it lists the triangle, else the CAD face id), for the writers; empty otherwise.
+  /// tag where it lists the triangle, else the CAD face id), for the writers. With a boundary layer:
+  /// per tet, its solid, or BoundaryLayerReport::region for the layer's tets. Empty otherwise.
   Tags output_tet_group, output_triangle_group;
   StageTimings timings;
 };

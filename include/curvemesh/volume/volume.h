@@ -124,6 +124,14 @@ TetMesh split_tets_with_boundary_faces(const TetMesh& mesh, int min_boundary_fac
 /// curve segments unchanged. Deterministic. `split_count` (optional): number of split edges.
 TetMesh split_ridge_edges(const TetMesh& mesh, int* split_count = nullptr);
 
+/// The tets of a prism (3; v: triangle 0 1 2, then 3 4 5 with node i + 3 joined to node i) and of a
+/// pyramid (2; quadrilateral 0 1 2 3, apex 4), cut conformingly: every quadrilateral face is cut by
+/// the diagonal through its vertex of smallest index, from both elements that share it (Dompierre et
+/// al. 1999). A prism whose corners 0 1 2 3 form a positive tet gives positive tets when it is
+/// valid; other orientations are fixed by the caller.
+Tets split_prism(const int* v);
+Tets split_pyramid(const int* v);
+
 /// Sum of the signed tet volumes (the enclosed volume for a positively oriented mesh).
 double mesh_volume_sum(const Points& vertices, const Tets& tets);
 

@@ -1,0 +1,163 @@
+// The volume stage with a boundary layer (stages.h): the layer, TetGen's core, one mesh on the CAD.
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "curvemesh/core/error.h"
+#include "curvemesh/core/geometry.h"
+#include "pipeline/stages.h"
+
+namespace curvemesh::pipeline_detail {
+namespace {
+
+[[noreturn]] void bad_faces(const std::string& spec, const std::string& why) {
+  throw Error(Stage::cli, ExitCode::usage, "--bl-faces " + spec + ": " + why);
+}
+
+int parse_id(const std::string& spec, const std::string& text) {
+  size_t used = 0;
+  int id = 0;
+  try {
+    id = std::stoi(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size()) bad_faces(spec, "'" + text + "' is not an id (use all, solid:N or ids 3,5)");
+  return id;
+}
+
+// Puts the layer's nodes on side faces and CAD edges onto the CAD, with their parameters.
+void project_side_nodes(const CadModel& cad, int first_layer_node, int layer_nodes, TetMesh* m) {
+  for (int v = first_layer_node; v < layer_nodes; ++v) {
+    const int dim = m->vertex_on.dim(v), entity = m->vertex_on.entity(v);
+    const Eigen::Vector3d p = m->vertices.row(v).transpose();
+    if (dim == 2) {
+      const FacePoint f = project_to_face(cad, entity, p);
+      m->vertices.row(v) = f.point.transpose();
+      m->vertex_on.param.row(v) = f.uv.transpose();
+    } else if (dim == 1) {
+      const EdgePoint e = project_to_edge(cad, entity, p);
+      m->vertices.row(v) = e.point.transpose();
+      m->vertex_on.param(v, 0) = e.t;
+    }
+  }
+}
+
+double median(std::vector<double> x) {
+  if (x.empty()) return 0;
+  std::nth_element(x.begin(), x.begin() + static_cast<long>(x.size() / 2), x.end());
+  return x[x.size() / 2];
+}
+
+// Measured thickness and first-layer aspect ratio per column.
+void measure_columns(const SurfaceMesh& s, const BoundaryLayer& l, const TetMesh& m, BoundaryLayerReport* r) {
+  const int columns = static_cast<int>(l.column_base.size()), vs = static_cast<int>(s.vertices.rows());
+  std::vector<double> edge_sum(columns, 0), edge_count(columns, 0);
+  for (Eigen::Index f = 0; f < s.triangles.rows(); ++f) {
+    if (!std::binary_search(l.tet_base_triangle.data(), l.tet_base_triangle.data() + l.tet_base_triangle.size(), f)) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int a = s.triangles(f, k), b = s.triangles(f, (k + 1) % 3);
+      const double length = (s.vertices.row(a) - s.vertices.row(b)).norm();
+      for (int v : {a, b}) edge_sum[l.column_of_vertex[v]] += length, edge_count[l.column_of_vertex[v]] += 1;
+    }
+  }
+  std::vector<double> thickness(columns), aspect(columns);
+  for (int c = 0; c < columns; ++c) {
+    const auto base = m.vertices.row(l.column_base[c]);
+    thickness[c] = (m.vertices.row(vs + c * l.layers + l.layers - 1) - base).norm();
+    const double first = (m.vertices.row(vs + c * l.layers) - base).norm();
+    aspect[c] = edge_sum[c] / std::max(1.0, edge_count[c]) / first;
+    r->lowered_columns += l.scale(c) < 1;
+  }
+  if (columns == 0) return;
+  r->min_thickness = *std::min_element(thickness.begin(), thickness.end());
+  r->max_thickness = *std::max_element(thickness.begin(), thickness.end());
+  r->median_thickness = median(thickness);
+  r->min_first_aspect = *std::min_element(aspect.begin(), aspect.end());
+  r->median_first_aspect = median(aspect);
+}
+
+std::string shrink_line(const std::vector<LayerShrink>& shrunk) {
+  std::ostringstream os;
+  for (const LayerShrink& s : shrunk)
+    os << " face " << s.face << ": " << s.gap << " gap, " << s.angle << " angle, " << s.side << " side, " << s.flat << " flat;";
+  return os.str();
+}
+
+}  // namespace
+
+std::vector<int> boundary_layer_faces(const std::string& spec, const CadModel& cad) {
+  const int faces = cad.info.faces;
+  std::vector<int> out;
+  if (spec == "all") {
+    for (int f = 1; f <= faces; ++f)
+      if (face_solids(cad, f).size() == 1) out.push_back(f);
+  } else if (spec.rfind("solid:", 0) == 0) {
+    const int solid = parse_id(spec, spec.substr(6));
+    if (solid < 1 || solid > cad.info.solids) bad_faces(spec, "the model has solids 1.." + std::to_string(cad.info.solids));
+    for (int f = 1; f <= faces; ++f) {
+      const auto solids = face_solids(cad, f);
+      if (solids.size() == 1 && solids[0] == solid) out.push_back(f);
+    }
+  } else {
+    std::stringstream list(spec);
+    std::string item;
+    while (std::getline(list, item, ',')) {
+      const int f = parse_id(spec, item);
+      if (f < 1 || f > faces) bad_faces(spec, "face " + item + " does not exist (the model has faces 1.." + std::to_string(faces) + ")");
+      out.push_back(f);
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  if (out.empty()) bad_faces(spec, "no face to grow layers on");
+  return out;
+}
+
+TetMesh mesh_with_boundary_layer(const SurfaceMesh& surface, const std::vector<std::vector<int>>& face_solids,
+                                 const PipelineOptions& options, const VolumeOptions& volume_options,
+                                 PipelineResult* result, const Log& log) {
+  BoundaryLayerOptions o = options.boundary_layer;
+  o.faces = boundary_layer_faces(options.boundary_layer_faces, result->cad);
+  o.first_height /= result->mesh_unit.scale_from_file;
+  o.thickness /= result->mesh_unit.scale_from_file;
+  const BoundaryLayer layer = extrude_boundary_layer(surface, face_solids, o, log);
+  std::vector<int> core_to_layer;
+  const SurfaceMesh core = core_surface(surface, layer, &core_to_layer);
+  const TetMesh core_mesh = mesh_volume(core, face_solids, volume_options, log);
+  TetMesh m = join_layer_and_core(surface, layer, core_mesh, core_to_layer, &result->tet_layer);
+  const int vs = static_cast<int>(surface.vertices.rows()), layer_nodes = static_cast<int>(layer.nodes.rows());
+  project_side_nodes(result->cad, vs, layer_nodes, &m);
+  const Eigen::VectorXd volumes = tet_volumes(m.vertices, m.tets.topRows(layer.tets.rows()));
+  const Eigen::Index inverted = (volumes.array() <= 0).count();
+  CURVEMESH_VERIFY(inverted == 0, Stage::volume, ExitCode::meshing,
+                   "boundary layer: " << inverted << " layer tet(s) fold once their side nodes are on the CAD");
+
+  BoundaryLayerReport r;
+  r.faces = o.faces;
+  r.layers = o.layers;
+  r.growth = o.growth;
+  r.first_height = layer.heights.front();
+  for (double h : layer.heights) r.thickness += h;
+  r.columns = static_cast<long long>(layer.column_base.size());
+  r.side_columns = layer.side_columns;
+  r.layer_tets = layer.tets.rows();
+  r.prisms = r.layer_tets / 3;
+  r.core_tets = core_mesh.tets.rows();
+  r.shrunk = layer.shrunk;
+  r.region = result->cad.info.solids + 1;
+  measure_columns(surface, layer, m, &r);
+  result->output_tet_group = m.tet_region;
+  for (Eigen::Index t = 0; t < layer.tets.rows(); ++t) result->output_tet_group(t) = r.region;
+  result->output_region_names[r.region] = "boundary_layer";
+  log.info("volume: boundary layer of " + std::to_string(r.layers) + " layers on " + std::to_string(r.faces.size()) +
+           " face(s): " + std::to_string(r.columns) + " columns (" + std::to_string(r.side_columns) + " on side faces), " +
+           std::to_string(r.prisms) + " prisms; thickness " + fixed(r.min_thickness, 6) + " .. " + fixed(r.max_thickness, 6) +
+           " (asked " + fixed(r.thickness, 6) + "), first-layer aspect ratio min " + fixed(r.min_first_aspect, 1) +
+           ", median " + fixed(r.median_first_aspect, 1) + "; " + std::to_string(r.lowered_columns) + " column(s) lowered" +
+           (r.shrunk.empty() ? std::string() : ":" + shrink_line(r.shrunk)));
+  result->boundary_layer = std::move(r);
+  return m;
+}
+
+}  // namespace curvemesh::pipeline_detail
