@@ -1,6 +1,8 @@
 // The volume stage with a boundary layer (stages.h): the layer, TetGen's core, one mesh on the CAD.
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <set>
 #include <sstream>
 
 #include "curvemesh/core/error.h"
@@ -84,7 +86,54 @@ std::string shrink_line(const std::vector<LayerShrink>& shrunk) {
   return os.str();
 }
 
+// The edges of the side triangles joining two columns, with the base edge of those columns.
+FollowingEdges side_edges_following_their_base(const SurfaceMesh& s, const BoundaryLayer& l) {
+  const int vs = static_cast<int>(s.vertices.rows());
+  auto column = [&](int v) { return v < vs ? l.column_of_vertex[v] : (v - vs) / l.layers; };
+  std::set<std::pair<int, int>> edges;
+  for (Eigen::Index f = 0; f < l.side_triangles.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = l.side_triangles(f, k), b = l.side_triangles(f, (k + 1) % 3);
+      if (column(a) != column(b) && (a >= vs || b >= vs)) edges.insert({std::min(a, b), std::max(a, b)});
+    }
+  FollowingEdges out;
+  out.edges.resize(static_cast<Eigen::Index>(edges.size()), 2);
+  out.leaders.resize(out.edges.rows(), 2);
+  Eigen::Index row = 0;
+  for (const auto& [a, b] : edges) {
+    out.edges.row(row) << a, b;
+    out.leaders.row(row++) << l.column_base[column(a)], l.column_base[column(b)];
+  }
+  return out;
+}
+
 }  // namespace
+
+int follow_leader_targets(const TetMesh& volume, const CadModel& cad, const FollowingEdges& following,
+                          BoundaryTargets* targets) {
+  std::map<std::pair<int, int>, int> row_of;
+  for (Eigen::Index b = 0; b < targets->edges.rows(); ++b)
+    row_of[{std::min(targets->edges(b, 0), targets->edges(b, 1)), std::max(targets->edges(b, 0), targets->edges(b, 1))}] =
+        static_cast<int>(b);
+  auto row = [&](int a, int b) {
+    const auto it = row_of.find({std::min(a, b), std::max(a, b)});
+    return it == row_of.end() ? -1 : it->second;
+  };
+  auto mid = [&](int a, int b) -> Eigen::Vector3d { return 0.5 * (volume.vertices.row(a) + volume.vertices.row(b)).transpose(); };
+  const bool has_params = targets->params.rows() == targets->midpoints.rows();
+  int moved = 0;
+  for (Eigen::Index e = 0; e < following.edges.rows(); ++e) {
+    const int a = following.edges(e, 0), b = following.edges(e, 1), la = following.leaders(e, 0), lb = following.leaders(e, 1);
+    const int r = row(a, b), leader = row(la, lb);
+    if (r < 0 || leader < 0 || targets->dim(r) != 2) continue;
+    const Eigen::Vector3d bulge = targets->midpoints.row(leader).transpose() - mid(la, lb);
+    const FacePoint p = project_to_face(cad, targets->entity(r), mid(a, b) + bulge);
+    targets->midpoints.row(r) = p.point.transpose();
+    if (has_params) targets->params.row(r) = p.uv.transpose();
+    ++moved;
+  }
+  return moved;
+}
 
 std::vector<int> boundary_layer_faces(const std::string& spec, const CadModel& cad) {
   const int faces = cad.info.faces;
@@ -116,7 +165,7 @@ std::vector<int> boundary_layer_faces(const std::string& spec, const CadModel& c
 
 TetMesh mesh_with_boundary_layer(const SurfaceMesh& surface, const std::vector<std::vector<int>>& face_solids,
                                  const PipelineOptions& options, const VolumeOptions& volume_options,
-                                 PipelineResult* result, const Log& log) {
+                                 PipelineResult* result, FollowingEdges* following, const Log& log) {
   BoundaryLayerOptions o = options.boundary_layer;
   o.faces = boundary_layer_faces(options.boundary_layer_faces, result->cad);
   o.first_height /= result->mesh_unit.scale_from_file;
@@ -157,6 +206,7 @@ TetMesh mesh_with_boundary_layer(const SurfaceMesh& surface, const std::vector<s
            ", median " + fixed(r.median_first_aspect, 1) + "; " + std::to_string(r.lowered_columns) + " column(s) lowered" +
            (r.shrunk.empty() ? std::string() : ":" + shrink_line(r.shrunk)));
   result->boundary_layer = std::move(r);
+  *following = side_edges_following_their_base(surface, layer);
   return m;
 }
 

@@ -130,8 +130,11 @@ void repair_onto_cad(const TetMesh& volume, const CadModel& cad, const BoundaryT
 namespace pipeline_detail {
 
 CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const CurvingOptions& options,
-                             const Log& log) {
-  const BoundaryTargets targets = compute_boundary_targets(volume, cad, log);
+                             const Log& log, const FollowingEdges* following) {
+  BoundaryTargets targets = compute_boundary_targets(volume, cad, log);
+  if (following && following->edges.rows() > 0)
+    log.verbose("curving: " + std::to_string(follow_leader_targets(volume, cad, *following, &targets)) +
+                " boundary layer side edge(s) curve with the CAD edge at their base");
   CurvingResult curved = curve_mesh(volume, targets, options, log);
   if (options.mode == CurveMode::elastic) repair_onto_cad(volume, cad, targets, options, &curved, log);
   return curved;
@@ -357,6 +360,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     std::optional<CurvingResult> curving;  // order 2
     std::optional<BoundaryLayerReport> boundary_layer;
     Tags tet_layer, output_tet_group;
+    FollowingEdges following;
     AttemptOutcome outcome;
   };
   AttemptThresholds thresholds;
@@ -378,7 +382,8 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     try {
       a.volume = timed(t.volume, [&] {
         if (options.boundary_layer_faces.empty()) return mesh_volume(a.surface, solids_of_faces, volume_options, log);
-        TetMesh layered = mesh_with_boundary_layer(a.surface, solids_of_faces, options, volume_options, &result, log);
+        TetMesh layered = mesh_with_boundary_layer(a.surface, solids_of_faces, options, volume_options, &result,
+                                                   &a.following, log);
         a.boundary_layer = std::move(result.boundary_layer);
         a.tet_layer = std::move(result.tet_layer);
         a.output_tet_group = std::move(result.output_tet_group);
@@ -398,7 +403,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
     if (options.order == 2) {
       const CurvingOptions curving_options = attempt_curving_options(options, deadline);
       enter_stage(options, deadline, Stage::curving, "start");
-      a.curving = timed(t.curving, [&] { return curve_onto_cad(a.volume, result.cad, curving_options, log); });
+      a.curving = timed(t.curving, [&] { return curve_onto_cad(a.volume, result.cad, curving_options, log, &a.following); });
       const CurvingReport& c = a.curving->report;
       a.outcome.nodes_off_cad = c.relaxed_edges;
       if (c.relaxed_edges > 0) {

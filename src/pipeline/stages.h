@@ -31,7 +31,14 @@ CurvingOptions attempt_curving_options(const PipelineOptions& options, const Dea
 
 /// Curves `volume` onto the CAD: the elastic loop toward the parametric mid-nodes, then the repair
 /// of what it left. Boundary-only curving (the naive baseline) is not repaired.
-CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const CurvingOptions& options, const Log& log);
+/// Boundary edges whose targets follow another edge's curving: the edges of a boundary layer's side
+/// parallel to its base (the offsets of a CAD edge), each with its base edge (`leaders`, same row).
+struct FollowingEdges {
+  Segments edges, leaders;
+};
+
+CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const CurvingOptions& options, const Log& log,
+                             const FollowingEdges* following = nullptr);
 
 /// The stages after curving (order 2): optimize (with options.optimize), then certify and measure
 /// result->curving's mesh into result's quality facts.
@@ -47,6 +54,12 @@ std::vector<int> boundary_layer_faces(const std::string& spec, const CadModel& c
 /// result->boundary_layer, tet_layer, output_tet_group and output_region_names.
 TetMesh mesh_with_boundary_layer(const SurfaceMesh& surface, const std::vector<std::vector<int>>& face_solids,
                                  const PipelineOptions& options, const VolumeOptions& volume_options,
-                                 PipelineResult* result, const Log& log);
+                                 PipelineResult* result, FollowingEdges* following, const Log& log);
+
+/// Moves the targets of `following` edges by their leader's bulge (target minus straight midpoint),
+/// back onto their CAD face: a layer's side edges then curve with the CAD edge at its base instead
+/// of folding the thin side triangles. Returns how many moved.
+int follow_leader_targets(const TetMesh& volume, const CadModel& cad, const FollowingEdges& following,
+                          BoundaryTargets* targets);
 
 }  // namespace curvemesh::pipeline_detail
