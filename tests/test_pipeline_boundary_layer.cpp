@@ -162,11 +162,11 @@ gmsh.finalize()
   EXPECT_NE(out.output.find("solid_1 " + std::to_string(b.core_tets) + "\n"), std::string::npos) << out.output;
 }
 
-// 32 segments per circle: the wall's sagitta (0.025) is 5 first layers; at 8 (sagitta 0.4, about
+// 16 segments per circle: the wall's sagitta (0.096) is 8 first layers; at 8 (sagitta 0.4, about
 // the whole layer) the elastic loop stalls and boundary nodes stay off the CAD (README).
 TEST(BoundaryLayer, CurvedLayersOnTheCylinderAreCertifiedOnTheCad) {
   const CadModel cad = load_cad(cylinder(), {}, silent());
-  const PipelineResult r = run_pipeline(layered(std::to_string(cylinder_face(cad)), 0.005, 2, 32), silent());
+  const PipelineResult r = run_pipeline(layered(std::to_string(cylinder_face(cad)), 0.012, 2, 16), silent());
   ASSERT_TRUE(r.boundary_layer && r.quality && r.fidelity && r.curving);
   EXPECT_GE(r.boundary_layer->min_first_aspect, 100);
   EXPECT_EQ(r.quality->certified_invalid, 0);
