@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <map>
 
 #include "curvemesh/io/write_mesh.h"
@@ -174,6 +175,39 @@ TEST(BoundaryLayer, CurvedLayersOnTheCylinderAreCertifiedOnTheCad) {
   EXPECT_EQ(r.curving->report.relaxed_edges, 0);
   EXPECT_LT(r.fidelity->max_node_distance_rel, 1e-9);
   EXPECT_EQ(r.curving->mesh.tets.rows(), r.volume.tets.rows());
+}
+
+// The corpus wing through its box: layers on the wing's faces,
+// lowered at the sharp trailing edge only, in the walls' plane where the wing meets them.
+TEST(BoundaryLayer, LinearLayersOnTheCorpusWing) {
+  const std::string wing = std::string(CURVEMESH_CAD_REAL_DIR) + "/naca0012_wing_in_box.stp";
+  if (!std::filesystem::exists(wing)) GTEST_SKIP() << "corpus absent";
+  const CadModel cad = load_cad(wing, {}, silent());
+  std::string faces;
+  Eigen::Vector3d model = Eigen::Vector3d::Zero();
+  for (int f = 1; f <= cad.info.faces; ++f) model = model.cwiseMax(face_bounding_box(cad, f).sizes());
+  for (int f = 1; f <= cad.info.faces; ++f)  // the wing's faces: small in two directions, unlike any wall
+    if ((face_bounding_box(cad, f).sizes().array() < 0.6 * model.array()).count() >= 2)
+      faces += (faces.empty() ? "" : ",") + std::to_string(f);
+  PipelineOptions o = layered(faces, 4e-5, 1, 32);
+  o.input = wing;
+  const PipelineResult r = run_pipeline(o, silent());
+  ASSERT_TRUE(r.boundary_layer);
+  const BoundaryLayerReport& b = *r.boundary_layer;
+  EXPECT_EQ(b.faces.size(), 3u);
+  EXPECT_GE(b.min_first_aspect, 100);
+  EXPECT_GT(b.side_columns, 0);
+  EXPECT_NEAR(b.max_thickness, b.thickness, 1e-12);
+  EXPECT_LT(b.min_thickness, b.thickness);  // lowered at the trailing edge
+  ASSERT_FALSE(b.shrunk.empty());
+  for (const LayerShrink& s : b.shrunk) EXPECT_EQ(s.gap + s.side + s.flat, 0) << "face " << s.face;
+  // The side nodes lie on the walls they are classified on.
+  const TetMesh& m = r.volume;
+  for (Eigen::Index v = r.surface.vertices.rows(); v < m.vertices.rows(); ++v)
+    if (m.vertex_on.dim(v) == 2)
+      EXPECT_LT(project_to_face(cad, m.vertex_on.entity(v), m.vertices.row(v).transpose()).distance,
+                1e-9 * cad.info.bbox_diagonal);
+  EXPECT_GT(tet_volumes(m.vertices, m.tets).minCoeff(), 0);
 }
 
 TEST(BoundaryLayer, BadFaceListsAreRefused) {

@@ -332,6 +332,9 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
                    "--order must be 1 or 2, not " << options.order);
   CURVEMESH_VERIFY(options.input_mesh.empty() || options.boundary_layer_faces.empty(), Stage::cli, ExitCode::usage,
                    "--bl-faces makes layers on a mesh of curvemesh's own; it cannot be combined with --mesh");
+  CURVEMESH_VERIFY(options.boundary_layer_faces.empty() || options.boundary_layer.first_height > 0 ||
+                       options.boundary_layer.thickness > 0,
+                   Stage::cli, ExitCode::usage, "--bl-faces needs --bl-first or --bl-thickness");
   if (!options.input_mesh.empty()) return run_pipeline_on_mesh(options, log);
   Stopwatch total;
   const Deadline deadline = deadline_in(options.time_limit_seconds);
@@ -342,6 +345,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
   load_cad_stage(options, deadline, &result, log);
   const CadInfo& info = result.cad.info;
   result.size = resolve_size(options, info);
+  if (!options.boundary_layer_faces.empty()) boundary_layer_faces(options.boundary_layer_faces, result.cad);  // fails early
   SurfaceOptions surface_options = options.surface;
   if (surface_options.size <= 0) surface_options.size = result.size;
   surface_options.min_size /= result.mesh_unit.scale_from_file;
