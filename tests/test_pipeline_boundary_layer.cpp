@@ -163,6 +163,30 @@ gmsh.finalize()
   EXPECT_NE(out.output.find("solid_1 " + std::to_string(b.core_tets) + "\n"), std::string::npos) << out.output;
 }
 
+// Wall triangles about twice the layer's thickness (size 1): the wall's vertices ahead of the
+// columns move, and no column is lowered (without the move, 112 of 874 were).
+TEST(BoundaryLayer, SideFaceVerticesMakeRoomForTheLayer) {
+  const CadModel cad = load_cad(cylinder(), {}, silent());
+  PipelineOptions o = layered(std::to_string(cylinder_face(cad)), 0.02, 1, 8);
+  o.size = 1;
+  const PipelineResult r = run_pipeline(o, silent());
+  ASSERT_TRUE(r.boundary_layer);
+  EXPECT_EQ(r.boundary_layer->lowered_columns, 0);
+  EXPECT_NEAR(r.boundary_layer->min_thickness, r.boundary_layer->thickness, 1e-9);
+  const TetMesh& m = r.volume;
+  EXPECT_GT(tet_volumes(m.vertices, m.tets).minCoeff(), 0);
+  int moved = 0;
+  for (Eigen::Index v = 0; v < r.surface.vertices.rows(); ++v) {
+    if ((m.vertices.row(v) - r.surface.vertices.row(v)).norm() == 0) continue;
+    ++moved;
+    ASSERT_EQ(m.vertex_on.dim(v), 2);
+    EXPECT_LT(project_to_face(cad, m.vertex_on.entity(v), m.vertices.row(v).transpose()).distance, 1e-9 * cad.info.bbox_diagonal);
+    EXPECT_LT((face_point(cad, m.vertex_on.entity(v), m.vertex_on.param.row(v).transpose()) - m.vertices.row(v).transpose()).norm(),
+              1e-9 * cad.info.bbox_diagonal);
+  }
+  EXPECT_GT(moved, 0);
+}
+
 // 16 segments per circle: the wall's sagitta (0.096) is 8 first layers; at 8 (sagitta 0.4, about
 // the whole layer) the elastic loop stalls and boundary nodes stay off the CAD (README).
 TEST(BoundaryLayer, CurvedLayersOnTheCylinderAreCertifiedOnTheCad) {

@@ -28,9 +28,12 @@ int parse_id(const std::string& spec, const std::string& text) {
   return id;
 }
 
-// Puts the layer's nodes on side faces and CAD edges onto the CAD, with their parameters.
-void project_side_nodes(const CadModel& cad, int first_layer_node, int layer_nodes, TetMesh* m) {
-  for (int v = first_layer_node; v < layer_nodes; ++v) {
+// Puts the layer's nodes on side faces and CAD edges, and the side faces' moved vertices, onto the
+// CAD with their parameters.
+void project_side_nodes(const CadModel& cad, const BoundaryLayer& layer, int first_layer_node, TetMesh* m) {
+  std::vector<int> nodes = layer.moved_vertices;
+  for (int v = first_layer_node; v < layer.nodes.rows(); ++v) nodes.push_back(v);
+  for (int v : nodes) {
     const int dim = m->vertex_on.dim(v), entity = m->vertex_on.entity(v);
     const Eigen::Vector3d p = m->vertices.row(v).transpose();
     if (dim == 2) {
@@ -175,12 +178,11 @@ TetMesh mesh_with_boundary_layer(const SurfaceMesh& surface, const std::vector<s
   const SurfaceMesh core = core_surface(surface, layer, &core_to_layer);
   const TetMesh core_mesh = mesh_volume(core, face_solids, volume_options, log);
   TetMesh m = join_layer_and_core(surface, layer, core_mesh, core_to_layer, &result->tet_layer);
-  const int vs = static_cast<int>(surface.vertices.rows()), layer_nodes = static_cast<int>(layer.nodes.rows());
-  project_side_nodes(result->cad, vs, layer_nodes, &m);
-  const Eigen::VectorXd volumes = tet_volumes(m.vertices, m.tets.topRows(layer.tets.rows()));
-  const Eigen::Index inverted = (volumes.array() <= 0).count();
+  const int vs = static_cast<int>(surface.vertices.rows());
+  project_side_nodes(result->cad, layer, vs, &m);
+  const Eigen::Index inverted = (tet_volumes(m.vertices, m.tets).array() <= 0).count();
   CURVEMESH_VERIFY(inverted == 0, Stage::volume, ExitCode::meshing,
-                   "boundary layer: " << inverted << " layer tet(s) fold once their side nodes are on the CAD");
+                   "boundary layer: " << inverted << " tet(s) fold once the layer's side nodes are on the CAD");
 
   BoundaryLayerReport r;
   r.faces = o.faces;

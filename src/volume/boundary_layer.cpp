@@ -27,6 +27,8 @@ constexpr double kFlatVolume = 0.05;
 // Neighbouring columns differ in scale by at most this factor.
 constexpr double kScaleGrade = 1.5;
 constexpr int kMaxRounds = 12;
+// Side-face vertices this many column thicknesses ahead of a column move to make room for it.
+constexpr double kPushReach = 4;
 
 Vec point(const Points& p, int v) { return p.row(v).transpose(); }
 
@@ -225,6 +227,34 @@ void place_nodes(const SurfaceMesh& s, BoundaryLayer* l) {
       height += l->heights[k - 1] * l->scale(c);
       l->nodes.row(column_node(*l, n, c, k)) = s.vertices.row(l->column_base[c]) + height * l->direction.row(c);
     }
+  }
+}
+
+// Makes room on the side faces: each vertex inside a side face within kPushReach column thicknesses
+// of a column on that face (the nearest one) moves along the column's direction, from distance d
+// of its base to T + (1 - 1/kPushReach) d: ahead of the top, in the same order as before.
+void push_side_vertices(const SurfaceMesh& s, const Columns& c, BoundaryLayer* l) {
+  const int n = static_cast<int>(s.vertices.rows());
+  l->moved_vertices.clear();
+  if (s.vertex_on.dim.size() != n) return;
+  for (int w = 0; w < n; ++w) {
+    if (s.vertex_on.dim(w) != 2 || l->column_of_vertex[w] >= 0) continue;
+    const int face = s.vertex_on.entity(w);
+    int nearest = -1;
+    double best = 0;
+    for (size_t k = 0; k < c.base.size(); ++k) {
+      if (std::find(c.side[k].faces.begin(), c.side[k].faces.end(), face) == c.side[k].faces.end()) continue;
+      const double d = (s.vertices.row(w) - s.vertices.row(c.base[k])).norm();
+      if (nearest < 0 || d < best) nearest = static_cast<int>(k), best = d;
+    }
+    if (nearest < 0) continue;
+    const Vec dir = l->direction.row(nearest).transpose();
+    const Vec offset = point(s.vertices, w) - point(s.vertices, c.base[nearest]);
+    const double along = offset.dot(dir);
+    const double top = (point(l->nodes, column_node(*l, n, nearest, l->layers)) - point(s.vertices, c.base[nearest])).norm();
+    if (!(along > 0) || along >= kPushReach * top) continue;
+    l->nodes.row(w) = (point(s.vertices, w) + (top - along / kPushReach) * dir).transpose();
+    l->moved_vertices.push_back(w);
   }
 }
 
@@ -434,6 +464,7 @@ BoundaryLayer extrude_boundary_layer(const SurfaceMesh& s, const std::vector<std
   for (int round = 0;; ++round) {
     grade_scales(c, &l.scale);
     place_nodes(s, &l);
+    push_side_vertices(s, c, &l);
     std::vector<int> flat = flat_prism_columns(s, t, l), squashed = squashed_side_columns(s, t, l);
     if (flat.empty() && squashed.empty()) break;
     bool stuck = round == kMaxRounds;

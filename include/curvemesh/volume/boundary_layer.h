@@ -9,7 +9,8 @@
 // that face's triangles at the column then start from the column's top node instead of its base.
 // Columns shrink (all their heights scaled alike) where the ray ahead hits the surface (thin gaps,
 // facing walls), where the direction leans far from a layered triangle's normal (sharp edges), where
-// a side triangle would be squashed, and where a prism's tets would be flat or inverted. Prisms are
+// a side triangle would be squashed, and where a prism's tets would be flat or inverted; the side
+// faces' own vertices just ahead of a column move along it first, to make room. Prisms are
 // split by split_prism (global indices), so shared quadrilaterals are cut alike from both sides; the
 // core gets TetGen (mesh_volume) against the top layer and the faces without layers.
 // This module does not depend on OCCT: putting the side nodes onto their CAD face is the caller's.
@@ -54,7 +55,7 @@ struct LayerShrink {
 struct BoundaryLayer {
   int layers = 0;
   std::vector<double> heights;       // per layer of a full column
-  /// Nodes: the surface's vertices first (same order), then for each column its nodes of layers
+  /// Nodes: the surface's vertices first (same order; moved_vertices moved), then for each column its nodes of layers
   /// 1..layers (column-major: column c, layer k at surface_vertices + c * layers + k - 1).
   Points nodes;
   std::vector<int> column_base;      // per column, its surface vertex (increasing)
@@ -75,6 +76,9 @@ struct BoundaryLayer {
   /// Mesh edges of the columns lying on CAD edges (dim-1 columns), with their CAD edge.
   Segments column_segments;
   Tags column_curve;
+  /// Surface vertices inside side faces moved ahead of the columns (their rows of `nodes` differ
+  /// from the surface's; the caller puts them back onto their face), increasing.
+  std::vector<int> moved_vertices;
   std::vector<LayerShrink> shrunk;   // faces where columns were lowered, increasing face id
   int side_columns = 0;              // columns on side faces (dim 1 or 2)
 };
