@@ -101,6 +101,39 @@ TEST(BoundaryLayer, ColumnsHaveTheAskedHeightsAlongTheCadNormal) {
   EXPECT_EQ(l.tets.rows(), 3 * kLayers * std::count(s.triangle_face.data(), s.triangle_face.data() + s.triangle_face.size(), face));
 }
 
+// A layer thicker than the room between the cylinder and the box's walls (8 against 15): each
+// column takes at most 0.4 of the free distance along its ray, and the report names the face.
+TEST(BoundaryLayer, ColumnsFacingAWallAreLowered) {
+  const CadModel cad = load_cad(cylinder(), {}, silent());
+  const int face = cylinder_face(cad);
+  SurfaceOptions so;
+  so.size = 0.05 * cad.info.bbox_diagonal;
+  const SurfaceMesh s = mesh_surface(cad, so, silent());
+  std::vector<std::vector<int>> solids(cad.info.faces);
+  for (int f = 1; f <= cad.info.faces; ++f) solids[f - 1] = face_solids(cad, f);
+  BoundaryLayerOptions o;
+  o.faces = {face};
+  o.layers = kLayers;
+  o.thickness = 8;
+  o.growth = kGrowth;
+  const BoundaryLayer l = extrude_boundary_layer(s, solids, o, silent());
+  ASSERT_EQ(l.shrunk.size(), 1u);
+  EXPECT_EQ(l.shrunk[0].face, face);
+  EXPECT_GT(l.shrunk[0].gap, 0);
+  int lowered = 0;
+  for (size_t c = 0; c < l.column_base.size(); ++c) {
+    const Eigen::Vector3d p = s.vertices.row(l.column_base[c]).transpose(), d = l.direction.row(c).transpose();
+    double free = 1e300;  // along the ray to the box's walls x = -20, 60 and y = -20, 20
+    for (int axis = 0; axis < 2; ++axis)
+      for (double wall : axis == 0 ? std::array<double, 2>{-20, 60} : std::array<double, 2>{-20, 20})
+        if ((wall - p(axis)) * d(axis) > 0) free = std::min(free, (wall - p(axis)) / d(axis));
+    EXPECT_LE(l.scale(c) * o.thickness, 0.4 * free + 1e-9) << "column " << c;
+    lowered += l.scale(c) < 1;
+  }
+  EXPECT_GT(lowered, 0);
+  EXPECT_LT(lowered, static_cast<int>(l.column_base.size()));  // the columns toward x = 60 keep 8
+}
+
 TEST(BoundaryLayer, LinearMeshConformsAndGmshReadsTheLayerGroup) {
   const CadModel cad = load_cad(cylinder(), {}, silent());
   const int face = cylinder_face(cad);

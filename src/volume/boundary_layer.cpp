@@ -233,10 +233,11 @@ void place_nodes(const SurfaceMesh& s, BoundaryLayer* l) {
 // Makes room on the side faces: each vertex inside a side face within kPushReach column thicknesses
 // of a column on that face (the nearest one) moves along the column's direction, from distance d
 // of its base to T + (1 - 1/kPushReach) d: ahead of the top, in the same order as before.
-void push_side_vertices(const SurfaceMesh& s, const Columns& c, BoundaryLayer* l) {
+std::vector<int> push_side_vertices(const SurfaceMesh& s, const Columns& c, BoundaryLayer* l) {
   const int n = static_cast<int>(s.vertices.rows());
+  std::vector<int> pusher(static_cast<size_t>(n), -1);  // per vertex, the column that moved it
   l->moved_vertices.clear();
-  if (s.vertex_on.dim.size() != n) return;
+  if (s.vertex_on.dim.size() != n) return pusher;
   for (int w = 0; w < n; ++w) {
     if (s.vertex_on.dim(w) != 2 || l->column_of_vertex[w] >= 0) continue;
     const int face = s.vertex_on.entity(w);
@@ -255,7 +256,9 @@ void push_side_vertices(const SurfaceMesh& s, const Columns& c, BoundaryLayer* l
     if (!(along > 0) || along >= kPushReach * top) continue;
     l->nodes.row(w) = (point(s.vertices, w) + (top - along / kPushReach) * dir).transpose();
     l->moved_vertices.push_back(w);
+    pusher[w] = nearest;
   }
+  return pusher;
 }
 
 // Prism of layer k on layered triangle f, as split_prism takes it: a positive (a, c, b, a') corner.
@@ -297,23 +300,28 @@ std::vector<int> flat_prism_columns(const SurfaceMesh& s, const Topology& t, con
 }
 
 // Columns at the corners of side triangles that their top nodes would squash or fold.
-std::vector<int> squashed_side_columns(const SurfaceMesh& s, const Topology& t, const BoundaryLayer& l) {
+// (Side triangles with a vertex pushed by push_side_vertices count for the column that pushed it.)
+std::vector<int> squashed_side_columns(const SurfaceMesh& s, const Topology& t, const BoundaryLayer& l,
+                                       const std::vector<int>& pusher) {
   std::vector<int> bad;
   const int n = static_cast<int>(s.vertices.rows());
   for (int f = 0; f < s.triangles.rows(); ++f) {
     if (t.layered[f]) continue;
     int moved[3], any = 0;
     for (int i = 0; i < 3; ++i) {
-      const int c = l.column_of_vertex[s.triangles(f, i)];
-      moved[i] = c < 0 ? s.triangles(f, i) : column_node(l, n, c, l.layers);
-      any += c >= 0;
+      const int v = s.triangles(f, i), c = l.column_of_vertex[v];
+      moved[i] = c < 0 ? v : column_node(l, n, c, l.layers);
+      any += c >= 0 || pusher[v] >= 0;
     }
     if (!any) continue;
-    const Vec before = triangle_normal(l.nodes, s.triangles(f, 0), s.triangles(f, 1), s.triangles(f, 2));
+    const Vec before = triangle_normal(s.vertices, s.triangles(f, 0), s.triangles(f, 1), s.triangles(f, 2));
     const Vec after = triangle_normal(l.nodes, moved[0], moved[1], moved[2]);
     if (after.dot(before.normalized()) > kSideArea * before.norm()) continue;
-    for (int i = 0; i < 3; ++i)
-      if (l.column_of_vertex[s.triangles(f, i)] >= 0) bad.push_back(l.column_of_vertex[s.triangles(f, i)]);
+    for (int i = 0; i < 3; ++i) {
+      const int v = s.triangles(f, i);
+      if (l.column_of_vertex[v] >= 0) bad.push_back(l.column_of_vertex[v]);
+      if (pusher[v] >= 0) bad.push_back(pusher[v]);
+    }
   }
   return bad;
 }
@@ -464,8 +472,8 @@ BoundaryLayer extrude_boundary_layer(const SurfaceMesh& s, const std::vector<std
   for (int round = 0;; ++round) {
     grade_scales(c, &l.scale);
     place_nodes(s, &l);
-    push_side_vertices(s, c, &l);
-    std::vector<int> flat = flat_prism_columns(s, t, l), squashed = squashed_side_columns(s, t, l);
+    const std::vector<int> pusher = push_side_vertices(s, c, &l);
+    std::vector<int> flat = flat_prism_columns(s, t, l), squashed = squashed_side_columns(s, t, l, pusher);
     if (flat.empty() && squashed.empty()) break;
     bool stuck = round == kMaxRounds;
     for (int k : flat) reasons[k] |= kFlat;
