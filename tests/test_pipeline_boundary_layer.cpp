@@ -39,6 +39,26 @@ int cylinder_face(const CadModel& cad) {
   return 0;
 }
 
+SurfaceMesh default_surface(const CadModel& cad) {
+  SurfaceOptions so;
+  so.size = 0.05 * cad.info.bbox_diagonal;
+  return mesh_surface(cad, so, silent());
+}
+
+std::vector<std::vector<int>> all_face_solids(const CadModel& cad) {
+  std::vector<std::vector<int>> solids(cad.info.faces);
+  for (int f = 1; f <= cad.info.faces; ++f) solids[f - 1] = face_solids(cad, f);
+  return solids;
+}
+
+BoundaryLayerOptions cylinder_layer(int face) {  // heights left to the test
+  BoundaryLayerOptions o;
+  o.faces = {face};
+  o.layers = kLayers;
+  o.growth = kGrowth;
+  return o;
+}
+
 PipelineOptions layered(const std::string& faces, double first, int order, int segments_per_circle) {
   PipelineOptions o;
   o.input = cylinder();
@@ -56,17 +76,10 @@ TEST(BoundaryLayer, ColumnsHaveTheAskedHeightsAlongTheCadNormal) {
   const CadModel cad = load_cad(cylinder(), {}, silent());
   const int face = cylinder_face(cad);
   ASSERT_GT(face, 0);
-  SurfaceOptions so;
-  so.size = 0.05 * cad.info.bbox_diagonal;
-  const SurfaceMesh s = mesh_surface(cad, so, silent());
-  std::vector<std::vector<int>> solids(cad.info.faces);
-  for (int f = 1; f <= cad.info.faces; ++f) solids[f - 1] = face_solids(cad, f);
-  BoundaryLayerOptions o;
-  o.faces = {face};
-  o.layers = kLayers;
+  const SurfaceMesh s = default_surface(cad);
+  BoundaryLayerOptions o = cylinder_layer(face);
   o.first_height = 0.02;
-  o.growth = kGrowth;
-  const BoundaryLayer l = extrude_boundary_layer(s, solids, o, silent());
+  const BoundaryLayer l = extrude_boundary_layer(s, all_face_solids(cad), o, silent());
   EXPECT_TRUE(l.shrunk.empty());
   ASSERT_EQ(static_cast<int>(l.heights.size()), kLayers);
   const int vs = static_cast<int>(s.vertices.rows());
@@ -106,17 +119,10 @@ TEST(BoundaryLayer, ColumnsHaveTheAskedHeightsAlongTheCadNormal) {
 TEST(BoundaryLayer, ColumnsFacingAWallAreLowered) {
   const CadModel cad = load_cad(cylinder(), {}, silent());
   const int face = cylinder_face(cad);
-  SurfaceOptions so;
-  so.size = 0.05 * cad.info.bbox_diagonal;
-  const SurfaceMesh s = mesh_surface(cad, so, silent());
-  std::vector<std::vector<int>> solids(cad.info.faces);
-  for (int f = 1; f <= cad.info.faces; ++f) solids[f - 1] = face_solids(cad, f);
-  BoundaryLayerOptions o;
-  o.faces = {face};
-  o.layers = kLayers;
+  const SurfaceMesh s = default_surface(cad);
+  BoundaryLayerOptions o = cylinder_layer(face);
   o.thickness = 8;
-  o.growth = kGrowth;
-  const BoundaryLayer l = extrude_boundary_layer(s, solids, o, silent());
+  const BoundaryLayer l = extrude_boundary_layer(s, all_face_solids(cad), o, silent());
   ASSERT_EQ(l.shrunk.size(), 1u);
   EXPECT_EQ(l.shrunk[0].face, face);
   EXPECT_GT(l.shrunk[0].gap, 0);

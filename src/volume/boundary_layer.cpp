@@ -326,7 +326,7 @@ std::vector<int> squashed_side_columns(const SurfaceMesh& s, const Topology& t, 
   return bad;
 }
 
-// Neighbours differ by at most kScaleGrade; returns whether a scale changed.
+// Lowers scales until neighbours differ by at most kScaleGrade.
 void grade_scales(const Columns& c, Eigen::VectorXd* scale) {
   for (int pass = 0; pass < 100; ++pass) {
     bool changed = false;
