@@ -13,6 +13,7 @@
 
 #include "curvemesh/io/write_mesh.h"
 #include "curvemesh/pipeline/pipeline.h"
+#include "curvemesh/pipeline/report.h"
 #include "io_test_support.h"
 #include "pipeline/stages.h"
 
@@ -151,6 +152,10 @@ TEST(BoundaryLayer, LinearMeshConformsAndGmshReadsTheLayerGroup) {
   EXPECT_GT(b.side_columns, 0);
   EXPECT_GE(b.min_first_aspect, 100);
   EXPECT_NEAR(b.min_thickness, b.thickness, 1e-9);
+  const nlohmann::json report = report_json(r, "");
+  EXPECT_EQ(report["boundary_layer"]["layers"], kLayers);
+  EXPECT_EQ(report["boundary_layer"]["prisms"], b.prisms);
+  EXPECT_EQ(report["boundary_layer"]["faces"], nlohmann::json(std::vector<int>{face}));
   const TetMesh& m = r.volume;
   ASSERT_EQ(r.tet_layer.size(), m.tets.rows());
   for (int k = 1; k <= kLayers; ++k)
