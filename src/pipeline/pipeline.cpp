@@ -130,8 +130,11 @@ void repair_onto_cad(const TetMesh& volume, const CadModel& cad, const BoundaryT
 namespace pipeline_detail {
 
 CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const CurvingOptions& options,
-                             const Log& log) {
-  const BoundaryTargets targets = compute_boundary_targets(volume, cad, log);
+                             const Log& log, const FollowingEdges* following) {
+  BoundaryTargets targets = compute_boundary_targets(volume, cad, log);
+  if (following && following->edges.rows() > 0)
+    log.verbose("curving: " + std::to_string(follow_leader_targets(volume, cad, *following, &targets)) +
+                " boundary layer side edge(s) curve with the CAD edge at their base");
   CurvingResult curved = curve_mesh(volume, targets, options, log);
   if (options.mode == CurveMode::elastic) repair_onto_cad(volume, cad, targets, options, &curved, log);
   return curved;
@@ -351,6 +354,7 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
   load_cad_stage(options, deadline, &result, log);
   const CadInfo& info = result.cad.info;
   result.size = resolve_size(options, info);
+  if (!options.boundary_layer_faces.empty()) boundary_layer_faces(options.boundary_layer_faces, result.cad);  // fails early
   SurfaceOptions surface_options = options.surface;
   if (surface_options.size <= 0) surface_options.size = result.size;
   surface_options.min_size /= result.mesh_unit.scale_from_file;
@@ -367,6 +371,9 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
     SurfaceQuality surface_quality;
     TetMesh volume;
     std::optional<CurvingResult> curving;  // order 2
+    std::optional<BoundaryLayerReport> boundary_layer;
+    Tags tet_layer, output_tet_group;
+    FollowingEdges following;
     AttemptOutcome outcome;
   };
   AttemptThresholds thresholds;
@@ -385,14 +392,31 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
              fixed(a.surface_quality.min_angle_deg, 1) + " deg, " +
              fixed(a.surface_quality.pct_below_20deg, 2) + "% below 20 deg [" + fixed(t.surface, 2) + " s]");
     enter_stage(options, deadline, Stage::volume, "before TetGen");
-    a.volume = timed(t.volume, [&] { return mesh_volume(a.surface, solids_of_faces, volume_options, log); });
+    try {
+      a.volume = timed(t.volume, [&] {
+        if (options.boundary_layer_faces.empty()) return mesh_volume(a.surface, solids_of_faces, volume_options, log);
+        TetMesh layered = mesh_with_boundary_layer(a.surface, solids_of_faces, options, volume_options, &result,
+                                                   &a.following, log);
+        a.boundary_layer = std::move(result.boundary_layer);
+        a.tet_layer = std::move(result.tet_layer);
+        a.output_tet_group = std::move(result.output_tet_group);
+        return layered;
+      });
+    } catch (const Error& e) {
+      // A surface refined for curving can be too fine for the layer's side faces: the earlier
+      // attempt stays the result.
+      if (!best || options.boundary_layer_faces.empty() || e.stage() != Stage::volume) throw;
+      log.info("volume: attempt " + std::to_string(attempt + 1) + " takes no boundary layer (" + e.what() +
+               "); keeping an earlier attempt");
+      break;
+    }
     log.info("volume: " + std::to_string(a.volume.vertices.rows()) + " vertices, " +
              std::to_string(a.volume.tets.rows()) + " tetrahedra [" + fixed(t.volume, 2) + " s]");
     std::vector<SizePoint> refinement;
     if (options.order == 2) {
       const CurvingOptions curving_options = attempt_curving_options(options, deadline);
       enter_stage(options, deadline, Stage::curving, "start");
-      a.curving = timed(t.curving, [&] { return curve_onto_cad(a.volume, result.cad, curving_options, log); });
+      a.curving = timed(t.curving, [&] { return curve_onto_cad(a.volume, result.cad, curving_options, log, &a.following); });
       const CurvingReport& c = a.curving->report;
       a.outcome.nodes_off_cad = c.relaxed_edges;
       if (c.relaxed_edges > 0) {
@@ -419,6 +443,9 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
   result.surface_quality = best->surface_quality;
   result.volume = std::move(best->volume);
   result.curving = std::move(best->curving);
+  result.boundary_layer = std::move(best->boundary_layer);
+  result.tet_layer = std::move(best->tet_layer);
+  result.output_tet_group = std::move(best->output_tet_group);
   if (options.order == 2) optimize_and_certify(options, deadline, &result, log);
   t.total = total.seconds();
   return result;
@@ -431,6 +458,11 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
                    "--order must be 1 or 2, not " << options.order);
   CURVEMESH_VERIFY(options.partitions >= 1, Stage::cli, ExitCode::usage,
                    "--partitions must be at least 1, not " << options.partitions);
+  CURVEMESH_VERIFY(options.input_mesh.empty() || options.boundary_layer_faces.empty(), Stage::cli, ExitCode::usage,
+                   "--bl-faces makes layers on a mesh of curvemesh's own; it cannot be combined with --mesh");
+  CURVEMESH_VERIFY(options.boundary_layer_faces.empty() || options.boundary_layer.first_height > 0 ||
+                       options.boundary_layer.thickness > 0,
+                   Stage::cli, ExitCode::usage, "--bl-faces needs --bl-first or --bl-thickness");
   PipelineResult result = options.input_mesh.empty() ? mesh_from_cad(options, log) : run_pipeline_on_mesh(options, log);
   partition_stage(options, &result, log);
   return result;

@@ -30,8 +30,9 @@ struct VolumeMeshData {
   /// Optional (#T or empty): the tet's partition 1..P (io/partition.h). The .msh and .vtu writers
   /// write it (boundary triangles take their tet's); the other writers refuse a partitioned mesh.
   Tags tet_partition;
-  /// Optional group names by tag (a mesh read with --mesh keeps its physical names); a tag without
-  /// a name is written as solid_<tag> / face_<tag> (group_name).
+  /// Optional group names by tag (a mesh read with --mesh keeps its physical names, the boundary
+  /// layer's region is "boundary_layer"); a tag without a name is written as solid_<tag> /
+  /// face_<tag> (group_name).
   std::map<int, std::string> region_names, face_names;
 
   int nodes_per_tet() const { return order == 2 ? 10 : 4; }
