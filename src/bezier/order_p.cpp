@@ -1,0 +1,265 @@
+#include "curvemesh/bezier/order_p.h"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <functional>
+
+#include "curvemesh/bezier/bezier.h"
+#include "curvemesh/core/error.h"
+
+namespace curvemesh {
+namespace {
+
+MultiIndex unit(int i, int weight) {
+  MultiIndex a{0, 0, 0, 0};
+  a[i] = weight;
+  return a;
+}
+
+MultiIndex plus(MultiIndex a, const MultiIndex& b) {
+  for (int i = 0; i < 4; ++i) a[i] += b[i];
+  return a;
+}
+
+// Gmsh's recursive ordering (see the header); q = 0 is the single point.
+void gmsh_triangle(int q, const std::array<int, 3>& corner, const MultiIndex& shift, std::vector<MultiIndex>& out) {
+  auto at = [&](int w0, int w1, int w2) {
+    MultiIndex a = shift;
+    a[corner[0]] += w0, a[corner[1]] += w1, a[corner[2]] += w2;
+    out.push_back(a);
+  };
+  if (q == 0) return at(0, 0, 0);
+  at(q, 0, 0), at(0, q, 0), at(0, 0, q);
+  static constexpr int kEdge[3][2] = {{0, 1}, {1, 2}, {2, 0}};
+  for (const auto& e : kEdge)
+    for (int k = 1; k < q; ++k) {
+      std::array<int, 3> w{0, 0, 0};
+      w[e[0]] = q - k, w[e[1]] = k;
+      at(w[0], w[1], w[2]);
+    }
+  if (q >= 3) {
+    MultiIndex inner = shift;
+    for (int c : corner) inner[c] += 1;
+    gmsh_triangle(q - 3, corner, inner, out);
+  }
+}
+
+void gmsh_tet(int q, const MultiIndex& shift, std::vector<MultiIndex>& out) {
+  if (q == 0) return out.push_back(shift);
+  for (int i = 0; i < 4; ++i) out.push_back(plus(shift, unit(i, q)));
+  for (const auto& e : kTetEdge)
+    for (int k = 1; k < q; ++k) out.push_back(plus(shift, plus(unit(e[0], q - k), unit(e[1], k))));
+  static constexpr std::array<std::array<int, 3>, 4> kFace = {{{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {3, 1, 2}}};
+  if (q >= 3)
+    for (const auto& f : kFace) {
+      MultiIndex inner = shift;
+      for (int c : f) inner[c] += 1;
+      gmsh_triangle(q - 3, f, inner, out);
+    }
+  if (q >= 4) gmsh_tet(q - 4, plus(shift, {1, 1, 1, 1}), out);
+}
+
+double factorial(int n) {
+  double f = 1;
+  for (int i = 2; i <= n; ++i) f *= i;
+  return f;
+}
+
+double multinomial(const MultiIndex& a) {
+  return factorial(a[0] + a[1] + a[2] + a[3]) / (factorial(a[0]) * factorial(a[1]) * factorial(a[2]) * factorial(a[3]));
+}
+
+SimplexConversion make_conversion(int p, std::vector<MultiIndex> nodes) {
+  SimplexConversion c;
+  c.order = p;
+  const auto n = static_cast<Eigen::Index>(nodes.size());
+  c.to_lagrange.resize(n, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Vector4d at = Eigen::Vector4d(nodes[i][0], nodes[i][1], nodes[i][2], nodes[i][3]) / p;
+    for (Eigen::Index j = 0; j < n; ++j) c.to_lagrange(i, j) = bernstein(nodes[j], at);
+  }
+  c.to_bezier = c.to_lagrange.partialPivLu().inverse();
+  c.nodes = std::move(nodes);
+  return c;
+}
+
+// Row of the de Casteljau (blossom) functional: the weights w with Σ w_γ N_γ = blossom of the
+// degree-d polynomial N at the points `u` (d of them, barycentric).
+Eigen::RowVectorXd blossom_weights(const std::vector<Eigen::Vector4d>& u, const std::vector<std::vector<MultiIndex>>& lattice,
+                                   const std::vector<LatticeRank>& rank) {
+  std::vector<double> w{1.0};
+  for (std::size_t r = 1; r < lattice.size(); ++r) {
+    std::vector<double> next(lattice[r].size(), 0.0);
+    for (std::size_t a = 0; a < lattice[r - 1].size(); ++a) {
+      if (w[a] == 0) continue;
+      for (int k = 0; k < 4; ++k) {
+        MultiIndex b = lattice[r - 1][a];
+        ++b[k];
+        next[static_cast<std::size_t>(rank[r](b))] += u[r - 1](k) * w[a];
+      }
+    }
+    w = std::move(next);
+  }
+  return Eigen::Map<const Eigen::RowVectorXd>(w.data(), static_cast<Eigen::Index>(w.size()));
+}
+
+std::array<Eigen::MatrixXd, 8> child_maps(int d) {
+  std::vector<std::vector<MultiIndex>> lattice;
+  std::vector<LatticeRank> rank;
+  for (int r = 0; r <= d; ++r) {
+    lattice.push_back(bernstein_lattice(r));
+    rank.emplace_back(r, lattice.back());
+  }
+  const std::vector<MultiIndex>& top = lattice.back();
+  const auto n = static_cast<Eigen::Index>(top.size());
+  const std::array<SubTet, 8> children = subdivide(SubTet::Identity());
+  std::array<Eigen::MatrixXd, 8> maps;
+  for (int c = 0; c < 8; ++c) {
+    maps[c].resize(n, n);
+    for (Eigen::Index g = 0; g < n; ++g) {
+      std::vector<Eigen::Vector4d> u;
+      for (int k = 0; k < 4; ++k)
+        for (int m = 0; m < top[g][k]; ++m) u.push_back(children[c].row(k).transpose());
+      maps[c].row(g) = blossom_weights(u, lattice, rank);
+    }
+  }
+  return maps;
+}
+
+}  // namespace
+
+int gmsh_tet_type(int p) {
+  static constexpr int kType[] = {0, 4, 11, 29, 30, 31, 71, 72, 73};
+  return p >= 1 && p <= 8 ? kType[p] : 0;
+}
+
+int gmsh_tri_type(int p) {
+  static constexpr int kType[] = {0, 2, 9, 21, 23, 25, 42, 43, 44};
+  return p >= 1 && p <= 8 ? kType[p] : 0;
+}
+
+std::vector<MultiIndex> tet_lattice(int p) {
+  std::vector<MultiIndex> out;
+  gmsh_tet(p, {0, 0, 0, 0}, out);
+  return out;
+}
+
+std::vector<MultiIndex> tri_lattice(int p) {
+  std::vector<MultiIndex> out;
+  gmsh_triangle(p, {0, 1, 2}, {0, 0, 0, 0}, out);
+  return out;
+}
+
+std::vector<MultiIndex> bernstein_lattice(int d) {
+  if (d == 0) return {MultiIndex{0, 0, 0, 0}};
+  std::vector<MultiIndex> out;
+  for (int i = 0; i < 4; ++i) out.push_back(unit(i, d));
+  std::vector<int> seq(static_cast<std::size_t>(d));
+  const std::function<void(int, int)> walk = [&](int pos, int low) {
+    if (pos == d) {
+      if (seq.front() == seq.back()) return;  // a corner, listed first
+      MultiIndex a{0, 0, 0, 0};
+      for (int s : seq) ++a[s];
+      out.push_back(a);
+      return;
+    }
+    for (int v = low; v < 4; ++v) {
+      seq[static_cast<std::size_t>(pos)] = v;
+      walk(pos + 1, v);
+    }
+  };
+  walk(0, 0);
+  return out;
+}
+
+LatticeRank::LatticeRank(int d, const std::vector<MultiIndex>& list) : d_(d), table_((d + 1) * (d + 1) * (d + 1), -1) {
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const MultiIndex& a = list[i];
+    table_[(a[1] * (d + 1) + a[2]) * (d + 1) + a[3]] = static_cast<int>(i);
+  }
+}
+
+double bernstein(const MultiIndex& alpha, const Eigen::Vector4d& lambda) {
+  double v = multinomial(alpha);
+  for (int i = 0; i < 4; ++i)
+    for (int k = 0; k < alpha[i]; ++k) v *= lambda(i);
+  return v;
+}
+
+SimplexConversion make_tri_conversion(int p) {
+  CURVEMESH_VERIFY(p >= 1 && p <= kMaxOrder, Stage::quality, ExitCode::usage,
+                   "order " << p << " is out of range 1.." << kMaxOrder);
+  return make_conversion(p, tri_lattice(p));
+}
+
+TetBasis make_tet_basis(int p) {
+  CURVEMESH_VERIFY(p >= 1 && p <= kMaxOrder, Stage::quality, ExitCode::usage,
+                   "order " << p << " is out of range 1.." << kMaxOrder);
+  TetBasis b;
+  b.order = p;
+  b.conversion = make_conversion(p, tet_lattice(p));
+  const LatticeRank node_rank(p, b.conversion.nodes);
+  b.degree = 3 * (p - 1);
+  b.jacobian = bernstein_lattice(b.degree);
+  b.jacobian_rank = LatticeRank(b.degree, b.jacobian);
+  for (const MultiIndex& g : b.jacobian) b.jacobian_scale.push_back(p * p * p / multinomial(g));
+  b.derivative = bernstein_lattice(p - 1);
+  for (const MultiIndex& beta : b.derivative) {
+    b.derivative_weight.push_back(multinomial(beta));
+    std::array<int, 4> rows{};
+    for (int k = 0; k < 4; ++k) rows[k] = node_rank(plus(beta, unit(k, 1)));
+    b.derivative_rows.push_back(rows);
+  }
+  b.child = child_maps(b.degree);
+  return b;
+}
+
+ElementPoints to_bezier(const SimplexConversion& c, const ElementPoints& lagrange) { return c.to_bezier * lagrange; }
+ElementPoints to_lagrange(const SimplexConversion& c, const ElementPoints& control) { return c.to_lagrange * control; }
+
+ElementPoints gather_element(const Points& nodes, const ElementIndices& elements, Eigen::Index t) {
+  ElementPoints x(elements.cols(), 3);
+  for (Eigen::Index i = 0; i < elements.cols(); ++i) x.row(i) = nodes.row(elements(t, i));
+  return x;
+}
+
+Eigen::VectorXd tet_jacobian_coefficients(const TetBasis& b, const ElementPoints& control) {
+  const std::size_t nb = b.derivative.size();
+  std::vector<Eigen::Vector3d> d1(nb), d2(nb), d3(nb);
+  for (std::size_t i = 0; i < nb; ++i) {
+    const std::array<int, 4>& r = b.derivative_rows[i];
+    const Eigen::Vector3d base = control.row(r[0]).transpose();
+    const double w = b.derivative_weight[i];
+    d1[i] = w * (control.row(r[1]).transpose() - base);
+    d2[i] = w * (control.row(r[2]).transpose() - base);
+    d3[i] = w * (control.row(r[3]).transpose() - base);
+  }
+  std::vector<Eigen::Vector3d> cross(nb * nb);
+  for (std::size_t i = 0; i < nb; ++i)
+    for (std::size_t j = 0; j < nb; ++j) cross[i * nb + j] = d2[i].cross(d3[j]);
+  Eigen::VectorXd n = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(b.jacobian.size()));
+  for (std::size_t i = 0; i < nb; ++i)
+    for (std::size_t j = 0; j < nb; ++j) {
+      const MultiIndex ij = plus(b.derivative[i], b.derivative[j]);
+      for (std::size_t k = 0; k < nb; ++k)
+        n(b.jacobian_rank(plus(ij, b.derivative[k]))) += d1[i].dot(cross[j * nb + k]);
+    }
+  for (Eigen::Index k = 0; k < n.size(); ++k) n(k) *= b.jacobian_scale[static_cast<std::size_t>(k)];
+  return n;
+}
+
+double eval_bernstein(const std::vector<MultiIndex>& lattice, const Eigen::VectorXd& n, const Eigen::Vector4d& lambda) {
+  double sum = 0;
+  for (std::size_t k = 0; k < lattice.size(); ++k) sum += n(static_cast<Eigen::Index>(k)) * bernstein(lattice[k], lambda);
+  return sum;
+}
+
+Eigen::Vector3d eval_map(const std::vector<MultiIndex>& lattice, const ElementPoints& control,
+                         const Eigen::Vector4d& lambda) {
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < lattice.size(); ++k)
+    x += bernstein(lattice[k], lambda) * control.row(static_cast<Eigen::Index>(k)).transpose();
+  return x;
+}
+
+}  // namespace curvemesh

@@ -1,0 +1,191 @@
+// Order-p Bézier simplices: Gmsh's node ordering (against gmsh itself), the Lagrange <-> Bézier
+// round trip, det J's coefficients against the P2 code, finite differences and the subdivision.
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "cli_support.h"
+#include "curvemesh/bezier/bezier.h"
+#include "curvemesh/bezier/order_p.h"
+#include "quality_test_util.h"
+
+using namespace curvemesh;
+
+namespace {
+
+const std::string kPython = "/usr/bin/python3";
+
+// Gmsh's lattice of one element type, as multi-indices (λ_0 = order - Σ ξ-weights).
+std::vector<MultiIndex> gmsh_lattice(int type) {
+  const auto r = curvemesh::testing::run_command(kPython + " " + CURVEMESH_SOURCE_DIR +
+                                                 "/tests/gmsh_reference_nodes.py " + std::to_string(type));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  std::istringstream in(r.output);
+  int order = 0, dim = 0, count = 0;
+  in >> order >> dim >> count;
+  std::vector<MultiIndex> out;
+  for (int i = 0; i < count; ++i) {
+    MultiIndex a{0, 0, 0, 0};
+    for (int k = 0; k < dim; ++k) in >> a[k + 1];
+    a[0] = order - a[1] - a[2] - a[3];
+    out.push_back(a);
+  }
+  EXPECT_TRUE(in) << r.output;
+  return out;
+}
+
+bool have_gmsh_python() {
+  return curvemesh::testing::run_command(kPython + " -c 'import gmsh'").exit_code == 0;
+}
+
+// A random order-p tet: the jittered reference tet's straight lattice, every node moved by up to
+// `amplitude` (edge lengths ~1), given as Lagrange nodes.
+ElementPoints random_tet(std::mt19937& rng, int p, double amplitude) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::Matrix<double, 4, 3> corner;
+  corner << 0, 0, 0, 1, 0, 0, 0.3, 0.9, 0, 0.3, 0.3, 0.8;
+  for (int i = 0; i < 4; ++i)
+    for (int d = 0; d < 3; ++d) corner(i, d) += 0.1 * u(rng);
+  const std::vector<MultiIndex> lattice = tet_lattice(p);
+  ElementPoints x(static_cast<Eigen::Index>(lattice.size()), 3);
+  for (std::size_t k = 0; k < lattice.size(); ++k) {
+    const auto row = static_cast<Eigen::Index>(k);
+    x.row(row).setZero();
+    for (int i = 0; i < 4; ++i) x.row(row) += lattice[k][i] * corner.row(i) / p;
+    if (lattice[k][0] != p && lattice[k][1] != p && lattice[k][2] != p && lattice[k][3] != p)
+      for (int d = 0; d < 3; ++d) x(row, d) += amplitude * u(rng) / std::sqrt(3.0);
+  }
+  return x;
+}
+
+// det J at λ by central differences of the Bézier map.
+double det_fd(const TetBasis& b, const ElementPoints& control, const Eigen::Vector4d& l) {
+  const double h = 1e-6;
+  Eigen::Matrix3d j;
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Vector4d dl = Eigen::Vector4d::Zero();
+    dl(k + 1) = h, dl(0) = -h;
+    j.col(k) = (eval_map(b.conversion.nodes, control, l + dl) - eval_map(b.conversion.nodes, control, l - dl)) / (2 * h);
+  }
+  return j.determinant();
+}
+
+}  // namespace
+
+TEST(BezierOrderP, LatticeSizesAndCoefficientCounts) {
+  for (int p = 1; p <= 6; ++p) {
+    EXPECT_EQ(static_cast<int>(tet_lattice(p).size()), tet_node_count(p));
+    EXPECT_EQ(static_cast<int>(tri_lattice(p).size()), tri_node_count(p));
+  }
+  EXPECT_EQ(make_tet_basis(3).jacobian.size(), 84u);
+  EXPECT_EQ(make_tet_basis(4).jacobian.size(), 220u);
+  // d = 3 lists the coefficients as bezier.h's kTetCubicTriples.
+  const std::vector<MultiIndex> cubic = bernstein_lattice(3);
+  for (int k = 0; k < 20; ++k) {
+    MultiIndex a{0, 0, 0, 0};
+    for (int c : kTetCubicTriples[k]) ++a[c];
+    EXPECT_EQ(cubic[k], a) << k;
+  }
+}
+
+TEST(BezierOrderP, NodeOrderingIsGmshs) {
+  if (!have_gmsh_python()) GTEST_SKIP() << "python3-gmsh not installed";
+  for (int p = 1; p <= 6; ++p) {
+    EXPECT_EQ(gmsh_lattice(gmsh_tet_type(p)), tet_lattice(p)) << "tet order " << p;
+    EXPECT_EQ(gmsh_lattice(gmsh_tri_type(p)), tri_lattice(p)) << "triangle order " << p;
+  }
+  // P2 is core/mesh.h's order: edge node 4 + k on kTetEdge[k].
+  const std::vector<MultiIndex> p2 = tet_lattice(2);
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_EQ(p2[4 + k][kTetEdge[k][0]], 1);
+    EXPECT_EQ(p2[4 + k][kTetEdge[k][1]], 1);
+  }
+}
+
+TEST(BezierOrderP, LagrangeBezierRoundTrip) {
+  std::mt19937 rng(11);
+  for (int p = 1; p <= 4; ++p) {
+    const TetBasis b = make_tet_basis(p);
+    const SimplexConversion tri = make_tri_conversion(p);
+    for (int trial = 0; trial < 20; ++trial) {
+      const ElementPoints x = random_tet(rng, p, 0.3);
+      const ElementPoints control = to_bezier(b.conversion, x);
+      EXPECT_LT((to_lagrange(b.conversion, control) - x).norm(), 1e-12 * x.norm()) << p;
+      // The Bézier map passes through the Lagrange nodes at their lattice points.
+      for (std::size_t k = 0; k < b.conversion.nodes.size(); ++k) {
+        const MultiIndex& a = b.conversion.nodes[k];
+        const Eigen::Vector4d l = Eigen::Vector4d(a[0], a[1], a[2], a[3]) / p;
+        ASSERT_LT((eval_map(b.conversion.nodes, control, l) - x.row(static_cast<Eigen::Index>(k)).transpose()).norm(),
+                  1e-12) << p << " " << k;
+      }
+      // Triangle: random nodes in space.
+      const ElementPoints face = ElementPoints::Random(static_cast<Eigen::Index>(tri.nodes.size()), 3);
+      const ElementPoints tc = to_bezier(tri, face);
+      EXPECT_LT((to_lagrange(tri, tc) - face).norm(), 1e-12 * face.norm()) << p;
+      for (std::size_t k = 0; k < tri.nodes.size(); ++k) {
+        const MultiIndex& a = tri.nodes[k];
+        const Eigen::Vector4d l = Eigen::Vector4d(a[0], a[1], a[2], 0) / p;
+        ASSERT_LT((eval_map(tri.nodes, tc, l) - face.row(static_cast<Eigen::Index>(k)).transpose()).norm(), 1e-12);
+      }
+    }
+  }
+  // P2: the closed form of bezier.h.
+  const TetBasis b2 = make_tet_basis(2);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Tet10Nodes x = qtest::random_curved_tet(rng, 0.4);
+    const Tet10Nodes closed = tet_lagrange_to_bezier(x);
+    EXPECT_LT((to_bezier(b2.conversion, x) - ElementPoints(closed)).cwiseAbs().maxCoeff(), 1e-14);
+  }
+}
+
+TEST(BezierOrderP, P2CoefficientsEqualTheP2Code) {
+  std::mt19937 rng(12);
+  const TetBasis b = make_tet_basis(2);
+  for (int trial = 0; trial < 300; ++trial) {
+    const Tet10Nodes control = tet_lagrange_to_bezier(qtest::random_curved_tet(rng, 0.6));
+    const TetJacobianCoefficients ref = tet_jacobian_bezier(control);
+    const Eigen::VectorXd n = tet_jacobian_coefficients(b, control);
+    ASSERT_EQ(n.size(), 20);
+    for (int k = 0; k < 20; ++k) ASSERT_NEAR(n(k), ref[k], 1e-13 * (1 + std::abs(ref[k]))) << trial << " " << k;
+  }
+}
+
+TEST(BezierOrderP, CoefficientsAgainstFiniteDifferences) {
+  std::mt19937 rng(13);
+  for (int p = 1; p <= 4; ++p) {
+    const TetBasis b = make_tet_basis(p);
+    for (int trial = 0; trial < 30; ++trial) {
+      const ElementPoints control = to_bezier(b.conversion, random_tet(rng, p, 0.4));
+      const Eigen::VectorXd n = tet_jacobian_coefficients(b, control);
+      ASSERT_EQ(n.size(), (b.degree + 1) * (b.degree + 2) * (b.degree + 3) / 6);
+      for (int i = 0; i < 4 && p > 1; ++i)  // corner coefficients are det J at the corners
+        EXPECT_NEAR(n(i), det_fd(b, control, Eigen::Vector4d::Unit(i)), 1e-7);
+      for (int s = 0; s < 10; ++s) {
+        const Eigen::Vector4d l = qtest::random_lambda(rng);
+        ASSERT_NEAR(eval_bernstein(b.jacobian, n, l), det_fd(b, control, l), 1e-7) << p << " " << trial;
+      }
+    }
+  }
+}
+
+TEST(BezierOrderP, ChildCoefficientsRepresentDetJOnTheChild) {
+  std::mt19937 rng(14);
+  const std::array<SubTet, 8> children = subdivide(SubTet::Identity());
+  for (int p = 2; p <= 4; ++p) {
+    const TetBasis b = make_tet_basis(p);
+    for (const Eigen::MatrixXd& m : b.child) {  // convex combinations
+      EXPECT_GE(m.minCoeff(), 0.0);
+      EXPECT_LT((m.rowwise().sum().array() - 1).abs().maxCoeff(), 1e-14);
+    }
+    const ElementPoints control = to_bezier(b.conversion, random_tet(rng, p, 0.4));
+    const Eigen::VectorXd n = tet_jacobian_coefficients(b, control);
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::VectorXd nc = b.child[c] * n;
+      for (int s = 0; s < 10; ++s) {
+        const Eigen::Vector4d mu = qtest::random_lambda(rng);            // in the child
+        const Eigen::Vector4d l = children[c].transpose() * mu;          // in the parent
+        ASSERT_NEAR(eval_bernstein(b.jacobian, nc, mu), eval_bernstein(b.jacobian, n, l), 1e-12) << p << " " << c;
+      }
+    }
+  }
+}
