@@ -11,9 +11,11 @@
 namespace curvemesh {
 namespace {
 
+// One (sub-)tet of the search: its corners in the reference tet and its coefficients.
+template <class Coefficients>
 struct Cell {
   SubTet sub;
-  TetJacobianCoefficients n;
+  Coefficients n;
   double key;  // min over coefficients of s · N
 };
 
@@ -22,21 +24,44 @@ struct Search {
   int splits;
 };
 
-double min_scaled(const TetJacobianCoefficients& n, double s, int count) {
+// The coefficients of one element's det J, of either kind: the 20 of a P2 tet (subdivided by
+// blossoming its linear Jacobian field on the child) or the order-p ones (subdivided by the
+// basis's de Casteljau child maps). The 4 corner coefficients come first in both.
+struct P2Coefficients {
+  using Coefficients = TetJacobianCoefficients;
+  const TetJacobianField& g;
+  static int size(const Coefficients&) { return 20; }
+  Coefficients child(const Cell<Coefficients>&, int, const SubTet& sub) const { return tet_jacobian_bezier_on(g, sub); }
+};
+
+struct OrderPCoefficients {
+  using Coefficients = Eigen::VectorXd;
+  const TetBasis& basis;
+  static int size(const Coefficients& n) { return static_cast<int>(n.size()); }
+  Coefficients child(const Cell<Coefficients>& parent, int c, const SubTet&) const { return basis.child[c] * parent.n; }
+};
+
+template <class Coefficients>
+double min_scaled(const Coefficients& n, double s, int count) {
   double m = std::numeric_limits<double>::infinity();
   for (int k = 0; k < count; ++k) m = std::min(m, s * n[k]);
   return m;
 }
 
+int corner_count(int size) { return std::min(size, 4); }  // an order-1 tet has 1 coefficient
+
 // Best-first search for min of f = s · det J over the reference tet.
 // need_sign: not done before the sign of min f is decided; converge: not done before the gap is
 // within tolerance · scale.
-Search min_search(const TetJacobianField& g, const TetJacobianCoefficients& root, double s, bool need_sign,
-                  bool converge, double scale, const CertifyOptions& options, std::vector<Cell>& heap) {
-  const auto later = [](const Cell& a, const Cell& b) { return a.key > b.key; };
+template <class Kind>
+Search min_search(const Kind& kind, const typename Kind::Coefficients& root, double s, bool need_sign, bool converge,
+                  double scale, const CertifyOptions& options, std::vector<Cell<typename Kind::Coefficients>>& heap) {
+  using C = Cell<typename Kind::Coefficients>;
+  const auto later = [](const C& a, const C& b) { return a.key > b.key; };
+  const int count = Kind::size(root), corners = corner_count(count);
   heap.clear();
-  heap.push_back({SubTet::Identity(), root, min_scaled(root, s, 20)});
-  double upper = min_scaled(root, s, 4);  // corner coefficients are exact values
+  heap.push_back({SubTet::Identity(), root, min_scaled(root, s, count)});
+  double upper = min_scaled(root, s, corners);  // corner coefficients are exact values
   int splits = 0;
   while (true) {
     const double lower = heap.front().key;
@@ -45,12 +70,14 @@ Search min_search(const TetJacobianField& g, const TetJacobianCoefficients& root
     const bool gap_done = !converge || upper - lower <= options.tolerance * gap_scale;
     if ((sign_done && gap_done) || splits >= options.max_subdivisions) break;
     std::pop_heap(heap.begin(), heap.end(), later);
-    const SubTet sub = heap.back().sub;
+    const C parent = std::move(heap.back());
     heap.pop_back();
-    for (const SubTet& child : subdivide(sub)) {
-      const TetJacobianCoefficients n = tet_jacobian_bezier_on(g, child);
-      upper = std::min(upper, min_scaled(n, s, 4));
-      heap.push_back({child, n, min_scaled(n, s, 20)});
+    const std::array<SubTet, 8> children = subdivide(parent.sub);
+    for (int c = 0; c < 8; ++c) {
+      typename Kind::Coefficients n = kind.child(parent, c, children[c]);
+      upper = std::min(upper, min_scaled(n, s, corners));
+      const double key = min_scaled(n, s, count);
+      heap.push_back({children[c], std::move(n), key});
       std::push_heap(heap.begin(), heap.end(), later);
     }
     ++splits;
@@ -58,23 +85,24 @@ Search min_search(const TetJacobianField& g, const TetJacobianCoefficients& root
   return {heap.front().key, upper, splits};
 }
 
-JacobianBounds bounds_with(const Tet10Nodes& control, const CertifyOptions& options, std::vector<Cell>& heap) {
-  const TetJacobianField g = tet_jacobian_field(control);
-  const TetJacobianCoefficients root = tet_jacobian_bezier_on(g, SubTet::Identity());
+template <class Kind>
+JacobianBounds bounds_with(const Kind& kind, const typename Kind::Coefficients& root, const CertifyOptions& options,
+                           std::vector<Cell<typename Kind::Coefficients>>& heap) {
+  const int corners = corner_count(Kind::size(root));
   double scale = 0;
-  for (int k = 0; k < 4; ++k) scale = std::max(scale, std::abs(root[k]));
+  for (int k = 0; k < corners; ++k) scale = std::max(scale, std::abs(root[k]));
   JacobianBounds b;
   if (options.converge_bounds) {
-    const Search max = min_search(g, root, -1.0, false, true, scale, options, heap);
+    const Search max = min_search(kind, root, -1.0, false, true, scale, options, heap);
     b.max_lower = -max.upper;
     b.max_upper = -max.lower;
     b.subdivisions += max.splits;
     scale = std::max(scale, std::abs(b.max_lower));
   } else {
-    b.max_lower = -min_scaled(root, -1.0, 4);
-    b.max_upper = -min_scaled(root, -1.0, 20);
+    b.max_lower = -min_scaled(root, -1.0, corners);
+    b.max_upper = -min_scaled(root, -1.0, Kind::size(root));
   }
-  const Search min = min_search(g, root, 1.0, true, options.converge_bounds, scale, options, heap);
+  const Search min = min_search(kind, root, 1.0, true, options.converge_bounds, scale, options, heap);
   b.min_lower = min.lower;
   b.min_upper = min.upper;
   b.subdivisions += min.splits;
@@ -84,14 +112,23 @@ JacobianBounds bounds_with(const Tet10Nodes& control, const CertifyOptions& opti
   return b;
 }
 
-}  // namespace
-
-JacobianBounds tet_jacobian_bounds(const Tet10Nodes& control, const CertifyOptions& options) {
-  std::vector<Cell> heap;
-  return bounds_with(control, options, heap);
+JacobianBounds p2_bounds(const Tet10Nodes& control, const CertifyOptions& options,
+                         std::vector<Cell<TetJacobianCoefficients>>& heap) {
+  const TetJacobianField g = tet_jacobian_field(control);
+  const P2Coefficients kind{g};
+  return bounds_with(kind, tet_jacobian_bezier_on(g, SubTet::Identity()), options, heap);
 }
 
-CertificationResult certify(const Points& nodes, const Tets10& tets, const CertifyOptions& options) {
+JacobianBounds order_p_bounds(const TetBasis& basis, const ElementPoints& control, const CertifyOptions& options,
+                              std::vector<Cell<Eigen::VectorXd>>& heap) {
+  const OrderPCoefficients kind{basis};
+  return bounds_with(kind, tet_jacobian_coefficients(basis, control), options, heap);
+}
+
+// Certifies every row of `tets` (first 4 columns: the corners) with `bounds(t, heap)`.
+template <class Coefficients, class Tets, class Bounds>
+CertificationResult certify_each(const Points& nodes, const Tets& tets, const CertifyOptions& options,
+                                 const Bounds& bounds) {
   const Eigen::Index nt = tets.rows();
   if (nt > 0) {
     CURVEMESH_VERIFY(tets.minCoeff() >= 0 && tets.maxCoeff() < nodes.rows(), Stage::quality, ExitCode::curving,
@@ -107,19 +144,18 @@ CertificationResult certify(const Points& nodes, const Tets10& tets, const Certi
   r.straight_det.resize(nt);
   std::vector<int> splits(nt, 0);
   parallel_for(nt, options.threads, [&](long long begin, long long end) {
-    std::vector<Cell> heap;  // subdivision scratch, reused over the chunk
+    std::vector<Cell<Coefficients>> heap;  // subdivision scratch, reused over the chunk
     for (long long t = begin; t < end; ++t) {
       check_deadline(options.deadline, Stage::quality, "certification");
-      const Tet10Nodes x = gather_tet(nodes, tets, static_cast<int>(t));
-      const JacobianBounds b = bounds_with(tet_lagrange_to_bezier(x), options, heap);
+      const JacobianBounds b = bounds(static_cast<Eigen::Index>(t), heap);
       r.status[t] = b.status;
       r.min_lower(t) = b.min_lower;
       r.min_upper(t) = b.min_upper;
       r.max_lower(t) = b.max_lower;
       r.max_upper(t) = b.max_upper;
       splits[t] = b.subdivisions;
-      const Eigen::Vector3d e1 = (x.row(1) - x.row(0)).transpose(), e2 = (x.row(2) - x.row(0)).transpose(),
-                            e3 = (x.row(3) - x.row(0)).transpose();
+      const auto corner = [&](int i) { return nodes.row(tets(t, i)).transpose(); };
+      const Eigen::Vector3d e1 = corner(1) - corner(0), e2 = corner(2) - corner(0), e3 = corner(3) - corner(0);
       r.straight_det(t) = e1.dot(e2.cross(e3));
     }
   }, 64);
@@ -130,6 +166,38 @@ CertificationResult certify(const Points& nodes, const Tets10& tets, const Certi
     r.subdivisions += splits[t];
   }
   return r;
+}
+
+}  // namespace
+
+JacobianBounds tet_jacobian_bounds(const Tet10Nodes& control, const CertifyOptions& options) {
+  std::vector<Cell<TetJacobianCoefficients>> heap;
+  return p2_bounds(control, options, heap);
+}
+
+JacobianBounds tet_jacobian_bounds(const TetBasis& basis, const ElementPoints& control, const CertifyOptions& options) {
+  std::vector<Cell<Eigen::VectorXd>> heap;
+  return order_p_bounds(basis, control, options, heap);
+}
+
+CertificationResult certify(const Points& nodes, const Tets10& tets, const CertifyOptions& options) {
+  return certify_each<TetJacobianCoefficients>(nodes, tets, options, [&](Eigen::Index t, auto& heap) {
+    return p2_bounds(tet_lagrange_to_bezier(gather_tet(nodes, tets, static_cast<int>(t))), options, heap);
+  });
+}
+
+CertificationResult certify(const Points& nodes, const ElementIndices& tets, const TetBasis& basis,
+                            const CertifyOptions& options) {
+  CURVEMESH_VERIFY(tets.cols() == tet_node_count(basis.order), Stage::quality, ExitCode::usage,
+                   "certify: " << tets.cols() << " nodes per tet for order " << basis.order << " (expected "
+                               << tet_node_count(basis.order) << ")");
+  if (basis.order == 2) {
+    const Tets10 tets10 = tets;
+    return certify(nodes, tets10, options);
+  }
+  return certify_each<Eigen::VectorXd>(nodes, tets, options, [&](Eigen::Index t, auto& heap) {
+    return order_p_bounds(basis, to_bezier(basis.conversion, gather_element(nodes, tets, t)), options, heap);
+  });
 }
 
 double scaled_jacobian(const CertificationResult& r, Eigen::Index t) {

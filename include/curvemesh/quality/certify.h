@@ -1,4 +1,4 @@
-// Certified validity and Jacobian bounds of P2 tets by adaptive Bézier subdivision.
+// Certified validity and Jacobian bounds of P2 (and order-p) tets by adaptive Bézier subdivision.
 //
 // Per element: the 20 Bézier coefficients N_γ of det J bound it (min N ≤ min det J), and the
 // corner coefficients of every (sub-)tet are exact values of det J. Status:
@@ -20,6 +20,7 @@
 #include "curvemesh/core/deadline.h"
 #include "curvemesh/core/mesh.h"
 #include "curvemesh/bezier/bezier.h"
+#include "curvemesh/bezier/order_p.h"
 
 namespace curvemesh {
 
@@ -42,6 +43,10 @@ struct JacobianBounds {
 
 /// Bounds for one element given its 10 Bézier control points.
 JacobianBounds tet_jacobian_bounds(const Tet10Nodes& control, const CertifyOptions& options = {});
+/// Bounds for one order-p element given its Bézier control points (lattice order of `basis`); the
+/// same search, on det J's (p-1)·3-degree coefficients, subdivided by the basis's child maps.
+JacobianBounds tet_jacobian_bounds(const TetBasis& basis, const ElementPoints& control,
+                                   const CertifyOptions& options = {});
 
 struct CertificationResult {
   std::vector<ElementStatus> status;  // #T
@@ -54,6 +59,11 @@ struct CertificationResult {
 /// Certifies every tet. `nodes` #N by 3 Lagrange nodes, `tets` #T by 10 (internal node order).
 /// Throws Error(Stage::quality) on out-of-range node indices.
 CertificationResult certify(const Points& nodes, const Tets10& tets, const CertifyOptions& options = {});
+/// Same for tets of order basis.order: `tets` #T by tet_node_count(order) in the internal (Gmsh)
+/// order of order_p.h, `nodes` their Lagrange nodes. Order 2 runs the P2 certify above (the same
+/// results bit for bit). Throws Error(quality, usage) when the column count does not fit the order.
+CertificationResult certify(const Points& nodes, const ElementIndices& tets, const TetBasis& basis,
+                            const CertifyOptions& options = {});
 
 /// Scaled Jacobian (paper eq. 10) of element t: min det J / max det J, from the conservative bounds
 /// min_lower / max_upper. In [0, 1] for valid elements (exactly 1 for straight ones), < 0 when det J
