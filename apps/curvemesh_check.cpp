@@ -5,13 +5,14 @@
 //   curvemesh-check part.msh
 //   curvemesh-check gmsh_p2.msh --cad part.step --report check.json --plot hist.svg
 //
-// Input: MSH 4.1 or 2.2, ASCII or binary, with 10-node tets (P2) or 4-node tets (straight: det J
-// is constant per tet, so certification is the sign of its volume).
+// Input: MSH 4.1 or 2.2, ASCII or binary, with 10-node tets (P2), 20- or 35-node tets (P3, P4:
+// Gmsh types 29, 30) or 4-node tets (straight: det J is constant per tet, so certification is the
+// sign of its volume). --cad takes P1 and P2 meshes only.
 // --cad: the mesh's own entity tags are ignored (a Gmsh file numbers the CAD its own way); every
 // boundary-triangle node and triangle sample is measured against the nearest CAD face.
 //
 // Exit codes: 0 every tet certified valid, 1 some tet invalid or undecided, 2 usage (bad option,
-// --plot with an unknown extension, or PNG without rsvg-convert), 3 mesh or CAD file missing or
+// --plot with an unknown extension, PNG without rsvg-convert, or --cad with a P3/P4 mesh), 3 mesh or CAD file missing or
 // unreadable, or an output not writable.
 #include <CLI/CLI.hpp>
 
@@ -115,7 +116,7 @@ int run(int argc, char** argv) {
   CLI::App app{"curvemesh-check: certify the tetrahedra of a .msh file (Bezier bounds of det J)"};
   app.set_version_flag("--version", std::string("curvemesh-check ") + cm::kVersion);
   Arguments a;
-  app.add_option("mesh", a.mesh, "MSH 4.1/2.2 file (ASCII or binary) with 10- or 4-node tets")->required();
+  app.add_option("mesh", a.mesh, "MSH 4.1/2.2 file (ASCII or binary) with 4-, 10-, 20- or 35-node tets")->required();
   app.add_option("--cad", a.cad, "STEP/IGES model: also measure the boundary against its nearest faces");
   app.add_option("--report", a.report, "write a JSON report (same quality/geometry keys as curvemesh)");
   app.add_option("--threads", a.threads, "worker threads (0 = all cores); results do not depend on it")
@@ -153,11 +154,14 @@ int run(int argc, char** argv) {
                 static_cast<long>(mesh.tets.rows()), mesh.nodes_per_tet(), static_cast<long>(mesh.triangles.rows()));
   log.info(buffer);
 
+  if (!a.cad.empty() && mesh.order > 2)
+    throw cm::Error(cm::Stage::cli, cm::ExitCode::usage,
+                    "--cad measures P1 and P2 meshes only ('" + a.mesh + "' is of order " + std::to_string(mesh.order) + ")");
   cm::Points nodes = mesh.nodes;
   cm::Tets10 tets;
   if (mesh.order == 2) {
     tets = mesh.tets;
-  } else {
+  } else if (mesh.order == 1) {
     log.info("linear mesh (4-node tets): every element is straight, det J is constant; "
              "certification is the sign of each tet's volume");
     tets = straight_p2(mesh.tets, nodes);
@@ -166,7 +170,9 @@ int run(int argc, char** argv) {
   watch = cm::Stopwatch();
   cm::CertifyOptions certify_options;
   certify_options.threads = a.threads;
-  const cm::CertificationResult certified = cm::certify(nodes, tets, certify_options);
+  const cm::CertificationResult certified =
+      mesh.order <= 2 ? cm::certify(nodes, tets, certify_options)
+                      : cm::certify(nodes, mesh.tets, cm::make_tet_basis(mesh.order), certify_options);
   const cm::QualityReport quality = cm::quality_report(certified);
   const double t_certify = watch.seconds();
   std::printf("%s\n", cm::summary_line(quality).c_str());

@@ -14,7 +14,7 @@ gmsh.option.setNumber("General.Terminal", 0)
 gmsh.option.setNumber("General.NumThreads", 1)
 gmsh.open(sys.argv[1])
 tags = []
-for element_type in (4, 11):
+for element_type in (4, 11, 29, 30):
     found, _ = gmsh.model.mesh.getElementsByType(element_type)
     tags.extend(int(t) for t in found)
 tags.sort()

@@ -1,4 +1,4 @@
-// curvemesh-check against Gmsh's own verdict: Gmsh meshes corpus files at order 2 (one thread,
+// curvemesh-check against Gmsh's own verdict: Gmsh meshes corpus files at order 2, 3, 4 (one thread,
 // fixed options), then Plugin(AnalyseMeshQuality) (tests/check_gmsh_quality.py, Debian's
 // python3-gmsh) and curvemesh-check each say which tets have min det J <= 0. The sets must be
 // equal wherever curvemesh-check decided (undecided tets are reported, not compared).
@@ -43,17 +43,22 @@ fs::path work_dir(const std::string& name) {
   return dir;
 }
 
-// Gmsh's P2 mesh of `cad` with a fixed option set (one thread: deterministic).
-void gmsh_p2(const std::string& cad, const fs::path& out, const std::string& format = "msh41",
-             bool binary = false) {
-  const std::string command = kGmsh + " " + shell_quote(cad) + " -3 -order 2 -nt 1 -v 1 -format " + format +
-                              (binary ? " -bin" : "") +
+// Gmsh's mesh of `cad` of order `order` with a fixed option set (one thread: deterministic);
+// `optimize` is Mesh.HighOrderOptimize (0: none, 2: elastic + optimisation).
+void gmsh_mesh(const std::string& cad, const fs::path& out, int order, int optimize, const std::string& format = "msh41",
+               bool binary = false) {
+  const std::string command = kGmsh + " " + shell_quote(cad) + " -3 -order " + std::to_string(order) +
+                              " -nt 1 -v 1 -format " + format + (binary ? " -bin" : "") +
                               " -setnumber Mesh.Algorithm 6 -setnumber Mesh.Algorithm3D 1"
-                              " -setnumber Mesh.HighOrderOptimize 0 -setnumber Mesh.RandomSeed 1 -o " +
-                              shell_quote(out.string());
+                              " -setnumber Mesh.HighOrderOptimize " + std::to_string(optimize) +
+                              " -setnumber Mesh.RandomSeed 1 -o " + shell_quote(out.string());
   const auto r = run_command(command);
   ASSERT_EQ(r.exit_code, 0) << command << "\n" << r.output;
   ASSERT_TRUE(fs::exists(out)) << r.output;
+}
+
+void gmsh_p2(const std::string& cad, const fs::path& out, const std::string& format = "msh41", bool binary = false) {
+  gmsh_mesh(cad, out, 2, 0, format, binary);
 }
 
 struct Verdict {
@@ -86,24 +91,21 @@ nlohmann::json check_report(const fs::path& msh, const std::string& extra, int* 
   return in.good() ? nlohmann::json::parse(in) : nlohmann::json::object();
 }
 
-class GmshAgreement : public ::testing::TestWithParam<const char*> {};
+struct Agreement {
+  long gmsh_negative = 0, invalid = 0, undecided = 0;
+};
 
-TEST_P(GmshAgreement, InvalidTetsAreExactlyGmshNegativeJacobians) {
-  if (const auto why = skip_reason(); !why.empty()) GTEST_SKIP() << why;
-  const std::string file = GetParam();
-  const std::string cad = kCorpus + "/" + file;
-  if (!fs::exists(cad)) GTEST_SKIP() << cad << " absent";
-  const fs::path dir = work_dir(fs::path(file).stem().string());
-  const fs::path msh = dir / "gmsh_p2.msh";
-  ASSERT_NO_FATAL_FAILURE(gmsh_p2(cad, msh));
-
+// curvemesh-check's invalid tets of `msh` (of order `order`) must be Gmsh's negative ones,
+// wherever curvemesh-check decided.
+Agreement expect_agreement(const fs::path& msh, const std::string& label, int order) {
   const Verdict gmsh = gmsh_verdict(msh);
   int code = -1;
   const auto report = check_report(msh, "", &code);
-  ASSERT_TRUE(report.contains("quality"));
-  ASSERT_GT(gmsh.tets, 0);
-  ASSERT_EQ(report["mesh"]["tetrahedra"].get<long>(), gmsh.tets);
-  ASSERT_EQ(report["mesh"]["order"].get<int>(), 2);
+  EXPECT_TRUE(report.contains("quality"));
+  EXPECT_GT(gmsh.tets, 0);
+  if (!report.contains("quality")) return {};
+  EXPECT_EQ(report["mesh"]["tetrahedra"].get<long>(), gmsh.tets);
+  EXPECT_EQ(report["mesh"]["order"].get<int>(), order);
 
   std::set<long> invalid, undecided;
   for (long t : report["invalid_elements"]) invalid.insert(t);
@@ -116,12 +118,29 @@ TEST_P(GmshAgreement, InvalidTetsAreExactlyGmshNegativeJacobians) {
   std::set<long> gmsh_decided;
   for (long t : gmsh.negative)
     if (!undecided.count(t)) gmsh_decided.insert(t);
-  EXPECT_EQ(invalid, gmsh_decided) << file;
-  std::printf("[agreement] %-28s tets %6ld  gmsh neg %4zu  ours invalid %4zu  undecided %zu\n", file.c_str(),
-              gmsh.tets, gmsh.negative.size(), invalid.size(), undecided.size());
-  RecordProperty("gmsh_negative", static_cast<int>(gmsh.negative.size()));
-  RecordProperty("check_invalid", static_cast<int>(invalid.size()));
-  RecordProperty("check_undecided", static_cast<int>(undecided.size()));
+  EXPECT_EQ(invalid, gmsh_decided) << label;
+  std::printf("[agreement] %-28s P%d tets %6ld  gmsh neg %4zu  ours invalid %4zu  undecided %zu  certify %.3f s\n",
+              label.c_str(), order, gmsh.tets, gmsh.negative.size(), invalid.size(), undecided.size(),
+              report["timings_s"]["certify"].get<double>());
+  return {static_cast<long>(gmsh.negative.size()), static_cast<long>(invalid.size()),
+          static_cast<long>(undecided.size())};
+}
+
+class GmshAgreement : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(GmshAgreement, InvalidTetsAreExactlyGmshNegativeJacobians) {
+  if (const auto why = skip_reason(); !why.empty()) GTEST_SKIP() << why;
+  const std::string file = GetParam();
+  const std::string cad = kCorpus + "/" + file;
+  if (!fs::exists(cad)) GTEST_SKIP() << cad << " absent";
+  const fs::path dir = work_dir(fs::path(file).stem().string());
+  const fs::path msh = dir / "gmsh_p2.msh";
+  ASSERT_NO_FATAL_FAILURE(gmsh_p2(cad, msh));
+
+  const Agreement a = expect_agreement(msh, file, 2);
+  RecordProperty("gmsh_negative", static_cast<int>(a.gmsh_negative));
+  RecordProperty("check_invalid", static_cast<int>(a.invalid));
+  RecordProperty("check_undecided", static_cast<int>(a.undecided));
 }
 
 // Files that Gmsh 4.8 meshes in about a second or two each; the MANIFEST lists several with
@@ -135,6 +154,43 @@ INSTANTIATE_TEST_SUITE_P(Corpus, GmshAgreement,
                            std::string name = fs::path(info.param).stem().string();
                            std::replace_if(name.begin(), name.end(), [](char c) { return !std::isalnum(c); }, '_');
                            return name;
+                         });
+
+// P3 and P4 (types 29, 30 with 21, 23 triangles): Gmsh's unoptimised meshes of the torus sample and
+// a corpus file have invalid tets (checked), and curvemesh-check finds exactly Gmsh's; Gmsh's
+// optimised P3 torus has fewer (none with Gmsh 4.8) and the verdicts still agree.
+struct HighOrderCase {
+  const char* cad;  // "samples/<file>" or a corpus file
+  int order;
+};
+
+class GmshHighOrderAgreement : public ::testing::TestWithParam<HighOrderCase> {};
+
+TEST_P(GmshHighOrderAgreement, InvalidTetsAreExactlyGmshNegativeJacobians) {
+  if (const auto why = skip_reason(); !why.empty()) GTEST_SKIP() << why;
+  const HighOrderCase c = GetParam();
+  const std::string name = c.cad;
+  const std::string cad = name.rfind("samples/", 0) == 0 ? std::string(CURVEMESH_SAMPLES_DIR) + name.substr(7)
+                                                         : kCorpus + "/" + name;
+  if (!fs::exists(cad)) GTEST_SKIP() << cad << " absent";
+  const fs::path dir = work_dir(fs::path(name).stem().string() + "_p" + std::to_string(c.order));
+  ASSERT_NO_FATAL_FAILURE(gmsh_mesh(cad, dir / "raw.msh", c.order, 0));
+  const Agreement raw = expect_agreement(dir / "raw.msh", name, c.order);
+  EXPECT_GT(raw.gmsh_negative, 0) << "no invalid tet to agree on";
+  if (c.order == 3 && name.rfind("samples/", 0) == 0) {  // Gmsh's optimiser takes ~15 s here (minutes at P4)
+    ASSERT_NO_FATAL_FAILURE(gmsh_mesh(cad, dir / "optimized.msh", c.order, 2));
+    const Agreement optimized = expect_agreement(dir / "optimized.msh", name + " optimised", c.order);
+    EXPECT_LT(optimized.gmsh_negative, raw.gmsh_negative);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(SampleAndCorpus, GmshHighOrderAgreement,
+                         ::testing::Values(HighOrderCase{"samples/torus.step", 3}, HighOrderCase{"samples/torus.step", 4},
+                                           HighOrderCase{"box_cyl_hole.stp", 3}, HighOrderCase{"box_cyl_hole.stp", 4}),
+                         [](const auto& info) {
+                           std::string name = fs::path(info.param.cad).stem().string();
+                           std::replace_if(name.begin(), name.end(), [](char c) { return !std::isalnum(c); }, '_');
+                           return name + "_P" + std::to_string(info.param.order);
                          });
 
 // The same mesh written by Gmsh as binary MSH 2.2 gives the same invalid set as MSH 4.1 ASCII.

@@ -28,6 +28,19 @@ int nodes_of_type(int type) {
   }
 }
 
+// Tets and triangles of order 1..4 (Gmsh's node order is the internal one, bezier/order_p.h).
+constexpr int kTetType[] = {0, 4, 11, 29, 30};
+constexpr int kTriangleType[] = {0, 2, 9, 21, 23};
+constexpr int kMaxOrder = 4;
+
+int order_in(const int (&types)[kMaxOrder + 1], int type) {
+  for (int p = 1; p <= kMaxOrder; ++p)
+    if (types[p] == type) return p;
+  return 0;
+}
+int tet_order_of(int type) { return order_in(kTetType, type); }
+int triangle_order_of(int type) { return order_in(kTriangleType, type); }
+
 struct ElementList {
   int nodes_per = 0;
   std::vector<std::int64_t> tag;
@@ -39,7 +52,7 @@ struct Raw {
   std::vector<std::int64_t> node_tag;
   std::vector<double> xyz;
   std::vector<int> node_dim, node_entity;
-  std::map<int, ElementList> by_type;  // only types 2, 9, 4, 11 and linear prisms 6, pyramids 7
+  std::map<int, ElementList> by_type;  // only tets, triangles and linear prisms 6, pyramids 7
   std::size_t other_volume = 0;        // hexahedra, high-order prisms and pyramids
   std::map<std::pair<int, int>, int> entity_physical;
   std::size_t ignored = 0;
@@ -58,7 +71,7 @@ struct Reader {
 
 void keep_element(Raw& raw, int type, std::int64_t tag, int entity, int physical,
                   const std::int64_t* nodes) {
-  if (type != 2 && type != 9 && type != 4 && type != 11 && type != 6 && type != 7) {
+  if (tet_order_of(type) == 0 && triangle_order_of(type) == 0 && type != 6 && type != 7) {
     ++raw.ignored;
     if (type == 5 || type == 12 || type == 13 || type == 14 || type == 17 || type == 18 || type == 19) ++raw.other_volume;
     return;
@@ -335,23 +348,29 @@ MshReadResult read_msh(const std::string& path) {
     }
   }
 
-  const bool t4 = raw.by_type.count(4) > 0, t10 = raw.by_type.count(11) > 0;
-  const bool f3 = raw.by_type.count(2) > 0, f6 = raw.by_type.count(9) > 0;
-  CURVEMESH_VERIFY(!(t4 && t10), Stage::io, ExitCode::input,
-                   "cannot read " << path << ": mixes 4-node and 10-node tetrahedra");
-  CURVEMESH_VERIFY(!(f3 && f6), Stage::io, ExitCode::input,
-                   "cannot read " << path << ": mixes 3-node and 6-node triangles");
-  m.order = (t10 || (!t4 && f6)) ? 2 : 1;
-  CURVEMESH_VERIFY(!(m.order == 2 && f3) && !(m.order == 1 && f6), Stage::io, ExitCode::input,
+  // The order of the tets (else of the triangles); one order per file.
+  auto order_present = [&](const int (&types)[kMaxOrder + 1], const char* what) {
+    int found = 0;
+    for (int p = 1; p <= kMaxOrder; ++p) {
+      if (raw.by_type.count(types[p]) == 0) continue;
+      CURVEMESH_VERIFY(found == 0, Stage::io, ExitCode::input,
+                       "cannot read " << path << ": mixes " << nodes_of_type(types[found]) << "-node and "
+                                      << nodes_of_type(types[p]) << "-node " << what);
+      found = p;
+    }
+    return found;
+  };
+  const int tet_order = order_present(kTetType, "tetrahedra"), tri_order = order_present(kTriangleType, "triangles");
+  m.order = tet_order > 0 ? tet_order : std::max(tri_order, 1);
+  CURVEMESH_VERIFY(tri_order == 0 || tri_order == m.order, Stage::io, ExitCode::input,
                    "cannot read " << path << ": triangle order differs from tetrahedron order");
-  static const ElementList kEmpty4{4, {}, {}, {}, {}}, kEmpty10{10, {}, {}, {}, {}};
-  static const ElementList kEmpty3{3, {}, {}, {}, {}}, kEmpty6{6, {}, {}, {}, {}};
-  const int tet_type = m.order == 2 ? 11 : 4, tri_type = m.order == 2 ? 9 : 2;
+  const int tet_type = kTetType[m.order], tri_type = kTriangleType[m.order];
+  const ElementList empty_tets{nodes_of_type(tet_type), {}, {}, {}, {}}, empty_tris{nodes_of_type(tri_type), {}, {}, {}, {}};
   const auto tets = raw.by_type.find(tet_type);
   const auto tris = raw.by_type.find(tri_type);
-  convert(tets != raw.by_type.end() ? tets->second : (m.order == 2 ? kEmpty10 : kEmpty4), index, c,
+  convert(tets != raw.by_type.end() ? tets->second : empty_tets, index, c,
           m.tets, m.tet_region, out.tet_entity, out.tet_physical);
-  convert(tris != raw.by_type.end() ? tris->second : (m.order == 2 ? kEmpty6 : kEmpty3), index, c,
+  convert(tris != raw.by_type.end() ? tris->second : empty_tris, index, c,
           m.triangles, m.triangle_face, out.triangle_entity, out.triangle_physical);
   for (const auto& [type, list] : raw.by_type) {
     if (type != 6 && type != 7) continue;

@@ -127,7 +127,8 @@ InputMesh read_input_mesh(const std::string& path) {
   } else {
     throw Error(Stage::cli, ExitCode::usage, "--mesh " + path + ": unknown extension '" + ext + "' (use .msh or .mesh)");
   }
-  if (data.order != 1) fail(path, "it is a quadratic mesh (give the linear one)");
+  if (data.order == 2) fail(path, "it is a quadratic mesh (give the linear one)");
+  if (data.order != 1) fail(path, "it is a curved mesh of order " + std::to_string(data.order) + " (give the linear one)");
   in.nodes = data.nodes;
   in.input_tets = data.tets.rows();
   in.prisms = mixed.prisms.rows();

@@ -59,8 +59,9 @@ struct MshReadResult {
   bool binary = false;
 };
 
-/// Reads MSH 4.1 or 2.2, ASCII or binary (little-endian). Keeps tets (4- or 10-node, not mixed)
-/// and triangles (3- or 6-node, matching the tets' order), and lists linear prisms and pyramids
+/// Reads MSH 4.1 or 2.2, ASCII or binary (little-endian). Keeps tets of one order 1..4 (4, 10, 20
+/// or 35 nodes: types 4, 11, 29, 30; mesh.order) and triangles of the same order (3, 6, 10, 15
+/// nodes: types 2, 9, 21, 23), in Gmsh's node order, and lists linear prisms and pyramids
 /// (and counts other volume elements) in `mixed`; every other element counts in ignored_elements. Throws Error(io, input) for a missing/unreadable/malformed file.
 MshReadResult read_msh(const std::string& path);
 

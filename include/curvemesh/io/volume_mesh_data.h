@@ -10,12 +10,14 @@
 
 namespace curvemesh::io {
 
-/// Row-major index matrix with 3, 4, 6 or 10 columns.
+/// Row-major index matrix with 3, 4, 6 or 10 columns (read_msh: also 10, 15 / 20, 35 at orders 3, 4).
 using IndexMatrix = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 /// A linear or quadratic tet mesh with its CAD tags, nodes in the internal order (core/mesh.h).
 struct VolumeMeshData {
-  int order = 1;            // 1: 4-node tets, 3-node triangles; 2: 10-node tets, 6-node triangles
+  int order = 1;            // 1: 4-node tets, 3-node triangles; 2: 10-node tets, 6-node triangles;
+                            // 3, 4: 20/35-node tets, 10/15-node triangles (read_msh only: the writers,
+                            // validate() and the conversions take orders 1 and 2)
   Points nodes;             // #N by 3 (P2: Lagrange points)
   IndexMatrix tets;         // #T by 4 (order 1) or 10 (order 2), 0-based into nodes
   Tags tet_region;          // #T, 1-based solid (region) id
@@ -26,8 +28,8 @@ struct VolumeMeshData {
   Tags node_dim;
   Tags node_entity;
 
-  int nodes_per_tet() const { return order == 2 ? 10 : 4; }
-  int nodes_per_triangle() const { return order == 2 ? 6 : 3; }
+  int nodes_per_tet() const { return (order + 1) * (order + 2) * (order + 3) / 6; }
+  int nodes_per_triangle() const { return (order + 1) * (order + 2) / 2; }
 };
 
 /// Linear volume elements other than tets, as a reader found them (0-based node indices).
