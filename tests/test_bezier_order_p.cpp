@@ -173,7 +173,8 @@ TEST(BezierOrderP, ChildCoefficientsRepresentDetJOnTheChild) {
   const std::array<SubTet, 8> children = subdivide(SubTet::Identity());
   for (int p = 2; p <= 4; ++p) {
     const TetBasis b = make_tet_basis(p);
-    for (const Eigen::MatrixXd& m : b.child) {  // convex combinations
+    for (const auto& sparse : b.child) {  // convex combinations
+      const Eigen::MatrixXd m(sparse);
       EXPECT_GE(m.minCoeff(), 0.0);
       EXPECT_LT((m.rowwise().sum().array() - 1).abs().maxCoeff(), 1e-14);
     }

@@ -103,7 +103,7 @@ Eigen::RowVectorXd blossom_weights(const std::vector<Eigen::Vector4d>& u, const 
   return Eigen::Map<const Eigen::RowVectorXd>(w.data(), static_cast<Eigen::Index>(w.size()));
 }
 
-std::array<Eigen::MatrixXd, 8> child_maps(int d) {
+std::array<Eigen::SparseMatrix<double, Eigen::RowMajor>, 8> child_maps(int d) {
   std::vector<std::vector<MultiIndex>> lattice;
   std::vector<LatticeRank> rank;
   for (int r = 0; r <= d; ++r) {
@@ -113,15 +113,16 @@ std::array<Eigen::MatrixXd, 8> child_maps(int d) {
   const std::vector<MultiIndex>& top = lattice.back();
   const auto n = static_cast<Eigen::Index>(top.size());
   const std::array<SubTet, 8> children = subdivide(SubTet::Identity());
-  std::array<Eigen::MatrixXd, 8> maps;
+  std::array<Eigen::SparseMatrix<double, Eigen::RowMajor>, 8> maps;
   for (int c = 0; c < 8; ++c) {
-    maps[c].resize(n, n);
+    Eigen::MatrixXd dense(n, n);
     for (Eigen::Index g = 0; g < n; ++g) {
       std::vector<Eigen::Vector4d> u;
       for (int k = 0; k < 4; ++k)
         for (int m = 0; m < top[g][k]; ++m) u.push_back(children[c].row(k).transpose());
-      maps[c].row(g) = blossom_weights(u, lattice, rank);
+      dense.row(g) = blossom_weights(u, lattice, rank);
     }
+    maps[c] = dense.sparseView();  // drops the exact zeros only
   }
   return maps;
 }
