@@ -297,6 +297,61 @@ TEST(IoMsh, ReadsGmshGeneratedQuadraticSphere) {
   fs::remove_all(dir);
 }
 
+// Gmsh's P3 and P4 output: 20/35-node tets and 10/15-node triangles, in Gmsh's node order (the
+// internal one); the triangles' nodes lie on the sphere. A file mixing P2 and P3 tets is an input error.
+TEST(IoMsh, ReadsGmshGeneratedCubicAndQuarticSpheres) {
+  if (std::system("gmsh --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "gmsh not installed";
+  const std::string dir = io::testing::temp_dir("msh_gmsh_sphere_p34");
+  { std::ofstream(dir + "/s.geo") << "SetFactory(\"OpenCASCADE\");\nSphere(1) = {0, 0, 0, 1};\n"
+                                     "Mesh.CharacteristicLengthMax = 0.5;\n"; }
+  for (int order : {3, 4}) {
+    SCOPED_TRACE(order);
+    const std::string out = dir + "/p" + std::to_string(order) + ".msh";
+    const std::string cmd = "gmsh " + dir + "/s.geo -3 -order " + std::to_string(order) + " -bin -o " + out + " > /dev/null 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    const io::MshReadResult r = io::read_msh(out);
+    const io::VolumeMeshData& m = r.mesh;
+    ASSERT_EQ(m.order, order);
+    ASSERT_GT(m.tets.rows(), 20);
+    ASSERT_GT(m.triangles.rows(), 20);
+    EXPECT_EQ(m.tets.cols(), order == 3 ? 20 : 35);
+    EXPECT_EQ(m.triangles.cols(), order == 3 ? 10 : 15);
+    for (int f = 0; f < m.triangles.rows(); ++f)
+      for (int k = 0; k < m.triangles.cols(); ++k) EXPECT_NEAR(m.nodes.row(m.triangles(f, k)).norm(), 1.0, 1e-6);
+    // Node 4 + k (k < order - 1) is on edge (0, 1) at k + 1 / order of the way (Gmsh's order).
+    double worst = 0;
+    for (int t = 0; t < m.tets.rows(); ++t) {
+      const Eigen::RowVector3d a = m.nodes.row(m.tets(t, 0)), b = m.nodes.row(m.tets(t, 1));
+      for (int k = 0; k + 1 < order; ++k)
+        worst = std::max(worst, (m.nodes.row(m.tets(t, 4 + k)) - (a + (b - a) * (k + 1.0) / order)).norm() / (b - a).norm());
+    }
+    EXPECT_LT(worst, 0.2);
+    if (io::testing::python_has("gmsh")) {
+      auto c = parse_counts(run_python(kGmshCounts, {out}).output);
+      EXPECT_EQ(c["0:nodes"], m.nodes.rows());
+      EXPECT_EQ(c[order == 3 ? "0:type29" : "0:type30"], m.tets.rows());
+      EXPECT_EQ(c[order == 3 ? "0:type21" : "0:type23"], m.triangles.rows());
+    }
+  }
+  std::ostringstream mixed;  // one 10-node and one 20-node tet on the same 20 nodes
+  mixed << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n20\n";
+  for (int i = 1; i <= 20; ++i) mixed << i << " " << i << " " << i * i << " " << i * i * i << "\n";
+  mixed << "$EndNodes\n$Elements\n2\n1 11 2 0 1";
+  for (int i = 1; i <= 10; ++i) mixed << " " << i;
+  mixed << "\n2 29 2 0 1";
+  for (int i = 1; i <= 20; ++i) mixed << " " << i;
+  mixed << "\n$EndElements\n";
+  { std::ofstream(dir + "/mixed.msh") << mixed.str(); }
+  try {
+    io::read_msh(dir + "/mixed.msh");
+    FAIL() << "no error for mixed P2/P3 tets";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ExitCode::input);
+    EXPECT_NE(std::string(e.what()).find("mixes 10-node and 20-node tetrahedra"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 // With physical groups, Gmsh saves only the grouped elements; tags come from the groups.
 TEST(IoMsh, ReadsGmshPhysicalGroups) {
   if (std::system("gmsh --version > /dev/null 2>&1") != 0) GTEST_SKIP() << "gmsh not installed";
