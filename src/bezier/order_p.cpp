@@ -263,4 +263,54 @@ Eigen::Vector3d eval_map(const std::vector<MultiIndex>& lattice, const ElementPo
   return x;
 }
 
+ElementIndices tet_sub_tets(int p, int diagonal) {
+  CURVEMESH_VERIFY(p >= 1 && p <= kMaxOrder && diagonal >= 0 && diagonal <= 2, Stage::quality, ExitCode::usage,
+                   "tet_sub_tets: order " << p << ", diagonal " << diagonal);
+  const LatticeRank rank(p, tet_lattice(p));
+  using Xi = Eigen::Vector3i;  // ξ-lattice offsets (α_1, α_2, α_3)
+  std::vector<std::array<Xi, 4>> cells;
+  auto add = [&](std::array<Xi, 4> c) {
+    const Eigen::Matrix3i m = (Eigen::Matrix3i() << c[1] - c[0], c[2] - c[0], c[3] - c[0]).finished();
+    if (m.cast<double>().determinant() < 0) std::swap(c[2], c[3]);
+    cells.push_back(c);
+  };
+  const Xi e1 = Xi::UnitX(), e2 = Xi::UnitY(), e3 = Xi::UnitZ(), all = Xi::Ones();
+  static constexpr int kAxis[3] = {0, 2, 1};  // diagonal -> the unit offset it starts at
+  const Xi ex = Xi::Unit(kAxis[diagonal]), ey = Xi::Unit((kAxis[diagonal] + 1) % 3), ez = Xi::Unit((kAxis[diagonal] + 2) % 3);
+  for (int layer = 0; layer < 3; ++layer)  // upright, octahedra, inverted
+    for (int a = 0; a < p; ++a)
+      for (int b = 0; a + b < p; ++b)
+        for (int c = 0; a + b + c < p; ++c) {
+          const Xi v(a, b, c);
+          if (layer == 0) add({v, v + e1, v + e2, v + e3});
+          if (layer == 1 && a + b + c <= p - 2) {
+            const std::array<Xi, 4> ring = {v + ey, v + ez, v + ex + ez, v + ex + ey};
+            for (int i = 0; i < 4; ++i) add({v + ex, v + all - ex, ring[i], ring[(i + 1) % 4]});
+          }
+          if (layer == 2 && a + b + c <= p - 3) add({v + e1 + e2, v + e1 + e3, v + e2 + e3, v + all});
+        }
+  ElementIndices out(static_cast<Eigen::Index>(cells.size()), 4);
+  for (std::size_t t = 0; t < cells.size(); ++t)
+    for (int k = 0; k < 4; ++k) {
+      const Xi& x = cells[t][k];
+      out(static_cast<Eigen::Index>(t), k) = rank({p - x.sum(), x(0), x(1), x(2)});
+    }
+  return out;
+}
+
+ElementIndices tri_sub_tris(int p) {
+  CURVEMESH_VERIFY(p >= 1 && p <= kMaxOrder, Stage::quality, ExitCode::usage, "tri_sub_tris: order " << p);
+  const LatticeRank rank(p, tri_lattice(p));
+  auto node = [&](int a, int b) { return rank({p - a - b, a, b, 0}); };
+  std::vector<std::array<int, 3>> cells;
+  for (int a = 0; a < p; ++a)
+    for (int b = 0; a + b < p; ++b) cells.push_back({node(a, b), node(a + 1, b), node(a, b + 1)});
+  for (int a = 0; a < p; ++a)
+    for (int b = 0; a + b < p - 1; ++b) cells.push_back({node(a + 1, b), node(a + 1, b + 1), node(a, b + 1)});
+  ElementIndices out(static_cast<Eigen::Index>(cells.size()), 3);
+  for (std::size_t t = 0; t < cells.size(); ++t)
+    for (int k = 0; k < 3; ++k) out(static_cast<Eigen::Index>(t), k) = cells[t][k];
+  return out;
+}
+
 }  // namespace curvemesh

@@ -115,4 +115,15 @@ double eval_bernstein(const std::vector<MultiIndex>& lattice, const Eigen::Vecto
 Eigen::Vector3d eval_map(const std::vector<MultiIndex>& lattice, const ElementPoints& control,
                          const Eigen::Vector4d& lambda);
 
+/// The p³ linear sub-tets of the order-p control net, as rows of 4 local node indices (lattice
+/// order): the upright lattice tets, then each inner octahedron cut into 4 along the diagonal
+/// `diagonal` (0, 1, 2: for p = 2 the diagonals of curving/control_net.h's local_sub_tets, joining
+/// the nodes at ξ-offsets e1 and e2+e3, e3 and e1+e2, e2 and e1+e3), then the inverted tets
+/// (p ≥ 3). All positively oriented on a positively oriented straight tet, where each has 1/p³ of
+/// its volume.
+ElementIndices tet_sub_tets(int p, int diagonal);
+/// The p² sub-triangles of the order-p triangle's control net (upright, then inverted), oriented
+/// as the triangle.
+ElementIndices tri_sub_tris(int p);
+
 }  // namespace curvemesh
