@@ -177,6 +177,13 @@ TEST_P(GmshHighOrderAgreement, InvalidTetsAreExactlyGmshNegativeJacobians) {
   ASSERT_NO_FATAL_FAILURE(gmsh_mesh(cad, dir / "raw.msh", c.order, 0));
   const Agreement raw = expect_agreement(dir / "raw.msh", name, c.order);
   EXPECT_GT(raw.gmsh_negative, 0) << "no invalid tet to agree on";
+  // --cad measures P1/P2 boundaries only: a usage error (exit 2), one line, no report.
+  const fs::path report = dir / "cad.json";
+  const auto r = run_command(shell_quote(check_binary()) + " " + shell_quote((dir / "raw.msh").string()) + " --cad " +
+                             shell_quote(cad) + " --report " + shell_quote(report.string()));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--cad measures P1 and P2 meshes only"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(report));
   if (c.order == 3 && name.rfind("samples/", 0) == 0) {  // Gmsh's optimiser takes ~15 s here (minutes at P4)
     ASSERT_NO_FATAL_FAILURE(gmsh_mesh(cad, dir / "optimized.msh", c.order, 2));
     const Agreement optimized = expect_agreement(dir / "optimized.msh", name + " optimised", c.order);
