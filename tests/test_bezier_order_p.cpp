@@ -6,6 +6,7 @@
 
 #include "cli_support.h"
 #include "curvemesh/bezier/bezier.h"
+#include "curvemesh/bezier/certified_theta.h"
 #include "curvemesh/bezier/order_p.h"
 #include "quality_test_util.h"
 
@@ -187,6 +188,67 @@ TEST(BezierOrderP, ChildCoefficientsRepresentDetJOnTheChild) {
         const Eigen::Vector4d l = children[c].transpose() * mu;          // in the parent
         ASSERT_NEAR(eval_bernstein(b.jacobian, nc, mu), eval_bernstein(b.jacobian, n, l), 1e-12) << p << " " << c;
       }
+    }
+  }
+}
+
+TEST(BezierOrderP, CoefficientCubicsInTheta) {
+  std::mt19937 rng(15);
+  // P2: the P2 code's cubics.
+  const TetBasis b2 = make_tet_basis(2);
+  for (int trial = 0; trial < 100; ++trial) {
+    const Tet10Nodes c0 = tet_lagrange_to_bezier(qtest::random_curved_tet(rng, 0.3));
+    const Tet10Nodes u = tet_lagrange_to_bezier(qtest::random_curved_tet(rng, 0.3)) - c0;
+    const std::array<Cubic, 20> ref = tet_coefficient_cubics(c0, u);
+    const std::vector<Cubic> q = tet_coefficient_cubics(b2, c0, u);
+    ASSERT_EQ(q.size(), 20u);
+    for (int k = 0; k < 20; ++k)
+      for (int d = 0; d < 4; ++d) ASSERT_NEAR(q[k][d], ref[k][d], 1e-12 * (1 + std::abs(ref[k][d])));
+  }
+  // P3, P4: the cubic at θ is the coefficient of the element moved by θ U.
+  for (int p = 3; p <= 4; ++p) {
+    const TetBasis b = make_tet_basis(p);
+    for (int trial = 0; trial < 10; ++trial) {
+      const ElementPoints c0 = to_bezier(b.conversion, random_tet(rng, p, 0.2));
+      const ElementPoints u = to_bezier(b.conversion, random_tet(rng, p, 0.4)) - c0;
+      const std::vector<Cubic> q = tet_coefficient_cubics(b, c0, u);
+      for (double theta : {0.0, 0.3, 0.7, 1.0}) {
+        const Eigen::VectorXd n = tet_jacobian_coefficients(b, c0 + theta * u);
+        for (std::size_t k = 0; k < q.size(); ++k)
+          ASSERT_NEAR(q[k][0] + theta * (q[k][1] + theta * (q[k][2] + theta * q[k][3])), n(static_cast<Eigen::Index>(k)),
+                      1e-12 * (1 + n.cwiseAbs().maxCoeff())) << p << " " << theta;
+      }
+    }
+  }
+}
+
+TEST(BezierOrderP, CertifiedThetaKeepsEveryCoefficientAboveTheFloor) {
+  std::mt19937 rng(16);
+  for (int p = 2; p <= 4; ++p) {
+    const TetBasis b = make_tet_basis(p);
+    const int nt = 20, n = tet_node_count(p);
+    Points c0(nt * n, 3), u(nt * n, 3);
+    ElementIndices tets(nt, n);
+    for (int t = 0; t < nt; ++t) {
+      const ElementPoints x0 = to_bezier(b.conversion, random_tet(rng, p, 0.02));
+      const ElementPoints x1 = to_bezier(b.conversion, random_tet(rng, p, 0.9));  // often inverted
+      for (int i = 0; i < n; ++i) c0.row(t * n + i) = x0.row(i), u.row(t * n + i) = x1.row(i) - x0.row(i), tets(t, i) = t * n + i;
+    }
+    const double alpha = 0.1;
+    const CertifiedTheta r = certified_theta_detail(c0, u, tets, b, alpha, 1.0, 2, true);
+    EXPECT_EQ(r.skipped, 0);
+    EXPECT_LT(r.theta, 1.0) << "no element limited the step";
+    ASSERT_EQ(r.element_theta.size(), static_cast<std::size_t>(nt));
+    for (int t = 0; t < nt; ++t) {
+      const ElementPoints e0 = gather_element(c0, tets, t), eu = gather_element(u, tets, t);
+      const Eigen::VectorXd n0 = tet_jacobian_coefficients(b, e0), n1 = tet_jacobian_coefficients(b, e0 + eu);
+      const double m1 = n1.minCoeff(), floor = alpha * (m1 > 0 ? std::min(n0.minCoeff(), m1) : n0.minCoeff());
+      const double th = r.element_theta[t];
+      for (int s = 0; s <= 50; ++s)  // above the floor up to θ
+        ASSERT_GT(tet_jacobian_coefficients(b, e0 + (th * s / 50) * eu).minCoeff(), floor * (1 - 1e-9)) << p << " " << t;
+      if (th < 1)  // and θ is the first crossing: a little further some coefficient is below it
+        EXPECT_LT(tet_jacobian_coefficients(b, e0 + std::min(1.0, th * (1 + 1e-3) + 1e-6) * eu).minCoeff(), floor * (1 + 1e-6))
+            << p << " " << t;
     }
   }
 }

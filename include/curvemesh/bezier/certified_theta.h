@@ -23,6 +23,7 @@
 #include "curvemesh/core/mesh.h"
 #include "curvemesh/core/polynomial.h"
 #include "curvemesh/bezier/bezier.h"
+#include "curvemesh/bezier/order_p.h"
 
 namespace curvemesh {
 
@@ -30,10 +31,17 @@ namespace curvemesh {
 /// `control0`, `displacement`: 10 by 3, Bézier control points and their displacement.
 std::array<Cubic, 20> tet_coefficient_cubics(const Tet10Nodes& control0, const Tet10Nodes& displacement);
 
+/// The same for an order-p element (basis.jacobian order): `control0`, `displacement` one row per
+/// control point. For order 2 the values equal the function above up to rounding.
+std::vector<Cubic> tet_coefficient_cubics(const TetBasis& basis, const ElementPoints& control0,
+                                          const ElementPoints& displacement);
+
 /// Largest θ in [0, t_max] for one element with every N_γ(θ) ≥ the floor above (computed
 /// values strictly above the floor up to θ); t_max when the floor is never reached; t_max too
 /// when min_γ N_γ(0) ≤ 0 (skipped, see above).
 double tet_certified_theta(const std::array<Cubic, 20>& cubics, double alpha, double t_max);
+/// The same for any number of coefficients (an order-p element).
+double tet_certified_theta(const std::vector<Cubic>& cubics, double alpha, double t_max);
 
 struct CertifiedTheta {
   double theta = 0;          // min over elements
@@ -49,6 +57,12 @@ struct CertifiedTheta {
 /// Throws Error(Stage::quality, ExitCode::usage) on bad alpha / t_max / sizes.
 CertifiedTheta certified_theta_detail(const Points& control0, const Points& displacement, const Tets10& tets,
                                       double alpha, double t_max = 1, int threads = 0,
+                                      bool with_element_theta = false);
+
+/// The same for tets of order basis.order (`tets` #T by tet_node_count(order), lattice order;
+/// `control0` and `displacement` Bézier control points, one row per mesh node).
+CertifiedTheta certified_theta_detail(const Points& control0, const Points& displacement, const ElementIndices& tets,
+                                      const TetBasis& basis, double alpha, double t_max = 1, int threads = 0,
                                       bool with_element_theta = false);
 
 /// certified_theta_detail(...).theta.
