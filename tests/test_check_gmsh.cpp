@@ -164,6 +164,8 @@ struct HighOrderCase {
   int order;
 };
 
+void PrintTo(const HighOrderCase& c, std::ostream* os) { *os << c.cad << " P" << c.order; }
+
 class GmshHighOrderAgreement : public ::testing::TestWithParam<HighOrderCase> {};
 
 TEST_P(GmshHighOrderAgreement, InvalidTetsAreExactlyGmshNegativeJacobians) {
