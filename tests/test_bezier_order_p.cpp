@@ -2,6 +2,7 @@
 // round trip, det J's coefficients against the P2 code, finite differences and the subdivision.
 #include <gtest/gtest.h>
 
+#include <map>
 #include <sstream>
 
 #include "cli_support.h"
@@ -249,6 +250,50 @@ TEST(BezierOrderP, CertifiedThetaKeepsEveryCoefficientAboveTheFloor) {
       if (th < 1)  // and θ is the first crossing: a little further some coefficient is below it
         EXPECT_LT(tet_jacobian_coefficients(b, e0 + std::min(1.0, th * (1 + 1e-3) + 1e-6) * eu).minCoeff(), floor * (1 + 1e-6))
             << p << " " << t;
+    }
+  }
+}
+
+// Two curved P3 tets sharing a face (and P4, and P2 against mesh_lagrange_to_bezier): the shared
+// nodes' control points computed from either tet agree, and each tet's control points are the
+// mesh's.
+TEST(BezierOrderP, MeshConversionIsConsistentAcrossSharedFaces) {
+  std::mt19937 rng(17);
+  for (int p = 2; p <= 4; ++p) {
+    const TetBasis b = make_tet_basis(p);
+    const std::vector<MultiIndex>& lattice = b.conversion.nodes;
+    // Tet A = corners (0,1,2,3), tet B = (0,2,1,4): they share face {0,1,2}. Nodes are keyed by
+    // their barycentric position over the 5 corners, so shared ones get one index.
+    const Eigen::Matrix<double, 5, 3> corner =
+        (Eigen::Matrix<double, 5, 3>() << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0.3, 0.3, -0.9).finished();
+    const int tet_corner[2][4] = {{0, 1, 2, 3}, {0, 2, 1, 4}};
+    std::map<std::array<int, 5>, int> index;
+    std::vector<Eigen::RowVector3d> xyz;
+    ElementIndices tets(2, static_cast<Eigen::Index>(lattice.size()));
+    std::uniform_real_distribution<double> u(-0.05, 0.05);
+    for (int t = 0; t < 2; ++t)
+      for (std::size_t k = 0; k < lattice.size(); ++k) {
+        std::array<int, 5> key{0, 0, 0, 0, 0};
+        for (int i = 0; i < 4; ++i) key[tet_corner[t][i]] += lattice[k][i];
+        auto [it, fresh] = index.emplace(key, static_cast<int>(xyz.size()));
+        if (fresh) {
+          Eigen::RowVector3d x = Eigen::RowVector3d::Zero();
+          for (int i = 0; i < 5; ++i) x += key[i] * corner.row(i) / p;
+          xyz.push_back(x + Eigen::RowVector3d(u(rng), u(rng), u(rng)));
+        }
+        tets(t, static_cast<Eigen::Index>(k)) = it->second;
+      }
+    Points nodes(static_cast<Eigen::Index>(xyz.size()), 3);
+    for (std::size_t i = 0; i < xyz.size(); ++i) nodes.row(static_cast<Eigen::Index>(i)) = xyz[i];
+    EXPECT_EQ(nodes.rows(), 2 * tet_node_count(p) - tri_node_count(p));
+    const Points control = mesh_to_bezier(b.conversion, nodes, tets);
+    for (int t = 0; t < 2; ++t) {
+      const ElementPoints own = to_bezier(b.conversion, gather_element(nodes, tets, t));
+      EXPECT_LT((own - gather_element(control, tets, t)).cwiseAbs().maxCoeff(), 1e-14) << p << " " << t;
+    }
+    if (p == 2) {
+      const Points ref = mesh_lagrange_to_bezier(nodes, Tets10(tets));
+      EXPECT_LT((ref - control).cwiseAbs().maxCoeff(), 1e-14);
     }
   }
 }

@@ -218,6 +218,23 @@ TetBasis make_tet_basis(int p) {
 ElementPoints to_bezier(const SimplexConversion& c, const ElementPoints& lagrange) { return c.to_bezier * lagrange; }
 ElementPoints to_lagrange(const SimplexConversion& c, const ElementPoints& control) { return c.to_lagrange * control; }
 
+Points mesh_to_bezier(const SimplexConversion& c, const Points& nodes, const ElementIndices& elements) {
+  CURVEMESH_VERIFY(elements.cols() == static_cast<Eigen::Index>(c.nodes.size()), Stage::quality, ExitCode::usage,
+                   "mesh_to_bezier: " << elements.cols() << " nodes per element for " << c.nodes.size());
+  Points out = nodes;
+  std::vector<char> done(static_cast<std::size_t>(nodes.rows()), 0);
+  for (Eigen::Index t = 0; t < elements.rows(); ++t) {
+    const ElementPoints control = to_bezier(c, gather_element(nodes, elements, t));
+    for (Eigen::Index i = 0; i < elements.cols(); ++i) {
+      const int n = elements(t, i);
+      if (done[static_cast<std::size_t>(n)]) continue;
+      done[static_cast<std::size_t>(n)] = 1;
+      out.row(n) = control.row(i);
+    }
+  }
+  return out;
+}
+
 ElementPoints gather_element(const Points& nodes, const ElementIndices& elements, Eigen::Index t) {
   ElementPoints x(elements.cols(), 3);
   for (Eigen::Index i = 0; i < elements.cols(); ++i) x.row(i) = nodes.row(elements(t, i));

@@ -103,6 +103,11 @@ TetBasis make_tet_basis(int p);
 ElementPoints to_bezier(const SimplexConversion& c, const ElementPoints& lagrange);
 ElementPoints to_lagrange(const SimplexConversion& c, const ElementPoints& control);
 
+/// Same on a whole mesh: `nodes` #N by 3 Lagrange nodes -> control points (rows no element uses are
+/// copied). A node shared by elements gets its value from the first of them: the control points of
+/// an edge or face depend only on its own Lagrange nodes, so the others agree up to rounding.
+Points mesh_to_bezier(const SimplexConversion& c, const Points& nodes, const ElementIndices& elements);
+
 /// Gathers the rows of element t.
 ElementPoints gather_element(const Points& nodes, const ElementIndices& elements, Eigen::Index t);
 

@@ -5,6 +5,8 @@
 //   tet:      corners 0..3, then edge nodes 4=(0,1) 5=(1,2) 6=(2,0) 7=(3,0) 8=(3,2) 9=(3,1)
 //   triangle: corners 0..2, then edge nodes 3=(0,1) 4=(1,2) 5=(2,0)
 //   Tets are positively oriented: ((x1-x0) x (x2-x0)) . (x3-x0) > 0.
+//   Order 3, 4 (read_msh: Gmsh types 29, 30, 21, 23): Gmsh's order too, defined for every order
+//   as multi-indices by bezier/order_p.h's tet_lattice() and tri_lattice().
 //
 // Every table below is indexed by the INTERNAL local index i and gives the FORMAT local index:
 //   format_row[kTable[i]] = internal_row[i].
