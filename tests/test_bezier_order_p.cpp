@@ -2,6 +2,7 @@
 // round trip, det J's coefficients against the P2 code, finite differences and the subdivision.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <sstream>
 
@@ -294,6 +295,54 @@ TEST(BezierOrderP, MeshConversionIsConsistentAcrossSharedFaces) {
     if (p == 2) {
       const Points ref = mesh_lagrange_to_bezier(nodes, Tets10(tets));
       EXPECT_LT((ref - control).cwiseAbs().maxCoeff(), 1e-14);
+    }
+  }
+}
+
+TEST(BezierOrderP, TriangleJacobianCoefficients) {
+  std::mt19937 rng(18);
+  // P2: bezier.h's tri_jacobian_bezier (its own coefficient order, matched by multi-index).
+  const TriBasis b2 = make_tri_basis(2);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Tet10Nodes x = qtest::random_curved_tet(rng, 0.5);
+    Tri6Nodes tri;
+    for (int k = 0; k < 3; ++k) tri.row(k) = x.row(k), tri.row(3 + k) = x.row(4 + k);  // face 0 1 2
+    const Eigen::Vector3d n = tri_straight_normal(tri);
+    const TriJacobianCoefficients ref = tri_jacobian_bezier(tri, n);
+    const Eigen::VectorXd c = tri_jacobian_coefficients(b2, to_bezier(b2.conversion, tri), n);
+    for (int k = 0; k < 6; ++k) {
+      MultiIndex a{0, 0, 0, 0};
+      ++a[kTriQuadPairs[k][0]], ++a[kTriQuadPairs[k][1]];
+      const auto at = std::find(b2.jacobian.begin(), b2.jacobian.end(), a) - b2.jacobian.begin();
+      ASSERT_NEAR(c(at), ref[k], 1e-13 * (1 + std::abs(ref[k]))) << trial << " " << k;
+    }
+  }
+  // P1..P4: against finite differences of the map, for a curved triangle in space.
+  for (int p = 1; p <= 4; ++p) {
+    const TriBasis b = make_tri_basis(p);
+    ASSERT_EQ(static_cast<int>(b.jacobian.size()), tri_node_count(2 * (p - 1)));
+    for (int trial = 0; trial < 20; ++trial) {
+      ElementPoints x(static_cast<Eigen::Index>(b.conversion.nodes.size()), 3);
+      std::uniform_real_distribution<double> u(-0.1, 0.1);
+      for (std::size_t k = 0; k < b.conversion.nodes.size(); ++k) {
+        const MultiIndex& a = b.conversion.nodes[k];
+        x.row(static_cast<Eigen::Index>(k)) << double(a[1]) / p + u(rng), double(a[2]) / p + u(rng), u(rng);
+      }
+      const ElementPoints control = to_bezier(b.conversion, x);
+      const Eigen::Vector3d n(0.1, -0.2, 1.0);
+      const Eigen::VectorXd c = tri_jacobian_coefficients(b, control, n);
+      for (int s = 0; s < 10; ++s) {
+        Eigen::Vector4d l = qtest::random_lambda(rng);
+        l(3) = 0, l /= l.sum();
+        const double h = 1e-6;
+        Eigen::Vector3d col[2];
+        for (int k = 0; k < 2; ++k) {
+          Eigen::Vector4d dl = Eigen::Vector4d::Zero();
+          dl(k + 1) = h, dl(0) = -h;
+          col[k] = (eval_map(b.conversion.nodes, control, l + dl) - eval_map(b.conversion.nodes, control, l - dl)) / (2 * h);
+        }
+        ASSERT_NEAR(eval_bernstein(b.jacobian, c, l), col[0].cross(col[1]).dot(n), 1e-7) << p << " " << trial;
+      }
     }
   }
 }

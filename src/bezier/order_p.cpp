@@ -103,6 +103,19 @@ Eigen::RowVectorXd blossom_weights(const std::vector<Eigen::Vector4d>& u, const 
   return Eigen::Map<const Eigen::RowVectorXd>(w.data(), static_cast<Eigen::Index>(w.size()));
 }
 
+// The derivative control points' lattice β (|β| = p-1), their weights C(p-1; β) and the rows of
+// β + e_k (k < corners) among the element's control points.
+void set_derivatives(int p, int corners, const LatticeRank& node_rank, std::vector<MultiIndex>& lattice,
+                     std::vector<double>& weight, std::vector<std::array<int, 4>>& rows) {
+  lattice = bernstein_lattice(p - 1, corners);
+  for (const MultiIndex& beta : lattice) {
+    weight.push_back(multinomial(beta));
+    std::array<int, 4> r{-1, -1, -1, -1};
+    for (int k = 0; k < corners; ++k) r[k] = node_rank(plus(beta, unit(k, 1)));
+    rows.push_back(r);
+  }
+}
+
 std::array<Eigen::SparseMatrix<double, Eigen::RowMajor>, 8> child_maps(int d) {
   std::vector<std::vector<MultiIndex>> lattice;
   std::vector<LatticeRank> rank;
@@ -151,10 +164,10 @@ std::vector<MultiIndex> tri_lattice(int p) {
   return out;
 }
 
-std::vector<MultiIndex> bernstein_lattice(int d) {
+std::vector<MultiIndex> bernstein_lattice(int d, int corners) {
   if (d == 0) return {MultiIndex{0, 0, 0, 0}};
   std::vector<MultiIndex> out;
-  for (int i = 0; i < 4; ++i) out.push_back(unit(i, d));
+  for (int i = 0; i < corners; ++i) out.push_back(unit(i, d));
   std::vector<int> seq(static_cast<std::size_t>(d));
   const std::function<void(int, int)> walk = [&](int pos, int low) {
     if (pos == d) {
@@ -164,7 +177,7 @@ std::vector<MultiIndex> bernstein_lattice(int d) {
       out.push_back(a);
       return;
     }
-    for (int v = low; v < 4; ++v) {
+    for (int v = low; v < corners; ++v) {
       seq[static_cast<std::size_t>(pos)] = v;
       walk(pos + 1, v);
     }
@@ -204,15 +217,36 @@ TetBasis make_tet_basis(int p) {
   b.jacobian = bernstein_lattice(b.degree);
   b.jacobian_rank = LatticeRank(b.degree, b.jacobian);
   for (const MultiIndex& g : b.jacobian) b.jacobian_scale.push_back(p * p * p / multinomial(g));
-  b.derivative = bernstein_lattice(p - 1);
-  for (const MultiIndex& beta : b.derivative) {
-    b.derivative_weight.push_back(multinomial(beta));
-    std::array<int, 4> rows{};
-    for (int k = 0; k < 4; ++k) rows[k] = node_rank(plus(beta, unit(k, 1)));
-    b.derivative_rows.push_back(rows);
-  }
+  set_derivatives(p, 4, node_rank, b.derivative, b.derivative_weight, b.derivative_rows);
   b.child = child_maps(b.degree);
   return b;
+}
+
+TriBasis make_tri_basis(int p) {
+  TriBasis b;
+  b.conversion = make_tri_conversion(p);
+  b.degree = 2 * (p - 1);
+  b.jacobian = bernstein_lattice(b.degree, 3);
+  b.jacobian_rank = LatticeRank(b.degree, b.jacobian);
+  for (const MultiIndex& g : b.jacobian) b.jacobian_scale.push_back(p * p / multinomial(g));
+  set_derivatives(p, 3, LatticeRank(p, b.conversion.nodes), b.derivative, b.derivative_weight, b.derivative_rows);
+  return b;
+}
+
+Eigen::VectorXd tri_jacobian_coefficients(const TriBasis& b, const ElementPoints& control, const Eigen::Vector3d& normal) {
+  const std::size_t nb = b.derivative.size();
+  std::vector<Eigen::Vector3d> d1(nb), d2n(nb);  // d2n = D_2 × n, so det[D_1, D_2, n] = D_1 · d2n
+  for (std::size_t i = 0; i < nb; ++i) {
+    const std::array<int, 4>& r = b.derivative_rows[i];
+    const Eigen::Vector3d base = control.row(r[0]).transpose();
+    d1[i] = b.derivative_weight[i] * (control.row(r[1]).transpose() - base);
+    d2n[i] = b.derivative_weight[i] * (control.row(r[2]).transpose() - base).cross(normal);
+  }
+  Eigen::VectorXd n = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(b.jacobian.size()));
+  for (std::size_t i = 0; i < nb; ++i)
+    for (std::size_t j = 0; j < nb; ++j) n(b.jacobian_rank(plus(b.derivative[i], b.derivative[j]))) += d1[i].dot(d2n[j]);
+  for (Eigen::Index k = 0; k < n.size(); ++k) n(k) *= b.jacobian_scale[static_cast<std::size_t>(k)];
+  return n;
 }
 
 ElementPoints to_bezier(const SimplexConversion& c, const ElementPoints& lagrange) { return c.to_bezier * lagrange; }

@@ -50,8 +50,9 @@ int gmsh_tri_type(int p);
 std::vector<MultiIndex> tet_lattice(int p);
 std::vector<MultiIndex> tri_lattice(int p);
 
-/// Degree-d tet multi-indices in the coefficient order above (corners first).
-std::vector<MultiIndex> bernstein_lattice(int d);
+/// Degree-d tet multi-indices in the coefficient order above (corners first); corners = 3: the
+/// triangle's, in the same order (α_3 = 0).
+std::vector<MultiIndex> bernstein_lattice(int d, int corners = 4);
 
 /// Position of each multi-index of one lattice (degree d, 4 components) in a list of them.
 class LatticeRank {
@@ -98,6 +99,22 @@ SimplexConversion make_tri_conversion(int p);
 inline constexpr int kMaxOrder = 8;
 /// The tet basis of order p, 1 ≤ p ≤ kMaxOrder (else Error(quality, usage)).
 TetBasis make_tet_basis(int p);
+
+/// An order-p triangle: its conversion and the data of its Jacobian against a normal,
+/// det[∂x/∂ξ1, ∂x/∂ξ2, n], a polynomial of degree d = 2(p-1) (bezier.h's tri_jacobian_bezier at p = 2).
+struct TriBasis {
+  SimplexConversion conversion;
+  int degree = 0;
+  std::vector<MultiIndex> jacobian;        // bernstein_lattice(d, 3)
+  std::vector<double> jacobian_scale;      // p² / C(d; γ)
+  std::vector<MultiIndex> derivative;      // degree p-1
+  std::vector<double> derivative_weight;
+  std::vector<std::array<int, 4>> derivative_rows;  // rows of β + e_0, e_1, e_2 (last unused)
+  LatticeRank jacobian_rank;
+};
+TriBasis make_tri_basis(int p);
+/// The Bézier coefficients of det[∂x/∂ξ1, ∂x/∂ξ2, n] (corners first: the values at the corners).
+Eigen::VectorXd tri_jacobian_coefficients(const TriBasis& b, const ElementPoints& control, const Eigen::Vector3d& n);
 
 /// Lagrange nodes -> Bézier control points and back (rows in lattice order).
 ElementPoints to_bezier(const SimplexConversion& c, const ElementPoints& lagrange);
