@@ -14,7 +14,7 @@ build_packages=(
   python3-dev pybind11-dev  # the Python module (python/)
   dpkg-dev file  # cpack -G DEB: dpkg-shlibdeps finds the runtime packages of the binaries
 )
-test_packages=(gmsh python3-gmsh python3-meshio python3-numpy calculix-ccx freecad-python3 xvfb xauth librsvg2-bin time
+test_packages=(gmsh python3-gmsh python3-meshio python3-numpy python3-vtk9 calculix-ccx freecad-python3 xvfb xauth librsvg2-bin time
                debootstrap)  # ctest -L fresh-debian: a bookworm chroot installs the packages
 
 wanted=("${build_packages[@]}")

@@ -44,19 +44,31 @@ void gmsh_triangle(int q, const std::array<int, 3>& corner, const MultiIndex& sh
   }
 }
 
-void gmsh_tet(int q, const MultiIndex& shift, std::vector<MultiIndex>& out) {
+// The sub-entity order of one format's tets: edges (each from its first to its second corner) and
+// faces (interior nodes as a triangle in that corner order).
+struct TetConvention {
+  const int (*edge)[2];  // 6 edges
+  std::array<std::array<int, 3>, 4> face;
+};
+constexpr TetConvention kGmshTet = {kTetEdge, {{{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {3, 1, 2}}}};
+// vtkHigherOrderTetra: edges as vtkTetra's (01 12 20 03 13 23), faces 013 231 032 021 (read off
+// vtkLagrangeTetra::ToBarycentricIndex; tests/test_io_orderp.cpp checks the whole order against
+// python3-vtk9 up to order 8).
+constexpr int kVtkTetEdge[6][2] = {{0, 1}, {1, 2}, {2, 0}, {0, 3}, {1, 3}, {2, 3}};
+constexpr TetConvention kVtkTet = {kVtkTetEdge, {{{0, 1, 3}, {2, 3, 1}, {0, 3, 2}, {0, 2, 1}}}};
+
+void recursive_tet(const TetConvention& c, int q, const MultiIndex& shift, std::vector<MultiIndex>& out) {
   if (q == 0) return out.push_back(shift);
   for (int i = 0; i < 4; ++i) out.push_back(plus(shift, unit(i, q)));
-  for (const auto& e : kTetEdge)
-    for (int k = 1; k < q; ++k) out.push_back(plus(shift, plus(unit(e[0], q - k), unit(e[1], k))));
-  static constexpr std::array<std::array<int, 3>, 4> kFace = {{{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {3, 1, 2}}};
+  for (int j = 0; j < 6; ++j)
+    for (int k = 1; k < q; ++k) out.push_back(plus(shift, plus(unit(c.edge[j][0], q - k), unit(c.edge[j][1], k))));
   if (q >= 3)
-    for (const auto& f : kFace) {
+    for (const auto& f : c.face) {
       MultiIndex inner = shift;
-      for (int c : f) inner[c] += 1;
+      for (int corner : f) inner[corner] += 1;
       gmsh_triangle(q - 3, f, inner, out);
     }
-  if (q >= 4) gmsh_tet(q - 4, plus(shift, {1, 1, 1, 1}), out);
+  if (q >= 4) recursive_tet(c, q - 4, plus(shift, {1, 1, 1, 1}), out);
 }
 
 double factorial(int n) {
@@ -154,7 +166,13 @@ int gmsh_tri_type(int p) {
 
 std::vector<MultiIndex> tet_lattice(int p) {
   std::vector<MultiIndex> out;
-  gmsh_tet(p, {0, 0, 0, 0}, out);
+  recursive_tet(kGmshTet, p, {0, 0, 0, 0}, out);
+  return out;
+}
+
+std::vector<MultiIndex> vtk_tet_lattice(int p) {
+  std::vector<MultiIndex> out;
+  recursive_tet(kVtkTet, p, {0, 0, 0, 0}, out);
   return out;
 }
 

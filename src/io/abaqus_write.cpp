@@ -32,6 +32,9 @@ void id_lines(detail::TextWriter& w, const std::vector<int>& ids) {
 
 void write_abaqus(const std::string& path, const VolumeMeshData& d) {
   validate(d);
+  CURVEMESH_VERIFY(d.order <= 2, Stage::io, ExitCode::usage,
+                   "cannot write " << path << ": Abaqus/CalculiX .inp has no tetrahedron of order " << d.order
+                                   << " (C3D10 is its highest); write .msh, .vtu or .mesh");
   std::vector<int> owner_tet, owner_face;
   detail::boundary_owners(d, owner_tet, owner_face);
   for (std::size_t f = 0; f < owner_tet.size(); ++f)

@@ -50,7 +50,7 @@ void write_medit(const std::string& path, const VolumeMeshData& d) {
   write_file_atomically(path, [&](AtomicFile& file) {
     detail::TextWriter w(file);
     w << "MeshVersionFormatted 2\n\nDimension 3\n\n";
-    if (d.order == 2) w << "Order 2\n\nNumberOfP1Dofs " << corners << "\n\n";
+    if (d.order >= 2) w << "Order " << d.order << "\n\nNumberOfP1Dofs " << corners << "\n\n";
     w << "Vertices\n" << n << '\n';
     for (int v : node_of) w << d.nodes(v, 0) << ' ' << d.nodes(v, 1) << ' ' << d.nodes(v, 2) << " 0\n";
     if (d.order == 2) {
@@ -59,25 +59,34 @@ void write_medit(const std::string& path, const VolumeMeshData& d) {
       w << "\nTetrahedraP2Ordering\n10\n";
       for (const auto& b : kMeditTet10Bezier) w << b[0] << ' ' << b[1] << ' ' << b[2] << ' ' << b[3] << '\n';
     }
-    int row[10];
-    w << (d.order == 2 ? "\nTrianglesP2\n" : "\nTriangles\n") << d.triangles.rows() << '\n';
+    // Orders 3, 4: the internal order itself, named by the ordering keywords.
+    const std::string p = std::to_string(d.order);
+    if (d.order >= 3) {
+      const std::vector<MultiIndex> tri = tri_lattice(d.order), tet = tet_lattice(d.order);
+      w << "\nTrianglesP" << p << "Ordering\n" << tri.size() << '\n';
+      for (const auto& b : tri) w << b[0] << ' ' << b[1] << ' ' << b[2] << '\n';
+      w << "\nTetrahedraP" << p << "Ordering\n" << tet.size() << '\n';
+      for (const auto& b : tet) w << b[0] << ' ' << b[1] << ' ' << b[2] << ' ' << b[3] << '\n';
+    }
+    std::vector<int> row(static_cast<std::size_t>(d.nodes_per_tet()));
+    w << (d.order == 1 ? "\nTriangles\n" : "\nTrianglesP" + p + "\n") << d.triangles.rows() << '\n';
     for (Eigen::Index f = 0; f < d.triangles.rows(); ++f) {
       if (d.order == 2) {
-        to_format(kMeditTri6, &d.triangles(f, 0), row);
+        to_format(kMeditTri6, &d.triangles(f, 0), row.data());
       } else {
-        for (int k = 0; k < 3; ++k) row[k] = d.triangles(f, k);
+        for (int k = 0; k < d.nodes_per_triangle(); ++k) row[static_cast<std::size_t>(k)] = d.triangles(f, k);
       }
-      for (int k = 0; k < d.nodes_per_triangle(); ++k) w << file_id[static_cast<std::size_t>(row[k])] + 1 << ' ';
+      for (int k = 0; k < d.nodes_per_triangle(); ++k) w << file_id[static_cast<std::size_t>(row[static_cast<std::size_t>(k)])] + 1 << ' ';
       w << d.triangle_face(f) << '\n';
     }
-    w << (d.order == 2 ? "\nTetrahedraP2\n" : "\nTetrahedra\n") << d.tets.rows() << '\n';
+    w << (d.order == 1 ? "\nTetrahedra\n" : "\nTetrahedraP" + p + "\n") << d.tets.rows() << '\n';
     for (Eigen::Index t = 0; t < d.tets.rows(); ++t) {
       if (d.order == 2) {
-        to_format(kMeditTet10, &d.tets(t, 0), row);
+        to_format(kMeditTet10, &d.tets(t, 0), row.data());
       } else {
-        for (int k = 0; k < 4; ++k) row[k] = d.tets(t, k);
+        for (int k = 0; k < d.nodes_per_tet(); ++k) row[static_cast<std::size_t>(k)] = d.tets(t, k);
       }
-      for (int k = 0; k < d.nodes_per_tet(); ++k) w << file_id[static_cast<std::size_t>(row[k])] + 1 << ' ';
+      for (int k = 0; k < d.nodes_per_tet(); ++k) w << file_id[static_cast<std::size_t>(row[static_cast<std::size_t>(k)])] + 1 << ' ';
       w << d.tet_region(t) << '\n';
     }
     w << "\nEnd\n";

@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 
+#include "curvemesh/bezier/order_p.h"
 #include "curvemesh/io/msh.h"
 #include "mesh_topology.h"
 #include "text_writer.h"
@@ -202,8 +203,7 @@ void write_elements41(TextWriter& w, Emitter& out, const VolumeMeshData& d,
     }
   };
   static const std::vector<int> kNone;
-  const int tri_type = d.order == 2 ? 9 : 2;
-  const int tet_type = d.order == 2 ? 11 : 4;
+  const int tri_type = gmsh_tri_type(d.order), tet_type = gmsh_tet_type(d.order);
   for (int f : faces.tags) block(2, f, tri_type, d.triangles, faces.elements.at(f), 0);
   for (int r : regions.tags) {
     const auto it = regions.elements.find(r);
@@ -363,8 +363,8 @@ void write22(AtomicFile& file, const VolumeMeshData& d, bool binary) {
     }
   };
   const Tags triangle_partition = partitioned ? detail::triangle_partitions(d) : Tags();
-  elements(d.triangles, d.triangle_face, triangle_partition, d.order == 2 ? 9 : 2, 0);
-  elements(d.tets, d.tet_region, d.tet_partition, d.order == 2 ? 11 : 4, d.triangles.rows());
+  elements(d.triangles, d.triangle_face, triangle_partition, gmsh_tri_type(d.order), 0);
+  elements(d.tets, d.tet_region, d.tet_partition, gmsh_tet_type(d.order), d.triangles.rows());
   if (binary) w << '\n';
   w << "$EndElements\n";
 }

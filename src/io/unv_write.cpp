@@ -2,6 +2,7 @@
 #include <map>
 #include <vector>
 
+#include "curvemesh/core/error.h"
 #include "curvemesh/io/formats.h"
 #include "curvemesh/io/node_ordering.h"
 #include "real_format.h"
@@ -51,6 +52,9 @@ void group(detail::TextWriter& w, int number, const std::string& name, const std
 
 void write_unv(const std::string& path, const VolumeMeshData& d) {
   validate(d);
+  CURVEMESH_VERIFY(d.order <= 2, Stage::io, ExitCode::usage,
+                   "cannot write " << path << ": I-DEAS .unv has no tetrahedron of order " << d.order
+                                   << " (descriptor 118 is its highest); write .msh, .vtu or .mesh");
   const int nt = static_cast<int>(d.tets.rows());
   std::map<int, std::vector<int>> face_elems, region_elems;
   for (int t = 0; t < nt; ++t) region_elems[d.tet_region(t)].push_back(t + 1);

@@ -46,7 +46,7 @@ void validate(const VolumeMeshData& d) {
   auto fail = [](const std::string& what) {
     throw Error(Stage::io, ExitCode::input, "invalid mesh data: " + what);
   };
-  if (d.order != 1 && d.order != 2) fail("order must be 1 or 2");
+  if (d.order < 1 || d.order > kMaxWriteOrder) fail("order must be 1 to " + std::to_string(kMaxWriteOrder));
   if (d.tets.rows() > 0 && d.tets.cols() != d.nodes_per_tet()) fail("tets have wrong column count");
   if (d.triangles.rows() > 0 && d.triangles.cols() != d.nodes_per_triangle())
     fail("triangles have wrong column count");

@@ -8,6 +8,19 @@
 #include "text_writer.h"
 
 namespace curvemesh::io {
+namespace {
+
+// Internal index -> VTK index of the tet cell written at `order` (VTK_TETRA, VTK_QUADRATIC_TETRA,
+// then VTK_LAGRANGE_TETRAHEDRON).
+std::vector<int> vtk_tet_map(int order) {
+  if (order == 1) return {0, 1, 2, 3};
+  if (order == 2) return std::vector<int>(kVtkTet10.begin(), kVtkTet10.end());
+  return vtk_lagrange_tet_map(order);
+}
+
+static_assert(kVtkTri6[3] == 3 && kVtkTri6[4] == 4 && kVtkTri6[5] == 5, "the triangle loop keeps the internal order");
+
+}  // namespace
 
 void write_vtu(const std::string& path, const VolumeMeshData& d) {
   validate(d);
@@ -50,26 +63,16 @@ void write_vtu(const std::string& path, const VolumeMeshData& d) {
     w.binary<std::uint64_t>(sizes[0]);
     file.write(d.nodes.data(), static_cast<std::size_t>(sizes[0]));
     w.binary<std::uint64_t>(sizes[1]);
-    std::int64_t row[10];
+    const std::vector<int> tet_map = vtk_tet_map(d.order);
+    std::vector<std::int64_t> row(static_cast<std::size_t>(pt));
     for (Eigen::Index t = 0; t < d.tets.rows(); ++t) {
-      if (pt == 10) {
-        std::int64_t in[10];
-        for (int k = 0; k < 10; ++k) in[k] = d.tets(t, k);
-        to_format(kVtkTet10, in, row);
-      } else {
-        for (int k = 0; k < 4; ++k) row[k] = d.tets(t, k);
-      }
-      file.write(row, sizeof(std::int64_t) * static_cast<std::size_t>(pt));
+      for (int k = 0; k < pt; ++k) row[static_cast<std::size_t>(tet_map[static_cast<std::size_t>(k)])] = d.tets(t, k);
+      file.write(row.data(), sizeof(std::int64_t) * static_cast<std::size_t>(pt));
     }
     for (Eigen::Index f = 0; f < d.triangles.rows(); ++f) {
-      std::int64_t in[6] = {};
-      for (int k = 0; k < pf; ++k) in[k] = d.triangles(f, k);
-      if (pf == 6) {
-        to_format(kVtkTri6, in, row);
-      } else {
-        for (int k = 0; k < 3; ++k) row[k] = in[k];
-      }
-      file.write(row, sizeof(std::int64_t) * static_cast<std::size_t>(pf));
+      // kVtkTri6 and VTK_LAGRANGE_TRIANGLE keep the internal order.
+      for (int k = 0; k < pf; ++k) row[static_cast<std::size_t>(k)] = d.triangles(f, k);
+      file.write(row.data(), sizeof(std::int64_t) * static_cast<std::size_t>(pf));
     }
     w.binary<std::uint64_t>(sizes[2]);
     std::int64_t end = 0;
@@ -78,7 +81,8 @@ void write_vtu(const std::string& path, const VolumeMeshData& d) {
       w.binary<std::int64_t>(end);
     }
     w.binary<std::uint64_t>(sizes[3]);
-    const std::uint8_t tet_type = pt == 10 ? 24 : 10, tri_type = pf == 6 ? 22 : 5;
+    const std::uint8_t tet_type = d.order >= 3 ? 71 : d.order == 2 ? 24 : 10;
+    const std::uint8_t tri_type = d.order >= 3 ? 69 : d.order == 2 ? 22 : 5;
     for (std::uint64_t c = 0; c < nc; ++c) w.binary<std::uint8_t>(c < nt ? tet_type : tri_type);
     w.binary<std::uint64_t>(sizes[4]);
     for (std::uint64_t c = 0; c < nc; ++c)

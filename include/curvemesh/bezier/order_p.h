@@ -49,6 +49,11 @@ int gmsh_tri_type(int p);
 /// Multi-indices of the order-p tet's / triangle's nodes in the internal (Gmsh) order, p ≥ 1.
 std::vector<MultiIndex> tet_lattice(int p);
 std::vector<MultiIndex> tri_lattice(int p);
+/// The same nodes in VTK's Lagrange order (VTK_LAGRANGE_TETRAHEDRON 71): corners, the edges
+/// 01 12 20 03 13 23 each from its first corner, the faces 013 231 032 021 (interior as a triangle
+/// in that corner order), then the interior, recursively. VTK_LAGRANGE_TRIANGLE (69) is
+/// tri_lattice's order (checked against python3-vtk9 in tests/test_io_orderp.cpp).
+std::vector<MultiIndex> vtk_tet_lattice(int p);
 
 /// Degree-d tet multi-indices in the coefficient order above (corners first); corners = 3: the
 /// triangle's, in the same order (α_3 = 0).

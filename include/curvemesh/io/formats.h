@@ -13,8 +13,9 @@
 namespace curvemesh::io {
 
 /// VTK XML unstructured grid (.vtu), raw binary appended data (UInt64 headers, little-endian).
-/// Cells: tets (VTK_TETRA 10 / VTK_QUADRATIC_TETRA 24) first, then triangles (VTK_TRIANGLE 5 /
-/// VTK_QUADRATIC_TRIANGLE 22). Cell data: "region" (tets: region id, triangles: 0) and
+/// Cells: tets (VTK_TETRA 10 / VTK_QUADRATIC_TETRA 24 / from order 3 VTK_LAGRANGE_TETRAHEDRON 71,
+/// in vtk_tet_lattice's order) first, then triangles (VTK_TRIANGLE 5 / VTK_QUADRATIC_TRIANGLE 22 /
+/// VTK_LAGRANGE_TRIANGLE 69). Cell data: "region" (tets: region id, triangles: 0) and
 /// "cad_face" (triangles: CAD face id, tets: 0), and for a partitioned mesh "partition" (1..P; a
 /// triangle: its tet's). Readable by VTK/ParaView and meshio.
 void write_vtu(const std::string& path, const VolumeMeshData& mesh);
@@ -24,12 +25,14 @@ void write_vtu(const std::string& path, const VolumeMeshData& mesh);
 /// *ELSET face_<id>_S<k> and an element-based *SURFACE face_<id> (TYPE=ELEMENT) listing, for
 /// each boundary triangle, the tet owning it with the face label S1..S4. Interface triangles
 /// are given to the tet of the smaller region id. Node ids = index + 1, element ids = tet
-/// index + 1. Throws Error(io, input) if a triangle is not a face of any tet.
+/// index + 1. Throws Error(io, input) if a triangle is not a face of any tet, Error(io, usage)
+/// above order 2 (Abaqus has no tetrahedron above C3D10).
 void write_abaqus(const std::string& path, const VolumeMeshData& mesh);
 
 /// I-DEAS universal file (.unv): dataset 2411 (nodes), 2412 (tets 111 / 118 with labels
 /// 1..#T, then triangles 91 / 92 with labels #T+1..#T+#F), 2467 (one group "face_<id>" per CAD
 /// face holding its triangle elements, one group "solid_<id>" per region holding its tets).
+/// Throws Error(io, usage) above order 2 (no UNV descriptor above 118).
 void write_unv(const std::string& path, const VolumeMeshData& mesh);
 
 /// Medit ASCII .mesh (MeshVersionFormatted 2, Dimension 3). Order 1: Vertices, Triangles,
@@ -37,7 +40,10 @@ void write_unv(const std::string& path, const VolumeMeshData& mesh);
 /// libMeshb's P2 keywords): "Order 2", "NumberOfP1Dofs <#corner nodes>", Vertices (corner nodes
 /// first; nodes are renumbered for the file only if the mesh does not already list them first),
 /// TrianglesP2Ordering / TetrahedraP2Ordering (libMeshb Bezier indices, see
-/// kMeditTet10Bezier), TrianglesP2, TetrahedraP2 (libMeshb/ViZiR default order).
+/// kMeditTet10Bezier), TrianglesP2, TetrahedraP2 (libMeshb/ViZiR default order). Orders 3, 4:
+/// the same with "Order <p>", TrianglesP<p>Ordering / TetrahedraP<p>Ordering listing
+/// tri_lattice(p) / tet_lattice(p) (libMeshb's keywords for P3 and P4), then TrianglesP<p>,
+/// TetrahedraP<p> in that (internal, Gmsh) order. read_medit reads orders 1 and 2 only.
 void write_medit(const std::string& path, const VolumeMeshData& mesh);
 
 /// Reads a Medit ASCII .mesh: Vertices, Triangles, Tetrahedra (order 1) or TrianglesP2,

@@ -9,8 +9,8 @@
 //    (tag = region id), each carrying its physical group and its bounding box; no point/curve
 //    entities (numPoints = numCurves = 0). Each node is listed in the block of the entity it
 //    belongs to: a node of a boundary triangle in the surface of the first such triangle,
-//    any other node in the volume of its first tet. Triangles (type 2 or 9) sit in their face's
-//    block, tets (type 4 or 11) in their region's block.
+//    any other node in the volume of its first tet. Triangles (type 2, 9, 21 or 23 at orders 1..4) sit in their face's
+//    block, tets (type 4, 11, 29 or 30) in their region's block.
 //  - 2.2: every element carries 2 tags: physical = elementary = CAD face id / region id.
 // A partitioned mesh (VolumeMeshData::tet_partition; a boundary triangle is in its tet's partition):
 //  - 4.1 as Gmsh writes it: the CAD entities above in $Entities, then $PartitionedEntities (no

@@ -5,8 +5,11 @@
 //   tet:      corners 0..3, then edge nodes 4=(0,1) 5=(1,2) 6=(2,0) 7=(3,0) 8=(3,2) 9=(3,1)
 //   triangle: corners 0..2, then edge nodes 3=(0,1) 4=(1,2) 5=(2,0)
 //   Tets are positively oriented: ((x1-x0) x (x2-x0)) . (x3-x0) > 0.
-//   Order 3, 4 (read_msh: Gmsh types 29, 30, 21, 23): Gmsh's order too, defined for every order
-//   as multi-indices by bezier/order_p.h's tet_lattice() and tri_lattice().
+//   Order 3, 4 (Gmsh types 29, 30, 21, 23): Gmsh's order too, defined for every order
+//   as multi-indices by bezier/order_p.h's tet_lattice() and tri_lattice(); VTK's Lagrange order
+//   by its vtk_tet_lattice(). Medit's P3/P4 keywords are written in the internal order with the
+//   TetrahedraP<p>Ordering / TrianglesP<p>Ordering tables that name it; Abaqus and UNV have no
+//   element above order 2.
 //
 // Every table below is indexed by the INTERNAL local index i and gives the FORMAT local index:
 //   format_row[kTable[i]] = internal_row[i].
@@ -17,6 +20,9 @@
 
 #include <array>
 #include <cstddef>
+#include <vector>
+
+#include "curvemesh/bezier/order_p.h"
 
 namespace curvemesh::io {
 
@@ -33,6 +39,17 @@ inline constexpr NodeMap<6> kGmshTri6 = {0, 1, 2, 3, 4, 5};
 inline constexpr NodeMap<10> kVtkTet10 = {0, 1, 2, 3, 4, 5, 6, 7, 9, 8};
 /// VTK_QUADRATIC_TRIANGLE (22): corners, then edges (0,1),(1,2),(2,0) (vtkQuadraticTriangle).
 inline constexpr NodeMap<6> kVtkTri6 = {0, 1, 2, 3, 4, 5};
+
+/// VTK_LAGRANGE_TETRAHEDRON (71) of order p, the VTU writer's cell from order 3 on: internal index
+/// i -> VTK index, matching multi-indices of tet_lattice(p) and vtk_tet_lattice(p) (bezier/order_p.h,
+/// where both orders are defined). At p = 2 it equals kVtkTet10.
+inline std::vector<int> vtk_lagrange_tet_map(int p) {
+  const LatticeRank vtk_rank(p, vtk_tet_lattice(p));
+  std::vector<int> map;
+  for (const MultiIndex& a : tet_lattice(p)) map.push_back(vtk_rank(a));
+  return map;
+}
+/// VTK_LAGRANGE_TRIANGLE (69) keeps the internal (Gmsh) triangle order at every order.
 
 /// Abaqus / CalculiX C3D10 (1-based in the manual): corners 1..4 with a positive triple product,
 /// then 5=(1-2) 6=(2-3) 7=(3-1) 8=(1-4) 9=(2-4) 10=(3-4).

@@ -12,14 +12,18 @@
 
 namespace curvemesh::io {
 
+/// The highest order validate() accepts (Gmsh types 30 / 23, VTK Lagrange, libMeshb's P4 keywords).
+inline constexpr int kMaxWriteOrder = 4;
+
 /// Row-major index matrix with 3, 4, 6 or 10 columns (read_msh: also 10, 15 / 20, 35 at orders 3, 4).
 using IndexMatrix = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 /// A linear or quadratic tet mesh with its CAD tags, nodes in the internal order (core/mesh.h).
 struct VolumeMeshData {
   int order = 1;            // 1: 4-node tets, 3-node triangles; 2: 10-node tets, 6-node triangles;
-                            // 3, 4: 20/35-node tets, 10/15-node triangles (read_msh only: the writers,
-                            // validate() and the conversions take orders 1 and 2)
+                            // 3, 4: 20/35-node tets, 10/15-node triangles (read_msh; written as .msh,
+                            // .vtu and .mesh; .inp and .unv refuse them; the conversions to
+                            // TetMesh / QuadraticTetMesh take orders 1 and 2)
   Points nodes;             // #N by 3 (P2: Lagrange points)
   IndexMatrix tets;         // #T by 4 (order 1) or 10 (order 2), 0-based into nodes
   Tags tet_region;          // #T, 1-based solid (region) id
@@ -64,7 +68,7 @@ QuadraticTetMesh to_quadratic_tet_mesh(const VolumeMeshData& data);
 /// boundary_face and vertex_on.dim/entity (as above; param zero). Curve segments stay empty.
 TetMesh to_tet_mesh(const VolumeMeshData& data);
 
-/// Checks shapes and index ranges; throws Error(Stage::io, ExitCode::input) naming the defect.
+/// Checks the order (1..kMaxWriteOrder), shapes and index ranges; throws Error(Stage::io, ExitCode::input) naming the defect.
 void validate(const VolumeMeshData& data);
 
 /// The name the writers give region (face = false) or CAD-face group `tag`: its entry in
