@@ -12,6 +12,7 @@
 #include "cli_support.h"
 #include "curvemesh/bezier/order_p.h"
 #include "curvemesh/core/error.h"
+#include "curvemesh/io/formats.h"
 #include "curvemesh/io/msh.h"
 #include "curvemesh/io/write_mesh.h"
 #include "io_test_support.h"
@@ -144,6 +145,15 @@ TEST_P(OrderP, GmshMeshRewrittenInEveryFormatReadsBackTheSame) {
           EXPECT_EQ(e[2].get<double>(), 0.0) << name << " type " << type;
         }
       }
+      if (io::testing::python_has("meshio")) {
+        const auto r = io::testing::run_python(
+            "import sys, meshio\nm = meshio.read(sys.argv[1])\nprint(len(m.points), sum(len(c.data) for c in m.cells if c.type == sys.argv[2]),"
+            " sum(len(c.data) for c in m.cells if c.type == sys.argv[3]))\n",
+            {out.string(), p == 3 ? "tetra20" : "tetra35", p == 3 ? "triangle10" : "triangle15"});
+        EXPECT_EQ(io::testing::numbers_in(r.output),
+                  (std::vector<double>{double(d.nodes.rows()), double(d.tets.rows()), double(d.triangles.rows())}))
+            << name << ": " << r.output;
+      }
       const nlohmann::json ours = check_report(out);
       ASSERT_TRUE(ours.contains("quality")) << name;
       EXPECT_EQ(ours["mesh"]["order"], p);
@@ -201,6 +211,30 @@ TEST_P(OrderP, GmshMeshRewrittenInEveryFormatReadsBackTheSame) {
   EXPECT_NE(text.find("\nTetrahedraP" + pk + "Ordering\n" + std::to_string(tet_node_count(p)) + "\n"), std::string::npos);
   EXPECT_NE(text.find("\nTetrahedraP" + pk + "\n" + std::to_string(d.tets.rows()) + "\n"), std::string::npos);
   EXPECT_NE(text.find("\nTrianglesP" + pk + "\n" + std::to_string(d.triangles.rows()) + "\n"), std::string::npos);
+  const io::VolumeMeshData medit = io::read_medit(mesh.string());  // nodes renumbered corners first
+  ASSERT_EQ(medit.order, p);
+  ASSERT_EQ(medit.tets.rows(), d.tets.rows());
+  ASSERT_EQ(medit.triangles.rows(), d.triangles.rows());
+  EXPECT_EQ(medit.tet_region, d.tet_region);
+  EXPECT_EQ(medit.triangle_face, d.triangle_face);
+  double medit_gap = 0;
+  for (Eigen::Index t = 0; t < d.tets.rows(); ++t)
+    for (Eigen::Index k = 0; k < d.tets.cols(); ++k)
+      medit_gap = std::max(medit_gap, (medit.nodes.row(medit.tets(t, k)) - d.nodes.row(d.tets(t, k))).norm());
+  for (Eigen::Index f = 0; f < d.triangles.rows(); ++f)
+    for (Eigen::Index k = 0; k < d.triangles.cols(); ++k)
+      medit_gap = std::max(medit_gap, (medit.nodes.row(medit.triangles(f, k)) - d.nodes.row(d.triangles(f, k))).norm());
+  EXPECT_EQ(medit_gap, 0.0);
+  // Without the ordering keyword the node order is unknown: refused.
+  const std::string keyword = "TetrahedraP" + pk + "Ordering";
+  const std::size_t at = text.find(keyword);
+  { std::ofstream(dir / "unordered.mesh") << text.substr(0, at) << "Unused" << text.substr(at + keyword.size()); }
+  try {
+    io::read_medit((dir / "unordered.mesh").string());
+    ADD_FAILURE() << "read a TetrahedraP" << p << " without its ordering";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("without its " + keyword), std::string::npos) << e.what();
+  }
 
   // Abaqus and UNV have no tetrahedron above order 2: a usage error, no file.
   for (const char* ext : {".inp", ".unv"}) {

@@ -2,6 +2,8 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "curvemesh/core/error.h"
@@ -25,6 +27,47 @@ std::array<int, N> internal_bezier(int i) {
     b[static_cast<std::size_t>(e[1])] = 1;
   }
   return b;
+}
+
+// Elements of orders 3..kMaxWriteOrder as a file lists them, and the file's ordering of each:
+// slot k of a TetrahedraP<p> (TrianglesP<p>) row is internal node slot[k] (empty: no ordering read).
+struct HighOrderElements {
+  std::array<IndexMatrix, kMaxWriteOrder + 1> tets, triangles;
+  std::array<Tags, kMaxWriteOrder + 1> tet_ref, triangle_ref;
+  std::array<std::vector<int>, kMaxWriteOrder + 1> tet_slot, triangle_slot;
+};
+
+// The order 3..kMaxWriteOrder of a keyword "<prefix>P<p>[Ordering]", else 0.
+int high_order_of(std::string_view kw, std::string_view prefix, bool ordering) {
+  const std::string_view tail = ordering ? "Ordering" : "";
+  if (kw.size() != prefix.size() + 2 + tail.size() || kw.substr(0, prefix.size()) != prefix ||
+      kw[prefix.size()] != 'P' || kw.substr(prefix.size() + 2) != tail)
+    return 0;
+  const int p = kw[prefix.size() + 1] - '0';
+  return p >= 3 && p <= kMaxWriteOrder ? p : 0;
+}
+
+// Internal order of the high-order elements (each row through its ordering); fails on a missing
+// ordering (libMeshb defines no default order above P2) or on a second order.
+void assign_high_order(const HighOrderElements& h, detail::Cursor& c, VolumeMeshData& d) {
+  for (int p = 3; p <= kMaxWriteOrder; ++p) {
+    const auto u = static_cast<std::size_t>(p);
+    if (h.tets[u].rows() == 0 && h.triangles[u].rows() == 0) continue;
+    if (d.order != 1 || d.tets.rows() > 0 || d.triangles.rows() > 0) c.fail("mixes elements of different orders");
+    auto reorder = [&](const IndexMatrix& rows, const std::vector<int>& slot, const char* what, IndexMatrix& out) {
+      if (rows.rows() > 0 && slot.empty())
+        c.fail(std::string(what) + "P" + std::to_string(p) + " without its " + what + "P" + std::to_string(p) +
+               "Ordering (libMeshb has no default order above P2)");
+      out.resize(rows.rows(), rows.cols());
+      for (Eigen::Index e = 0; e < rows.rows(); ++e)
+        for (Eigen::Index k = 0; k < rows.cols(); ++k) out(e, slot[static_cast<std::size_t>(k)]) = rows(e, k);
+    };
+    d.order = p;
+    reorder(h.tets[u], h.tet_slot[u], "Tetrahedra", d.tets);
+    reorder(h.triangles[u], h.triangle_slot[u], "Triangles", d.triangles);
+    d.tet_region = h.tet_ref[u];
+    d.triangle_face = h.triangle_ref[u];
+  }
 }
 
 }  // namespace
@@ -104,6 +147,7 @@ VolumeMeshData read_medit(const std::string& path, MixedVolumeElements* mixed) {
   std::array<int, 10> tet_slot_to_internal{};
   for (int i = 0; i < 6; ++i) tri_slot_to_internal[static_cast<std::size_t>(kMeditTri6[static_cast<std::size_t>(i)])] = i;
   for (int i = 0; i < 10; ++i) tet_slot_to_internal[static_cast<std::size_t>(kMeditTet10[static_cast<std::size_t>(i)])] = i;
+  HighOrderElements high;
   bool have_vertices = false;
   auto elements = [&](int per, IndexMatrix& e, Tags& ref) {
     const int m = c.integer<int>();
@@ -128,8 +172,39 @@ VolumeMeshData read_medit(const std::string& path, MixedVolumeElements* mixed) {
       slot_to_internal[static_cast<std::size_t>(k)] = found;
     }
   };
+  // An order-p ordering: Bezier indices (3 or 4 per slot, summing to p) of tri_lattice / tet_lattice.
+  auto high_ordering = [&](int p, bool tet, std::vector<int>& slot) {
+    const std::vector<MultiIndex> lattice = tet ? tet_lattice(p) : tri_lattice(p);
+    const LatticeRank rank(p, lattice);
+    if (c.integer<int>() != static_cast<int>(lattice.size())) c.fail("unexpected P" + std::to_string(p) + " ordering size");
+    std::vector<char> seen(lattice.size(), 0);
+    slot.assign(lattice.size(), -1);
+    for (int& s : slot) {
+      MultiIndex a{0, 0, 0, 0};
+      int sum = 0;
+      for (int k = 0; k < (tet ? 4 : 3); ++k) sum += a[static_cast<std::size_t>(k)] = c.integer<int>();
+      if (sum != p || *std::min_element(a.begin(), a.end()) < 0 || seen[static_cast<std::size_t>(s = rank(a))]++)
+        c.fail("invalid P" + std::to_string(p) + " ordering entry");
+    }
+  };
   while (!c.at_end()) {
     const std::string_view kw = c.token();
+    if (const int p = high_order_of(kw, "Tetrahedra", false)) {
+      elements(tet_node_count(p), high.tets[static_cast<std::size_t>(p)], high.tet_ref[static_cast<std::size_t>(p)]);
+      continue;
+    }
+    if (const int p = high_order_of(kw, "Triangles", false)) {
+      elements(tri_node_count(p), high.triangles[static_cast<std::size_t>(p)], high.triangle_ref[static_cast<std::size_t>(p)]);
+      continue;
+    }
+    if (const int p = high_order_of(kw, "Tetrahedra", true)) {
+      high_ordering(p, true, high.tet_slot[static_cast<std::size_t>(p)]);
+      continue;
+    }
+    if (const int p = high_order_of(kw, "Triangles", true)) {
+      high_ordering(p, false, high.triangle_slot[static_cast<std::size_t>(p)]);
+      continue;
+    }
     if (kw[0] == '#') {
       c.skip_line();
     } else if (kw == "End") {
@@ -196,6 +271,7 @@ VolumeMeshData read_medit(const std::string& path, MixedVolumeElements* mixed) {
     d.tet_region = ref4;
     d.triangle_face = ref3;
   }
+  assign_high_order(high, c, d);
   d.tet_region.resize(d.tets.rows());
   d.triangle_face.resize(d.triangles.rows());
   try {

@@ -43,11 +43,13 @@ void write_unv(const std::string& path, const VolumeMeshData& mesh);
 /// kMeditTet10Bezier), TrianglesP2, TetrahedraP2 (libMeshb/ViZiR default order). Orders 3, 4:
 /// the same with "Order <p>", TrianglesP<p>Ordering / TetrahedraP<p>Ordering listing
 /// tri_lattice(p) / tet_lattice(p) (libMeshb's keywords for P3 and P4), then TrianglesP<p>,
-/// TetrahedraP<p> in that (internal, Gmsh) order. read_medit reads orders 1 and 2 only.
+/// TetrahedraP<p> in that (internal, Gmsh) order.
 void write_medit(const std::string& path, const VolumeMeshData& mesh);
 
 /// Reads a Medit ASCII .mesh: Vertices, Triangles, Tetrahedra (order 1) or TrianglesP2,
-/// TetrahedraP2 (order 2, honouring *P2Ordering keywords when present). Element refs become
+/// TetrahedraP2 (order 2, honouring *P2Ordering keywords when present), TrianglesP3/P4,
+/// TetrahedraP3/P4 (orders 3, 4: only with their *P<p>Ordering, libMeshb having no default order
+/// there). Element refs become
 /// triangle_face / tet_region. With `mixed`, Prisms and Pyramids are listed there (and Hexahedra
 /// counted); other keywords are skipped. Throws Error(io, input).
 VolumeMeshData read_medit(const std::string& path, MixedVolumeElements* mixed = nullptr);
