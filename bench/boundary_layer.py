@@ -6,8 +6,9 @@
 
 For each geometry (the cylinder of cad-samples/cylinder_in_box.step, the wing of the corpus's
 naca0012_wing_in_box.stp; 10 layers, growth 1.2, the README's certified settings):
-  1. curvemesh --order 1 (the straight layered mesh), --order 2 (elastic curving), and
-     --order 2 --curve boundary-only, each timed as a whole process;
+  1. curvemesh --order 1 (the straight layered mesh), --order 2 (elastic curving, then the
+     optimiser), --order 2 --optimize off and --order 2 --curve boundary-only, each timed as a
+     whole process;
   2. the columns are found in the MSH files: the wall nodes are the nodes of the layered CAD faces'
      triangles; from each, the column follows the shortest edge of the `boundary_layer` group's tets
      that leaves the wall (then the previous node), layer by layer (the layers' aspect ratio is
@@ -26,7 +27,8 @@ naca0012_wing_in_box.stp; 10 layers, growth 1.2, the README's certified settings
   5. Gmsh: Gmsh 4.8's BoundaryLayer field is 2D only (`SurfacesList` is an unknown option: the .geo
      this script writes shows it); its 3D layer is an extrusion of the surface mesh along the
      normals (gmsh.model.geo.extrudeBoundaryLayer), see gmsh_layer() for what is measured.
-Writes --out and the same name with .json.
+Writes --out and the same name with .json; the cases not in --cases keep their rows from that .json.
+Takes about 3 minutes for curvemesh on 2 cores, plus Gmsh's (2.5 to 10 minutes per case).
 """
 import argparse
 import os
@@ -60,7 +62,7 @@ def parse_args():
     p.add_argument("--curvemesh", default=default_binary("curvemesh"))
     p.add_argument("--check", default=default_binary("curvemesh-check"))
     p.add_argument("--timeout", type=float, default=600.0, help="seconds per curvemesh run")
-    p.add_argument("--gmsh-timeout", type=float, default=300.0, help="seconds for Gmsh's two meshes of a case")
+    p.add_argument("--gmsh-timeout", type=float, default=600.0, help="seconds for Gmsh's two meshes of a case")
     p.add_argument("--work", default="/tmp/curvemesh-bench-bl", help="scratch folder for meshes")
     return p.parse_args()
 
@@ -316,6 +318,7 @@ def measure_case(args, name, case):
     os.makedirs(work, exist_ok=True)
     runs, row = {}, {"case": name, "cad": os.path.relpath(case["cad"], REPO), "faces": case["faces"]}
     for label, extra in [("straight", ["--order", "1"]), ("curved", ["--order", "2"]),
+                         ("curved_no_optimize", ["--order", "2", "--optimize", "off"]),
                          ("boundary_only", ["--order", "2", "--curve", "boundary-only"])]:
         out, report = os.path.join(work, label + ".msh"), os.path.join(work, label + ".json")
         for stale in (out, report):
@@ -339,6 +342,9 @@ def measure_case(args, name, case):
     units = (read_json(os.path.join(work, "straight.json")) or {}).get("mesh", {}).get("units", "mm")
     measures, cols1 = layer_measures(straight, curved, case, units)
     row.update(measures)
+    if runs["curved_no_optimize"]["rc"] == 0:  # the elastic curving alone, before the optimiser
+        row["no_optimize"] = layer_measures(straight, read_msh(os.path.join(work, "curved_no_optimize.msh")),
+                                            case, units)[0]
     # Boundary-only curving without the optimiser, rebuilt here, certified, and placed by layer.
     path = os.path.join(work, "boundary_only_rebuilt.msh")
     P2, X, boundary_edges = boundary_only_mesh(straight, curved, path)
@@ -400,7 +406,8 @@ def gmsh_layer(args, case, work, units, report):
     run = run_timed(cmd, args.gmsh_timeout)
     result = {"command": " ".join(shown_path(args, c) for c in cmd[1:]), "rc": run["rc"], "wall_s": run["wall_s"],
               "curved_seconds": next((float(l.split()[1]) for l in run["output"].splitlines()
-                                      if l.startswith("curved_seconds")), None)}
+                                      if l.startswith("curved_seconds")), None),
+              "gmsh_error": next((l.split(" ", 1)[1] for l in run["output"].splitlines() if l.startswith("gmsh_error")), None)}
     print("  gmsh: exit %s, %.1f s" % (run["rc"], run["wall_s"]), flush=True)
     if run["rc"] != 0:
         result["error"] = last_line(run["output"])
@@ -444,6 +451,8 @@ def gmsh_markdown(g):
     c = g["check"]
     lines[0] += "; curvemesh-check: %s tets, %s invalid, %s undecided, min S_J %s; %d columns (%d on CAD edges)" % (
         c["tets"], c["invalid"], c["undecided"], fmt({"v": c["min_sj"]}, "v"), g["columns"]["matched"], g["columns"]["on_cad_edges"])
+    if g.get("gmsh_error"):
+        lines[0] += "; Gmsh's optimiser: `%s` (the mesh is written as the gmsh command line does)" % g["gmsh_error"]
     return lines + ["", "Gmsh, inner columns (straight = its order-1 mesh):", ""] + layer_table(g, "inner")
 
 
@@ -481,6 +490,9 @@ def markdown(info, rows, threads):
             "Inner columns:", ""] + layer_table(row, "inner")
         if row["columns"]["on_cad_edges"]:
             lines += ["", "Columns on CAD edges:", ""] + layer_table(row, "cad_edge")
+        if row.get("no_optimize"):
+            lines += ["", "Inner columns, elastic curving without the optimiser (`--optimize off`):", ""] + layer_table(
+                row["no_optimize"], "inner")
         lines += [""] + gmsh_markdown(row.get("gmsh")) + [""]
     return "\n".join(lines) + "\n"
 
@@ -490,11 +502,20 @@ def main():
     gmsh.initialize(["", "-nopopup"])
     gmsh.option.setNumber("General.Terminal", 0)
     info = machine_info(args.curvemesh)
+    # The cases not measured now keep the rows of an earlier run (their machine line is that run's).
+    earlier = read_json(os.path.splitext(args.out)[0] + ".json") or {}
+    kept = [r for r in earlier.get("rows", []) if r["case"] not in args.cases]
+    if kept:
+        info["resumed"] = "cases %s measured by an earlier run (%s, %s)" % (
+            ", ".join(r["case"] for r in kept), earlier.get("machine", {}).get("commit", "?"),
+            earlier.get("machine", {}).get("date", "?"))
     rows = []
     for name in args.cases:
         print(name, flush=True)
         rows.append(measure_case(args, name, CASES[name]))
-        write_results(args.out, markdown(info, rows, args.threads), {"machine": info, "threads": args.threads, "rows": rows})
+        ordered = sorted(rows + kept, key=lambda r: list(CASES).index(r["case"]))
+        write_results(args.out, markdown(info, ordered, args.threads),
+                      {"machine": info, "threads": args.threads, "rows": ordered})
     gmsh.finalize()
 
 

@@ -11,7 +11,8 @@ get a 2D BoundaryLayer field (first height FIRST, ratio 1.2, 10 layers' thicknes
 face is meshed (Mesh.MeshSizeMax SIZE, Mesh.MeshSizeFromCurvature PER_CIRCLE) and extruded across
 the box with SPAN_LAYERS layers of tets (no recombination: each prism is split into 3 tets).
 OUT_LINEAR is that mesh at order 1; OUT_CURVED the same with Mesh.ElementOrder 2 and
-Mesh.HighOrderOptimize 2, timed (printed as `curved_seconds S`). The extruded surfaces get the
+Mesh.HighOrderOptimize 2, timed (printed as `curved_seconds S`), written even when the optimiser
+reports an error (printed as `gmsh_error MESSAGE`), as the gmsh command line does. The extruded surfaces get the
 physical tag of the layered CAD face they match (by bounding box), the others 1000 + their tag, the
 volume tag 1.
 """
@@ -83,7 +84,10 @@ def main():
     gmsh.option.setNumber("Mesh.ElementOrder", 2)
     gmsh.option.setNumber("Mesh.HighOrderOptimize", 2)
     start = time.perf_counter()
-    gmsh.model.mesh.generate(3)
+    try:
+        gmsh.model.mesh.generate(3)
+    except Exception as error:  # the API raises where the gmsh CLI logs the error and writes the mesh
+        print("gmsh_error %s" % error)
     print("curved_seconds %.3f" % (time.perf_counter() - start))
     gmsh.write(out2)
     gmsh.finalize()
