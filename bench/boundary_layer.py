@@ -25,8 +25,10 @@ naca0012_wing_in_box.stp; 10 layers, growth 1.2, the README's certified settings
      placed by layer index (a tet with a negative det J at one of 35 sample points: a subset of the
      certified-invalid ones, whose count is given beside it);
   5. Gmsh: Gmsh 4.8's BoundaryLayer field is 2D only (`SurfacesList` is an unknown option: the .geo
-     this script writes shows it); its 3D layer is an extrusion of the surface mesh along the
-     normals (gmsh.model.geo.extrudeBoundaryLayer), see gmsh_layer() for what is measured.
+     this script writes records it), so bench/gmsh_boundary_layer.py puts the 2D field on the box
+     wall's section and extrudes it across the box in tets (both solids are prisms from wall to
+     wall), Mesh.ElementOrder 2 and Mesh.HighOrderOptimize 2 with the same threads; that mesh is
+     certified by curvemesh-check and measured as in 3 against Gmsh's own order-1 mesh.
 Writes --out and the same name with .json; the cases not in --cases keep their rows from that .json.
 Takes about 3 minutes for curvemesh on 2 cores, plus Gmsh's (2.5 to 10 minutes per case).
 """
@@ -446,6 +448,8 @@ def gmsh_markdown(g):
              "Mesh.ElementOrder 2, Mesh.HighOrderOptimize 2): `python3 %s`: exit %s, %.1f s in all, %s s for the "
              "curved mesh%s" % (g["command"], g["rc"], g["wall_s"], fmt({"v": g["curved_seconds"]}, "v") if g["curved_seconds"] else "-",
                                 "" if g["rc"] == 0 else " (%s)" % (g.get("error") or "timeout"))]
+    if g.get("note"):
+        lines[0] += " (%s)" % g["note"]
     if g["rc"] != 0:
         return lines
     c = g["check"]
