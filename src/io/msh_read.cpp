@@ -423,9 +423,10 @@ MshReadResult read_msh(const std::string& path) {
   }
   // Names go with the tags only when every element's tag is its physical one.
   auto all_physical = [](const Tags& physical) { return physical.size() > 0 && (physical.array() > 0).all(); };
+  const bool name_regions = all_physical(out.tet_physical), name_faces = all_physical(out.triangle_physical);
   for (const MshPhysicalName& p : out.physical_names) {
-    if (p.dim == 3 && all_physical(out.tet_physical)) m.region_names[p.tag] = p.name;
-    if (p.dim == 2 && all_physical(out.triangle_physical)) m.face_names[p.tag] = p.name;
+    if (p.dim == 3 && name_regions) m.region_names[p.tag] = p.name;
+    if (p.dim == 2 && name_faces) m.face_names[p.tag] = p.name;
   }
   out.mixed.other = raw.other_volume;
   out.ignored_elements = raw.ignored;

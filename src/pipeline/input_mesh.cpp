@@ -111,8 +111,8 @@ InputMesh read_input_mesh(const std::string& path) {
   in.pyramids = mixed.pyramids.rows();
   collect_tets(path, data, tet_entity, mixed, &in);
   copy_triangles(data, entity, &in);
-  in.group_names[0] = std::move(data.region_names);
-  in.group_names[1] = std::move(data.face_names);
+  in.region_names = std::move(data.region_names);
+  in.face_names = std::move(data.face_names);
   return in;
 }
 

@@ -23,7 +23,7 @@ struct InputMesh {
   Tris triangles;            // the triangles the file lists
   Tags triangle_group;       // their tag: physical, else elementary / ref
   Tags triangle_entity;      // Gmsh's elementary tag (a hint for the CAD face), 0 = none
-  std::map<int, std::string> group_names[2];  // [0] volume, [1] surface groups: name by tag (MSH)
+  std::map<int, std::string> region_names, face_names;  // group names by tag (MSH physical names)
   long long input_tets = 0, prisms = 0, pyramids = 0;
 };
 

@@ -47,8 +47,8 @@ void volume_from_input(const PipelineOptions& options, const Deadline& deadline,
   result->volume = std::move(c.mesh);
   result->output_tet_group = std::move(c.output_tet_group);
   result->output_triangle_group = std::move(c.output_triangle_group);
-  result->output_region_names = in.group_names[0];
-  result->output_face_names = in.group_names[1];
+  result->output_region_names = in.region_names;
+  result->output_face_names = in.face_names;
   result->surface = boundary_surface(result->volume);
   result->surface_quality = surface_quality(result->surface, nullptr);
   result->size = mean_edge_length(result->volume);
