@@ -7,6 +7,7 @@
 #include <array>
 
 #include "curvemesh/core/error.h"
+#include "curvemesh/core/tet_faces.h"
 
 namespace curvemesh::io {
 namespace {
@@ -18,34 +19,16 @@ struct DualGraph {
   long long edges = 0;
 };
 
-struct FaceOfTet {
-  std::array<int, 3> corners;  // sorted
-  int tet;
-  bool operator<(const FaceOfTet& o) const { return corners != o.corners ? corners < o.corners : tet < o.tet; }
-};
-
 DualGraph dual_graph(const std::vector<int>& corners, int tets) {
-  static constexpr int kFace[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
-  std::vector<FaceOfTet> faces;
-  faces.reserve(static_cast<std::size_t>(tets) * 4);
-  for (int t = 0; t < tets; ++t)
-    for (const auto& f : kFace) {
-      FaceOfTet face{{corners[4 * t + f[0]], corners[4 * t + f[1]], corners[4 * t + f[2]]}, t};
-      std::sort(face.corners.begin(), face.corners.end());
-      faces.push_back(face);
-    }
-  std::sort(faces.begin(), faces.end());
+  const Eigen::Map<const Tets> rows(corners.data(), tets, 4);
   std::vector<std::vector<idx_t>> neighbours(static_cast<std::size_t>(tets));
   DualGraph g;
-  for (std::size_t begin = 0, end = 0; begin < faces.size(); begin = end) {
-    for (end = begin + 1; end < faces.size() && faces[end].corners == faces[begin].corners;) ++end;
-    for (std::size_t i = begin; i < end; ++i)
-      for (std::size_t j = i + 1; j < end; ++j) {
-        neighbours[static_cast<std::size_t>(faces[i].tet)].push_back(faces[j].tet);
-        neighbours[static_cast<std::size_t>(faces[j].tet)].push_back(faces[i].tet);
-        ++g.edges;
-      }
-  }
+  for (const TetFace& f : match_tet_faces(rows).faces)
+    if (f.tet[1] >= 0) {
+      neighbours[static_cast<std::size_t>(f.tet[0])].push_back(f.tet[1]);
+      neighbours[static_cast<std::size_t>(f.tet[1])].push_back(f.tet[0]);
+      ++g.edges;
+    }
   g.offsets.assign(1, 0);
   for (auto& list : neighbours) {
     std::sort(list.begin(), list.end());

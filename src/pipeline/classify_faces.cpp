@@ -7,15 +7,13 @@
 
 #include "curvemesh/core/error.h"
 #include "curvemesh/core/parallel.h"
+#include "curvemesh/core/tet_faces.h"
 #include "pipeline/classify_mesh.h"
 
 namespace curvemesh::pipeline_detail {
 namespace {
 
 using Eigen::Vector3d;
-
-// Outward faces of a positively oriented tet: the face opposite corner k.
-constexpr int kOutwardFace[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
 double longest_edge(const Points& nodes, const int* t) {
   double h = 0;
@@ -110,31 +108,19 @@ std::string point_text(const Vector3d& p) {
 }
 
 CandidateFaces candidate_faces(const Tets& tets, const Tags& group) {
-  std::vector<std::pair<std::array<int, 3>, int>> faces;  // sorted corners, 4 * tet + local face
-  faces.reserve(static_cast<size_t>(tets.rows()) * 4);
-  for (Eigen::Index t = 0; t < tets.rows(); ++t)
-    for (int k = 0; k < 4; ++k) {
-      std::array<int, 3> key{tets(t, kOutwardFace[k][0]), tets(t, kOutwardFace[k][1]), tets(t, kOutwardFace[k][2])};
-      std::sort(key.begin(), key.end());
-      faces.emplace_back(key, static_cast<int>(4 * t + k));
-    }
-  std::sort(faces.begin(), faces.end());
+  const TetFaces matched = match_tet_faces(tets);
+  CURVEMESH_VERIFY(matched.overshared.empty(), Stage::volume, ExitCode::input,
+                   "the input mesh is not a manifold: a triangle is a face of "
+                       << (matched.overshared.empty() ? 0 : matched.overshared[0].second) << " tetrahedra");
   CandidateFaces out;
   std::vector<std::array<int, 3>> tris;
-  for (size_t i = 0; i < faces.size();) {
-    size_t j = i;
-    while (j < faces.size() && faces[j].first == faces[i].first) ++j;
-    CURVEMESH_VERIFY(j - i <= 2, Stage::volume, ExitCode::input,
-                     "the input mesh is not a manifold: a triangle is a face of " << j - i << " tetrahedra");
-    const int a = faces[i].second, b = j - i == 2 ? faces[i + 1].second : -1;
-    if (b < 0 || group(a / 4) != group(b / 4)) {
-      const int* local = kOutwardFace[a % 4];
-      tris.push_back({tets(a / 4, local[0]), tets(a / 4, local[1]), tets(a / 4, local[2])});
-      out.inside.push_back(a / 4);
-      out.outside.push_back(b < 0 ? -1 : b / 4);
+  for (const TetFace& f : matched.faces)
+    if (f.tet[1] < 0 || group(f.tet[0]) != group(f.tet[1])) {
+      const int* local = kTetFaceOut[f.local[0]];
+      tris.push_back({tets(f.tet[0], local[0]), tets(f.tet[0], local[1]), tets(f.tet[0], local[2])});
+      out.inside.push_back(f.tet[0]);
+      out.outside.push_back(f.tet[1]);
     }
-    i = j;
-  }
   out.tris.resize(static_cast<Eigen::Index>(tris.size()), 3);
   for (size_t f = 0; f < tris.size(); ++f)
     for (int k = 0; k < 3; ++k) out.tris(static_cast<Eigen::Index>(f), k) = tris[f][static_cast<size_t>(k)];

@@ -3,11 +3,11 @@
 
 #include <Eigen/Core>
 
+#include "curvemesh/core/tet_faces.h"
+
 namespace curvemesh {
 
-/// Local face j of a positively oriented tet is the one opposite corner j, listed so that its
-/// normal (right-hand rule) points out of the tet.
-inline constexpr int kTetFaceOut[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+// kTetFaceOut (the local faces of a tet) is in curvemesh/core/tet_faces.h.
 
 /// True if (a,b,c) and (x,y,z) are the same vertex triple in the same cyclic order.
 inline bool same_cyclic_order(int a, int b, int c, int x, int y, int z) {

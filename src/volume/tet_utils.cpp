@@ -1,9 +1,11 @@
 // Pure helpers on linear tet meshes: signed volumes and boundary-face extraction.
 #include <algorithm>
 #include <array>
+#include <string>
 #include <vector>
 
 #include "curvemesh/core/error.h"
+#include "curvemesh/core/tet_faces.h"
 #include "curvemesh/volume/volume.h"
 #include "volume/tet_faces.h"
 
@@ -20,12 +22,6 @@ std::array<int, 3> rotate_min_first(int a, int b, int c) {
   if (b <= a && b <= c) return {b, c, a};
   return {c, a, b};
 }
-
-struct FaceRecord {
-  std::array<int, 3> key;  // sorted vertex ids
-  int tet;
-  int local;  // face opposite corner `local`
-};
 
 }  // namespace
 
@@ -46,47 +42,32 @@ Tris boundary_faces(const Tets& tets, const Tags& tet_region, Tags* region_insid
   CURVEMESH_VERIFY(!regions || tet_region.size() == tets.rows(), Stage::volume, ExitCode::meshing,
                    "boundary_faces: tet_region has " << tet_region.size() << " entries for "
                                                      << tets.rows() << " tets");
-  std::vector<FaceRecord> faces;
-  faces.reserve(4 * tets.rows());
-  for (int t = 0; t < tets.rows(); ++t)
-    for (int j = 0; j < 4; ++j) {
-      const auto& f = kTetFaceOut[j];
-      std::array<int, 3> key = {tets(t, f[0]), tets(t, f[1]), tets(t, f[2])};
-      std::sort(key.begin(), key.end());
-      faces.push_back({key, t, j});
-    }
-  std::sort(faces.begin(), faces.end(), [](const FaceRecord& a, const FaceRecord& b) {
-    return a.key != b.key ? a.key < b.key : a.tet < b.tet;
-  });
-
+  const TetFaces matched = match_tet_faces(tets);
+  if (!matched.overshared.empty()) {
+    const auto& [key, count] = matched.overshared.front();
+    throw Error(Stage::volume, ExitCode::meshing,
+                "boundary_faces: face (" + std::to_string(key[0]) + ", " + std::to_string(key[1]) + ", " +
+                    std::to_string(key[2]) + ") is shared by " + std::to_string(count) + " tets");
+  }
   struct Out {
     std::array<int, 3> tri;
     int in, out;
   };
   std::vector<Out> result;
   auto region_of = [&](int t) { return regions ? tet_region(t) : 0; };
-  for (size_t i = 0; i < faces.size();) {
-    size_t k = i + 1;
-    while (k < faces.size() && faces[k].key == faces[i].key) ++k;
-    CURVEMESH_VERIFY(k - i <= 2, Stage::volume, ExitCode::meshing,
-                     "boundary_faces: face (" << faces[i].key[0] << ", " << faces[i].key[1] << ", "
-                                              << faces[i].key[2] << ") is shared by " << (k - i)
-                                              << " tets");
-    const FaceRecord* own = &faces[i];
-    int other = 0;
-    bool keep = (k - i == 1);
-    if (k - i == 2 && regions && region_of(faces[i].tet) != region_of(faces[i + 1].tet)) {
+  for (const TetFace& f : matched.faces) {
+    int own = 0, other = 0;
+    bool keep = f.tet[1] < 0;
+    if (!keep && regions && region_of(f.tet[0]) != region_of(f.tet[1])) {
       keep = true;
-      if (region_of(faces[i + 1].tet) < region_of(faces[i].tet)) own = &faces[i + 1];
-      other = region_of(own == &faces[i] ? faces[i + 1].tet : faces[i].tet);
+      if (region_of(f.tet[1]) < region_of(f.tet[0])) own = 1;
+      other = region_of(f.tet[1 - own]);
     }
     if (keep) {
-      const auto& f = kTetFaceOut[own->local];
-      result.push_back({rotate_min_first(tets(own->tet, f[0]), tets(own->tet, f[1]),
-                                         tets(own->tet, f[2])),
-                        region_of(own->tet), other});
+      const int t = f.tet[own];
+      const auto& lf = kTetFaceOut[f.local[own]];
+      result.push_back({rotate_min_first(tets(t, lf[0]), tets(t, lf[1]), tets(t, lf[2])), region_of(t), other});
     }
-    i = k;
   }
   std::sort(result.begin(), result.end(), [](const Out& a, const Out& b) { return a.tri < b.tri; });
 
