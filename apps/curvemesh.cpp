@@ -295,14 +295,7 @@ int run(int argc, char** argv) {
     write_options.msh.binary = cli.binary;
     write_options.scale = result.mesh_unit.scale_from_file;
     cm::Stopwatch watch;
-    cm::io::VolumeMeshData data = result.curving ? cm::io::to_volume_mesh_data(result.curving->mesh)
-                                                 : cm::io::to_volume_mesh_data(result.volume);
-    if (result.output_tet_group.size() == data.tets.rows()) data.tet_region = result.output_tet_group;
-    if (result.output_triangle_group.size() == data.triangles.rows()) data.triangle_face = result.output_triangle_group;
-    data.region_names = result.output_region_names;
-    data.face_names = result.output_face_names;
-    if (result.partition) data.tet_partition = result.partition->tet_partition;
-    cm::io::write_mesh(cli.output, data, write_options);
+    cm::io::write_mesh(cli.output, cm::output_mesh_data(result), write_options);
     result.timings.write = watch.seconds();
     result.timings.total += result.timings.write;
     log.info("write: " + cli.output + " (in " + result.mesh_unit.name + ")");

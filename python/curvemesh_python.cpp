@@ -20,53 +20,68 @@ namespace cm = curvemesh;
 
 namespace {
 
-// The mesh's arrays (copies) into `out`; the same keys for the linear and the curved mesh.
-template <class Tets, class Tris>
-void put_mesh(int order, const cm::Points& nodes, const Tets& tets, const cm::Tags& region, const Tris& triangles,
-              const cm::Tags& faces, const cm::Tags& dim, const cm::Tags& entity, py::dict* out) {
-  (*out)["order"] = order;
-  (*out)["nodes"] = nodes;
-  (*out)["tets"] = tets;
-  (*out)["tet_region"] = region;
-  (*out)["boundary_triangles"] = triangles;
-  (*out)["boundary_face"] = faces;
-  (*out)["node_dim"] = dim;
-  (*out)["node_entity"] = entity;
-}
-
-// A dict of the mesh as numpy arrays and the report as a Python dict (through JSON text).
+// A dict of the written mesh (output_mesh_data: the groups and names the CLI writes) as numpy
+// arrays, and the report as a Python dict (through JSON text).
 py::dict result_dict(const cm::PipelineResult& result) {
   py::dict out;
   const py::module_ json = py::module_::import("json");
   out["report"] = json.attr("loads")(cm::report_json(result, "").dump());
-  if (result.curving) {
-    const cm::QuadraticTetMesh& m = result.curving->mesh;
-    put_mesh(2, m.nodes, m.tets, m.tet_region, m.boundary_triangles, m.boundary_face, m.node_dim, m.node_entity, &out);
-  } else {
-    const cm::TetMesh& m = result.volume;
-    put_mesh(1, m.vertices, m.tets, m.tet_region, m.boundary_triangles, m.boundary_face, m.vertex_on.dim,
-             m.vertex_on.entity, &out);
-  }
-  if (result.partition) out["tet_partition"] = result.partition->tet_partition;
+  const cm::io::VolumeMeshData data = cm::output_mesh_data(result);
+  out["order"] = data.order;
+  out["nodes"] = data.nodes;
+  out["tets"] = data.tets;
+  out["tet_region"] = data.tet_region;
+  out["boundary_triangles"] = data.triangles;
+  out["boundary_face"] = data.triangle_face;
+  out["node_dim"] = data.node_dim;
+  out["node_entity"] = data.node_entity;
+  out["region_names"] = data.region_names;
+  out["face_names"] = data.face_names;
+  if (data.tet_partition.size() > 0) out["tet_partition"] = data.tet_partition;
   return out;
 }
 
-py::dict mesh(const std::string& path, double size, int order, int threads, bool optimize, double time_limit,
-              bool verbose, int partitions) {
+struct MeshArguments {
+  std::string path, input_mesh;
+  double size = 0;
+  int order = 2, threads = 0;
+  bool optimize = true;
+  double time_limit = 0;
+  bool verbose = false;
+  int partitions = 1;
+  std::string bl_faces;
+  int bl_layers = 10;
+  double bl_first = 0, bl_thickness = 0, bl_growth = 1.2;
+};
+
+py::dict run(const MeshArguments& a) {
   cm::PipelineOptions options;
-  options.input = path;
-  options.size = size;
-  options.order = order;
-  options.threads = threads;
-  options.optimize = optimize;
-  options.time_limit_seconds = time_limit;
-  options.partitions = partitions;
+  options.input = a.path;
+  options.input_mesh = a.input_mesh;
+  options.size = a.size;
+  options.order = a.order;
+  options.threads = a.threads;
+  options.optimize = a.optimize;
+  options.time_limit_seconds = a.time_limit;
+  options.partitions = a.partitions;
+  options.boundary_layer_faces = a.bl_faces;
+  options.boundary_layer.layers = a.bl_layers;
+  options.boundary_layer.first_height = a.bl_first;
+  options.boundary_layer.thickness = a.bl_thickness;
+  options.boundary_layer.growth = a.bl_growth;
   cm::PipelineResult result;
   {
     py::gil_scoped_release release;  // the job runs its own threads; Python waits
-    result = cm::run_pipeline(options, verbose ? cm::Log{} : cm::silent_log());
+    result = cm::run_pipeline(options, a.verbose ? cm::Log{} : cm::silent_log());
   }
   return result_dict(result);
+}
+
+py::dict mesh(const std::string& path, double size, int order, int threads, bool optimize, double time_limit,
+              bool verbose, int partitions, const std::string& input_mesh, const std::string& bl_faces, int bl_layers,
+              double bl_first, double bl_thickness, double bl_growth) {
+  return run({path, input_mesh, size, order, threads, optimize, time_limit, verbose, partitions, bl_faces, bl_layers,
+              bl_first, bl_thickness, bl_growth});
 }
 
 }  // namespace
@@ -88,10 +103,15 @@ PYBIND11_MODULE(_curvemesh, m) {
   });
   m.def("mesh", &mesh, py::arg("path"), py::arg("size") = 0.0, py::arg("order") = 2, py::arg("threads") = 0,
         py::arg("optimize") = true, py::arg("time_limit") = 0.0, py::arg("verbose") = false, py::arg("partitions") = 1,
+        py::arg("mesh") = "", py::arg("bl_faces") = "", py::arg("bl_layers") = 10, py::arg("bl_first") = 0.0,
+        py::arg("bl_thickness") = 0.0, py::arg("bl_growth") = 1.2,
         "Meshes a STEP/IGES file: a certified curved mesh (order 2) or the linear one (order 1), as a dict of\n"
         "numpy arrays (nodes, tets in Gmsh's node order, tet_region, boundary_triangles, boundary_face,\n"
-        "node_dim, node_entity; with partitions > 1 also tet_partition, 1..partitions, by METIS) and\n"
+        "node_dim, node_entity, region_names and face_names (group names by tag, where the job named them);\n"
+        "with partitions > 1 also tet_partition, 1..partitions, by METIS) and\n"
         "'report', the CLI's JSON report. size 0: 0.05 x the bounding-box diagonal; threads 0: all cores\n"
         "(the mesh does not depend on it). Raises curvemesh.Error (with .stage and .exit_code, as the\n"
-        "CLI's) on bad input or a mesh that cannot be certified.");
+        "CLI's) on bad input or a mesh that cannot be certified. As the CLI's options: mesh (--mesh: curve\n"
+        "this linear tet mesh of the CAD instead of meshing it), bl_faces, bl_layers, bl_first,\n"
+        "bl_thickness, bl_growth (--bl-faces ...: boundary layers, lengths in the CAD file's unit).");
 }

@@ -3,7 +3,8 @@
 curvemesh.mesh gives a certified P2 mesh as numpy arrays whose boundary nodes are on the CAD and whose
 curved volume (exact quadrature of det J) is closer to the CAD volume than the straight tets'; the
 same mesh for threads=1 and 2; to_meshio round-trips through a VTU file that meshio reads back, and
-converts the linear (order=1) mesh too; bad input raises curvemesh.Error with the CLI's exit code.
+converts the linear (order=1) mesh too; boundary layers (bl_*) and a Gmsh-made linear mesh (mesh=)
+come back with their named groups; bad input raises curvemesh.Error with the CLI's exit code.
     test_python_module.py SAMPLE.step
 """
 import os
@@ -77,6 +78,42 @@ def main():
     linear = curvemesh.mesh(sample, order=1)
     assert linear["order"] == 1 and linear["tets"].shape[1] == 4
     assert [c.type for c in curvemesh.to_meshio(linear).cells] == ["tetra", "triangle"]
+
+    # Boundary layers, as the CLI's --bl-*: the layer's tets are their own named group.
+    layered = curvemesh.mesh(sample, threads=2, bl_faces="all", bl_layers=3, bl_thickness=0.5)
+    bl = layered["report"]["boundary_layer"]
+    group = bl["volume_group"]
+    assert layered["region_names"] == {group: "boundary_layer"}, layered["region_names"]
+    assert np.count_nonzero(layered["tet_region"] == group) == bl["layer_tetrahedra"] > 0, bl
+    assert layered["report"]["quality"]["certified_invalid"] == 0
+    assert layered["report"]["geometry"]["max_boundary_node_distance_rel"] <= 1e-9
+
+    # A linear mesh made by Gmsh (mesh=, as --mesh): curved on the CAD, its physical names kept.
+    import gmsh
+    with tempfile.TemporaryDirectory() as tmp:
+        linear_msh = os.path.join(tmp, "linear.msh")
+        gmsh.initialize(["gmsh", "-nt", "1"])
+        try:
+            gmsh.option.setNumber("General.Terminal", 0)
+            gmsh.open(sample)
+            gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 16)  # fine enough to curve onto the CAD
+            gmsh.model.addPhysicalGroup(3, [t for _, t in gmsh.model.getEntities(3)], 7)
+            gmsh.model.setPhysicalName(3, 7, "ring")
+            gmsh.model.addPhysicalGroup(2, [t for _, t in gmsh.model.getEntities(2)], 8)
+            gmsh.model.setPhysicalName(2, 8, "skin")
+            gmsh.model.mesh.generate(3)
+            gmsh_tets = len(gmsh.model.mesh.getElementsByType(4)[0])
+            gmsh.write(linear_msh)
+        finally:
+            gmsh.finalize()
+        curved = curvemesh.mesh(sample, mesh=linear_msh, threads=2)
+    assert len(curved["tets"]) == gmsh_tets, (len(curved["tets"]), gmsh_tets)
+    assert curved["region_names"] == {7: "ring"} and set(np.unique(curved["tet_region"])) == {7}, curved["region_names"]
+    assert curved["face_names"] == {8: "skin"} and set(np.unique(curved["boundary_face"])) == {8}
+    assert curved["report"]["quality"]["certified_invalid"] == 0
+    assert curved["report"]["geometry"]["max_boundary_node_distance_rel"] <= 1e-9
+    print("python: boundary layer %d tets; Gmsh's %d tets curved, groups %s / %s" %
+          (bl["layer_tetrahedra"], gmsh_tets, curved["region_names"], curved["face_names"]))
 
     try:
         curvemesh.mesh(os.path.join(tmp, "missing.step"))

@@ -19,6 +19,7 @@
 #include "curvemesh/curving/curving.h"
 #include "curvemesh/io/partition.h"
 #include "curvemesh/io/units.h"
+#include "curvemesh/io/volume_mesh_data.h"
 #include "curvemesh/optimize/optimize.h"
 #include "curvemesh/quality/certify.h"
 #include "curvemesh/quality/fidelity.h"
@@ -165,5 +166,10 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
 
 /// The error to raise for `result` when its curved mesh is not certified valid; empty otherwise.
 std::optional<Error> certification_error(const PipelineResult& result);
+
+/// The mesh the job writes, as the writers take it: the curved mesh (order 2) or the linear one,
+/// with the output groups (output_tet_group / output_triangle_group and their names, when set)
+/// and the partition (when made). The CLI writes it; the Python module returns it.
+io::VolumeMeshData output_mesh_data(const PipelineResult& result);
 
 }  // namespace curvemesh
