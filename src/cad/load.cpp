@@ -55,6 +55,7 @@ CadModel load_cad(const std::string& path, const CadOptions& options, const Log&
   Stopwatch clock;
   cad_detail::ReadResult read = cad_detail::read_cad_file(path, log);
   check_deadline(options.deadline, Stage::cad, "after reading");
+  const double read_seconds = clock.seconds();
   cad_detail::ClosedShape closed;
   try {
     closed = cad_detail::guarded_occt_call(
@@ -92,6 +93,7 @@ CadModel load_cad(const std::string& path, const CadOptions& options, const Log&
   seed.sewn = closed.sewn;
   seed.sew_tolerance = closed.sewn ? closed.sew_tolerance : 0;
   seed.sew_attempts = closed.tolerances_tried;
+  const double close_seconds = clock.seconds() - read_seconds;
   CadModel model;
   int open_edges = 0;
   try {
@@ -123,6 +125,10 @@ CadModel load_cad(const std::string& path, const CadOptions& options, const Log&
        << " tolerance(s) tried)";
     (closed.tolerances_tried > 1 ? log.info(os.str()) : log.verbose(os.str()));
   }
+  os.str("");
+  os << "cad: read " << read_seconds << " s, healing/sewing " << close_seconds << " s, model "
+     << clock.seconds() - read_seconds - close_seconds << " s (fuse " << model.info.fuse_seconds << " s)";
+  log.verbose(os.str());
   os.str("");
   os << "cad: bbox diagonal " << model.info.bbox_diagonal << ", volume " << model.info.volume
      << ", shortest edge " << model.info.min_edge_length;

@@ -41,6 +41,7 @@
 #include "cad/uv_domain.h"
 #include "cad/occt_model.h"
 #include "curvemesh/core/error.h"
+#include "curvemesh/core/log.h"
 #include "curvemesh/core/parallel.h"
 
 namespace curvemesh {
@@ -232,11 +233,14 @@ CadModel make_cad_model(const TopoDS_Shape& solids_in, const CadInfo& info_seed,
                         const CadOptions& options) {
   try {
     auto m = std::make_shared<OcctModel>();
+    double fuse_seconds = 0;
     int n_in = 0;
     for (TopExp_Explorer ex(solids_in, TopAbs_SOLID); ex.More(); ex.Next()) ++n_in;
     CURVEMESH_VERIFY(n_in > 0, Stage::cad, ExitCode::input, "cad: the model has no solid");
     if (options.fuse_solids && n_in > 1) {
+      Stopwatch fuse;
       m->shape = fuse_solids(solids_in, options.threads != 1);
+      fuse_seconds = fuse.seconds();
     } else {
       TopoDS_Compound out;
       BRep_Builder b;
@@ -252,6 +256,7 @@ CadModel make_cad_model(const TopoDS_Shape& solids_in, const CadInfo& info_seed,
     CadModel model;
     model.info = info_seed;
     CadInfo& info = model.info;
+    info.fuse_seconds = fuse_seconds;
     info.solids = m->solids.Extent();
     info.faces = m->faces.Extent();
     info.edges = m->edges.Extent();

@@ -54,7 +54,8 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
                    {"sew_tolerance", info.sew_tolerance},
                    {"sew_tolerance_rel", info.bbox_diagonal > 0 ? info.sew_tolerance / info.bbox_diagonal : 0.0},
                    {"sew_attempts", info.sew_attempts},
-                   {"min_edge_length", info.min_edge_length}};
+                   {"min_edge_length", info.min_edge_length},
+                   {"fuse_seconds", info.fuse_seconds}};
   const SurfaceQuality& sq = result.surface_quality;
   report["surface"] = {{"triangles", result.surface.triangles.rows()},
                        {"vertices", result.surface.vertices.rows()},

@@ -57,6 +57,7 @@ struct CadInfo {
   double bbox_diagonal = 0;
   double volume = 0;             // sum of solid volumes (BRepGProp), model units^3
   double min_edge_length = 0;    // shortest non-degenerate CAD edge
+  double fuse_seconds = 0;       // wall time of the general fuse of several solids (0: not fused)
 };
 
 /// A loaded, closed CAD model. Cheap to copy (shared, immutable).
