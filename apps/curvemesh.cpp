@@ -288,7 +288,7 @@ int run(int argc, char** argv) {
     if (!cli.report.empty()) cm::write_report(cli.report, cm::error_report_json(options.input, error));
     throw error;
   }
-  const auto uncertified = cm::certification_error(result);
+  const auto uncertified = cm::certification_error(result, options.curving.allow_partial);
   if (!uncertified) {
     cm::io::WriteOptions write_options;
     write_options.msh.version = cli.msh_version == "2.2" ? cm::io::MshVersion::v22 : cm::io::MshVersion::v41;

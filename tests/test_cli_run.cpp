@@ -106,9 +106,13 @@ TEST(CliRun, TheRepairAndALocalRefinementPutTheWingOnTheCad) {
   EXPECT_EQ(r["surface"]["kept_attempt"].get<int>(), r["surface"]["attempts"].get<int>());
 
   // Without retries the first attempt is the result: certified, and its only nodes off the CAD are
-  // the ones it reports held back.
-  const SampleRun once = run_sample("wing_in_box.step", "--curvature-retries 0", "wing_no_retry");
+  // the ones it reports held back. Such a mesh is an error (exit 5) unless --allow-partial.
+  const SampleRun strict = run_sample("wing_in_box.step", "--curvature-retries 0", "wing_no_retry_strict");
+  const SampleRun once = run_sample("wing_in_box.step", "--curvature-retries 0 --allow-partial", "wing_no_retry");
   ASSERT_EQ(once.result.exit_code, 0) << once.result.output;
+  const bool held = once.report["curving"]["relaxed_edges"].get<int>() > 0;
+  EXPECT_EQ(strict.result.exit_code, held ? 5 : 0) << strict.result.output;
+  if (held) EXPECT_NE(strict.result.output.find("off the CAD"), std::string::npos) << strict.result.output;
   const auto& o = once.report;
   EXPECT_EQ(o["surface"]["attempts"].get<int>(), 1);
   EXPECT_EQ(o["quality"]["certified_valid"].get<long>(), o["mesh"]["tetrahedra"].get<long>());

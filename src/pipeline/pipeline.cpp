@@ -317,14 +317,21 @@ double resolve_size(const PipelineOptions& options, const CadInfo& info) {
   return size;
 }
 
-std::optional<Error> certification_error(const PipelineResult& result) {
+std::optional<Error> certification_error(const PipelineResult& result, bool allow_off_cad) {
   if (!result.quality) return std::nullopt;
   const QualityReport& q = *result.quality;
-  if (q.certified_invalid == 0 && q.undecided == 0) return std::nullopt;
   std::ostringstream os;
-  os << "the curved mesh is not certified valid: " << q.certified_invalid << " invalid and " << q.undecided
-     << " undecided of " << (q.certified_valid + q.certified_invalid + q.undecided) << " elements";
-  return Error(Stage::quality, ExitCode::curving, os.str());
+  if (q.certified_invalid > 0 || q.undecided > 0) {
+    os << "the curved mesh is not certified valid: " << q.certified_invalid << " invalid and " << q.undecided
+       << " undecided of " << (q.certified_valid + q.certified_invalid + q.undecided) << " elements";
+    return Error(Stage::quality, ExitCode::curving, os.str());
+  }
+  const int off_cad = result.curving ? result.curving->report.relaxed_edges : 0;
+  if (off_cad == 0 || allow_off_cad) return std::nullopt;
+  os << "the curved mesh is certified, but " << off_cad << " boundary node(s) are off the CAD (up to "
+     << (result.fidelity ? result.fidelity->max_node_distance_rel : 0.0)
+     << " x diagonal): no valid curving put them there; --allow-partial writes such a mesh";
+  return Error(Stage::curving, ExitCode::curving, os.str());
 }
 
 namespace {
@@ -470,7 +477,7 @@ PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log&
 
 PipelineResult run_pipeline(const PipelineOptions& options, const Log& log) {
   PipelineResult result = run_pipeline_unchecked(options, log);
-  if (auto error = certification_error(result)) throw *error;
+  if (auto error = certification_error(result, options.curving.allow_partial)) throw *error;
   return result;
 }
 

@@ -164,8 +164,10 @@ PipelineResult run_pipeline(const PipelineOptions& options, const Log& log);
 /// regression suite and benchmarks, which report them).
 PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log& log);
 
-/// The error to raise for `result` when its curved mesh is not certified valid; empty otherwise.
-std::optional<Error> certification_error(const PipelineResult& result);
+/// The error to raise for `result`: Error(quality, 5) when its curved mesh is not certified valid;
+/// Error(curving, 5) when it is but the curving held boundary nodes back off the CAD
+/// (curving.report.relaxed_edges), unless allow_off_cad (the CLI's --allow-partial); else empty.
+std::optional<Error> certification_error(const PipelineResult& result, bool allow_off_cad = false);
 
 /// The mesh the job writes, as the writers take it: the curved mesh (order 2) or the linear one,
 /// with the output groups (output_tet_group / output_triangle_group and their names, when set)
