@@ -1,4 +1,4 @@
-add_executable(curvemesh_app curvemesh.cpp app_support.cpp)
+add_executable(curvemesh_app curvemesh.cpp app_support.cpp triangle_cli.cpp)
 set_target_properties(curvemesh_app PROPERTIES OUTPUT_NAME curvemesh)
 target_link_libraries(curvemesh_app PRIVATE curvemesh CLI11::CLI11)
 

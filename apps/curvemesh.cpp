@@ -35,6 +35,7 @@
 #include "curvemesh/pipeline/report.h"
 #include "curvemesh/pipeline/version.h"
 #include "curvemesh/quality/histogram_svg.h"
+#include "triangle_cli.h"
 
 namespace cm = curvemesh;
 
@@ -48,6 +49,9 @@ struct CliArguments {
   bool quiet = false;
   std::string msh_version = "4.1";
   bool binary = false;
+  bool surface_only = false;
+  int dim = 0;  // 0: 3 unless the faces are one plane (then 2)
+  bool plane_stress = false;
 };
 
 // Fails early (before any meshing) on an output that cannot be written or has no writer.
@@ -160,6 +164,12 @@ int run(int argc, char** argv) {
   app.add_flag("-v,--verbose", cli.verbose, "show details and stage timings");
   app.add_flag("-q,--quiet", cli.quiet, "no progress messages");
 
+  app.add_flag("--surface-only", cli.surface_only,
+               "curved P2 triangles on the CAD faces only (open shells, sheets; a closed model: its boundary)");
+  app.add_option("--dim", cli.dim, "2: a planar domain meshed with curved P2 triangles; 3: tets (default: 2 when a "
+                                   "face-only model lies in one plane)")
+      ->check(CLI::IsMember({2, 3}));
+  app.add_flag("--plane-stress", cli.plane_stress, "2D .inp: CPS6 (plane stress) instead of CPE6 (plane strain)");
   auto* cad = app.add_option_group("CAD");
   auto* sew = cad->add_option("--sew-tolerance", options.cad.sew_tolerance_rel,
                                "sewing tolerance for face-only models, relative to the diagonal (default: 1e-6, "
@@ -271,6 +281,12 @@ int run(int argc, char** argv) {
     cm::app::check_writable(cli.plot, "plot");
   }
 
+  const cm::app::TriangleCli triangle_cli{cli.output, cli.report, cli.msh_version, cli.binary, cli.plane_stress};
+  CURVEMESH_VERIFY(!(cli.surface_only && cli.dim == 2), cm::Stage::cli, cm::ExitCode::usage,
+                   "--surface-only and --dim 2 exclude each other");
+  if (cli.surface_only || cli.dim == 2)
+    return cm::app::run_triangle_mode(options, cli.surface_only ? cm::TriangleMode::surface : cm::TriangleMode::planar,
+                                      triangle_cli, log);
   cm::PipelineResult result;
   Watchdog watchdog(options.time_limit_seconds, cli.report, options.input);
   options.on_stage = [&watchdog](cm::Stage stage) { watchdog.enter(stage); };
@@ -279,6 +295,10 @@ int run(int argc, char** argv) {
     watchdog.finish();
   } catch (const cm::Error& e) {
     watchdog.finish();
+    if (cli.dim == 0 && cm::app::is_planar_domain(options, e, log)) {
+      log.info("cad: the faces lie in one plane: meshing a 2D domain (--dim 3 refuses it)");
+      return cm::app::run_triangle_mode(options, cm::TriangleMode::planar, triangle_cli, log);
+    }
     if (!cli.report.empty()) cm::write_report(cli.report, cm::error_report_json(options.input, e));
     throw;
   } catch (const std::exception& e) {  // e.g. out of memory: still one message and the report's error

@@ -159,6 +159,7 @@ namespace {
 // The closed shells of the faces `loose` sewn at `tolerance`, as solids.
 struct Sewn {
   std::vector<TopoDS_Shape> solids;
+  TopoDS_Shape sewed;  // every sewn face, in its shells
   int free_edges = 0;
   int open_faces = 0;
   int pcurves_reprojected = 0;  // reproject_stray_pcurves
@@ -170,6 +171,7 @@ Sewn sew_loose_faces(const TopTools_IndexedMapOfShape& loose, double tolerance) 
   sewing.Perform();
   const TopoDS_Shape sewed = sewing.SewedShape();
   Sewn out;
+  out.sewed = sewed;
   out.pcurves_reprojected = reproject_stray_pcurves(sewed, tolerance);
   out.free_edges = count_free_edges(sewed);
   TopTools_IndexedMapOfShape faces_closed;
@@ -208,14 +210,16 @@ ClosedShape close_into_solids(const TopoDS_Shape& input, const CadOptions& optio
   const TopoDS_Shape shape = fix.Shape().IsNull() ? input : fix.Shape();
 
   ClosedShape out;
-  TopoDS_Compound solids;
+  TopoDS_Compound solids, surfaces;
   BRep_Builder builder;
   builder.MakeCompound(solids);
+  builder.MakeCompound(surfaces);
   TopTools_IndexedMapOfShape faces_in_solids;
   for (TopExp_Explorer ex(shape, TopAbs_SOLID); ex.More(); ex.Next()) {
     TopoDS_Shape s = oriented_solid(TopoDS::Solid(ex.Current()));
     if (s.IsNull()) continue;
     builder.Add(solids, s);
+    builder.Add(surfaces, s);
     TopExp::MapShapes(ex.Current(), TopAbs_FACE, faces_in_solids);
   }
   // Faces in no solid: sew them and make solids of the closed shells. When some stay open, larger
@@ -250,8 +254,10 @@ ClosedShape close_into_solids(const TopoDS_Shape& input, const CadOptions& optio
     out.open_faces = kept.open_faces;
     out.sewn = !kept.solids.empty();
     for (const TopoDS_Shape& s : kept.solids) builder.Add(solids, s);
+    if (!kept.sewed.IsNull()) builder.Add(surfaces, kept.sewed);
   }
   out.solids = solids;
+  out.surfaces = surfaces;
   return out;
 }
 

@@ -64,10 +64,14 @@ CadModel load_cad(const std::string& path, const CadOptions& options, const Log&
   }
   int n_solids = 0;
   for (TopExp_Explorer ex(closed.solids, TopAbs_SOLID); ex.More(); ex.Next()) ++n_solids;
-  if (n_solids == 0 && closed.tolerances_tried == 0)
+  if (options.surface_only) {
+    int n_faces = 0;
+    for (TopExp_Explorer ex(closed.surfaces, TopAbs_FACE); ex.More(); ex.Next()) ++n_faces;
+    if (n_faces == 0) throw Error(Stage::cad, ExitCode::input, "cad: " + path + ": no face");
+  } else if (n_solids == 0 && closed.tolerances_tried == 0)
     throw Error(Stage::cad, ExitCode::input,
                 "cad: " + path + ": no solid with a volume (the file's solids are empty or degenerate)");
-  if (n_solids == 0) {
+  if (n_solids == 0 && !options.surface_only) {
     std::ostringstream os;
     os << "cad: " << path << ": no closed solid (" << closed.free_edges << " free edges after sewing at tol "
        << closed.sew_tolerance << " = " << options.sew_tolerance_rel << " x diagonal";
@@ -78,7 +82,7 @@ CadModel load_cad(const std::string& path, const CadOptions& options, const Log&
     os << ")";
     throw Error(Stage::cad, ExitCode::input, os.str());
   }
-  if (closed.open_faces > 0) {
+  if (closed.open_faces > 0 && !options.surface_only) {
     std::ostringstream os;
     os << "cad: warning: " << closed.open_faces << " faces are in no closed solid and are ignored";
     log.info(os.str());
@@ -96,9 +100,10 @@ CadModel load_cad(const std::string& path, const CadOptions& options, const Log&
   int open_edges = 0;
   try {
     cad_detail::guarded_occt_call([&] {
-      const cad_detail::ScaleFacts scale = cad_detail::measure_scale(closed.solids);
+      const TopoDS_Shape& kept = options.surface_only ? closed.surfaces : closed.solids;
+      const cad_detail::ScaleFacts scale = cad_detail::measure_scale(kept);
       check_scale(path, scale.bbox_min, scale.bbox_max, scale.min_edge_length, options);
-      model = make_cad_model(closed.solids, seed, options);
+      model = make_cad_model(kept, seed, options);
       open_edges = cad_detail::count_free_edges(model.occt->shape);
       return 0;
     });
@@ -106,8 +111,8 @@ CadModel load_cad(const std::string& path, const CadOptions& options, const Log&
     occt_failure(path, "building the model", e);
   }
   check_scale(path, model.info.bbox_min, model.info.bbox_max, model.info.min_edge_length, options);
-  check_volume(model.info);
-  if (open_edges > 0) {  // a solid of the file is not closed: keep it, but say so
+  if (!options.surface_only) check_volume(model.info);
+  if (open_edges > 0 && !options.surface_only) {  // a solid of the file is not closed: keep it, but say so
     model.info.free_edges += open_edges;
     log.info("cad: warning: the solids have " + std::to_string(open_edges) + " free edges");
   }

@@ -234,8 +234,10 @@ CadModel make_cad_model(const TopoDS_Shape& solids_in, const CadInfo& info_seed,
     auto m = std::make_shared<OcctModel>();
     int n_in = 0;
     for (TopExp_Explorer ex(solids_in, TopAbs_SOLID); ex.More(); ex.Next()) ++n_in;
-    CURVEMESH_VERIFY(n_in > 0, Stage::cad, ExitCode::input, "cad: the model has no solid");
-    if (options.fuse_solids && n_in > 1) {
+    CURVEMESH_VERIFY(n_in > 0 || options.surface_only, Stage::cad, ExitCode::input, "cad: the model has no solid");
+    if (options.surface_only) {
+      m->shape = solids_in;  // the faces as they are: solids and (open) shells, not fused
+    } else if (options.fuse_solids && n_in > 1) {
       m->shape = fuse_solids(solids_in, options.threads != 1);
     } else {
       TopoDS_Compound out;
@@ -276,6 +278,11 @@ CadModel make_cad_model(const TopoDS_Shape& solids_in, const CadInfo& info_seed,
         if (std::find(list.begin(), list.end(), s) == list.end()) list.push_back(s);
       }
     }
+    if (options.surface_only)  // faces in no solid: their orientation in their shell
+      for (TopExp_Explorer ex(m->shape, TopAbs_FACE); ex.More(); ex.Next()) {
+        const int f = m->faces.FindIndex(ex.Current());
+        if (m->face_solids[f - 1].empty()) orientation[f - 1] = ex.Current().Orientation();
+      }
 
     m->face_data.reserve(info.faces);
     for (int f = 1; f <= info.faces; ++f) {
@@ -307,7 +314,7 @@ CadModel make_cad_model(const TopoDS_Shape& solids_in, const CadInfo& info_seed,
         m->pcurves[{e, f}] = pc;
       }
     }
-    info.volume = total_solid_volume(*m, options.threads);
+    info.volume = options.surface_only ? 0.0 : total_solid_volume(*m, options.threads);
     model.occt = m;
     return model;
   } catch (const Standard_Failure& e) {

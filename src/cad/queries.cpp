@@ -7,6 +7,8 @@
 #include <GeomAPI_ProjectPointOnCurve.hxx>
 #include <GeomAPI_ProjectPointOnSurf.hxx>
 #include <GeomAdaptor_Surface.hxx>
+#include <Geom_Plane.hxx>
+#include <Geom_RectangularTrimmedSurface.hxx>
 #include <GeomLProp_SLProps.hxx>
 #include <Standard_Failure.hxx>
 #include <TopExp.hxx>
@@ -543,6 +545,21 @@ Eigen::Vector2d edge_uv_on_face(const CadModel& model, int edge, int face, doubl
   } catch (const Standard_Failure& e) {
     throw Error(Stage::cad, ExitCode::meshing, std::string("cad: pcurve evaluation failed: ") + e.GetMessageString());
   }
+}
+
+bool face_plane(const CadModel& model, int face, Eigen::Vector4d* plane) {
+  const OcctFaceData& d = face_of(occt_of(model), face);
+  Handle(Geom_Surface) s = d.surface;
+  while (auto t = Handle(Geom_RectangularTrimmedSurface)::DownCast(s)) s = t->BasisSurface();
+  const auto p = Handle(Geom_Plane)::DownCast(s);
+  if (p.IsNull()) return false;
+  const gp_Ax3 axis = p->Position();
+  // The surface normal D1u x D1v (face_normal's before the orientation) is XDirection x YDirection.
+  Vector3d n = to_eigen(gp_Vec(axis.XDirection().XYZ())).cross(to_eigen(gp_Vec(axis.YDirection().XYZ())));
+  if (d.orientation == TopAbs_REVERSED) n = -n;
+  const Vector3d origin = to_eigen(axis.Location());
+  *plane << n, n.dot(origin);
+  return true;
 }
 
 }  // namespace curvemesh

@@ -27,6 +27,7 @@ ReadResult read_cad_file(const std::string& path, const Log& log);
 /// What close_into_solids produced.
 struct ClosedShape {
   TopoDS_Shape solids;       // compound of positively oriented solids (may hold none)
+  TopoDS_Shape surfaces;     // compound of the file's solids and of every sewn face (closed or open shells)
   int free_edges = 0;        // after sewing the faces that were not in a solid
   int open_faces = 0;        // faces left out of every solid
   bool sewn = false;         // some solids were made by sewing

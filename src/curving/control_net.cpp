@@ -37,7 +37,25 @@ int opposite_node(int n) {
 
 }  // namespace
 
+// A triangle mesh alone (no tets: a surface or a 2D domain): the edges of its triangles.
+MeshEdges triangle_mesh_edges(const Tris& tris) {
+  std::vector<std::pair<int, int>> unique;
+  for (Eigen::Index f = 0; f < tris.rows(); ++f)
+    for (const auto& e : kTriEdge) unique.emplace_back(std::minmax(tris(f, e[0]), tris(f, e[1])));
+  std::sort(unique.begin(), unique.end());
+  unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
+  MeshEdges out;
+  out.edges.resize(static_cast<Eigen::Index>(unique.size()), 2);
+  for (size_t e = 0; e < unique.size(); ++e) out.edges.row(static_cast<Eigen::Index>(e)) << unique[e].first, unique[e].second;
+  out.tet_edges.resize(0, 6);
+  out.tri_edges.resize(tris.rows(), 3);
+  for (Eigen::Index f = 0; f < tris.rows(); ++f)
+    for (int k = 0; k < 3; ++k) out.tri_edges(f, k) = find_edge(out.edges, tris(f, kTriEdge[k][0]), tris(f, kTriEdge[k][1]));
+  return out;
+}
+
 MeshEdges mesh_edges(const Tets& tets, const Tris& tris) {
+  if (tets.rows() == 0) return triangle_mesh_edges(tris);
   // Bucket the 6 #T edge slots by their smaller vertex (counting sort), then sort each small bucket
   // by the larger vertex: O(#T) instead of one global sort, same lexicographic numbering.
   const Eigen::Index nt = tets.rows();

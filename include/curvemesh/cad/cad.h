@@ -34,6 +34,10 @@ struct CadOptions {
   Deadline deadline;
   /// Touching solids are fused (general fuse) so that they share their interface faces.
   bool fuse_solids = true;
+  /// Keep every face, closed or not (--surface-only, 2D domains): the model is the file's solids and
+  /// every sewn face (open shells and sheets included); no closed solid is needed and the volume is
+  /// not integrated (0). Faces in no solid take their orientation in their shell.
+  bool surface_only = false;
   /// Threads for the solids' volume integration (0: all cores); the result does not depend on it.
   int threads = 1;
 };
@@ -69,7 +73,7 @@ struct CadModel {
 /// heals it with ShapeFix, sews face-only models into solids when they close at
 /// options.sew_tolerance_rel * diagonal, and fuses touching solids.
 /// Throws Error(Stage::cad, ExitCode::input) when the file is missing, unreadable, or yields
-/// no closed solid (the message gives the number of free edges).
+/// no closed solid (the message gives the number of free edges; with options.surface_only: no face).
 CadModel load_cad(const std::string& path, const CadOptions& options, const Log& log);
 
 // ---- geometric queries (thread-safe on a const model) -------------------------------------
@@ -155,6 +159,10 @@ double face_corner_angle_deg(const CadModel& model, int face, int vertex);
 /// Axis-aligned box of face `face` (OCCT's BRepBndLib, without enlarging it by the tolerances);
 /// empty when OCCT cannot bound the face.
 Eigen::AlignedBox3d face_bounding_box(const CadModel& model, int face);
+
+/// When face `face` lies on a plane: its unit normal n (along face_normal) and offset d, as
+/// (n, d) with n . x = d on the face. False for any other surface.
+bool face_plane(const CadModel& model, int face, Eigen::Vector4d* plane);
 
 /// The solids (1-based) that face `face` bounds: one for an outer face, two for an interface.
 std::vector<int> face_solids(const CadModel& model, int face);

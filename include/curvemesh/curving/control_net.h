@@ -24,7 +24,8 @@ struct MeshEdges {
 };
 
 /// Unique edges of `tets`; `tris` (boundary triangles) must use edges of `tets`
-/// (throws Error(Stage::curving) otherwise). O(#T log #T).
+/// (throws Error(Stage::curving) otherwise). O(#T log #T). Without tets: the edges of `tris` (a
+/// surface or 2D triangle mesh), numbered the same way.
 MeshEdges mesh_edges(const Tets& tets, const Tris& tris);
 
 /// Index of edge (a, b) (any order) in `edges` (sorted as produced by mesh_edges), or -1.
