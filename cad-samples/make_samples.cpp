@@ -9,11 +9,17 @@
 // wing_in_box.step    box minus a tapered, swept NACA 0012 B-spline wing (loft of 3 sections)
 // torus.step          solid torus R 20, r 6
 // two_boxes.step      two touching boxes 30 x 20 x 20 and 20 x 20 x 20 (one shared face)
+// 2d/notched_plate.step  a planar face in z = 0 (a 2D domain, the paper's first 2D case): plate
+//                     100 x 60 with a circular notch r 26 bitten out of its top edge and two holes
+//                     r 7 and r 5 (non-convex, curved boundaries)
 #include <APIHeaderSection_MakeHeader.hxx>
 #include <BRepAlgoAPI_Cut.hxx>
 #include <BRepBuilderAPI_MakeEdge.hxx>
 #include <BRepBuilderAPI_MakePolygon.hxx>
 #include <BRepBuilderAPI_MakeFace.hxx>
+#include <GC_MakeCircle.hxx>
+#include <gp_Circ.hxx>
+#include <gp_Pln.hxx>
 #include <BRepBuilderAPI_MakeWire.hxx>
 #include <BRepFilletAPI_MakeFillet.hxx>
 #include <BRepOffsetAPI_ThruSections.hxx>
@@ -145,6 +151,20 @@ TopoDS_Shape two_boxes() {
   return c;
 }
 
+TopoDS_Face disk(double x, double y, double r) {
+  const gp_Circ circle(gp_Ax2(gp_Pnt(x, y, 0), gp_Dir(0, 0, 1)), r);
+  const TopoDS_Wire wire = BRepBuilderAPI_MakeWire(BRepBuilderAPI_MakeEdge(circle).Edge()).Wire();
+  return BRepBuilderAPI_MakeFace(gp_Pln(gp::XOY()), wire).Face();
+}
+
+TopoDS_Shape notched_plate() {
+  BRepBuilderAPI_MakePolygon outline(gp_Pnt(0, 0, 0), gp_Pnt(100, 0, 0), gp_Pnt(100, 60, 0), gp_Pnt(0, 60, 0), true);
+  TopoDS_Shape plate = BRepBuilderAPI_MakeFace(gp_Pln(gp::XOY()), outline.Wire()).Face();
+  plate = cut(plate, disk(50, 66, 26));
+  plate = cut(plate, disk(20, 20, 7));
+  return cut(plate, disk(80, 18, 5));
+}
+
 void write_step(const TopoDS_Shape& shape, const std::string& path, const std::string& name) {
   STEPControl_Writer writer;
   Interface_Static::SetCVal("write.step.schema", "AP214IS");
@@ -176,7 +196,8 @@ int main(int argc, char** argv) {
     TopoDS_Shape (*make)();
   };
   const Sample samples[] = {{"bracket", bracket},   {"cylinder_hole", cylinder_hole}, {"sphere_in_box", sphere_in_box},
-                            {"wing_in_box", wing_in_box}, {"torus", torus},       {"two_boxes", two_boxes}, {"cylinder_in_box", cylinder_in_box}};
+                            {"wing_in_box", wing_in_box}, {"torus", torus},       {"two_boxes", two_boxes}, {"cylinder_in_box", cylinder_in_box},
+                            {"2d/notched_plate", notched_plate}};
   try {
     for (const Sample& s : samples) {
       const std::string path = dir + "/" + s.name + ".step";

@@ -112,7 +112,9 @@ void write41(TextWriter& w, const QuadraticTriMesh& m) {
     for (int r : g.elements) {
       w << (line ? r + 1 : ns + r + 1);
       if (line) {
-        for (int k = 0; k < 3; ++k) w << ' ' << m.lines(r, k) + 1;
+        int row[3];
+        to_format(kGmshLine3, &m.lines(r, 0), row);
+        for (int k = 0; k < 3; ++k) w << ' ' << row[k] + 1;
       } else {
         int row[6];
         to_format(kGmshTri6, &m.triangles(r, 0), row);
@@ -137,8 +139,10 @@ void write22(TextWriter& w, const QuadraticTriMesh& m) {
   const Eigen::Index ns = m.lines.rows(), nf = m.triangles.rows();
   w << "$EndNodes\n$Elements\n" << ns + nf << '\n';
   for (Eigen::Index s = 0; s < ns; ++s) {
+    int row[3];
+    to_format(kGmshLine3, &m.lines(s, 0), row);
     w << s + 1 << " 8 2 " << m.line_curve(s) << ' ' << m.line_curve(s);
-    for (int k = 0; k < 3; ++k) w << ' ' << m.lines(s, k) + 1;
+    for (int k = 0; k < 3; ++k) w << ' ' << row[k] + 1;
     w << '\n';
   }
   for (Eigen::Index f = 0; f < nf; ++f) {

@@ -33,6 +33,9 @@ using NodeMap = std::array<int, N>;
 /// Source: Gmsh reference manual, "Node ordering" (10-node tet: edges 01 12 20 30 32 31).
 inline constexpr NodeMap<10> kGmshTet10 = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
 inline constexpr NodeMap<6> kGmshTri6 = {0, 1, 2, 3, 4, 5};
+/// Gmsh type 8 (3-node line, the P2 triangle meshes' edges on CAD curves, core/tri_mesh.h's Lines3):
+/// the two ends, then the mid-node.
+inline constexpr NodeMap<3> kGmshLine3 = {0, 1, 2};
 
 /// VTK_QUADRATIC_TETRA (24): corners 0..3, then edges (0,1),(1,2),(2,0),(0,3),(1,3),(2,3).
 /// Source: vtkQuadraticTetra class documentation. Differs from Gmsh in the last two edge nodes.
@@ -56,7 +59,8 @@ inline std::vector<int> vtk_lagrange_tet_map(int p) {
 /// Source: Abaqus Analysis User's Manual, "Three-dimensional solid element library"; CalculiX
 /// ccx manual, "Three-dimensional elements" (C3D10).
 inline constexpr NodeMap<10> kAbaqusTet10 = {0, 1, 2, 3, 4, 5, 6, 7, 9, 8};
-/// Abaqus STRI65 / S6 6-node triangle: corners 1..3, then 4=(1-2) 5=(2-3) 6=(3-1).
+/// Abaqus STRI65 / S6 6-node triangle, and the plane elements CPE6 / CPS6 (CalculiX: counter-clockwise
+/// seen from +z): corners 1..3, then 4=(1-2) 5=(2-3) 6=(3-1).
 inline constexpr NodeMap<6> kAbaqusTri6 = {0, 1, 2, 3, 4, 5};
 /// Abaqus C3D4/C3D10 face labels S1..S4 as internal corner triples (0-based). Source: Abaqus
 /// manual, tetrahedral element faces: S1 = 1-2-3, S2 = 1-4-2, S3 = 2-4-3, S4 = 3-4-1.
