@@ -282,6 +282,7 @@ SurfaceRunResult run_triangle_pipeline(const PipelineOptions& options, TriangleM
   const Deadline deadline = deadline_in(options.time_limit_seconds);
   SurfaceRunResult r;
   r.mode = mode;
+  r.allow_partial = options.curving.allow_partial;
   if (options.on_stage) options.on_stage(Stage::cad);
   r.cad = pipeline_detail::timed(r.seconds_cad, [&] { return load_surfaces(options, deadline, log); });
   const CadInfo& info = r.cad.info;
@@ -345,6 +346,11 @@ std::optional<Error> triangle_certification_error(const SurfaceRunResult& r) {
     os << "the curved triangle mesh is not certified valid: " << r.certification.invalid << " of "
        << r.mesh.triangles.rows() << " triangles";
     return Error(Stage::quality, ExitCode::curving, os.str());
+  }
+  if (r.straight_nodes > 0 && !r.allow_partial) {
+    os << r.straight_nodes << " boundary node(s) could not be put on the CAD with the triangles certified "
+       << "(--allow-partial keeps such a mesh)";
+    return Error(Stage::curving, ExitCode::curving, os.str());
   }
   return std::nullopt;
 }

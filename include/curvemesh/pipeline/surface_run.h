@@ -50,7 +50,8 @@ struct SurfaceRunResult {
   /// Surface: mid-nodes moved back toward the straight midpoint along the CAD (still on it), and
   /// those left at the straight midpoint (off the CAD) because no point along the way certified.
   int moved_back_nodes = 0;
-  int straight_nodes = 0;
+  int straight_nodes = 0;  // 2D: the prescribed nodes the loop left short of the CAD
+  bool allow_partial = false;  // options.curving.allow_partial: nodes off the CAD are no error
   std::optional<PlanarCurvingReport> planar;  // 2D with --curve elastic
   TriangleCertification certification;
   double max_node_distance = 0;  // largest distance of a node to its CAD entity (model units)
@@ -63,7 +64,8 @@ struct SurfaceRunResult {
 /// triangle_certification_error).
 SurfaceRunResult run_triangle_pipeline(const PipelineOptions& options, TriangleMode mode, const Log& log);
 
-/// Error(quality, curving) when some triangle is not certified valid.
+/// Error(quality, curving) when some triangle is not certified valid; Error(curving, curving) when
+/// nodes are left off the CAD (straight_nodes) without allow_partial.
 std::optional<Error> triangle_certification_error(const SurfaceRunResult& result);
 
 /// The report (as report_json's layout where it applies): "mode", cad, mesh counts, curving, quality.
