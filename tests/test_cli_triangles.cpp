@@ -155,6 +155,18 @@ TEST(TriangleFiles, GmshAndMeshioReadEveryFormat) {
   }
 }
 
+TEST(TriangleFiles, SameBytesForAnyThreadCount) {
+  const std::string torus = std::string(CURVEMESH_SAMPLES_DIR) + "/torus.step";
+  for (const auto& [input, options] : {std::pair{torus, std::string("--surface-only")}, std::pair{kPlate, kPlateOptions}}) {
+    const std::string dir = fresh_temp_dir("tri_threads_" + std::filesystem::path(input).stem().string());
+    ASSERT_EQ(cli(input, dir + "/one.msh", options + " --threads 1").exit_code, 0);
+    ASSERT_EQ(cli(input, dir + "/two.msh", options + " --threads 2").exit_code, 0);
+    const std::string one = read_text(dir + "/one.msh");
+    EXPECT_GT(one.size(), 1000u);
+    EXPECT_EQ(one, read_text(dir + "/two.msh")) << input;
+  }
+}
+
 TEST(PlanarDomain, DetectedByItselfAndCurvedByTheLoopWhereBoundaryOnlyInverts) {
   const std::string dir = fresh_temp_dir("plate");
   const std::string report = " --report " + shell_quote(dir + "/r.json");
