@@ -69,15 +69,21 @@ Entities entities(const QuadraticTriMesh& m) {
 
 std::string group(int dim, int tag) { return (dim == 1 ? "edge_" : "face_") + std::to_string(tag); }
 
-void write41(TextWriter& w, const QuadraticTriMesh& m) {
-  const Entities e = entities(m);
-  w << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
+// $MeshFormat (ASCII) and $PhysicalNames: edge_<id> (dim 1) and face_<id> (dim 2), one per CAD entity.
+void header_and_groups(TextWriter& w, const QuadraticTriMesh& m, const char* version) {
+  w << "$MeshFormat\n" << version << " 0 8\n$EndMeshFormat\n";
   const std::set<int> curves(m.line_curve.data(), m.line_curve.data() + m.line_curve.size());
   const std::set<int> faces(m.triangle_face.data(), m.triangle_face.data() + m.triangle_face.size());
   w << "$PhysicalNames\n" << curves.size() + faces.size() << '\n';
   for (int c : curves) w << "1 " << c << " \"" << group(1, c) << "\"\n";
   for (int f : faces) w << "2 " << f << " \"" << group(2, f) << "\"\n";
-  w << "$EndPhysicalNames\n$Entities\n";
+  w << "$EndPhysicalNames\n";
+}
+
+void write41(TextWriter& w, const QuadraticTriMesh& m) {
+  const Entities e = entities(m);
+  header_and_groups(w, m, "4.1");
+  w << "$Entities\n";
   std::array<int, 3> count{0, 0, 0};
   for (const auto& [key, g] : e) ++count[key.first];
   w << count[0] << ' ' << count[1] << ' ' << count[2] << " 0\n";
@@ -127,13 +133,8 @@ void write41(TextWriter& w, const QuadraticTriMesh& m) {
 }
 
 void write22(TextWriter& w, const QuadraticTriMesh& m) {
-  w << "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n";
-  const std::set<int> curves(m.line_curve.data(), m.line_curve.data() + m.line_curve.size());
-  const std::set<int> faces(m.triangle_face.data(), m.triangle_face.data() + m.triangle_face.size());
-  w << "$PhysicalNames\n" << curves.size() + faces.size() << '\n';
-  for (int c : curves) w << "1 " << c << " \"" << group(1, c) << "\"\n";
-  for (int f : faces) w << "2 " << f << " \"" << group(2, f) << "\"\n";
-  w << "$EndPhysicalNames\n$Nodes\n" << m.nodes.rows() << '\n';
+  header_and_groups(w, m, "2.2");
+  w << "$Nodes\n" << m.nodes.rows() << '\n';
   for (Eigen::Index v = 0; v < m.nodes.rows(); ++v)
     w << v + 1 << ' ' << m.nodes(v, 0) << ' ' << m.nodes(v, 1) << ' ' << m.nodes(v, 2) << '\n';
   const Eigen::Index ns = m.lines.rows(), nf = m.triangles.rows();
@@ -183,8 +184,7 @@ void id_lines(TextWriter& w, const std::vector<int>& ids) {
   for (std::size_t i = 0; i < ids.size(); ++i) w << ids[i] << ((i % 16 == 15 || i + 1 == ids.size()) ? "\n" : ", ");
 }
 
-void write_inp(TextWriter& w, const std::string& path, const QuadraticTriMesh& m, bool plane_stress) {
-  if (m.planar) check_in_z_plane(path, m);
+void write_inp(TextWriter& w, const QuadraticTriMesh& m, bool plane_stress) {
   const char* type = !m.planar ? "S6" : plane_stress ? "CPS6" : "CPE6";
   w << "*HEADING\ncurvemesh: " << m.nodes.rows() << " nodes, " << m.triangles.rows() << ' ' << type << " elements\n";
   w << "*NODE, NSET=NALL\n";
@@ -233,17 +233,8 @@ VolumeMeshData as_volume_data(const QuadraticTriMesh& m) {
   return d;
 }
 
-}  // namespace
-
-void write_tri_mesh(const std::string& path, const QuadraticTriMesh& mesh, const TriWriteOptions& options) {
-  if (options.scale != 1) {
-    QuadraticTriMesh scaled = mesh;
-    scaled.nodes *= options.scale;
-    TriWriteOptions unscaled = options;
-    unscaled.scale = 1;
-    write_tri_mesh(path, scaled, unscaled);
-    return;
-  }
+// `mesh` already scaled.
+void write_scaled(const std::string& path, const QuadraticTriMesh& mesh, const TriWriteOptions& options) {
   check(mesh);
   const std::string ext = lower_extension(path);
   if (ext == ".vtu") return write_vtu(path, as_volume_data(mesh));
@@ -255,10 +246,19 @@ void write_tri_mesh(const std::string& path, const QuadraticTriMesh& mesh, const
   if (ext == ".inp" && mesh.planar) check_in_z_plane(path, mesh);  // before any file is opened
   write_file_atomically(path, [&](AtomicFile& file) {
     TextWriter w(file);
-    if (ext == ".inp") return write_inp(w, path, mesh, options.plane_stress);
+    if (ext == ".inp") return write_inp(w, mesh, options.plane_stress);
     if (options.msh_version == MshVersion::v41) return write41(w, mesh);
     write22(w, mesh);
   });
+}
+
+}  // namespace
+
+void write_tri_mesh(const std::string& path, const QuadraticTriMesh& mesh, const TriWriteOptions& options) {
+  if (options.scale == 1) return write_scaled(path, mesh, options);
+  QuadraticTriMesh scaled = mesh;
+  scaled.nodes *= options.scale;
+  write_scaled(path, scaled, options);
 }
 
 }  // namespace curvemesh::io

@@ -358,12 +358,8 @@ std::optional<Error> triangle_certification_error(const SurfaceRunResult& r) {
 nlohmann::json triangle_report_json(const SurfaceRunResult& r, const std::string& output) {
   using nlohmann::json;
   const CadInfo& info = r.cad.info;
-  json report;
-  report["input"] = info.path;
-  report["output"] = output;
-  report["version"] = kVersion;
-  report["mode"] = r.mode == TriangleMode::planar ? "2d" : "surface";
-  report["units"] = info.units;
+  json report = {{"input", info.path}, {"output", output}, {"version", kVersion}, {"units", info.units},
+                 {"mode", r.mode == TriangleMode::planar ? "2d" : "surface"}};
   report["cad"] = {{"format", info.format}, {"solids", info.solids}, {"faces", info.faces}, {"edges", info.edges},
                    {"free_edges", info.free_edges}, {"bbox_diagonal", info.bbox_diagonal},
                    {"sew_tolerance", info.sew_tolerance}};
