@@ -80,21 +80,22 @@ QuadraticTriMesh p2_on_targets(const SurfaceMesh& s, const BoundaryTargets& targ
   return m;
 }
 
-std::vector<Vector3d> triangle_normals(const QuadraticTriMesh& m, const Vector3d* plane_normal) {
-  std::vector<Vector3d> n(m.triangles.rows());
-  for (Eigen::Index f = 0; f < m.triangles.rows(); ++f) {
+// The normal each triangle's Jacobian is measured against: the plane's, else the straight triangle's.
+std::vector<Vector3d> triangle_normals(const Points& nodes, const Tris6& tris, const Vector3d* plane_normal) {
+  std::vector<Vector3d> n(tris.rows());
+  for (Eigen::Index f = 0; f < tris.rows(); ++f) {
     if (plane_normal) {
       n[f] = *plane_normal;
       continue;
     }
-    const Vector3d a = m.nodes.row(m.triangles(f, 0)), b = m.nodes.row(m.triangles(f, 1)), c = m.nodes.row(m.triangles(f, 2));
+    const Vector3d a = nodes.row(tris(f, 0)), b = nodes.row(tris(f, 1)), c = nodes.row(tris(f, 2));
     n[f] = (b - a).cross(c - a).normalized();
   }
   return n;
 }
 
 TriangleCertification certify_triangles(const QuadraticTriMesh& m, const Vector3d* plane_normal) {
-  const std::vector<double> ratio = triangle_jacobian_ratios(m.nodes, m.triangles, triangle_normals(m, plane_normal));
+  const std::vector<double> ratio = triangle_jacobian_ratios(m.nodes, m.triangles, triangle_normals(m.nodes, m.triangles, plane_normal));
   TriangleCertification c;
   c.min_ratio = ratio.empty() ? 0 : ratio[0];
   for (size_t f = 0; f < ratio.size(); ++f) {
@@ -144,7 +145,7 @@ double worst_ratio(const QuadraticTriMesh& m, const std::vector<int>& tris) {
   double worst = std::numeric_limits<double>::infinity();
   Tris6 sub(static_cast<Eigen::Index>(tris.size()), 6);
   for (size_t i = 0; i < tris.size(); ++i) sub.row(static_cast<Eigen::Index>(i)) = m.triangles.row(tris[i]);
-  for (double r : triangle_jacobian_ratios(m.nodes, sub, triangle_normals(QuadraticTriMesh{m.nodes, sub}, nullptr)))
+  for (double r : triangle_jacobian_ratios(m.nodes, sub, triangle_normals(m.nodes, sub, nullptr)))
     worst = std::min(worst, r);
   return worst;
 }
@@ -159,7 +160,7 @@ void fix_surface(const CadModel& cad, const Points& straight, QuadraticTriMesh* 
   for (Eigen::Index f = 0; f < m->triangles.rows(); ++f)
     for (int k = 3; k < 6; ++k) node_tris[m->triangles(f, k)].push_back(static_cast<int>(f));
   auto invalid_mid_nodes = [&] {
-    const std::vector<double> ratio = triangle_jacobian_ratios(m->nodes, m->triangles, triangle_normals(*m, nullptr));
+    const std::vector<double> ratio = triangle_jacobian_ratios(m->nodes, m->triangles, triangle_normals(m->nodes, m->triangles, nullptr));
     std::vector<int> nodes;
     for (size_t f = 0; f < ratio.size(); ++f)
       if (!(ratio[f] > 0))
