@@ -43,6 +43,7 @@ bool is_planar_domain(const PipelineOptions& options, const Error& error, const 
     return false;
   CadOptions cad_options = options.cad;
   cad_options.surface_only = true;
+  cad_options.deadline = deadline_in(options.time_limit_seconds);
   Log quiet;
   quiet.level = LogLevel::quiet;
   try {

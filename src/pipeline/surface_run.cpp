@@ -263,7 +263,7 @@ void curve_in_plane(const PipelineOptions& options, const Deadline& deadline, co
 
 bool coplanar_faces(const CadModel& cad, Vector3d* normal) {
   const double tol = 1e-9 * cad.info.bbox_diagonal;
-  Eigen::Vector4d first;
+  Eigen::Vector4d first = Eigen::Vector4d::Zero();
   for (int f = 1; f <= cad.info.faces; ++f) {
     Eigen::Vector4d plane;
     if (!face_plane(cad, f, &plane)) return false;
