@@ -51,9 +51,12 @@ struct CliArguments {
 };
 
 // Fails early (before any meshing) on an output that cannot be written or has no writer.
-void check_mesh_output(const std::string& path) {
+void check_mesh_output(const std::string& path, int order) {
   const auto supported = cm::io::supported_extensions();
   const std::string ext = cm::lower_extension(path);
+  CURVEMESH_VERIFY(order <= 2 || (ext != ".inp" && ext != ".unv"), cm::Stage::cli, cm::ExitCode::usage,
+                   "--order " << order << " is written as .msh, .vtu or .mesh (" << ext
+                              << " has no tetrahedron above 10 nodes)");
   if (std::find(supported.begin(), supported.end(), ext) == supported.end()) {
     std::string list;
     for (const auto& e : supported) list += (list.empty() ? "" : " ") + e;
@@ -148,8 +151,11 @@ int run(int argc, char** argv) {
                  "target edge length as a fraction of the bounding-box diagonal (default 0.05)")
       ->check(CLI::Range(1e-6, 2.0))
       ->excludes(size);
-  app.add_option("--order", options.order, "1: linear tets; 2: curved 10-node tets (default)")
-      ->check(CLI::IsMember({1, 2}));
+  app.add_option("--order", options.order,
+                 "1: linear tets; 2: curved 10-node tets (default); 3, 4: curved 20/35-node tets (.msh .vtu .mesh; "
+                 "no repair, optimiser or surface retries at these orders yet: boundary nodes the loop leaves short "
+                 "of the CAD stay off it and the report counts them)")
+      ->check(CLI::IsMember({1, 2, 3, 4}));
   app.add_option("--report", cli.report, "write a JSON report of the run");
   app.add_option("--plot", cli.plot, "draw the scaled-Jacobian histogram (order 2): .svg, or .png (rsvg-convert)");
   app.add_option("--threads", options.threads, "worker threads (0 = all cores); results do not depend on it")
@@ -261,7 +267,7 @@ int run(int argc, char** argv) {
   options.cad.sew_retries = sew->count() == 0;  // a given tolerance is the only one tried
   cm::Log log;
   log.level = cli.quiet ? cm::LogLevel::quiet : (cli.verbose ? cm::LogLevel::verbose : cm::LogLevel::info);
-  check_mesh_output(cli.output);
+  check_mesh_output(cli.output, options.order);
   check_partitions(options.partitions, cli.output);
   if (!cli.report.empty()) cm::app::check_writable(cli.report, "report");
   std::string plot_converter;
@@ -295,8 +301,9 @@ int run(int argc, char** argv) {
     write_options.msh.binary = cli.binary;
     write_options.scale = result.mesh_unit.scale_from_file;
     cm::Stopwatch watch;
-    cm::io::VolumeMeshData data = result.curving ? cm::io::to_volume_mesh_data(result.curving->mesh)
-                                                 : cm::io::to_volume_mesh_data(result.volume);
+    cm::io::VolumeMeshData data = result.curving      ? cm::io::to_volume_mesh_data(result.curving->mesh)
+                                  : result.high_order ? cm::io::to_volume_mesh_data(result.high_order->mesh)
+                                                      : cm::io::to_volume_mesh_data(result.volume);
     if (result.output_tet_group.size() == data.tets.rows()) data.tet_region = result.output_tet_group;
     if (result.output_triangle_group.size() == data.triangles.rows()) data.triangle_face = result.output_triangle_group;
     data.region_names = result.output_region_names;

@@ -270,21 +270,35 @@ Eigen::VectorXd tri_jacobian_coefficients(const TriBasis& b, const ElementPoints
 ElementPoints to_bezier(const SimplexConversion& c, const ElementPoints& lagrange) { return c.to_bezier * lagrange; }
 ElementPoints to_lagrange(const SimplexConversion& c, const ElementPoints& control) { return c.to_lagrange * control; }
 
-Points mesh_to_bezier(const SimplexConversion& c, const Points& nodes, const ElementIndices& elements) {
-  CURVEMESH_VERIFY(elements.cols() == static_cast<Eigen::Index>(c.nodes.size()), Stage::quality, ExitCode::usage,
-                   "mesh_to_bezier: " << elements.cols() << " nodes per element for " << c.nodes.size());
+namespace {
+
+// Applies `matrix` (to_bezier or to_lagrange) element by element; a shared node from its first element.
+Points convert_mesh(const Eigen::MatrixXd& matrix, const Points& nodes, const ElementIndices& elements,
+                    const char* what) {
+  CURVEMESH_VERIFY(elements.cols() == matrix.cols(), Stage::quality, ExitCode::usage,
+                   what << ": " << elements.cols() << " nodes per element for " << matrix.cols());
   Points out = nodes;
   std::vector<char> done(static_cast<std::size_t>(nodes.rows()), 0);
   for (Eigen::Index t = 0; t < elements.rows(); ++t) {
-    const ElementPoints control = to_bezier(c, gather_element(nodes, elements, t));
+    const ElementPoints converted = matrix * gather_element(nodes, elements, t);
     for (Eigen::Index i = 0; i < elements.cols(); ++i) {
       const int n = elements(t, i);
       if (done[static_cast<std::size_t>(n)]) continue;
       done[static_cast<std::size_t>(n)] = 1;
-      out.row(n) = control.row(i);
+      out.row(n) = converted.row(i);
     }
   }
   return out;
+}
+
+}  // namespace
+
+Points mesh_to_bezier(const SimplexConversion& c, const Points& nodes, const ElementIndices& elements) {
+  return convert_mesh(c.to_bezier, nodes, elements, "mesh_to_bezier");
+}
+
+Points mesh_to_lagrange(const SimplexConversion& c, const Points& control, const ElementIndices& elements) {
+  return convert_mesh(c.to_lagrange, control, elements, "mesh_to_lagrange");
 }
 
 ElementPoints gather_element(const Points& nodes, const ElementIndices& elements, Eigen::Index t) {

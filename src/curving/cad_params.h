@@ -24,6 +24,13 @@ bool vertex_uv(const TetMesh& mesh, const CadModel& model, int face, int v, cons
 void edge_uvs(const TetMesh& mesh, const CadModel& model, int face, int a, int b, Eigen::Vector2d* ua,
               Eigen::Vector2d* ub);
 
+/// Whether `fp`, the projection of `from` onto `face`, is a true orthogonal one within `limit`: it
+/// moves the point along the surface normal. A projection clamped to the face's trimming boundary
+/// (the point is outside the trimmed domain) or stuck at a singular point moves it sideways
+/// (tangential part > half the move): rejected. Moves below 1e-9 x `length` are accepted.
+bool normal_projection(const CadModel& model, int face, const Eigen::Vector3d& from, const FacePoint& fp,
+                       double limit, double length);
+
 /// The parameter interval of mesh edge (a, b) on CAD edge `edge`; on a closed curve the shorter arc
 /// (tb may then exceed the range by one period).
 struct CurveSpan {

@@ -14,6 +14,7 @@
 #include "curvemesh/curving/theta.h"
 #include "curvemesh/bezier/certified_theta.h"
 #include "curvemesh/core/parallel.h"
+#include "curving/loop_parts.h"
 
 namespace curvemesh {
 namespace {
@@ -101,21 +102,6 @@ int relax_face_corners(const ControlNet& net, const Points& straight, double flo
       ++relaxed;
     }
   return relaxed;
-}
-
-// Smallest volume of `tets` (+inf when empty), without a per-tet array (a min does not depend on
-// the order, so neither on the thread count).
-double min_volume(const Points& x, const Tets& tets, int threads) {
-  const double inf = std::numeric_limits<double>::infinity();
-  return parallel_reduce(
-      tets.rows(), threads, inf,
-      [&](long long lo, long long hi) {
-        double m = inf;
-        for (long long t = lo; t < hi; ++t)
-          m = std::min(m, tet_volume(x.row(tets(t, 0)), x.row(tets(t, 1)), x.row(tets(t, 2)), x.row(tets(t, 3))));
-        return m;
-      },
-      [](double a, double b) { return std::min(a, b); }, 4096);
 }
 
 double max_gap(const Points& x, const Prescription& p) {
@@ -238,49 +224,6 @@ double certified_step(const Tets10& tet_nodes, const std::vector<int>* ids, cons
   return c.theta;
 }
 
-// The solver's per-sub-tet stiffness factors from per-element ones (8 sub-tets per element, in
-// the band's element order, or the mesh's when the band is whole).
-std::vector<double> sub_tet_factors(const std::vector<double>& element_factor, const std::vector<int>* band_ids) {
-  const size_t n = band_ids ? band_ids->size() : element_factor.size();
-  std::vector<double> result(8 * n);
-  for (size_t i = 0; i < n; ++i)
-    std::fill_n(result.begin() + 8 * i, 8, element_factor[band_ids ? (*band_ids)[i] : i]);
-  return result;
-}
-
-// Mesh ids of the band elements whose own θ (element_theta, band order) is below
-// min(1, stiffen_window θ0): the one limiting the step and those about to.
-std::vector<int> limiting_elements(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
-                                   double theta, const CurvingOptions& options) {
-  const double below = std::min(1.0, options.stiffen_window * theta);
-  std::vector<int> result;
-  for (size_t i = 0; i < element_theta.size(); ++i)
-    if (element_theta[i] < below) result.push_back(band_ids ? (*band_ids)[i] : static_cast<int>(i));
-  return result;
-}
-
-// After a partial step θ0: multiplies the stiffness of limiting_elements (only `limiting` when
-// element_theta is empty: criterion paper) by stiffen_factor, up to `cap`. Counts first-time
-// stiffened elements in `stiffened`. Returns whether any factor changed.
-bool stiffen_limiting_elements(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
-                               int limiting, double theta, const CurvingOptions& options, double cap,
-                               std::vector<double>* element_stiffness, int* stiffened) {
-  bool changed = false;
-  auto stiffen = [&](int t) {
-    double& f = (*element_stiffness)[t];
-    if (f >= cap) return;
-    *stiffened += f == 1.0;
-    f = std::min(cap, f * options.stiffen_factor);
-    changed = true;
-  };
-  if (element_theta.empty()) {
-    if (limiting >= 0) stiffen(limiting);
-    return changed;
-  }
-  for (int t : limiting_elements(element_theta, band_ids, theta, options)) stiffen(t);
-  return changed;
-}
-
 }  // namespace
 
 void summarize_face_corners(const TetMesh& mesh, const std::vector<std::pair<int, int>>& corners,
@@ -370,7 +313,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     for (int k = 0; k < 10 && all; ++k) all = p.fixed[net.tet_nodes(t, k)] != 0;
     report.fully_prescribed_elements += all;
   }
-  report.min_sub_volume_initial = net.sub_tets.rows() ? min_volume(x, net.sub_tets, options.threads) : 0;
+  report.min_sub_volume_initial = net.sub_tets.rows() ? detail::min_volume(x, net.sub_tets, options.threads) : 0;
 
   if (options.mode == CurveMode::boundary_only) {
     for (int node : p.moving) x.row(node) = p.target.row(node);
@@ -394,7 +337,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
                                                    band.fixed, eopt);
       elastic->set_reference_shape(straight, kReferenceFraction);
       if (report.stiffened_elements > 0)
-        elastic->set_stiffness_factors(sub_tet_factors(element_stiffness, band.whole ? nullptr : &band.elements));
+        elastic->set_stiffness_factors(detail::sub_tet_factors(element_stiffness, band.whole ? nullptr : &band.elements, 8));
       report.band_elements = static_cast<int>(band.elements.size());
       report.free_dofs = elastic->free_dofs();
     };
@@ -458,7 +401,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       };
       if (options.criterion == ThetaCriterion::paper && options.omega_reference == OmegaReference::per_iteration &&
           report.iterations > 0)
-        level = options.alpha * min_volume(x, net.sub_tets, options.threads);
+        level = options.alpha * detail::min_volume(x, net.sub_tets, options.threads);
       double theta = step(u);
       if (trial && theta < 1.0 && !stats.used_cholmod) {
         // The loose solve does not reach the targets in one step: a smoother (converged)
@@ -474,7 +417,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
         theta = step(u);
       }
       if (theta < 1.0 && options.local_step_sweeps > 0 && !element_theta.empty()) {
-        const std::vector<int> near = limiting_elements(element_theta, band_ids, theta, options);
+        const std::vector<int> near = detail::limiting_elements(element_theta, band_ids, theta, options);
         LocalStepOptions local;
         local.alpha = options.alpha;
         local.sweeps = options.local_step_sweeps;
@@ -518,10 +461,10 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
         for (int node : p.moving) x.row(node) = p.target.row(node);  // exactly on target
         continue;
       }
-      if (options.stiffen_factor > 1 && stiffen_limiting_elements(element_theta, band_ids, limiting, theta, options,
+      if (options.stiffen_factor > 1 && detail::stiffen_limiting_elements(element_theta, band_ids, limiting, theta, options,
                                                                   kMaxStiffening, &element_stiffness,
                                                                   &report.stiffened_elements))
-        elastic->set_stiffness_factors(sub_tet_factors(element_stiffness, band_ids));
+        elastic->set_stiffness_factors(detail::sub_tet_factors(element_stiffness, band_ids, 8));
       if (!band.whole && (at_band_edge(net, band, p.fixed, limiting) ||
                           (report.theta.size() > 1 && theta <= report.theta[report.theta.size() - 2])))
         set_band(2 * band.layers);  // the band limits the step or the loop slows down: widen it
@@ -532,7 +475,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   summarize_face_corners(mesh, fold_corners, &report.relaxed_corner_vertices, &report.relaxed_cad_corners);
   report.boundary_gap_max = max_gap(x, p);
   report.boundary_gap_rel = report.diagonal > 0 ? report.boundary_gap_max / report.diagonal : 0;
-  report.min_sub_volume_final = net.sub_tets.rows() ? min_volume(x, net.sub_tets, options.threads) : 0;
+  report.min_sub_volume_final = net.sub_tets.rows() ? detail::min_volume(x, net.sub_tets, options.threads) : 0;
   phase = Stopwatch();
   result.mesh = make_quadratic_mesh(mesh, net, x);
   attach_node_parameters(mesh, net, targets, &result.mesh, &result.target_nodes);

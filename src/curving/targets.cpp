@@ -45,21 +45,7 @@ Vector3d face_target(const TetMesh& mesh, const CadModel& model, int face, int a
   Vector2d ua, ub;
   detail::edge_uvs(mesh, model, face, a, b, &ua, &ub);
   const Vector2d guess = 0.5 * (ua + ub);
-  // A true orthogonal projection moves the midpoint along the surface normal; a projection
-  // clamped to the face's trimming boundary (the midpoint is outside the trimmed domain) or stuck
-  // at a singular point moves it sideways: reject those (tangential part > half the move).
-  auto accept = [&](const FacePoint& fp) {
-    const Vector3d d = fp.point - mid;
-    if (d.norm() > limit) return false;
-    if (d.norm() <= 1e-9 * (xb - xa).norm()) return true;
-    try {
-      const Vector3d n = face_normal(model, face, fp.uv);
-      if (!(n.norm() > 0.5)) return true;
-      return (d - d.dot(n) * n).norm() <= 0.5 * d.norm();
-    } catch (const Error&) {
-      return true;  // no normal there: the distance test alone
-    }
-  };
+  auto accept = [&](const FacePoint& fp) { return detail::normal_projection(model, face, mid, fp, limit, (xb - xa).norm()); };
   FacePoint best = project_to_face(model, face, mid, &guess);
   if (accept(best)) return best.point;
   const Vector2d* seeds[3] = {&ua, &ub, nullptr};
@@ -80,6 +66,20 @@ Vector3d face_target(const TetMesh& mesh, const CadModel& model, int face, int a
 }  // namespace
 
 namespace detail {
+
+bool normal_projection(const CadModel& model, int face, const Vector3d& from, const FacePoint& fp, double limit,
+                       double length) {
+  const Vector3d d = fp.point - from;
+  if (d.norm() > limit) return false;
+  if (d.norm() <= 1e-9 * length) return true;
+  try {
+    const Vector3d n = face_normal(model, face, fp.uv);
+    if (!(n.norm() > 0.5)) return true;
+    return (d - d.dot(n) * n).norm() <= 0.5 * d.norm();
+  } catch (const Error&) {
+    return true;  // no normal there: the distance test alone
+  }
+}
 
 double CurveSpan::at(double s) const {
   double t = ta + s * (tb - ta);

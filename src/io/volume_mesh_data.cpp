@@ -27,9 +27,12 @@ VolumeMeshData to_volume_mesh_data(const TetMesh& mesh) {
   return d;
 }
 
-VolumeMeshData to_volume_mesh_data(const QuadraticTetMesh& mesh) {
+namespace {
+
+template <typename Mesh>
+VolumeMeshData curved_mesh_data(const Mesh& mesh, int order) {
   VolumeMeshData d;
-  d.order = 2;
+  d.order = order;
   d.nodes = mesh.nodes;
   d.tets = mesh.tets;
   d.tet_region = mesh.tet_region;
@@ -41,6 +44,11 @@ VolumeMeshData to_volume_mesh_data(const QuadraticTetMesh& mesh) {
   }
   return d;
 }
+
+}  // namespace
+
+VolumeMeshData to_volume_mesh_data(const QuadraticTetMesh& mesh) { return curved_mesh_data(mesh, 2); }
+VolumeMeshData to_volume_mesh_data(const HighOrderTetMesh& mesh) { return curved_mesh_data(mesh, mesh.order); }
 
 void validate(const VolumeMeshData& d) {
   auto fail = [](const std::string& what) {

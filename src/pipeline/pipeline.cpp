@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "curvemesh/core/error.h"
+#include "curvemesh/curving/order_p_nodes.h"
 #include "curvemesh/curving/targets.h"
 #include "curvemesh/pipeline/attempt_policy.h"
 #include "pipeline/input_mesh.h"
@@ -138,6 +139,37 @@ CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const C
   CurvingResult curved = curve_mesh(volume, targets, options, log);
   if (options.mode == CurveMode::elastic) repair_onto_cad(volume, cad, targets, options, &curved, log);
   return curved;
+}
+
+HighOrderCurvingResult curve_onto_cad_order_p(const TetMesh& volume, const CadModel& cad, int order,
+                                              const CurvingOptions& options, const Log& log) {
+  const OrderPLayout layout = order_p_layout(volume, order);
+  TargetOptions target_options;
+  target_options.threads = options.threads;
+  const OrderPTargets targets = place_order_p_nodes(volume, layout, cad, target_options, log);
+  return curve_mesh_order_p(volume, layout, targets, options, log);
+}
+
+void certify_order_p_stage(const PipelineOptions& options, const Deadline& deadline, PipelineResult* result,
+                           const Log& log) {
+  StageTimings* t = &result->timings;
+  const HighOrderTetMesh& mesh = result->high_order->mesh;
+  CertifyOptions certify_options = options.certify;
+  certify_options.threads = options.threads;
+  certify_options.deadline = deadline;
+  enter_stage(options, deadline, Stage::quality, "certification");
+  const TetBasis basis = make_tet_basis(mesh.order);
+  result->certification = timed(t->quality_certify, [&] { return certify(mesh.nodes, mesh.tets, basis, certify_options); });
+  result->quality = quality_report(*result->certification);
+  FidelityOptions fidelity_options = options.fidelity;
+  fidelity_options.threads = options.threads;
+  check_deadline(deadline, Stage::quality, "distance to the CAD");
+  result->fidelity = timed(t->quality_fidelity, [&] { return geometric_fidelity(result->cad, mesh, fidelity_options); });
+  t->quality += t->quality_certify + t->quality_fidelity;
+  log.info("quality: " + summary_line(*result->quality) + " [" + fixed(t->quality, 2) + " s]");
+  log.info("geometry: boundary nodes within " + fixed(result->fidelity->max_node_distance_rel * 1e9, 3) +
+           "e-9 x diagonal of the CAD; curved faces deviate " + fixed(result->fidelity->max_curved_deviation_rel, 6) +
+           " x diagonal (straight: " + fixed(result->fidelity->max_straight_deviation_rel, 6) + ")");
 }
 
 void enter_stage(const PipelineOptions& options, const Deadline& deadline, Stage stage, const char* where) {
@@ -334,7 +366,7 @@ void partition_stage(const PipelineOptions& options, PipelineResult* result, con
   if (options.partitions <= 1) return;
   Stopwatch watch;
   result->partition = result->curving ? io::partition_tets(result->curving->mesh.tets, options.partitions)
-                                      : io::partition_tets(result->volume.tets, options.partitions);
+                                      : io::partition_tets(result->volume.tets, options.partitions);  // order p: its corners
   result->partition_seconds = watch.seconds();
   result->timings.total += result->partition_seconds;
   const io::TetPartition& p = *result->partition;
@@ -371,6 +403,7 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
     SurfaceQuality surface_quality;
     TetMesh volume;
     std::optional<CurvingResult> curving;  // order 2
+    std::optional<HighOrderCurvingResult> high_order;  // orders 3, 4
     std::optional<BoundaryLayerReport> boundary_layer;
     Tags tet_layer, output_tet_group;
     FollowingEdges following;
@@ -427,6 +460,11 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
                (c.repair_targets > 0 ? ", then the repair" : "") + "; " + std::to_string(c.relaxed_edges) +
                " boundary node(s) off the CAD, " + std::to_string(a.outcome.refinable_corners) +
                " face corner(s) to refine [" + fixed(t.curving, 2) + " s]");
+    } else if (options.order >= 3) {
+      const CurvingOptions curving_options = attempt_curving_options(options, deadline);
+      enter_stage(options, deadline, Stage::curving, "start");
+      a.high_order = timed(t.curving, [&] { return curve_onto_cad_order_p(a.volume, result.cad, options.order, curving_options, log); });
+      a.outcome.nodes_off_cad = a.high_order->report.relaxed_edges;  // no refinement at order p (yet)
     }
     const AttemptDecision decision = decide(a.outcome, thresholds);
     if (!best || better_attempt(a.outcome, best->outcome)) best = std::move(a);
@@ -443,10 +481,12 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
   result.surface_quality = best->surface_quality;
   result.volume = std::move(best->volume);
   result.curving = std::move(best->curving);
+  result.high_order = std::move(best->high_order);
   result.boundary_layer = std::move(best->boundary_layer);
   result.tet_layer = std::move(best->tet_layer);
   result.output_tet_group = std::move(best->output_tet_group);
   if (options.order == 2) optimize_and_certify(options, deadline, &result, log);
+  if (options.order >= 3) certify_order_p_stage(options, deadline, &result, log);
   t.total = total.seconds();
   return result;
 }
@@ -454,8 +494,10 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
 }  // namespace
 
 PipelineResult run_pipeline_unchecked(const PipelineOptions& options, const Log& log) {
-  CURVEMESH_VERIFY(options.order == 1 || options.order == 2, Stage::cli, ExitCode::usage,
-                   "--order must be 1 or 2, not " << options.order);
+  CURVEMESH_VERIFY(options.order >= 1 && options.order <= 4, Stage::cli, ExitCode::usage,
+                   "--order must be 1, 2, 3 or 4, not " << options.order);
+  CURVEMESH_VERIFY(options.order <= 2 || options.input_mesh.empty(), Stage::cli, ExitCode::usage,
+                   "--order " << options.order << " runs on curvemesh's own meshes; --mesh takes orders 1 and 2");
   CURVEMESH_VERIFY(options.partitions >= 1, Stage::cli, ExitCode::usage,
                    "--partitions must be at least 1, not " << options.partitions);
   CURVEMESH_VERIFY(options.input_mesh.empty() || options.boundary_layer_faces.empty(), Stage::cli, ExitCode::usage,

@@ -81,17 +81,19 @@ nlohmann::json report_json(const PipelineResult& result, const std::string& outp
   }
   if (result.boundary_layer) report["boundary_layer"] = boundary_layer_json(*result.boundary_layer, result.mesh_unit.scale_from_file);
   const bool curved = result.curving.has_value();
+  const bool high_order = result.high_order.has_value();
   const double scale = result.mesh_unit.scale_from_file;  // the "mesh" lengths are in the mesh's unit
-  report["mesh"] = {{"nodes", curved ? result.curving->mesh.nodes.rows() : result.volume.vertices.rows()},
+  report["mesh"] = {{"nodes", high_order ? result.high_order->mesh.nodes.rows()
+                                         : curved ? result.curving->mesh.nodes.rows() : result.volume.vertices.rows()},
                     {"tetrahedra", result.volume.tets.rows()},
                     {"boundary_triangles", result.volume.boundary_triangles.rows()},
-                    {"order", curved ? 2 : 1},
+                    {"order", high_order ? result.high_order->mesh.order : curved ? 2 : 1},
                     {"units", result.mesh_unit.name},
                     {"scale_from_file", scale},
                     {"size", result.size * scale},
                     {"linear_volume", mesh_volume_sum(result.volume.vertices, result.volume.tets) * scale * scale * scale}};
-  if (curved) {
-    const CurvingReport& c = result.curving->report;
+  if (curved || high_order) {
+    const CurvingReport& c = curved ? result.curving->report : result.high_order->report;
     report["curving"] = {{"iterations", c.iterations},
                          {"theta", c.theta},
                          {"converged", c.converged},

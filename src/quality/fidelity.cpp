@@ -1,11 +1,13 @@
 #include "curvemesh/quality/fidelity.h"
 
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <memory>
 #include <utility>
 #include <vector>
 
+#include "curvemesh/bezier/order_p.h"
 #include "curvemesh/core/error.h"
 #include "curvemesh/core/parallel.h"
 
@@ -57,10 +59,21 @@ namespace {
 // edge to the face's surface through the edge's pcurve on that face, at the node's curve parameter
 // (CAD points, not the node: a node held back off its edge opens no gap). An OCCT edge tolerance
 // bounds it; boxed_sphere has 5.5e-3 = 3e-3 x diagonal. 0 without such nodes.
-double boundary_gap(const CadModel& model, const QuadraticTetMesh& mesh, Eigen::Index f) {
+// The boundary of a curved mesh of any order, as geometric_fidelity measures it.
+struct BoundaryView {
+  const Points& nodes;
+  NodeIndices boundary_triangles;  // #F by the triangle's node count, corners first
+  const Tags& boundary_face;
+  const Tags& node_dim;
+  const Tags& node_entity;
+  const Params& node_param;
+  std::function<Eigen::VectorXd(const Eigen::Vector3d&)> weights;  // Lagrange shape functions at λ
+};
+
+double boundary_gap(const CadModel& model, const BoundaryView& mesh, Eigen::Index f) {
   double gap = 0;
   const int face = mesh.boundary_face(f);
-  for (int k = 0; k < 6; ++k) {
+  for (Eigen::Index k = 0; k < mesh.boundary_triangles.cols(); ++k) {
     const int node = mesh.boundary_triangles(f, k);
     if (mesh.node_dim(node) != 1) continue;
     try {
@@ -87,30 +100,33 @@ Eigen::Matrix<double, 6, 1> p2_weights(const Eigen::Vector3d& l) {
 // to the first node inside the face): a node's own parameters when it is inside the face, else
 // its foot on the surface searched from that first node's (a node on a CAD edge or vertex).
 // Without any node inside the face, the unseeded projection of a mid-node gives the reference.
-Eigen::Matrix<double, 6, 2> node_uvs(const CadModel& model, const FaceProjector& proj, const QuadraticTetMesh& mesh,
-                                     Eigen::Index f, const Eigen::Matrix<double, 6, 3>& x, bool has_params) {
+using TrianglePoints = Eigen::Matrix<double, Eigen::Dynamic, 3>;
+
+Eigen::Matrix<double, Eigen::Dynamic, 2> node_uvs(const CadModel& model, const FaceProjector& proj,
+                                                  const BoundaryView& mesh, Eigen::Index f, const TrianglePoints& x,
+                                                  bool has_params) {
   const int face = mesh.boundary_face(f);
-  bool inside[6] = {};
+  const int n = static_cast<int>(x.rows());
+  std::vector<char> inside(n, 0);
   int ref = -1;
-  for (int k : {3, 4, 5, 0, 1, 2}) {
+  for (int i = 0; i < n; ++i) {
+    const int k = (i + 3) % n;  // the nodes after the corners first, then the corners
     const int node = mesh.boundary_triangles(f, k);
     inside[k] = has_params && mesh.node_dim(node) == 2 && mesh.node_entity(node) == face;
     if (inside[k] && ref < 0) ref = k;
   }
   auto param = [&](int k) { return Eigen::Vector2d(mesh.node_param.row(mesh.boundary_triangles(f, k)).transpose()); };
   const Eigen::Vector2d r = ref >= 0 ? param(ref) : project_to_face(model, face, x.row(3).transpose()).uv;
-  Eigen::Matrix<double, 6, 2> uv;
-  for (int k = 0; k < 6; ++k) {
+  Eigen::Matrix<double, Eigen::Dynamic, 2> uv(n, 2);
+  for (int k = 0; k < n; ++k) {
     const Eigen::Vector2d q = inside[k] ? param(k) : proj.project_to_surface(x.row(k).transpose(), r).uv;
     uv.row(k) = proj.unwrap_near(q, r).transpose();
   }
   return uv;
 }
 
-}  // namespace
 
-FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh& mesh,
-                                  const FidelityOptions& options) {
+FidelityReport fidelity_of(const CadModel& model, const BoundaryView& mesh, const FidelityOptions& options) {
   const Eigen::Index nn = mesh.nodes.rows(), nf = mesh.boundary_triangles.rows();
   CURVEMESH_VERIFY(options.sample_degree >= 3, Stage::quality, ExitCode::usage,
                    "fidelity: sample_degree=" << options.sample_degree << " must be >= 3");
@@ -167,9 +183,9 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
       const int face = mesh.boundary_face(f);
       if (!projector || projector->face() != face) projector = std::make_unique<FaceProjector>(model, face);
       const FaceProjector& proj = *projector;
-      Eigen::Matrix<double, 6, 3> x;
-      for (int k = 0; k < 6; ++k) x.row(k) = mesh.nodes.row(mesh.boundary_triangles(f, k));
-      const Eigen::Matrix<double, 6, 2> uv = node_uvs(model, proj, mesh, f, x, has_params);
+      TrianglePoints x(mesh.boundary_triangles.cols(), 3);
+      for (Eigen::Index k = 0; k < x.rows(); ++k) x.row(k) = mesh.nodes.row(mesh.boundary_triangles(f, k));
+      const Eigen::Matrix<double, Eigen::Dynamic, 2> uv = node_uvs(model, proj, mesh, f, x, has_params);
       // A seeded projection farther than the nearest node of the triangle (a point of the face) is
       // a wrong local minimum (measured on periodic_bspline): then the unseeded one.
       auto project = [&](const Eigen::Vector3d& p, const Eigen::Vector2d& seed) {
@@ -189,10 +205,13 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
       double curved = 0, straight = 0;
       for (Eigen::Index s = 0; s < samples.rows(); ++s) {
         const Eigen::Vector3d l = samples.row(s).transpose();
-        const Eigen::Vector3d flat = straight_triangle_point(x, l), bent = p2_triangle_point(x, l);
-        // The P2 face is the map of the nodes' (u, v) by the same shape functions: its point's
-        // foot is within the surface's P2 interpolation error of that (u, v).
-        const FacePoint pc = project(bent, uv.transpose() * p2_weights(l));
+        const Eigen::VectorXd w = mesh.weights(l);
+        const Eigen::Vector3d flat = (l(0) * x.row(0) + l(1) * x.row(1) + l(2) * x.row(2)).transpose();
+        Eigen::Vector3d bent = Eigen::Vector3d::Zero();  // summed in node order, as p2_triangle_point
+        for (Eigen::Index k = 0; k < x.rows(); ++k) bent += w(k) * x.row(k).transpose();
+        // The curved face is the map of the nodes' (u, v) by the same shape functions: its point's
+        // foot is within the surface's interpolation error of that (u, v).
+        const FacePoint pc = project(bent, uv.transpose() * w);
         const FacePoint ps = project(flat, pc.uv);
         curved = std::max(curved, distance(bent, pc));
         straight = std::max(straight, distance(flat, ps));
@@ -204,6 +223,32 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
 
   summarize_fidelity(r, measured, model.info.bbox_diagonal);
   return r;
+}
+
+}  // namespace
+
+FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh& mesh,
+                                  const FidelityOptions& options) {
+  const BoundaryView view{mesh.nodes,     mesh.boundary_triangles, mesh.boundary_face, mesh.node_dim,
+                          mesh.node_entity, mesh.node_param,
+                          [](const Eigen::Vector3d& l) { return Eigen::VectorXd(p2_weights(l)); }};
+  return fidelity_of(model, view, options);
+}
+
+FidelityReport geometric_fidelity(const CadModel& model, const HighOrderTetMesh& mesh,
+                                  const FidelityOptions& options) {
+  const SimplexConversion c = make_tri_conversion(mesh.order);
+  // x(λ) = Σ B_α(λ) P_α with P = V⁻¹ X: the Lagrange weights are V⁻ᵀ b(λ).
+  const Eigen::MatrixXd to_bezier_t = c.to_bezier.transpose();
+  auto weights = [&c, to_bezier_t](const Eigen::Vector3d& l) {
+    Eigen::VectorXd b(static_cast<Eigen::Index>(c.nodes.size()));
+    const Eigen::Vector4d lambda(l(0), l(1), l(2), 0.0);
+    for (size_t i = 0; i < c.nodes.size(); ++i) b(static_cast<Eigen::Index>(i)) = bernstein(c.nodes[i], lambda);
+    return Eigen::VectorXd(to_bezier_t * b);
+  };
+  const BoundaryView view{mesh.nodes,       mesh.boundary_triangles, mesh.boundary_face, mesh.node_dim,
+                          mesh.node_entity, mesh.node_param,         weights};
+  return fidelity_of(model, view, options);
 }
 
 Eigen::Vector3d p2_triangle_point(const Eigen::Matrix<double, 6, 3>& x, const Eigen::Vector3d& l) {

@@ -129,6 +129,8 @@ ElementPoints to_lagrange(const SimplexConversion& c, const ElementPoints& contr
 /// copied). A node shared by elements gets its value from the first of them: the control points of
 /// an edge or face depend only on its own Lagrange nodes, so the others agree up to rounding.
 Points mesh_to_bezier(const SimplexConversion& c, const Points& nodes, const ElementIndices& elements);
+/// Back: control points -> Lagrange nodes, the same way.
+Points mesh_to_lagrange(const SimplexConversion& c, const Points& control, const ElementIndices& elements);
 
 /// Gathers the rows of element t.
 ElementPoints gather_element(const Points& nodes, const ElementIndices& elements, Eigen::Index t);

@@ -74,6 +74,25 @@ struct QuadraticTetMesh {
   Params node_param;
 };
 
+/// Row-major node indices of elements of any order (one row per element).
+using NodeIndices = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// A tet mesh of order p >= 3 with Lagrange nodes (order 2: QuadraticTetMesh). Node order per
+/// element: bezier/order_p.h's tet_lattice(p) / tri_lattice(p) (Gmsh's). Node numbering
+/// (curving/order_p_nodes.h): the #V_linear corners, then p-1 nodes per mesh edge, then the
+/// interior nodes of each mesh face, then those of each tet.
+struct HighOrderTetMesh {
+  int order = 3;
+  Points nodes;                    // #N by 3, Lagrange points
+  NodeIndices tets;                // #T by (p+1)(p+2)(p+3)/6
+  Tags tet_region;                 // #T
+  NodeIndices boundary_triangles;  // #F by (p+1)(p+2)/2
+  Tags boundary_face;              // #F
+  Tags node_dim;                   // #N, as QuadraticTetMesh
+  Tags node_entity;                // #N
+  Params node_param;               // #N by 2 (t or (u, v) of the nodes on a CAD edge or face)
+};
+
 /// Local edges of a tet in the internal (Gmsh) order: edge k joins corners kTetEdge[k][0], [1].
 inline constexpr int kTetEdge[6][2] = {{0, 1}, {1, 2}, {2, 0}, {3, 0}, {3, 2}, {3, 1}};
 /// Local edges of a triangle: edge k joins corners kTriEdge[k][0], [1].

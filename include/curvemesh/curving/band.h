@@ -16,10 +16,15 @@ namespace curvemesh {
 /// a node (hence a vertex) with layer k. Returns #T flags (1 = in the band). `layers` <= 0: every
 /// element. O(layers · #T).
 std::vector<char> band_elements(const Tets10& tet_nodes, int num_nodes, const std::vector<char>& moving, int layers);
+/// The same for elements of any order (rows of node ids).
+std::vector<char> band_elements(const NodeIndices& tet_nodes, int num_nodes, const std::vector<char>& moving,
+                                int layers);
 
 /// Nodes to hold fixed when solving on the band: fixed[node], or used by an element outside the
 /// band, or used by no band element (#N flags).
 std::vector<char> band_fixed_nodes(const Tets10& tet_nodes, const std::vector<char>& in_band,
+                                   const std::vector<char>& fixed);
+std::vector<char> band_fixed_nodes(const NodeIndices& tet_nodes, const std::vector<char>& in_band,
                                    const std::vector<char>& fixed);
 
 }  // namespace curvemesh

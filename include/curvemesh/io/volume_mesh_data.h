@@ -60,6 +60,8 @@ struct MixedVolumeElements {
 VolumeMeshData to_volume_mesh_data(const TetMesh& mesh);
 /// Copies a quadratic mesh (order 2). Node classification comes from node_dim/node_entity.
 VolumeMeshData to_volume_mesh_data(const QuadraticTetMesh& mesh);
+/// Copies a mesh of order 3 or 4 (mesh.order).
+VolumeMeshData to_volume_mesh_data(const HighOrderTetMesh& mesh);
 
 /// Converts back (order must be 2, else Error(io, input)). node_dim/node_entity are copied when
 /// present, otherwise derived: nodes of a triangle get (2, its CAD face), others (3, region).

@@ -17,6 +17,7 @@
 #include "curvemesh/core/log.h"
 #include "curvemesh/core/mesh.h"
 #include "curvemesh/curving/curving.h"
+#include "curvemesh/curving/curving_order_p.h"
 #include "curvemesh/io/partition.h"
 #include "curvemesh/io/units.h"
 #include "curvemesh/optimize/optimize.h"
@@ -40,7 +41,9 @@ struct PipelineOptions {
   /// Target edge length; 0 = default_size_fraction * bbox diagonal.
   double size = 0;
   double default_size_fraction = 0.05;
-  int order = 2;                       // 1: linear mesh only; 2: curved P2 mesh (certified)
+  /// 1: linear mesh only; 2: curved P2 mesh (certified); 3, 4: curved P3 / P4 mesh (certified; no
+  /// repair, optimiser or surface retries yet: see curving_order_p.h)
+  int order = 2;
   int threads = 0;                     // 0 = hardware concurrency (results do not depend on it)
   /// Unit of the written mesh and of size, surface.min_size: "file" (the CAD file's), "mm", "m" or
   /// "in" (io/units.h). The job runs in the file's unit, and so do the meshes of the result.
@@ -126,6 +129,7 @@ struct PipelineResult {
   int attempts = 1;                    // surface -> volume -> curving runs (1 + retries used)
   TetMesh volume;
   std::optional<CurvingResult> curving;          // order 2 only; its mesh is the optimised one
+  std::optional<HighOrderCurvingResult> high_order;  // orders 3 and 4
   std::optional<OptimizeReport> optimization;    // order 2 with optimize only
   std::optional<Histogram> histogram_before_optimize;  // with options.histogram_before_optimize
   std::optional<CertificationResult> certification;

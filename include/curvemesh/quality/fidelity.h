@@ -3,7 +3,7 @@
 //  - Nodes: distance of every boundary node (node_dim 0, 1, 2) to its CAD vertex / edge / face,
 //    by a projection started from the node's own parameters (node_param) when the mesh has them;
 //    one that does not come back within 1e-10 x diagonal is redone without them (a global search).
-//  - Triangles: distance to the CAD face (boundary_face) of points sampled inside every P2 boundary
+//  - Triangles: distance to the CAD face (boundary_face) of points sampled inside every curved boundary
 //    triangle, and the same for the straight triangle through its corners, for comparison.
 //    Within the CAD's own tolerance: where a face's trimming curves stop short of a 3D edge that a
 //    triangle's nodes are on, the untrimmed surface counts up to that gap from the trimmed face
@@ -54,6 +54,10 @@ struct FidelityReport {
 /// Measures `mesh` (nodes, boundary_triangles, boundary_face, node_dim, node_entity) against `model`.
 /// Throws Error(Stage::quality, ExitCode::curving) on inconsistent sizes or CAD ids out of range.
 FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh& mesh,
+                                  const FidelityOptions& options = {});
+/// The same for an order-p mesh (its triangles' Lagrange shape functions; P2 gives the same
+/// figures as above up to rounding).
+FidelityReport geometric_fidelity(const CadModel& model, const HighOrderTetMesh& mesh,
                                   const FidelityOptions& options = {});
 
 /// Point at barycentric `lambda` of the P2 triangle with Lagrange nodes `x` (6 by 3, internal order).

@@ -1,0 +1,77 @@
+// curving/order_p_nodes: the node numbering of an order-p tet mesh built on a linear one, and
+// where its boundary nodes go on the CAD.
+//
+// Numbering (HighOrderTetMesh, core/mesh.h): the #V mesh vertices, then p-1 nodes per mesh edge
+// (edge e of mesh_edges, (a < b): node k = 1..p-1 at (1 - k/p) a + (k/p) b), then the
+// (p-1)(p-2)/2 interior nodes of each mesh face (faces: sorted vertex triples a < b < c,
+// increasing; a node at (α_a, α_b, α_c) / p, ranked by (α_b, α_c)), then the (p-1)(p-2)(p-3)/6
+// interior nodes of each tet. A node is named by the global vertices carrying its multi-index
+// (order_p.h), so the elements sharing an edge or face share its nodes whatever their corner order.
+#pragma once
+
+#include <vector>
+
+#include "curvemesh/cad/cad.h"
+#include "curvemesh/core/log.h"
+#include "curvemesh/core/mesh.h"
+#include "curvemesh/curving/control_net.h"
+#include "curvemesh/curving/targets.h"
+
+namespace curvemesh {
+
+struct OrderPLayout {
+  int order = 0;
+  int num_vertices = 0;
+  MeshEdges edges;        // mesh_edges(mesh.tets, mesh.boundary_triangles)
+  Tris faces;             // unique tet faces, sorted triples, increasing (p >= 3 only; else empty)
+  NodeIndices tet_nodes;  // #T by (p+1)(p+2)(p+3)/6, tet_lattice(p) order
+  NodeIndices tri_nodes;  // #F by (p+1)(p+2)/2 (mesh.boundary_triangles), tri_lattice(p) order
+  int edge_base = 0, face_base = 0, interior_base = 0, num_nodes = 0;
+};
+
+/// The layout of `mesh` at order p (2 <= p <= kMaxOrder, else Error(curving, usage)). Throws
+/// Error(curving, meshing) when a boundary triangle is not a face of a tet.
+OrderPLayout order_p_layout(const TetMesh& mesh, int order);
+
+/// The nodes at their straight positions (#N by 3): on a straight element they are also its
+/// Bézier control points.
+Points straight_nodes(const TetMesh& mesh, const OrderPLayout& layout);
+
+/// node_dim / node_entity as curve_mesh gives them at P2: vertices from mesh.vertex_on, nodes of
+/// curve segments' edges dim 1, other nodes of boundary triangles dim 2 (the triangle's face),
+/// others dim 3 (the region of the first tet using them).
+void classify_order_p_nodes(const TetMesh& mesh, const OrderPLayout& layout, Tags* dim, Tags* entity);
+
+/// Where the boundary nodes go.
+struct OrderPTargets {
+  Points position;         // #N by 3: boundary nodes on the CAD, the others straight
+  Params param;            // #N by 2: t or (u, v) of the boundary nodes (vertices: vertex_on.param)
+  std::vector<char> boundary;  // #N: nodes of boundary triangles
+};
+
+struct OrderPTargetStats {
+  int curve_nodes = 0, face_edge_nodes = 0, face_nodes = 0;
+  int curve_arc_length = 0;     // CAD-edge segments whose parameter steps were uneven: arc-length steps
+  int curve_projected = 0;      // curve node that jumped: its straight position projected instead
+  int face_edge_parametric = 0; // face edge node whose projection jumped: the face point at its uv
+  int face_projected = 0;       // triangles whose (u, v)-placed face nodes spread badly: projections
+  int straight = 0;             // nodes left straight (every candidate jumped)
+};
+
+/// Places the boundary nodes of `layout` on the CAD:
+///  - on a CAD edge: equal steps of the curve parameter between the segment's ends (P2's parametric
+///    midpoint, exact arc-length steps on lines and circles); where the chords of those steps
+///    differ by more than 2x (a non-uniform B-spline parametrisation), equal arc-length steps.
+///  - other boundary edges: the projection of the straight position onto the CAD face, seeded at
+///    the (u, v) interpolated between the ends (P2's rule), else the face point at that (u, v).
+///  - face interior nodes (p >= 3): the face point at the (u, v) interpolated linearly from the
+///    triangle's corners (seam-aware); when the curved triangle's Jacobian (order-p Bézier
+///    coefficients against the straight normal) then drops below half the straight value, the
+///    projections of the straight positions are taken instead if they spread better.
+/// Every candidate farther than options.jump_factor x the edge (triangle: its longest edge) from
+/// the straight position is rejected (wrong sheet or seam side); a node with no candidate stays
+/// straight.
+OrderPTargets place_order_p_nodes(const TetMesh& mesh, const OrderPLayout& layout, const CadModel& model,
+                                  const TargetOptions& options, const Log& log, OrderPTargetStats* stats = nullptr);
+
+}  // namespace curvemesh

@@ -1,0 +1,256 @@
+#include "curvemesh/curving/curving_order_p.h"
+
+#include <algorithm>
+#include <memory>
+#include <sstream>
+
+#include "curvemesh/bezier/certified_theta.h"
+#include "curvemesh/bezier/order_p.h"
+#include "curvemesh/core/error.h"
+#include "curvemesh/core/geometry.h"
+#include "curvemesh/curving/band.h"
+#include "curvemesh/curving/elasticity.h"
+#include "curvemesh/curving/theta.h"
+#include "curving/loop_parts.h"
+
+namespace curvemesh {
+namespace {
+
+struct Band {
+  int layers = 0;
+  bool whole = false;
+  std::vector<int> elements;  // increasing (empty when whole)
+  Tets sub_tets;              // of the band's elements (empty when whole)
+  NodeIndices tet_nodes;
+  std::vector<char> fixed;
+};
+
+Band make_band(const NodeIndices& tet_nodes, const Tets& sub_tets, int per, const std::vector<char>& moving,
+               const std::vector<char>& prescribed, int layers) {
+  Band b;
+  const std::vector<char> in_band = band_elements(tet_nodes, static_cast<int>(moving.size()), moving, layers);
+  for (size_t t = 0; t < in_band.size(); ++t)
+    if (in_band[t]) b.elements.push_back(static_cast<int>(t));
+  b.whole = b.elements.size() == in_band.size();
+  b.layers = b.whole ? 0 : layers;
+  if (b.whole) {
+    b.fixed = prescribed;
+    return b;
+  }
+  b.fixed = band_fixed_nodes(tet_nodes, in_band, prescribed);
+  const Eigen::Index n = static_cast<Eigen::Index>(b.elements.size());
+  b.sub_tets.resize(per * n, 4);
+  b.tet_nodes.resize(n, tet_nodes.cols());
+  for (Eigen::Index i = 0; i < n; ++i) {
+    b.sub_tets.middleRows(per * i, per) = sub_tets.middleRows(per * static_cast<Eigen::Index>(b.elements[i]), per);
+    b.tet_nodes.row(i) = tet_nodes.row(b.elements[i]);
+  }
+  return b;
+}
+
+double max_gap(const Points& x, const Points& target, const std::vector<int>& moving) {
+  double gap = 0;
+  for (int node : moving) gap = std::max(gap, (target.row(node) - x.row(node)).norm());
+  return gap;
+}
+
+}  // namespace
+
+HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayout& layout,
+                                          const OrderPTargets& targets, const CurvingOptions& options,
+                                          const Log& log) {
+  Stopwatch total;
+  CURVEMESH_VERIFY(options.alpha > 0 && options.alpha < 1, Stage::curving, ExitCode::usage,
+                   "curving: alpha must be in (0, 1), got " << options.alpha);
+  const int p = layout.order;
+  const TetBasis basis = make_tet_basis(p);
+  const SimplexConversion tri = make_tri_conversion(p);
+  HighOrderCurvingResult result;
+  CurvingReport& report = result.report;
+  report.criterion = options.criterion;
+  report.mode = options.mode;
+  report.diagonal = bbox_diagonal(mesh.vertices);
+  const int per = p * p * p;
+
+  Points x = straight_nodes(mesh, layout);  // straight: Lagrange nodes = control points
+  const Points goal = mesh_to_bezier(tri, targets.position, layout.tri_nodes);
+  const std::vector<char>& fixed = targets.boundary;
+  const double tolerance = options.gap_tolerance_rel * report.diagonal;
+  std::vector<int> moving;
+  std::vector<char> is_moving(layout.num_nodes, 0);
+  for (int i = 0; i < layout.num_nodes; ++i) {
+    if (!fixed[i]) continue;
+    if ((goal.row(i) - x.row(i)).norm() > tolerance) {
+      moving.push_back(i);
+      is_moving[i] = 1;
+    } else {
+      x.row(i) = goal.row(i);
+    }
+  }
+  Tets sub_tets(per * mesh.tets.rows(), 4);
+  {
+    const ElementIndices local[3] = {tet_sub_tets(p, 0), tet_sub_tets(p, 1), tet_sub_tets(p, 2)};
+    for (Eigen::Index t = 0; t < mesh.tets.rows(); ++t) {
+      const Eigen::RowVector3d x0 = mesh.vertices.row(mesh.tets(t, 0)), x1 = mesh.vertices.row(mesh.tets(t, 1)),
+                               x2 = mesh.vertices.row(mesh.tets(t, 2)), x3 = mesh.vertices.row(mesh.tets(t, 3));
+      const double length[3] = {(x2 + x3 - x1 - x0).squaredNorm(), (x1 + x2 - x3 - x0).squaredNorm(),
+                                (x1 + x3 - x2 - x0).squaredNorm()};
+      const int d = static_cast<int>(std::min_element(length, length + 3) - length);
+      for (Eigen::Index r = 0; r < per; ++r)
+        for (int c = 0; c < 4; ++c) sub_tets(per * t + r, c) = layout.tet_nodes(t, local[d](r, c));
+    }
+  }
+  report.sub_tets = static_cast<int>(sub_tets.rows());
+  for (Eigen::Index t = 0; t < layout.tet_nodes.rows(); ++t) {
+    bool all = true;
+    for (Eigen::Index k = 0; k < layout.tet_nodes.cols() && all; ++k) all = fixed[layout.tet_nodes(t, k)] != 0;
+    report.fully_prescribed_elements += all;
+  }
+  report.min_sub_volume_initial = sub_tets.rows() ? detail::min_volume(x, sub_tets, options.threads) : 0;
+
+  if (options.mode == CurveMode::boundary_only) {
+    for (int node : moving) x.row(node) = goal.row(node);
+    report.stop_reason = StopReason::boundary_only;
+    report.converged = true;
+  } else {
+    ElasticityOptions eopt = options.elasticity;
+    eopt.threads = options.threads;
+    constexpr double kReferenceFraction = 0.01;  // as curve_mesh
+    constexpr double kMaxStiffening = 1e6;
+    const Points straight = x;
+    Band band;
+    std::unique_ptr<ElasticitySolver> elastic;
+    std::vector<double> element_stiffness(layout.tet_nodes.rows(), 1.0);
+    auto set_band = [&](int layers) {
+      elastic.reset();
+      band = make_band(layout.tet_nodes, sub_tets, per, is_moving, fixed, layers);
+      elastic = std::make_unique<ElasticitySolver>(band.whole ? sub_tets : band.sub_tets, layout.num_nodes, band.fixed,
+                                                   eopt);
+      elastic->set_reference_shape(straight, kReferenceFraction);
+      if (report.stiffened_elements > 0)
+        elastic->set_stiffness_factors(
+            detail::sub_tet_factors(element_stiffness, band.whole ? nullptr : &band.elements, per));
+      report.band_elements = static_cast<int>(band.whole ? layout.tet_nodes.rows() : band.elements.size());
+      report.free_dofs = elastic->free_dofs();
+    };
+    set_band(options.band_layers);
+    Points g = Points::Zero(x.rows(), 3), previous;
+    report.stop_reason = StopReason::max_iterations;
+    std::vector<double> gaps;
+    for (;;) {
+      const double gap = max_gap(x, goal, moving);
+      if (gap <= tolerance) {
+        report.converged = true;
+        report.stop_reason = StopReason::converged;
+        break;
+      }
+      if (report.iterations >= options.max_iterations) break;
+      check_deadline(options.deadline, Stage::curving, "iteration " + std::to_string(report.iterations + 1));
+      gaps.push_back(gap);
+      const int window = options.slow_window;
+      if (window > 0 && static_cast<int>(gaps.size()) > window && gap > 0.5 * gaps[gaps.size() - 1 - window]) {
+        report.stop_reason = StopReason::slow;
+        break;
+      }
+      for (int node : moving) g.row(node) = goal.row(node) - x.row(node);
+      Stopwatch watch;
+      ElasticitySolveStats stats;
+      const bool trial = options.trial_cg_tolerance > options.elasticity.cg_tolerance;
+      Points u = elastic->solve(x, g, &stats, previous.rows() ? &previous : nullptr,
+                                trial ? options.trial_cg_tolerance : 0);
+      report.solve_seconds += watch.seconds();
+      const std::vector<int>* band_ids = band.whole ? nullptr : &band.elements;
+      int limiting = -1;
+      std::vector<double> element_theta;
+      auto step = [&](const Points& d) {
+        Stopwatch w;
+        double t;
+        if (options.criterion == ThetaCriterion::paper) {
+          const Tets& band_sub = band.whole ? sub_tets : band.sub_tets;
+          const double level = options.alpha * detail::min_volume(x, sub_tets, options.threads);
+          t = paper_theta(x, d, band_sub, level, 1.0, options.threads, &limiting);
+          if (limiting >= 0) limiting = band_ids ? (*band_ids)[limiting / per] : limiting / per;
+        } else {
+          CertifiedTheta c = certified_theta_detail(x, d, band.whole ? layout.tet_nodes : band.tet_nodes, basis,
+                                                    options.alpha, 1.0, options.threads, options.stiffen_factor > 1);
+          limiting = c.limiting_element >= 0 && band_ids ? (*band_ids)[c.limiting_element] : c.limiting_element;
+          element_theta = std::move(c.element_theta);
+          t = c.theta;
+        }
+        report.theta_seconds += w.seconds();
+        return t;
+      };
+      double theta = step(u);
+      if (trial && theta < 1.0 && !stats.used_cholmod) {
+        watch = Stopwatch();
+        u = elastic->refine(u, options.elasticity.cg_tolerance);
+        report.solve_seconds += watch.seconds();
+        theta = step(u);
+      }
+      report.limiting_element = limiting;
+      ++report.iterations;
+      report.theta.push_back(theta);
+      if (log.enabled(LogLevel::verbose)) {
+        std::ostringstream os;
+        os << "curving: order " << p << " iteration " << report.iterations << " theta=" << theta << " gap=" << gap
+           << " band " << report.band_elements << " elements";
+        log.verbose(os.str());
+      }
+      if (theta < options.min_theta) {
+        report.stop_reason = StopReason::stalled;
+        break;
+      }
+      x += theta * u;
+      previous = (1.0 - theta) * u;
+      if (theta >= 1.0) {
+        for (int node : moving) x.row(node) = goal.row(node);
+        continue;
+      }
+      if (options.stiffen_factor > 1 &&
+          detail::stiffen_limiting_elements(element_theta, band_ids, limiting, theta, options, kMaxStiffening,
+                                            &element_stiffness, &report.stiffened_elements))
+        elastic->set_stiffness_factors(detail::sub_tet_factors(element_stiffness, band_ids, per));
+      if (!band.whole && report.theta.size() > 1 && theta <= report.theta[report.theta.size() - 2])
+        set_band(2 * band.layers);
+    }
+  }
+  report.boundary_gap_max = max_gap(x, goal, moving);
+  report.boundary_gap_rel = report.diagonal > 0 ? report.boundary_gap_max / report.diagonal : 0;
+  report.min_sub_volume_final = sub_tets.rows() ? detail::min_volume(x, sub_tets, options.threads) : 0;
+
+  HighOrderTetMesh& out = result.mesh;
+  out.order = p;
+  out.nodes = mesh_to_lagrange(basis.conversion, x, layout.tet_nodes);
+  // A boundary node on its target is put there exactly (the conversion back rounds), and the nodes
+  // left short are listed.
+  for (int i = 0; i < layout.num_nodes; ++i)
+    if (fixed[i] && (goal.row(i) - x.row(i)).norm() <= tolerance) out.nodes.row(i) = targets.position.row(i);
+  for (int node : moving)
+    if ((goal.row(node) - x.row(node)).norm() > tolerance) report.relaxed_nodes.push_back(node);
+  report.relaxed_edges = static_cast<int>(report.relaxed_nodes.size());
+  out.tets = layout.tet_nodes;
+  out.tet_region = mesh.tet_region;
+  out.boundary_triangles = layout.tri_nodes;
+  out.boundary_face = mesh.boundary_face;
+  classify_order_p_nodes(mesh, layout, &out.node_dim, &out.node_entity);
+  out.node_param = targets.param;
+  result.control_points = std::move(x);
+  report.seconds = total.seconds();
+  {
+    std::ostringstream os;
+    os << "curving (order " << p << ", " << curve_mode_name(options.mode) << ", "
+       << theta_criterion_name(options.criterion) << "): " << report.iterations << " iterations, "
+       << stop_reason_name(report.stop_reason) << ", gap " << report.boundary_gap_max << ", " << report.sub_tets
+       << " sub-tets (band: " << report.band_elements << " of " << layout.tet_nodes.rows() << " elements, "
+       << report.free_dofs << " free DOFs), " << report.stiffened_elements << " limiting elements stiffened, "
+       << report.seconds << " s";
+    log.info(os.str());
+  }
+  if (!report.converged && !options.allow_partial)
+    throw Error(Stage::curving, ExitCode::curving,
+                "curving (order " + std::to_string(p) + ") did not converge (" + stop_reason_name(report.stop_reason) +
+                    "): remaining boundary gap " + std::to_string(report.boundary_gap_max));
+  return result;
+}
+
+}  // namespace curvemesh

@@ -1,0 +1,70 @@
+#include "curving/loop_parts.h"
+
+#include <algorithm>
+#include <limits>
+
+#include "curvemesh/core/geometry.h"
+#include "curvemesh/core/parallel.h"
+
+namespace curvemesh::detail {
+
+// Smallest volume of `tets` (+inf when empty), without a per-tet array (a min does not depend on
+// the order, so neither on the thread count).
+double min_volume(const Points& x, const Tets& tets, int threads) {
+  const double inf = std::numeric_limits<double>::infinity();
+  return parallel_reduce(
+      tets.rows(), threads, inf,
+      [&](long long lo, long long hi) {
+        double m = inf;
+        for (long long t = lo; t < hi; ++t)
+          m = std::min(m, tet_volume(x.row(tets(t, 0)), x.row(tets(t, 1)), x.row(tets(t, 2)), x.row(tets(t, 3))));
+        return m;
+      },
+      [](double a, double b) { return std::min(a, b); }, 4096);
+}
+
+// The solver's per-sub-tet stiffness factors from per-element ones (per_element sub-tets each, in
+// the band's element order, or the mesh's when the band is whole).
+std::vector<double> sub_tet_factors(const std::vector<double>& element_factor, const std::vector<int>* band_ids,
+                                    int per_element) {
+  const size_t n = band_ids ? band_ids->size() : element_factor.size();
+  std::vector<double> result(per_element * n);
+  for (size_t i = 0; i < n; ++i)
+    std::fill_n(result.begin() + per_element * i, per_element, element_factor[band_ids ? (*band_ids)[i] : i]);
+  return result;
+}
+
+// Mesh ids of the band elements whose own θ (element_theta, band order) is below
+// min(1, stiffen_window θ0): the one limiting the step and those about to.
+std::vector<int> limiting_elements(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
+                                   double theta, const CurvingOptions& options) {
+  const double below = std::min(1.0, options.stiffen_window * theta);
+  std::vector<int> result;
+  for (size_t i = 0; i < element_theta.size(); ++i)
+    if (element_theta[i] < below) result.push_back(band_ids ? (*band_ids)[i] : static_cast<int>(i));
+  return result;
+}
+
+// After a partial step θ0: multiplies the stiffness of limiting_elements (only `limiting` when
+// element_theta is empty: criterion paper) by stiffen_factor, up to `cap`. Counts first-time
+// stiffened elements in `stiffened`. Returns whether any factor changed.
+bool stiffen_limiting_elements(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
+                               int limiting, double theta, const CurvingOptions& options, double cap,
+                               std::vector<double>* element_stiffness, int* stiffened) {
+  bool changed = false;
+  auto stiffen = [&](int t) {
+    double& f = (*element_stiffness)[t];
+    if (f >= cap) return;
+    *stiffened += f == 1.0;
+    f = std::min(cap, f * options.stiffen_factor);
+    changed = true;
+  };
+  if (element_theta.empty()) {
+    if (limiting >= 0) stiffen(limiting);
+    return changed;
+  }
+  for (int t : limiting_elements(element_theta, band_ids, theta, options)) stiffen(t);
+  return changed;
+}
+
+}  // namespace curvemesh::detail

@@ -1,0 +1,32 @@
+// Parts of the curving loop shared by the P2 loop (curving.cpp) and the order-p one
+// (curving_order_p.cpp). Private to the curving module.
+#pragma once
+
+#include <vector>
+
+#include "curvemesh/core/mesh.h"
+#include "curvemesh/curving/curving.h"
+
+namespace curvemesh::detail {
+
+/// Smallest volume of `tets` (+inf when empty); the same for any thread count.
+double min_volume(const Points& x, const Tets& tets, int threads);
+
+/// The solver's per-sub-tet stiffness factors from per-element ones (`per_element` sub-tets each,
+/// in the band's element order, or the mesh's when band_ids is null).
+std::vector<double> sub_tet_factors(const std::vector<double>& element_factor, const std::vector<int>* band_ids,
+                                    int per_element);
+
+/// Mesh ids of the band elements whose own θ (element_theta, band order) is below
+/// min(1, stiffen_window θ0): the one limiting the step and those about to.
+std::vector<int> limiting_elements(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
+                                   double theta, const CurvingOptions& options);
+
+/// After a partial step θ0: multiplies the stiffness of limiting_elements (only `limiting` when
+/// element_theta is empty: criterion paper) by stiffen_factor, up to `cap`. Counts first-time
+/// stiffened elements in `stiffened`. Returns whether any factor changed.
+bool stiffen_limiting_elements(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
+                               int limiting, double theta, const CurvingOptions& options, double cap,
+                               std::vector<double>* element_stiffness, int* stiffened);
+
+}  // namespace curvemesh::detail
