@@ -1,7 +1,9 @@
 #include "curvemesh/curving/curving_order_p.h"
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "curvemesh/bezier/certified_theta.h"
@@ -10,6 +12,7 @@
 #include "curvemesh/core/geometry.h"
 #include "curvemesh/curving/band.h"
 #include "curvemesh/curving/elasticity.h"
+#include "curvemesh/curving/local_step.h"
 #include "curvemesh/curving/theta.h"
 #include "curving/loop_parts.h"
 
@@ -48,6 +51,107 @@ Band make_band(const NodeIndices& tet_nodes, const Tets& sub_tets, int per, cons
   return b;
 }
 
+Eigen::Matrix<double, Eigen::Dynamic, 3> triangle_rows(const Points& x, const NodeIndices& tris, Eigen::Index f) {
+  Eigen::Matrix<double, Eigen::Dynamic, 3> out(tris.cols(), 3);
+  for (Eigen::Index k = 0; k < tris.cols(); ++k) out.row(k) = x.row(tris(f, k));
+  return out;
+}
+
+// P2's pull-back of folded face corners (curve_mesh, face_corner_floor) at order p: a boundary
+// triangle that folds at its targets (a Jacobian coefficient <= 0: two CAD curves tangent at a
+// corner, a curve bulging across a thin triangle) can make no element on it valid. Its nodes'
+// displacements (target - straight) are scaled by the largest common factor keeping its spread
+// (curved_triangle_spread) >= floor; a node shared by several such triangles takes the smallest.
+// Three passes, as neighbours change. Returns the target rows (Lagrange) it changed.
+std::vector<int> relax_folded_triangles(const OrderPLayout& l, const Points& straight, double floor, Points* target) {
+  if (floor <= 0) return {};
+  const TriBasis basis = make_tri_basis(l.order);
+  std::vector<double> factor(l.num_nodes, 1.0);
+  for (int pass = 0; pass < 3; ++pass)
+    for (Eigen::Index f = 0; f < l.tri_nodes.rows(); ++f) {
+      const auto x0 = triangle_rows(straight, l.tri_nodes, f), x1 = triangle_rows(*target, l.tri_nodes, f);
+      auto shape = [&](double s) {
+        Eigen::Matrix<double, Eigen::Dynamic, 3> x = x0;
+        for (Eigen::Index k = 3; k < x.rows(); ++k) x.row(k) += s * factor[l.tri_nodes(f, k)] * (x1.row(k) - x0.row(k));
+        return x;
+      };
+      if (curved_triangle_spread(basis, shape(1.0)) > 0) continue;
+      double lo = 0, hi = 1;  // spread(lo) >= floor > spread(hi)
+      for (int k = 1; k <= 32; ++k)
+        if (curved_triangle_spread(basis, shape(k / 32.0)) < floor) {
+          hi = k / 32.0;
+          break;
+        } else {
+          lo = k / 32.0;
+        }
+      for (int it = 0; it < 40; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (curved_triangle_spread(basis, shape(mid)) >= floor ? lo : hi) = mid;
+      }
+      for (Eigen::Index k = 3; k < l.tri_nodes.cols(); ++k) factor[l.tri_nodes(f, k)] *= lo;
+    }
+  std::vector<int> changed;
+  for (int i = 0; i < l.num_nodes; ++i)
+    if (factor[i] < 1.0) {
+      target->row(i) = straight.row(i) + factor[i] * (target->row(i) - straight.row(i));
+      changed.push_back(i);
+    }
+  return changed;
+}
+
+// After the loop: the boundary control points it left short of their goals move one at a time
+// (Gauss-Seidel in node order, `sweeps` times), each to the point nearest its goal on the segment
+// toward it (bisection) where every element around it keeps all its det J coefficients above
+// kRepairFloor x its straight value (corners at x), or above its current minimum when that is
+// lower. Only the final positions count (they are certified afterwards), so no path condition.
+// The loop's θ is global: one element that blocks it leaves every boundary node short by the same
+// share; this takes the others to the CAD. Returns the control points that reached their goal.
+constexpr double kRepairFloor = 0.2;
+
+double coefficient_min(const std::vector<Cubic>& cubics, double theta) {
+  double m = HUGE_VAL;
+  for (const Cubic& c : cubics) m = std::min(m, c[0] + theta * (c[1] + theta * (c[2] + theta * c[3])));
+  return m;
+}
+
+int repair_short_nodes(const TetBasis& basis, const NodeIndices& tets, const NodeElements& around, const Points& goal,
+                       const std::vector<int>& moving, double tolerance, int sweeps, Points* x) {
+  int reached = 0;
+  for (int sweep = 0; sweep < sweeps; ++sweep)
+    for (int node : moving) {
+      const Eigen::RowVector3d d = goal.row(node) - x->row(node);
+      if (d.norm() <= tolerance) continue;
+      std::vector<std::vector<Cubic>> cubics;
+      std::vector<double> level;
+      for (int i = around.start[node]; i < around.start[node + 1]; ++i) {
+        const int e = around.elements[i];
+        ElementPoints u = ElementPoints::Zero(tets.cols(), 3);
+        for (Eigen::Index k = 0; k < tets.cols(); ++k)
+          if (tets(e, k) == node) u.row(k) = d;
+        cubics.push_back(tet_coefficient_cubics(basis, gather_element(*x, tets, e), u));
+        const double straight = 6 * tet_volume(x->row(tets(e, 0)), x->row(tets(e, 1)), x->row(tets(e, 2)), x->row(tets(e, 3)));
+        level.push_back(std::min(kRepairFloor * straight, coefficient_min(cubics.back(), 0.0)));
+      }
+      auto fits = [&](double theta) {
+        for (size_t i = 0; i < cubics.size(); ++i)
+          if (!(coefficient_min(cubics[i], theta) >= level[i] && coefficient_min(cubics[i], theta) > 0)) return false;
+        return true;
+      };
+      if (fits(1.0)) {
+        x->row(node) = goal.row(node);
+        ++reached;
+        continue;
+      }
+      double lo = 0, hi = 1;
+      for (int it = 0; it < 30; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (fits(mid) ? lo : hi) = mid;
+      }
+      x->row(node) += lo * d;
+    }
+  return reached;
+}
+
 double max_gap(const Points& x, const Points& target, const std::vector<int>& moving) {
   double gap = 0;
   for (int node : moving) gap = std::max(gap, (target.row(node) - x.row(node)).norm());
@@ -73,7 +177,13 @@ HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayou
   const int per = p * p * p;
 
   Points x = straight_nodes(mesh, layout);  // straight: Lagrange nodes = control points
-  const Points goal = mesh_to_bezier(tri, targets.position, layout.tri_nodes);
+  Points wanted = targets.position;
+  const std::vector<int> relaxed = relax_folded_triangles(layout, x, options.face_corner_floor, &wanted);
+  if (!relaxed.empty())
+    log.info("curving: " + std::to_string(relaxed.size()) + " boundary node(s) curved only partway: at full "
+             "curvature their curved boundary triangles fold; pulled back to " +
+             std::to_string(options.face_corner_floor) + " of the straight Jacobian");
+  const Points goal = mesh_to_bezier(tri, wanted, layout.tri_nodes);
   const std::vector<char>& fixed = targets.boundary;
   const double tolerance = options.gap_tolerance_rel * report.diagonal;
   std::vector<int> moving;
@@ -121,6 +231,7 @@ HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayou
     Band band;
     std::unique_ptr<ElasticitySolver> elastic;
     std::vector<double> element_stiffness(layout.tet_nodes.rows(), 1.0);
+    std::optional<NodeElements> around;  // built at the first partial step
     auto set_band = [&](int layers) {
       elastic.reset();
       band = make_band(layout.tet_nodes, sub_tets, per, is_moving, fixed, layers);
@@ -161,6 +272,7 @@ HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayou
       report.solve_seconds += watch.seconds();
       const std::vector<int>* band_ids = band.whole ? nullptr : &band.elements;
       int limiting = -1;
+      const bool per_element = options.stiffen_factor > 1 || options.local_step_sweeps > 0;
       std::vector<double> element_theta;
       auto step = [&](const Points& d) {
         Stopwatch w;
@@ -172,7 +284,7 @@ HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayou
           if (limiting >= 0) limiting = band_ids ? (*band_ids)[limiting / per] : limiting / per;
         } else {
           CertifiedTheta c = certified_theta_detail(x, d, band.whole ? layout.tet_nodes : band.tet_nodes, basis,
-                                                    options.alpha, 1.0, options.threads, options.stiffen_factor > 1);
+                                                    options.alpha, 1.0, options.threads, per_element);
           limiting = c.limiting_element >= 0 && band_ids ? (*band_ids)[c.limiting_element] : c.limiting_element;
           element_theta = std::move(c.element_theta);
           t = c.theta;
@@ -187,6 +299,16 @@ HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayou
         report.solve_seconds += watch.seconds();
         theta = step(u);
       }
+      if (theta < 1.0 && options.local_step_sweeps > 0 && !element_theta.empty()) {
+        const std::vector<int> near = detail::limiting_elements(element_theta, band_ids, theta, options);
+        LocalStepOptions local;
+        local.alpha = options.alpha;
+        local.sweeps = options.local_step_sweeps;
+        if (!around) around = node_elements(layout.tet_nodes, layout.num_nodes);
+        const LocalStepStats ls = improve_step_locally(basis, layout.tet_nodes, *around, band.fixed, x, near, local, &u);
+        report.locally_improved_nodes += ls.changed;
+        if (ls.changed > 0) theta = step(u);
+      }
       report.limiting_element = limiting;
       ++report.iterations;
       report.theta.push_back(theta);
@@ -194,6 +316,11 @@ HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayou
         std::ostringstream os;
         os << "curving: order " << p << " iteration " << report.iterations << " theta=" << theta << " gap=" << gap
            << " band " << report.band_elements << " elements";
+        if (limiting >= 0) {
+          int free = 0;
+          for (Eigen::Index k = 0; k < layout.tet_nodes.cols(); ++k) free += !band.fixed[layout.tet_nodes(limiting, k)];
+          os << ", limited by element " << limiting << " (" << free << " free nodes)";
+        }
         log.verbose(os.str());
       }
       if (theta < options.min_theta) {
@@ -214,6 +341,19 @@ HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayou
         set_band(2 * band.layers);
     }
   }
+  if (!report.converged && options.mode == CurveMode::elastic && !moving.empty()) {
+    Stopwatch watch;
+    const NodeElements around = node_elements(layout.tet_nodes, layout.num_nodes);
+    report.repair_targets = 0;
+    for (int node : moving) report.repair_targets += (goal.row(node) - x.row(node)).norm() > tolerance;
+    report.repaired_nodes =
+        repair_short_nodes(basis, layout.tet_nodes, around, goal, moving, tolerance, 3, &x);
+    report.repair_seconds = watch.seconds();
+    report.converged = max_gap(x, goal, moving) <= tolerance;
+    log.info("curving: the node-by-node repair brought " + std::to_string(report.repaired_nodes) + " of " +
+             std::to_string(report.repair_targets) + " boundary control point(s) onto their targets in " +
+             std::to_string(report.repair_seconds) + " s");
+  }
   report.boundary_gap_max = max_gap(x, goal, moving);
   report.boundary_gap_rel = report.diagonal > 0 ? report.boundary_gap_max / report.diagonal : 0;
   report.min_sub_volume_final = sub_tets.rows() ? detail::min_volume(x, sub_tets, options.threads) : 0;
@@ -221,12 +361,15 @@ HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayou
   HighOrderTetMesh& out = result.mesh;
   out.order = p;
   out.nodes = mesh_to_lagrange(basis.conversion, x, layout.tet_nodes);
-  // A boundary node on its target is put there exactly (the conversion back rounds), and the nodes
-  // left short are listed.
-  for (int i = 0; i < layout.num_nodes; ++i)
-    if (fixed[i] && (goal.row(i) - x.row(i)).norm() <= tolerance) out.nodes.row(i) = targets.position.row(i);
-  for (int node : moving)
-    if ((goal.row(node) - x.row(node)).norm() > tolerance) report.relaxed_nodes.push_back(node);
+  // A Lagrange node depends on all the control points of its edge or face: it is on its target
+  // only when they all are. Those are put there exactly (the conversion back rounds); the others,
+  // and those pulled back at folds, are listed.
+  for (int i = 0; i < layout.num_nodes; ++i) {
+    if (!fixed[i]) continue;
+    const bool reached = (out.nodes.row(i) - wanted.row(i)).norm() <= tolerance;
+    if (reached) out.nodes.row(i) = wanted.row(i);
+    if (!reached || std::binary_search(relaxed.begin(), relaxed.end(), i)) report.relaxed_nodes.push_back(i);
+  }
   report.relaxed_edges = static_cast<int>(report.relaxed_nodes.size());
   out.tets = layout.tet_nodes;
   out.tet_region = mesh.tet_region;

@@ -8,21 +8,21 @@
 #include "curvemesh/bezier/certified_theta.h"
 
 namespace curvemesh {
+namespace {
 
-NodeElements node_elements(const Tets10& tets, int num_nodes) {
+template <typename Elements>
+NodeElements node_elements_of(const Elements& tets, int num_nodes) {
   NodeElements r;
   r.start.assign(num_nodes + 1, 0);
   for (Eigen::Index t = 0; t < tets.rows(); ++t)
-    for (int k = 0; k < 10; ++k) ++r.start[tets(t, k) + 1];
+    for (Eigen::Index k = 0; k < tets.cols(); ++k) ++r.start[tets(t, k) + 1];
   for (int i = 0; i < num_nodes; ++i) r.start[i + 1] += r.start[i];
   r.elements.resize(r.start[num_nodes]);
   std::vector<int> fill(r.start.begin(), r.start.end() - 1);
   for (Eigen::Index t = 0; t < tets.rows(); ++t)
-    for (int k = 0; k < 10; ++k) r.elements[fill[tets(t, k)]++] = static_cast<int>(t);
+    for (Eigen::Index k = 0; k < tets.cols(); ++k) r.elements[fill[tets(t, k)]++] = static_cast<int>(t);
   return r;
 }
-
-namespace {
 
 // What the pattern search maximises for one element: its certified θ while that is < 1; then
 // 1 + its smallest det J coefficient at the full step over the one at x (the share of its
@@ -36,8 +36,8 @@ constexpr double kKeptShare = 0.5;
 // block_533f's retry then stopped converging, rocket took 8 iterations instead of 1.)
 constexpr int kMaxMovesPerLevel = 100;
 
-double element_score(const Tets10& tets, const Points& x, const Points& u, int e, double alpha) {
-  const std::array<Cubic, 20> cubics = tet_coefficient_cubics(gather_tet(x, tets, e), gather_tet(u, tets, e));
+template <typename Cubics>
+double score_of(const Cubics& cubics, double alpha) {
   const double theta = tet_certified_theta(cubics, alpha, 1.0);
   if (theta < 1.0) return theta;
   double m0 = std::numeric_limits<double>::infinity(), m1 = m0;
@@ -48,9 +48,8 @@ double element_score(const Tets10& tets, const Points& x, const Points& u, int e
   return 1.0 + (m0 > 0 ? std::clamp(m1 / m0, 0.0, kKeptShare) : kKeptShare);
 }
 
-}  // namespace
-
-double shortest_corner_edge(const Tets10& tets, const Points& x, const int* first, const int* last) {
+template <typename Elements>
+double shortest_corner_edge_of(const Elements& tets, const Points& x, const int* first, const int* last) {
   double shortest = std::numeric_limits<double>::infinity();
   for (const int* e = first; e != last; ++e)
     for (int a = 0; a < 4; ++a)
@@ -59,13 +58,15 @@ double shortest_corner_edge(const Tets10& tets, const Points& x, const int* firs
   return shortest;
 }
 
-LocalStepStats improve_step_locally(const Tets10& tets, const NodeElements& around, const std::vector<char>& fixed,
-                                    const Points& x, const std::vector<int>& elements,
-                                    const LocalStepOptions& options, Points* u) {
+// element_score(e, u): score_of element e's coefficient cubics under displacement u.
+template <typename Elements, typename Score>
+LocalStepStats improve_locally(const Elements& tets, const NodeElements& around, const std::vector<char>& fixed,
+                               const Points& x, const std::vector<int>& elements, const LocalStepOptions& options,
+                               Points* u, const Score& element_score) {
   LocalStepStats stats;
   auto smallest_score = [&](const int* first, const int* last) {
     double m = 1.0 + kKeptShare;
-    for (const int* e = first; e != last; ++e) m = std::min(m, element_score(tets, x, *u, *e, options.alpha));
+    for (const int* e = first; e != last; ++e) m = std::min(m, element_score(*e, *u));
     return m;
   };
   auto smallest_theta = [&](const int* first, const int* last) {
@@ -75,7 +76,7 @@ LocalStepStats improve_step_locally(const Tets10& tets, const NodeElements& arou
   stats.theta_before = smallest_theta(elements.data(), elements.data() + elements.size());
   std::vector<int> nodes;
   for (int e : elements)
-    for (int k = 0; k < 10; ++k)
+    for (Eigen::Index k = 0; k < tets.cols(); ++k)
       if (!fixed[tets(e, k)]) nodes.push_back(tets(e, k));
   std::sort(nodes.begin(), nodes.end());
   nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
@@ -87,7 +88,7 @@ LocalStepStats improve_step_locally(const Tets10& tets, const NodeElements& arou
       const int* last = around.elements.data() + around.start[node + 1];
       double best = smallest_score(first, last);
       if (best >= kDone) continue;
-      double h = options.initial_step * shortest_corner_edge(tets, x, first, last);
+      double h = options.initial_step * shortest_corner_edge_of(tets, x, first, last);
       for (int level = 0; level <= options.halvings && best < kDone; ++level, h *= 0.5)
         for (int moves = 0, moved = 1; moved && best < kDone && moves < kMaxMovesPerLevel; ++moves) {
           moved = 0;
@@ -111,6 +112,32 @@ LocalStepStats improve_step_locally(const Tets10& tets, const NodeElements& arou
   for (int node : nodes) stats.changed += changed[node];
   stats.theta_after = smallest_theta(elements.data(), elements.data() + elements.size());
   return stats;
+}
+
+}  // namespace
+
+NodeElements node_elements(const Tets10& tets, int num_nodes) { return node_elements_of(tets, num_nodes); }
+NodeElements node_elements(const NodeIndices& tets, int num_nodes) { return node_elements_of(tets, num_nodes); }
+
+double shortest_corner_edge(const Tets10& tets, const Points& x, const int* first, const int* last) {
+  return shortest_corner_edge_of(tets, x, first, last);
+}
+
+LocalStepStats improve_step_locally(const Tets10& tets, const NodeElements& around, const std::vector<char>& fixed,
+                                    const Points& x, const std::vector<int>& elements,
+                                    const LocalStepOptions& options, Points* u) {
+  return improve_locally(tets, around, fixed, x, elements, options, u, [&](int e, const Points& d) {
+    return score_of(tet_coefficient_cubics(gather_tet(x, tets, e), gather_tet(d, tets, e)), options.alpha);
+  });
+}
+
+LocalStepStats improve_step_locally(const TetBasis& basis, const NodeIndices& tets, const NodeElements& around,
+                                    const std::vector<char>& fixed, const Points& x, const std::vector<int>& elements,
+                                    const LocalStepOptions& options, Points* u) {
+  return improve_locally(tets, around, fixed, x, elements, options, u, [&](int e, const Points& d) {
+    return score_of(tet_coefficient_cubics(basis, gather_element(x, tets, e), gather_element(d, tets, e)),
+                    options.alpha);
+  });
 }
 
 }  // namespace curvemesh

@@ -112,16 +112,6 @@ void place_face_edge_nodes(const TetMesh& mesh, const CadModel& model, int face,
   }
 }
 
-// Smallest Bézier coefficient of the curved triangle's Jacobian against its straight normal, over
-// the straight value (1: as spread as the straight triangle; <= 0: it may fold).
-double spread(const TriBasis& basis, const Eigen::Matrix<double, Eigen::Dynamic, 3>& lagrange) {
-  const Vector3d a = lagrange.row(0).transpose(), b = lagrange.row(1).transpose(), c = lagrange.row(2).transpose();
-  const Vector3d n = (b - a).cross(c - a);
-  if (!(n.norm() > 0)) return 0;
-  const ElementPoints control = to_bezier(basis.conversion, lagrange);
-  return tri_jacobian_coefficients(basis, control, n.normalized()).minCoeff() / n.norm();
-}
-
 // The interior nodes of boundary triangle f (p >= 3) on its CAD face.
 void place_face_nodes(const TetMesh& mesh, const OrderPLayout& layout, const CadModel& model, const TriBasis& basis,
                       Eigen::Index f, double jump, OrderPTargets* out, Counters& count) {
@@ -166,9 +156,9 @@ void place_face_nodes(const TetMesh& mesh, const OrderPLayout& layout, const Cad
     uv_projected.row(k) = fp.uv.transpose();
     projected_ok = projected_ok && detail::normal_projection(model, face, straight, fp, limit, longest);
   }
-  const double s_param = parametric_ok ? spread(basis, parametric) : -HUGE_VAL;
+  const double s_param = parametric_ok ? curved_triangle_spread(basis, parametric) : -HUGE_VAL;
   bool use_projection = !parametric_ok;
-  if (s_param < 0.5 && projected_ok) use_projection = spread(basis, projected) > s_param;
+  if (s_param < 0.5 && projected_ok) use_projection = curved_triangle_spread(basis, projected) > s_param;
   if (use_projection && !projected_ok) {
     count.straight += (layout.order - 1) * (layout.order - 2) / 2;
     return;
@@ -183,6 +173,14 @@ void place_face_nodes(const TetMesh& mesh, const OrderPLayout& layout, const Cad
 }
 
 }  // namespace
+
+double curved_triangle_spread(const TriBasis& basis, const Eigen::Matrix<double, Eigen::Dynamic, 3>& lagrange) {
+  const Vector3d a = lagrange.row(0).transpose(), b = lagrange.row(1).transpose(), c = lagrange.row(2).transpose();
+  const Vector3d n = (b - a).cross(c - a);
+  if (!(n.norm() > 0)) return 0;
+  const ElementPoints control = to_bezier(basis.conversion, lagrange);
+  return tri_jacobian_coefficients(basis, control, n.normalized()).minCoeff() / n.norm();
+}
 
 OrderPTargets place_order_p_nodes(const TetMesh& mesh, const OrderPLayout& layout, const CadModel& model,
                                   const TargetOptions& options, const Log& log, OrderPTargetStats* stats) {
@@ -233,6 +231,14 @@ OrderPTargets place_order_p_nodes(const TetMesh& mesh, const OrderPLayout& layou
     }, 32);
     s.face_nodes = static_cast<int>(mesh.boundary_triangles.rows()) * (p - 1) * (p - 2) / 2;
   }
+  {
+    const TriBasis basis = make_tri_basis(p);
+    for (Eigen::Index f = 0; f < layout.tri_nodes.rows(); ++f) {
+      Eigen::Matrix<double, Eigen::Dynamic, 3> x(layout.tri_nodes.cols(), 3);
+      for (Eigen::Index k = 0; k < x.rows(); ++k) x.row(k) = out.position.row(layout.tri_nodes(f, k));
+      s.folded_triangles += curved_triangle_spread(basis, x) <= 0;
+    }
+  }
   s.curve_arc_length = count.arc_length;
   s.curve_projected = count.curve_projected;
   s.face_edge_parametric = count.face_edge_parametric;
@@ -243,7 +249,8 @@ OrderPTargets place_order_p_nodes(const TetMesh& mesh, const OrderPLayout& layou
   os << "curving: order " << p << " boundary nodes: " << s.curve_nodes << " on CAD edges (" << s.curve_arc_length
      << " segments at arc-length steps, " << s.curve_projected << " projected), " << s.face_edge_nodes
      << " on face edges (" << s.face_edge_parametric << " at their uv), " << s.face_nodes << " inside faces ("
-     << s.face_projected << " triangles projected), " << s.straight << " left straight, in " << watch.seconds() << " s";
+     << s.face_projected << " triangles projected), " << s.straight << " left straight; " << s.folded_triangles
+     << " curved boundary triangles fold (a Jacobian coefficient <= 0), in " << watch.seconds() << " s";
   log.verbose(os.str());
   return out;
 }

@@ -461,7 +461,10 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
                " boundary node(s) off the CAD, " + std::to_string(a.outcome.refinable_corners) +
                " face corner(s) to refine [" + fixed(t.curving, 2) + " s]");
     } else if (options.order >= 3) {
-      const CurvingOptions curving_options = attempt_curving_options(options, deadline);
+      CurvingOptions curving_options = attempt_curving_options(options, deadline);
+      // The node-by-node repair after the loop takes over sooner at order p (each P3 solve costs
+      // ~3x a P2 one; measured on wing_in_box: 17 iterations 132 s, the repair then 0.7 s).
+      curving_options.slow_window = 3;
       enter_stage(options, deadline, Stage::curving, "start");
       a.high_order = timed(t.curving, [&] { return curve_onto_cad_order_p(a.volume, result.cad, options.order, curving_options, log); });
       a.outcome.nodes_off_cad = a.high_order->report.relaxed_edges;  // no refinement at order p (yet)

@@ -5,10 +5,11 @@
 // diagonal), is moved by linear elasticity toward the boundary targets, in steps θ given by the
 // certified θ of order p (certified_theta.h: every Bézier coefficient of det J, degree 3(p-1),
 // stays above alpha x the element's minimum) or, with criterion paper, by the sub-tet volumes;
-// the elements limiting a partial step are stiffened; the elasticity is solved on a band of
-// elements around the moving nodes, widened when it limits the step. What the P2 loop adds and
-// this one has not (yet): the local step search (local_step.h), the pull-back of targets that
-// fold a boundary triangle's corner, and, in the pipeline, the repair and the optimiser (their
+// after a partial step the step of the free nodes of the limiting elements is improved by the
+// local search (local_step.h, order-p scores) and those elements are stiffened; the elasticity is
+// solved on a band of elements around the moving nodes, widened when the loop slows down; the
+// nodes of a boundary triangle that folds at its targets are pulled back (face_corner_floor, as
+// P2's folded corners). Not at order p (yet): the pipeline's repair and optimiser (their
 // coefficient algebra is P2's). A node left short of its target is listed in relaxed_nodes.
 #pragma once
 

@@ -16,6 +16,7 @@
 
 #include <vector>
 
+#include "curvemesh/bezier/order_p.h"
 #include "curvemesh/core/mesh.h"
 
 namespace curvemesh {
@@ -26,6 +27,7 @@ struct NodeElements {
   std::vector<int> elements;  // increasing per node
 };
 NodeElements node_elements(const Tets10& tets, int num_nodes);
+NodeElements node_elements(const NodeIndices& tets, int num_nodes);
 
 /// The shortest corner-to-corner edge of the elements [first, last) (rows of `tets`), positions `x`.
 double shortest_corner_edge(const Tets10& tets, const Points& x, const int* first, const int* last);
@@ -48,6 +50,11 @@ struct LocalStepStats {
 /// `x`: the current control points (#N by 3), every listed element certified valid at x.
 LocalStepStats improve_step_locally(const Tets10& tets, const NodeElements& around, const std::vector<char>& fixed,
                                     const Points& x, const std::vector<int>& elements,
+                                    const LocalStepOptions& options, Points* u);
+/// The same for tets of order basis.order (`tets` in tet_lattice order; the score from the order-p
+/// certified θ of bezier/certified_theta.h).
+LocalStepStats improve_step_locally(const TetBasis& basis, const NodeIndices& tets, const NodeElements& around,
+                                    const std::vector<char>& fixed, const Points& x, const std::vector<int>& elements,
                                     const LocalStepOptions& options, Points* u);
 
 }  // namespace curvemesh

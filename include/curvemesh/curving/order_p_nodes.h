@@ -11,6 +11,7 @@
 
 #include <vector>
 
+#include "curvemesh/bezier/order_p.h"
 #include "curvemesh/cad/cad.h"
 #include "curvemesh/core/log.h"
 #include "curvemesh/core/mesh.h"
@@ -42,6 +43,11 @@ Points straight_nodes(const TetMesh& mesh, const OrderPLayout& layout);
 /// others dim 3 (the region of the first tet using them).
 void classify_order_p_nodes(const TetMesh& mesh, const OrderPLayout& layout, Tags* dim, Tags* entity);
 
+/// Smallest Bézier coefficient of an order-p triangle's Jacobian against the unit normal of its
+/// straight triangle (its corners), over the straight value: 1 for a flat triangle with straight
+/// nodes; <= 0 where the curved triangle may fold. `lagrange`: its nodes in tri_lattice order.
+double curved_triangle_spread(const TriBasis& basis, const Eigen::Matrix<double, Eigen::Dynamic, 3>& lagrange);
+
 /// Where the boundary nodes go.
 struct OrderPTargets {
   Points position;         // #N by 3: boundary nodes on the CAD, the others straight
@@ -56,6 +62,7 @@ struct OrderPTargetStats {
   int face_edge_parametric = 0; // face edge node whose projection jumped: the face point at its uv
   int face_projected = 0;       // triangles whose (u, v)-placed face nodes spread badly: projections
   int straight = 0;             // nodes left straight (every candidate jumped)
+  int folded_triangles = 0;     // curved boundary triangles with a Jacobian coefficient <= 0 at the targets
 };
 
 /// Places the boundary nodes of `layout` on the CAD:
