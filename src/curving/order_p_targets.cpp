@@ -17,7 +17,7 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 struct Counters {
-  std::atomic<int> arc_length{0}, curve_projected{0}, face_edge_parametric{0}, face_projected{0}, straight{0};
+  std::atomic<int> arc_length{0}, curve_projected{0}, face_edge_projected{0}, face_projected{0}, straight{0};
 };
 
 Vector3d row3(const Points& x, int i) { return x.row(i).transpose(); }
@@ -85,7 +85,9 @@ void place_curve_nodes(const TetMesh& mesh, const CadModel& model, int curve, in
   }
 }
 
-// The p-1 nodes of mesh edge (a, b) inside CAD face `face`: P2's rule at every step.
+// The p-1 nodes of mesh edge (a, b) inside CAD face `face`: the face points at equal steps of the
+// (u, v) segment between the ends, else (a point farther than the jump limit) the projection of
+// the straight position seeded there (P2's rule), else straight.
 void place_face_edge_nodes(const TetMesh& mesh, const CadModel& model, int face, int a, int b, int first, int p,
                            double jump, OrderPTargets* out, Counters& count) {
   Vector2d ua, ub;
@@ -95,17 +97,17 @@ void place_face_edge_nodes(const TetMesh& mesh, const CadModel& model, int face,
     const int node = first + k - 1;
     const Vector3d straight = row3(out->position, node);
     const Vector2d guess = (1.0 - double(k) / p) * ua + (double(k) / p) * ub;
-    const FacePoint fp = project_to_face(model, face, straight, &guess);
-    if (detail::normal_projection(model, face, straight, fp, limit, length)) {
-      out->position.row(node) = fp.point.transpose();
-      out->param.row(node) = fp.uv.transpose();
-      continue;
-    }
-    ++count.face_edge_parametric;
     const Vector3d q = face_point(model, face, guess);
     if ((q - straight).norm() <= limit) {
       out->position.row(node) = q.transpose();
       out->param.row(node) = guess.transpose();
+      continue;
+    }
+    ++count.face_edge_projected;
+    const FacePoint fp = project_to_face(model, face, straight, &guess);
+    if (detail::normal_projection(model, face, straight, fp, limit, length)) {
+      out->position.row(node) = fp.point.transpose();
+      out->param.row(node) = fp.uv.transpose();
     } else {
       ++count.straight;
     }
@@ -241,14 +243,14 @@ OrderPTargets place_order_p_nodes(const TetMesh& mesh, const OrderPLayout& layou
   }
   s.curve_arc_length = count.arc_length;
   s.curve_projected = count.curve_projected;
-  s.face_edge_parametric = count.face_edge_parametric;
+  s.face_edge_projected = count.face_edge_projected;
   s.face_projected = count.face_projected;
   s.straight = count.straight;
   if (stats) *stats = s;
   std::ostringstream os;
   os << "curving: order " << p << " boundary nodes: " << s.curve_nodes << " on CAD edges (" << s.curve_arc_length
      << " segments at arc-length steps, " << s.curve_projected << " projected), " << s.face_edge_nodes
-     << " on face edges (" << s.face_edge_parametric << " at their uv), " << s.face_nodes << " inside faces ("
+     << " on face edges (" << s.face_edge_projected << " projected), " << s.face_nodes << " inside faces ("
      << s.face_projected << " triangles projected), " << s.straight << " left straight; " << s.folded_triangles
      << " curved boundary triangles fold (a Jacobian coefficient <= 0), in " << watch.seconds() << " s";
   log.verbose(os.str());
