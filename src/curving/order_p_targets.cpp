@@ -17,8 +17,13 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 struct Counters {
-  std::atomic<int> arc_length{0}, curve_projected{0}, face_edge_projected{0}, face_projected{0}, straight{0};
+  std::atomic<int> arc_length{0}, curve_projected{0}, face_edge_parametric{0}, face_projected{0}, straight{0};
 };
+
+// A (u, v) point farther than this share of the edge from the projection of the straight position
+// is off sideways (a pole); measured on a circle at a half-angle of 0.3, the two differ by 1% of the
+// chord at P3.
+constexpr double kSideways = 0.1;
 
 Vector3d row3(const Points& x, int i) { return x.row(i).transpose(); }
 
@@ -85,29 +90,53 @@ void place_curve_nodes(const TetMesh& mesh, const CadModel& model, int curve, in
   }
 }
 
-// The p-1 nodes of mesh edge (a, b) inside CAD face `face`: the face points at equal steps of the
-// (u, v) segment between the ends, else (a point farther than the jump limit) the projection of
-// the straight position seeded there (P2's rule), else straight.
+// The p-1 nodes of mesh edge (a, b) inside CAD face `face`, at equal arc-length steps along the
+// projection of the straight edge onto the face (4 samples per step, each projected from the
+// straight point seeded at the (u, v) interpolated between the ends; the nodes are projections
+// too, at the straight points whose projections split the polyline equally). When a projection is
+// rejected (detail::normal_projection), the face points at equal (u, v) steps, else straight.
 void place_face_edge_nodes(const TetMesh& mesh, const CadModel& model, int face, int a, int b, int first, int p,
                            double jump, OrderPTargets* out, Counters& count) {
   Vector2d ua, ub;
   detail::edge_uvs(mesh, model, face, a, b, &ua, &ub);
-  const double length = (mesh.vertices.row(b) - mesh.vertices.row(a)).norm(), limit = jump * length;
+  const Vector3d xa = row3(mesh.vertices, a), xb = row3(mesh.vertices, b);
+  const double length = (xb - xa).norm(), limit = jump * length;
+  const FaceProjector projector(model, face);
+  auto project = [&](double s, FacePoint* fp) {
+    const Vector3d straight = (1 - s) * xa + s * xb;
+    *fp = projector.project_to_face(straight, (1 - s) * ua + s * ub);
+    return detail::normal_projection(model, face, straight, *fp, limit, length);
+  };
+  const int n = 4 * p;
+  std::vector<double> arc(n + 1, 0.0);
+  bool ok = true;
+  Vector3d previous = xa;
+  for (int i = 1; i <= n && ok; ++i) {
+    FacePoint fp;
+    fp.point = xb;
+    ok = i == n || project(double(i) / n, &fp);
+    arc[i] = arc[i - 1] + (fp.point - previous).norm();
+    previous = fp.point;
+  }
   for (int k = 1; k < p; ++k) {
     const int node = first + k - 1;
-    const Vector3d straight = row3(out->position, node);
+    if (ok) {
+      const double goal = arc[n] * k / p;
+      const int i = std::clamp(static_cast<int>(std::upper_bound(arc.begin(), arc.end(), goal) - arc.begin()) - 1, 0, n - 1);
+      const double w = arc[i + 1] > arc[i] ? (goal - arc[i]) / (arc[i + 1] - arc[i]) : 0;
+      FacePoint fp;
+      if (project((i + w) / n, &fp)) {
+        out->position.row(node) = fp.point.transpose();
+        out->param.row(node) = fp.uv.transpose();
+        continue;
+      }
+    }
+    ++count.face_edge_parametric;
     const Vector2d guess = (1.0 - double(k) / p) * ua + (double(k) / p) * ub;
     const Vector3d q = face_point(model, face, guess);
-    if ((q - straight).norm() <= limit) {
+    if ((q - row3(out->position, node)).norm() <= limit) {
       out->position.row(node) = q.transpose();
       out->param.row(node) = guess.transpose();
-      continue;
-    }
-    ++count.face_edge_projected;
-    const FacePoint fp = project_to_face(model, face, straight, &guess);
-    if (detail::normal_projection(model, face, straight, fp, limit, length)) {
-      out->position.row(node) = fp.point.transpose();
-      out->param.row(node) = fp.uv.transpose();
     } else {
       ++count.straight;
     }
@@ -141,6 +170,16 @@ void place_face_nodes(const TetMesh& mesh, const OrderPLayout& layout, const Cad
   Eigen::Matrix<double, Eigen::Dynamic, 3> parametric(n, 3), projected(n, 3);
   Eigen::Matrix<double, Eigen::Dynamic, 2> uv_parametric(n, 2), uv_projected(n, 2);
   bool parametric_ok = true, projected_ok = true;
+  // P3: the face node is projected from the point its curved edges give it (the centroid value of
+  // the quadratic through corners and edge nodes: 1/4 their edge nodes - 1/6 the corners), which
+  // follows their arc-length steps; higher orders project the straight positions.
+  Vector3d blend = Vector3d::Zero();
+  if (layout.order == 3)
+    for (int k = 0; k < n; ++k) {
+      const bool corner = lattice[k][0] == 3 || lattice[k][1] == 3 || lattice[k][2] == 3;
+      const bool inner = lattice[k][0] > 0 && lattice[k][1] > 0 && lattice[k][2] > 0;
+      if (!inner) blend += (corner ? -1.0 / 6 : 0.25) * row3(out->position, layout.tri_nodes(f, k));
+    }
   for (int k = 0; k < n; ++k) {
     const int node = layout.tri_nodes(f, k);
     parametric.row(k) = projected.row(k) = out->position.row(node);
@@ -152,15 +191,23 @@ void place_face_nodes(const TetMesh& mesh, const OrderPLayout& layout, const Cad
     const Vector3d q = face_point(model, face, guess);
     parametric.row(k) = q.transpose();
     uv_parametric.row(k) = guess.transpose();
-    parametric_ok = parametric_ok && (q - straight).norm() <= limit;
-    const FacePoint fp = project_to_face(model, face, straight, &guess);
+    const Vector3d from = layout.order == 3 ? blend : straight;
+    const FacePoint fp = project_to_face(model, face, from, &guess);
     projected.row(k) = fp.point.transpose();
     uv_projected.row(k) = fp.uv.transpose();
-    projected_ok = projected_ok && detail::normal_projection(model, face, straight, fp, limit, longest);
+    const bool normal = detail::normal_projection(model, face, from, fp, limit, longest) &&
+                        (fp.point - straight).norm() <= limit;
+    projected_ok = projected_ok && normal;
+    parametric_ok = parametric_ok && (q - straight).norm() <= limit &&
+                    (!normal || (q - fp.point).norm() <= kSideways * longest);
   }
-  const double s_param = parametric_ok ? curved_triangle_spread(basis, parametric) : -HUGE_VAL;
-  bool use_projection = !parametric_ok;
-  if (s_param < 0.5 && projected_ok) use_projection = curved_triangle_spread(basis, projected) > s_param;
+  bool use_projection = !parametric_ok || (layout.order == 3 && projected_ok);
+  const double s_first = use_projection ? (projected_ok ? curved_triangle_spread(basis, projected) : -HUGE_VAL)
+                                        : curved_triangle_spread(basis, parametric);
+  if (s_first < 0.5 && (use_projection ? parametric_ok : projected_ok))
+    use_projection = curved_triangle_spread(basis, use_projection ? parametric : projected) > s_first
+                         ? !use_projection
+                         : use_projection;
   if (use_projection && !projected_ok) {
     count.straight += (layout.order - 1) * (layout.order - 2) / 2;
     return;
@@ -243,14 +290,14 @@ OrderPTargets place_order_p_nodes(const TetMesh& mesh, const OrderPLayout& layou
   }
   s.curve_arc_length = count.arc_length;
   s.curve_projected = count.curve_projected;
-  s.face_edge_projected = count.face_edge_projected;
+  s.face_edge_parametric = count.face_edge_parametric;
   s.face_projected = count.face_projected;
   s.straight = count.straight;
   if (stats) *stats = s;
   std::ostringstream os;
   os << "curving: order " << p << " boundary nodes: " << s.curve_nodes << " on CAD edges (" << s.curve_arc_length
      << " segments at arc-length steps, " << s.curve_projected << " projected), " << s.face_edge_nodes
-     << " on face edges (" << s.face_edge_projected << " projected), " << s.face_nodes << " inside faces ("
+     << " on face edges (" << s.face_edge_parametric << " at (u, v) steps), " << s.face_nodes << " inside faces ("
      << s.face_projected << " triangles projected), " << s.straight << " left straight; " << s.folded_triangles
      << " curved boundary triangles fold (a Jacobian coefficient <= 0), in " << watch.seconds() << " s";
   log.verbose(os.str());

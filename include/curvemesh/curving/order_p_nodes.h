@@ -59,8 +59,8 @@ struct OrderPTargetStats {
   int curve_nodes = 0, face_edge_nodes = 0, face_nodes = 0;
   int curve_arc_length = 0;     // CAD-edge segments whose parameter steps were uneven: arc-length steps
   int curve_projected = 0;      // curve node that jumped: its straight position projected instead
-  int face_edge_projected = 0;  // face edge node whose (u, v) point jumped: the projection instead
-  int face_projected = 0;       // triangles whose (u, v)-placed face nodes spread badly: projections
+  int face_edge_parametric = 0; // face edge nodes not at arc-length steps (a projection rejected): (u, v) steps
+  int face_projected = 0;       // triangles whose face nodes are projections (P3: all but fallbacks)
   int straight = 0;             // nodes left straight (every candidate jumped)
   int folded_triangles = 0;     // curved boundary triangles with a Jacobian coefficient <= 0 at the targets
 };
@@ -69,17 +69,19 @@ struct OrderPTargetStats {
 ///  - on a CAD edge: equal steps of the curve parameter between the segment's ends (P2's parametric
 ///    midpoint, exact arc-length steps on lines and circles); where the chords of those steps
 ///    differ by more than 2x (a non-uniform B-spline parametrisation), equal arc-length steps.
-///  - other boundary edges: the face points at equal steps of the (u, v) segment between the ends
-///    (seam-aware), else the projection of the straight position seeded there.
-///  - face interior nodes (p >= 3): the face point at the (u, v) interpolated linearly from the
-///    triangle's corners; when the curved triangle's Jacobian (order-p Bézier coefficients against
-///    the straight normal) then drops below half the straight value, the projections of the
-///    straight positions are taken instead if they spread better.
-/// Why (u, v) steps and not P2's projection of the straight position: on a circle of radius r the
+///  - other boundary edges: equal arc-length steps along the projection of the straight edge onto
+///    the face (a polyline of 4 projected points per step), else equal (u, v) steps.
+///  - face interior nodes: at P3, the projection of the point the curved edges give the face node
+///    (the centroid of the quadratic through the corners and edge nodes); at P4, the face point at
+///    the (u, v) interpolated linearly from the corners, unless it is farther than 0.1 x the
+///    longest edge from the projection of the straight position (a pole), then that projection.
+///    When the curved triangle's Jacobian (order-p Bézier coefficients against the straight
+///    normal) drops below half the straight value, the other candidate is taken if it spreads better.
+/// Why arc-length steps and not P2's projection of the straight position: on a circle the
 /// projections of the chord's third points are not at equal angles, and the P3 arc through them
-/// deviates 3.7e-3 r at a half-angle of 0.3 (P2: 1.5e-3 r), against 3.9e-4 r through equal angles;
-/// on a torus, (u, v) steps are equal angles. Measured on torus.step at the default size: P3 with
-/// projections deviated more than P2 (max 1.3e-4 against 0.9e-4 x diagonal).
+/// deviates 2.4x more than P2's (at any h: both ~h^4), against 4x less through equal angles.
+/// Equal (u, v) steps are equal angles on a torus but bend sideways near a sphere's poles
+/// (measured on sphere_revolved: 15x P2's deviation there).
 /// Every candidate farther than options.jump_factor x the edge (triangle: its longest edge) from
 /// the straight position is rejected (wrong sheet or seam side); a node with no candidate stays
 /// straight.
