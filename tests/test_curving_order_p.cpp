@@ -61,6 +61,7 @@ OrderPTargets sphere_targets(const TetMesh& mesh, const OrderPLayout& l, double 
   t.position = straight_nodes(mesh, l);
   t.param = Params::Zero(l.num_nodes, 2);
   t.boundary.assign(l.num_nodes, 0);
+  t.unplaced.assign(l.num_nodes, 0);
   for (Eigen::Index f = 0; f < l.tri_nodes.rows(); ++f)
     for (Eigen::Index k = 0; k < l.tri_nodes.cols(); ++k) {
       const int node = l.tri_nodes(f, k);

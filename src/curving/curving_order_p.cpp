@@ -368,7 +368,9 @@ HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayou
     if (!fixed[i]) continue;
     const bool reached = (out.nodes.row(i) - wanted.row(i)).norm() <= tolerance;
     if (reached) out.nodes.row(i) = wanted.row(i);
-    if (!reached || std::binary_search(relaxed.begin(), relaxed.end(), i)) report.relaxed_nodes.push_back(i);
+    const bool unplaced = targets.unplaced.size() == fixed.size() && targets.unplaced[i];
+    if (!reached || unplaced || std::binary_search(relaxed.begin(), relaxed.end(), i))
+      report.relaxed_nodes.push_back(i);
   }
   report.relaxed_edges = static_cast<int>(report.relaxed_nodes.size());
   out.tets = layout.tet_nodes;

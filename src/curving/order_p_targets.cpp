@@ -82,6 +82,7 @@ void place_curve_nodes(const TetMesh& mesh, const CadModel& model, int curve, in
       q = e.point, t = e.t;
       if ((q - straight).norm() > limit) {
         ++count.straight;
+        out->unplaced[node] = 1;
         continue;
       }
     }
@@ -105,6 +106,8 @@ void place_face_edge_nodes(const TetMesh& mesh, const CadModel& model, int face,
   auto project = [&](double s, FacePoint* fp) {
     const Vector3d straight = (1 - s) * xa + s * xb;
     *fp = projector.project_to_face(straight, (1 - s) * ua + s * ub);
+    if (detail::normal_projection(model, face, straight, *fp, limit, length)) return true;
+    *fp = project_to_face(model, face, straight);  // a seam or pole can mislead the seed: unseeded
     return detail::normal_projection(model, face, straight, *fp, limit, length);
   };
   const int n = 4 * p;
@@ -139,6 +142,7 @@ void place_face_edge_nodes(const TetMesh& mesh, const CadModel& model, int face,
       out->param.row(node) = guess.transpose();
     } else {
       ++count.straight;
+      out->unplaced[node] = 1;
     }
   }
 }
@@ -210,6 +214,8 @@ void place_face_nodes(const TetMesh& mesh, const OrderPLayout& layout, const Cad
                          : use_projection;
   if (use_projection && !projected_ok) {
     count.straight += (layout.order - 1) * (layout.order - 2) / 2;
+    for (int k = 0; k < n; ++k)
+      if (lattice[k][0] > 0 && lattice[k][1] > 0 && lattice[k][2] > 0) out->unplaced[layout.tri_nodes(f, k)] = 1;
     return;
   }
   count.face_projected += use_projection;
@@ -240,6 +246,7 @@ OrderPTargets place_order_p_nodes(const TetMesh& mesh, const OrderPLayout& layou
   out.param = Params::Zero(layout.num_nodes, 2);
   if (mesh.vertex_on.param.rows() == layout.num_vertices) out.param.topRows(layout.num_vertices) = mesh.vertex_on.param;
   out.boundary.assign(layout.num_nodes, 0);
+  out.unplaced.assign(layout.num_nodes, 0);
   for (Eigen::Index i = 0; i < layout.tri_nodes.size(); ++i) out.boundary[layout.tri_nodes.data()[i]] = 1;
   // One CAD entity per boundary edge: its curve, else the face of the first triangle using it.
   const Eigen::Index ne = layout.edges.edges.rows();

@@ -53,6 +53,7 @@ struct OrderPTargets {
   Points position;         // #N by 3: boundary nodes on the CAD, the others straight
   Params param;            // #N by 2: t or (u, v) of the boundary nodes (vertices: vertex_on.param)
   std::vector<char> boundary;  // #N: nodes of boundary triangles
+  std::vector<char> unplaced;  // #N: boundary nodes left straight (no candidate on the CAD): off it
 };
 
 struct OrderPTargetStats {
