@@ -72,12 +72,12 @@ struct OrderPTargetStats {
 ///    differ by more than 2x (a non-uniform B-spline parametrisation), equal arc-length steps.
 ///  - other boundary edges: equal arc-length steps along the projection of the straight edge onto
 ///    the face (a polyline of 4 projected points per step), else equal (u, v) steps.
-///  - face interior nodes: at P3, the projection of the point the curved edges give the face node
-///    (the centroid of the quadratic through the corners and edge nodes); at P4, the face point at
-///    the (u, v) interpolated linearly from the corners, unless it is farther than 0.1 x the
-///    longest edge from the projection of the straight position (a pole), then that projection.
-///    When the curved triangle's Jacobian (order-p Bézier coefficients against the straight
-///    normal) drops below half the straight value, the other candidate is taken if it spreads better.
+///  - face interior nodes: the projection of the point the curved edges give them: at P3 the
+///    centroid of the quadratic through the corners and the 6 edge nodes, at P4 the quadratic
+///    through the corners and the edges' middle nodes at their lattice points. If a projection is
+///    rejected, or the curved triangle's Jacobian (order-p Bézier coefficients against the
+///    straight normal) drops below half the straight value and they spread better, the face points
+///    at the (u, v) interpolated linearly from the corners.
 /// Why arc-length steps and not P2's projection of the straight position: on a circle the
 /// projections of the chord's third points are not at equal angles, and the P3 arc through them
 /// deviates 2.4x more than P2's (at any h: both ~h^4), against 4x less through equal angles.
