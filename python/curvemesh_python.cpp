@@ -42,6 +42,10 @@ py::dict result_dict(const cm::PipelineResult& result) {
   if (result.curving) {
     const cm::QuadraticTetMesh& m = result.curving->mesh;
     put_mesh(2, m.nodes, m.tets, m.tet_region, m.boundary_triangles, m.boundary_face, m.node_dim, m.node_entity, &out);
+  } else if (result.high_order) {
+    const cm::HighOrderTetMesh& m = result.high_order->mesh;
+    put_mesh(m.order, m.nodes, m.tets, m.tet_region, m.boundary_triangles, m.boundary_face, m.node_dim, m.node_entity,
+             &out);
   } else {
     const cm::TetMesh& m = result.volume;
     put_mesh(1, m.vertices, m.tets, m.tet_region, m.boundary_triangles, m.boundary_face, m.vertex_on.dim,

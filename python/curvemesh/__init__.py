@@ -24,6 +24,9 @@ def to_meshio(result):
     import meshio
     import numpy as np
 
+    if result["order"] > 2:  # meshio's tetra20/tetra35 node orders are not checked against Gmsh's here
+        raise ValueError("to_meshio takes orders 1 and 2; write order %d with the CLI (.msh, .vtu, .mesh)"
+                         % result["order"])
     if result["order"] == 2:
         tets = np.asarray(result["tets"])[:, _TET10_GMSH_TO_VTK]
         cells = [("tetra10", tets), ("triangle6", np.asarray(result["boundary_triangles"]))]
