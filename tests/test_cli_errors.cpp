@@ -101,7 +101,7 @@ TEST(Cli, AbsurdSizesAreUsageErrors) {
 }
 
 TEST(Cli, BadOrderIsUsageError) {
-  const FreshDirRun run = run_into_fresh_dir("order", shell_quote(sample("bracket.step")) + " --order 3", "out.msh");
+  const FreshDirRun run = run_into_fresh_dir("order", shell_quote(sample("bracket.step")) + " --order 5", "out.msh");
   EXPECT_EQ(run.result.exit_code, 2) << run.result.output;
 }
 
