@@ -329,7 +329,6 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     std::unique_ptr<ElasticitySolver> elastic;
     std::vector<double> element_stiffness(net.tet_nodes.rows(), 1.0);  // see stiffen_factor
     std::optional<NodeElements> around;  // built at the first partial step (most meshes have none)
-    constexpr double kMaxStiffening = 1e6;
     auto set_band = [&](int layers) {
       elastic.reset();
       band = make_band(net, moving, p.fixed, layers);
@@ -454,17 +453,9 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
         report.stop_reason = StopReason::stalled;
         break;
       }
-
-      x += theta * u;
-      previous = (1.0 - theta) * u;
-      if (theta >= 1.0) {
-        for (int node : p.moving) x.row(node) = p.target.row(node);  // exactly on target
-        continue;
-      }
-      if (options.stiffen_factor > 1 && detail::stiffen_limiting_elements(element_theta, band_ids, limiting, theta, options,
-                                                                  kMaxStiffening, &element_stiffness,
-                                                                  &report.stiffened_elements))
-        elastic->set_stiffness_factors(detail::sub_tet_factors(element_stiffness, band_ids, 8));
+      if (detail::take_step(theta, u, p.moving, p.target, &x, &previous)) continue;
+      detail::stiffen_after_partial_step(element_theta, band_ids, limiting, theta, options, 8, &element_stiffness,
+                                         &report.stiffened_elements, elastic.get());
       if (!band.whole && (at_band_edge(net, band, p.fixed, limiting) ||
                           (report.theta.size() > 1 && theta <= report.theta[report.theta.size() - 2])))
         set_band(2 * band.layers);  // the band limits the step or the loop slows down: widen it

@@ -226,7 +226,6 @@ HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayou
     ElasticityOptions eopt = options.elasticity;
     eopt.threads = options.threads;
     constexpr double kReferenceFraction = 0.01;  // as curve_mesh
-    constexpr double kMaxStiffening = 1e6;
     const Points straight = x;
     Band band;
     std::unique_ptr<ElasticitySolver> elastic;
@@ -327,16 +326,9 @@ HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayou
         report.stop_reason = StopReason::stalled;
         break;
       }
-      x += theta * u;
-      previous = (1.0 - theta) * u;
-      if (theta >= 1.0) {
-        for (int node : moving) x.row(node) = goal.row(node);
-        continue;
-      }
-      if (options.stiffen_factor > 1 &&
-          detail::stiffen_limiting_elements(element_theta, band_ids, limiting, theta, options, kMaxStiffening,
-                                            &element_stiffness, &report.stiffened_elements))
-        elastic->set_stiffness_factors(detail::sub_tet_factors(element_stiffness, band_ids, per));
+      if (detail::take_step(theta, u, moving, goal, &x, &previous)) continue;
+      detail::stiffen_after_partial_step(element_theta, band_ids, limiting, theta, options, per, &element_stiffness,
+                                         &report.stiffened_elements, elastic.get());
       if (!band.whole && report.theta.size() > 1 && theta <= report.theta[report.theta.size() - 2])
         set_band(2 * band.layers);
     }

@@ -67,4 +67,23 @@ bool stiffen_limiting_elements(const std::vector<double>& element_theta, const s
   return changed;
 }
 
+bool take_step(double theta, const Points& u, const std::vector<int>& moving, const Points& target, Points* x,
+               Points* previous) {
+  *x += theta * u;
+  *previous = (1.0 - theta) * u;
+  if (theta < 1.0) return false;
+  for (int node : moving) x->row(node) = target.row(node);  // exactly on target
+  return true;
+}
+
+void stiffen_after_partial_step(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
+                                int limiting, double theta, const CurvingOptions& options, int per_element,
+                                std::vector<double>* element_stiffness, int* stiffened, ElasticitySolver* solver) {
+  constexpr double kMaxStiffening = 1e6;
+  if (options.stiffen_factor > 1 &&
+      stiffen_limiting_elements(element_theta, band_ids, limiting, theta, options, kMaxStiffening, element_stiffness,
+                                stiffened))
+    solver->set_stiffness_factors(sub_tet_factors(*element_stiffness, band_ids, per_element));
+}
+
 }  // namespace curvemesh::detail

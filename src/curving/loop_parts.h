@@ -6,6 +6,7 @@
 
 #include "curvemesh/core/mesh.h"
 #include "curvemesh/curving/curving.h"
+#include "curvemesh/curving/elasticity.h"
 
 namespace curvemesh::detail {
 
@@ -28,5 +29,16 @@ std::vector<int> limiting_elements(const std::vector<double>& element_theta, con
 bool stiffen_limiting_elements(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
                                int limiting, double theta, const CurvingOptions& options, double cap,
                                std::vector<double>* element_stiffness, int* stiffened);
+
+/// x += θ u and the guess of the next solve (1 - θ) u; after a full step (θ >= 1) the `moving`
+/// points are put exactly on their `target` rows and true is returned.
+bool take_step(double theta, const Points& u, const std::vector<int>& moving, const Points& target, Points* x,
+               Points* previous);
+
+/// After a partial step, with options.stiffen_factor > 1: stiffen_limiting_elements (capped at 1e6)
+/// and, when a factor changed, the solver's per-sub-tet factors (`per_element` sub-tets each).
+void stiffen_after_partial_step(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
+                                int limiting, double theta, const CurvingOptions& options, int per_element,
+                                std::vector<double>* element_stiffness, int* stiffened, ElasticitySolver* solver);
 
 }  // namespace curvemesh::detail
