@@ -355,20 +355,10 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     std::vector<double> gaps;  // at the start of each iteration
     for (;;) {
       const double gap = max_gap(x, p);
-      if (gap <= tolerance) {
-        report.converged = true;
-        report.stop_reason = StopReason::converged;
-        break;
-      }
-      if (report.iterations >= options.max_iterations) break;
-      check_deadline(options.deadline, Stage::curving, "iteration " + std::to_string(report.iterations + 1));
-      gaps.push_back(gap);
-      auto slower_than = [&](int window) {
-        return window > 0 && static_cast<int>(gaps.size()) > window && gap > 0.5 * gaps[gaps.size() - 1 - window];
-      };
-      const int window = options.slow_window;
-      if (slower_than(window)) {
-        report.stop_reason = StopReason::slow;
+      if (const StopReason stop = detail::stop_before_iteration(gap, tolerance, report.iterations, options, &gaps);
+          stop != StopReason::none) {
+        report.stop_reason = stop;
+        report.converged = stop == StopReason::converged;
         break;
       }
       for (int node : p.moving) g.row(node) = p.target.row(node) - x.row(node);

@@ -249,17 +249,10 @@ HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayou
     std::vector<double> gaps;
     for (;;) {
       const double gap = max_gap(x, goal, moving);
-      if (gap <= tolerance) {
-        report.converged = true;
-        report.stop_reason = StopReason::converged;
-        break;
-      }
-      if (report.iterations >= options.max_iterations) break;
-      check_deadline(options.deadline, Stage::curving, "iteration " + std::to_string(report.iterations + 1));
-      gaps.push_back(gap);
-      const int window = options.slow_window;
-      if (window > 0 && static_cast<int>(gaps.size()) > window && gap > 0.5 * gaps[gaps.size() - 1 - window]) {
-        report.stop_reason = StopReason::slow;
+      if (const StopReason stop = detail::stop_before_iteration(gap, tolerance, report.iterations, options, &gaps);
+          stop != StopReason::none) {
+        report.stop_reason = stop;
+        report.converged = stop == StopReason::converged;
         break;
       }
       for (int node : moving) g.row(node) = goal.row(node) - x.row(node);

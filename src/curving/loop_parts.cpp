@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <string>
 
 #include "curvemesh/core/geometry.h"
 #include "curvemesh/core/parallel.h"
@@ -65,6 +66,18 @@ bool stiffen_limiting_elements(const std::vector<double>& element_theta, const s
   }
   for (int t : limiting_elements(element_theta, band_ids, theta, options)) stiffen(t);
   return changed;
+}
+
+StopReason stop_before_iteration(double gap, double tolerance, int iterations, const CurvingOptions& options,
+                                 std::vector<double>* gaps) {
+  if (gap <= tolerance) return StopReason::converged;
+  if (iterations >= options.max_iterations) return StopReason::max_iterations;
+  check_deadline(options.deadline, Stage::curving, "iteration " + std::to_string(iterations + 1));
+  gaps->push_back(gap);
+  const int window = options.slow_window;
+  const size_t n = gaps->size();
+  if (window > 0 && static_cast<int>(n) > window && gap > 0.5 * (*gaps)[n - 1 - window]) return StopReason::slow;
+  return StopReason::none;
 }
 
 bool take_step(double theta, const Points& u, const std::vector<int>& moving, const Points& target, Points* x,

@@ -30,6 +30,12 @@ bool stiffen_limiting_elements(const std::vector<double>& element_theta, const s
                                int limiting, double theta, const CurvingOptions& options, double cap,
                                std::vector<double>* element_stiffness, int* stiffened);
 
+/// Whether the loop stops before its next iteration, with boundary gap `gap`: converged (gap <=
+/// tolerance), max_iterations (`iterations` done), slow (after the deadline check, `gap` appended
+/// to `gaps`: it did not halve over the last options.slow_window iterations), else none.
+StopReason stop_before_iteration(double gap, double tolerance, int iterations, const CurvingOptions& options,
+                                 std::vector<double>* gaps);
+
 /// x += θ u and the guess of the next solve (1 - θ) u; after a full step (θ >= 1) the `moving`
 /// points are put exactly on their `target` rows and true is returned.
 bool take_step(double theta, const Points& u, const std::vector<int>& moving, const Points& target, Points* x,
