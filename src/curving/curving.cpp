@@ -164,40 +164,7 @@ void attach_node_parameters(const TetMesh& mesh, const ControlNet& net, const Bo
   }
 }
 
-// The elements the elasticity moves: their ids, sub-tets and control-net nodes, and the nodes it
-// holds fixed (the prescribed ones and those shared with elements outside the band).
-struct Band {
-  int layers = 0;             // 0: whole mesh
-  std::vector<int> elements;  // increasing tet ids
-  Tets sub_tets;              // 8 per element, in the order of `elements` (empty when whole)
-  Tets10 tet_nodes;           // one row per element (empty when whole)
-  std::vector<char> fixed;    // #N
-  bool whole = false;         // every element: the net's arrays are used instead
-};
-
-Band make_band(const ControlNet& net, const std::vector<char>& moving, const std::vector<char>& prescribed,
-               int layers) {
-  Band b;
-  const std::vector<char> in_band = band_elements(net.tet_nodes, net.num_nodes(), moving, layers);
-  for (size_t t = 0; t < in_band.size(); ++t)
-    if (in_band[t]) b.elements.push_back(static_cast<int>(t));
-  b.whole = b.elements.size() == in_band.size();
-  b.layers = b.whole ? 0 : layers;
-  if (b.whole) {
-    b.fixed = prescribed;
-    return b;
-  }
-  b.fixed = band_fixed_nodes(net.tet_nodes, in_band, prescribed);
-  const Eigen::Index n = static_cast<Eigen::Index>(b.elements.size());
-  b.sub_tets.resize(8 * n, 4);
-  b.tet_nodes.resize(n, 10);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const int t = b.elements[i];
-    b.sub_tets.middleRows(8 * i, 8) = net.sub_tets.middleRows(8 * static_cast<Eigen::Index>(t), 8);
-    b.tet_nodes.row(i) = net.tet_nodes.row(t);
-  }
-  return b;
-}
+using Band = detail::Band<Tets10>;
 
 // True when element t uses a node the band holds fixed but the problem does not: the band's
 // artificial boundary is what limits the step there.
@@ -331,7 +298,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     std::optional<NodeElements> around;  // built at the first partial step (most meshes have none)
     auto set_band = [&](int layers) {
       elastic.reset();
-      band = make_band(net, moving, p.fixed, layers);
+      band = detail::make_band(net.tet_nodes, net.sub_tets, 8, moving, p.fixed, layers);
       elastic = std::make_unique<ElasticitySolver>(band.whole ? net.sub_tets : band.sub_tets, net.num_nodes(),
                                                    band.fixed, eopt);
       elastic->set_reference_shape(straight, kReferenceFraction);

@@ -19,37 +19,7 @@
 namespace curvemesh {
 namespace {
 
-struct Band {
-  int layers = 0;
-  bool whole = false;
-  std::vector<int> elements;  // increasing (empty when whole)
-  Tets sub_tets;              // of the band's elements (empty when whole)
-  NodeIndices tet_nodes;
-  std::vector<char> fixed;
-};
-
-Band make_band(const NodeIndices& tet_nodes, const Tets& sub_tets, int per, const std::vector<char>& moving,
-               const std::vector<char>& prescribed, int layers) {
-  Band b;
-  const std::vector<char> in_band = band_elements(tet_nodes, static_cast<int>(moving.size()), moving, layers);
-  for (size_t t = 0; t < in_band.size(); ++t)
-    if (in_band[t]) b.elements.push_back(static_cast<int>(t));
-  b.whole = b.elements.size() == in_band.size();
-  b.layers = b.whole ? 0 : layers;
-  if (b.whole) {
-    b.fixed = prescribed;
-    return b;
-  }
-  b.fixed = band_fixed_nodes(tet_nodes, in_band, prescribed);
-  const Eigen::Index n = static_cast<Eigen::Index>(b.elements.size());
-  b.sub_tets.resize(per * n, 4);
-  b.tet_nodes.resize(n, tet_nodes.cols());
-  for (Eigen::Index i = 0; i < n; ++i) {
-    b.sub_tets.middleRows(per * i, per) = sub_tets.middleRows(per * static_cast<Eigen::Index>(b.elements[i]), per);
-    b.tet_nodes.row(i) = tet_nodes.row(b.elements[i]);
-  }
-  return b;
-}
+using Band = detail::Band<NodeIndices>;
 
 Eigen::Matrix<double, Eigen::Dynamic, 3> triangle_rows(const Points& x, const NodeIndices& tris, Eigen::Index f) {
   Eigen::Matrix<double, Eigen::Dynamic, 3> out(tris.cols(), 3);
@@ -233,7 +203,7 @@ HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayou
     std::optional<NodeElements> around;  // built at the first partial step
     auto set_band = [&](int layers) {
       elastic.reset();
-      band = make_band(layout.tet_nodes, sub_tets, per, is_moving, fixed, layers);
+      band = detail::make_band(layout.tet_nodes, sub_tets, per, is_moving, fixed, layers);
       elastic = std::make_unique<ElasticitySolver>(band.whole ? sub_tets : band.sub_tets, layout.num_nodes, band.fixed,
                                                    eopt);
       elastic->set_reference_shape(straight, kReferenceFraction);

@@ -5,10 +5,50 @@
 #include <vector>
 
 #include "curvemesh/core/mesh.h"
+#include "curvemesh/curving/band.h"
 #include "curvemesh/curving/curving.h"
 #include "curvemesh/curving/elasticity.h"
 
 namespace curvemesh::detail {
+
+/// The elements the elasticity moves: their ids, sub-tets and control-net nodes, and the nodes it
+/// holds fixed (the prescribed ones and those shared with elements outside the band).
+template <typename Elements>
+struct Band {
+  int layers = 0;             // 0: whole mesh
+  std::vector<int> elements;  // increasing tet ids
+  Tets sub_tets;              // per_element per element, in the order of `elements` (empty when whole)
+  Elements tet_nodes;         // one row per element (empty when whole)
+  std::vector<char> fixed;    // #N
+  bool whole = false;         // every element: the net's arrays are used instead
+};
+
+/// The band of `layers` element layers around the `moving` nodes (band.h); `sub_tets` holds
+/// per_element rows per element of `tet_nodes`.
+template <typename Elements>
+Band<Elements> make_band(const Elements& tet_nodes, const Tets& sub_tets, int per_element,
+                         const std::vector<char>& moving, const std::vector<char>& prescribed, int layers) {
+  Band<Elements> b;
+  const std::vector<char> in_band = band_elements(tet_nodes, static_cast<int>(moving.size()), moving, layers);
+  for (size_t t = 0; t < in_band.size(); ++t)
+    if (in_band[t]) b.elements.push_back(static_cast<int>(t));
+  b.whole = b.elements.size() == in_band.size();
+  b.layers = b.whole ? 0 : layers;
+  if (b.whole) {
+    b.fixed = prescribed;
+    return b;
+  }
+  b.fixed = band_fixed_nodes(tet_nodes, in_band, prescribed);
+  const Eigen::Index n = static_cast<Eigen::Index>(b.elements.size());
+  b.sub_tets.resize(per_element * n, 4);
+  b.tet_nodes.resize(n, tet_nodes.cols());
+  for (Eigen::Index i = 0; i < n; ++i) {
+    b.sub_tets.middleRows(per_element * i, per_element) =
+        sub_tets.middleRows(per_element * static_cast<Eigen::Index>(b.elements[i]), per_element);
+    b.tet_nodes.row(i) = tet_nodes.row(b.elements[i]);
+  }
+  return b;
+}
 
 /// Smallest volume of `tets` (+inf when empty); the same for any thread count.
 double min_volume(const Points& x, const Tets& tets, int threads);
