@@ -78,18 +78,7 @@ int relax_face_corners(const ControlNet& net, const Points& straight, double flo
           return (u1 + s * factor[e1] * d1).cross(u2 + s * factor[e2] * d2).dot(n0);
         };
         if (value(1.0) > 0) continue;  // only folded corners
-        double lo = 0, hi = 1;  // value(lo) >= floor * reference > value(hi)
-        for (int k = 1; k <= 32; ++k)
-          if (value(k / 32.0) < floor * reference) {
-            hi = k / 32.0;
-            break;
-          } else {
-            lo = k / 32.0;
-          }
-        for (int it = 0; it < 40; ++it) {
-          const double mid = 0.5 * (lo + hi);
-          (value(mid) >= floor * reference ? lo : hi) = mid;
-        }
+        const double lo = detail::largest_share([&](double s) { return value(s) >= floor * reference; });
         factor[e1] *= lo;
         factor[e2] *= lo;
         corners->emplace_back(v, static_cast<int>(f));

@@ -46,18 +46,7 @@ std::vector<int> relax_folded_triangles(const OrderPLayout& l, const Points& str
         return x;
       };
       if (curved_triangle_spread(basis, shape(1.0)) > 0) continue;
-      double lo = 0, hi = 1;  // spread(lo) >= floor > spread(hi)
-      for (int k = 1; k <= 32; ++k)
-        if (curved_triangle_spread(basis, shape(k / 32.0)) < floor) {
-          hi = k / 32.0;
-          break;
-        } else {
-          lo = k / 32.0;
-        }
-      for (int it = 0; it < 40; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (curved_triangle_spread(basis, shape(mid)) >= floor ? lo : hi) = mid;
-      }
+      const double lo = detail::largest_share([&](double s) { return curved_triangle_spread(basis, shape(s)) >= floor; });
       for (Eigen::Index k = 3; k < l.tri_nodes.cols(); ++k) factor[l.tri_nodes(f, k)] *= lo;
     }
   std::vector<int> changed;

@@ -68,6 +68,22 @@ bool stiffen_limiting_elements(const std::vector<double>& element_theta, const s
   return changed;
 }
 
+double largest_share(const std::function<bool(double)>& fits) {
+  double lo = 0, hi = 1;  // fits(lo), !fits(hi)
+  for (int k = 1; k <= 32; ++k)
+    if (!fits(k / 32.0)) {
+      hi = k / 32.0;
+      break;
+    } else {
+      lo = k / 32.0;
+    }
+  for (int it = 0; it < 40; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (fits(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
 StopReason stop_before_iteration(double gap, double tolerance, int iterations, const CurvingOptions& options,
                                  std::vector<double>* gaps) {
   if (gap <= tolerance) return StopReason::converged;

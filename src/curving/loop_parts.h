@@ -2,6 +2,7 @@
 // (curving_order_p.cpp). Private to the curving module.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "curvemesh/core/mesh.h"
@@ -69,6 +70,10 @@ std::vector<int> limiting_elements(const std::vector<double>& element_theta, con
 bool stiffen_limiting_elements(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
                                int limiting, double theta, const CurvingOptions& options, double cap,
                                std::vector<double>* element_stiffness, int* stiffened);
+
+/// The share s in [0, 1] of a pull-back toward the straight shape: the first k/32 where `fits`
+/// fails (fits(0) is assumed), refined by 40 bisections; the largest s found with fits(s).
+double largest_share(const std::function<bool(double)>& fits);
 
 /// Whether the loop stops before its next iteration, with boundary gap `gap`: converged (gap <=
 /// tolerance), max_iterations (`iterations` done), slow (after the deadline check, `gap` appended
