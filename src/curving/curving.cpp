@@ -363,9 +363,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       }
       if (theta < 1.0 && options.local_step_sweeps > 0 && !element_theta.empty()) {
         const std::vector<int> near = detail::limiting_elements(element_theta, band_ids, theta, options);
-        LocalStepOptions local;
-        local.alpha = options.alpha;
-        local.sweeps = options.local_step_sweeps;
+        const LocalStepOptions local = detail::local_step_options(options);
         if (!around) around = node_elements(net.tet_nodes, net.num_nodes());
         const LocalStepStats ls = improve_step_locally(net.tet_nodes, *around, band.fixed, x, near, local, &u);
         report.locally_improved_nodes += ls.changed;

@@ -9,6 +9,7 @@
 #include "curvemesh/curving/band.h"
 #include "curvemesh/curving/curving.h"
 #include "curvemesh/curving/elasticity.h"
+#include "curvemesh/curving/local_step.h"
 
 namespace curvemesh::detail {
 
@@ -70,6 +71,14 @@ std::vector<int> limiting_elements(const std::vector<double>& element_theta, con
 bool stiffen_limiting_elements(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
                                int limiting, double theta, const CurvingOptions& options, double cap,
                                std::vector<double>* element_stiffness, int* stiffened);
+
+/// The local step search's options from the loop's (alpha, local_step_sweeps).
+inline LocalStepOptions local_step_options(const CurvingOptions& options) {
+  LocalStepOptions local;
+  local.alpha = options.alpha;
+  local.sweeps = options.local_step_sweeps;
+  return local;
+}
 
 /// The share s in [0, 1] of a pull-back toward the straight shape: the first k/32 where `fits`
 /// fails (fits(0) is assumed), refined by 40 bisections; the largest s found with fits(s).
