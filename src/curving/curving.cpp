@@ -14,6 +14,7 @@
 #include "curvemesh/curving/theta.h"
 #include "curvemesh/bezier/certified_theta.h"
 #include "curvemesh/core/parallel.h"
+#include "curving/loop_parts.h"
 
 namespace curvemesh {
 namespace {
@@ -77,18 +78,7 @@ int relax_face_corners(const ControlNet& net, const Points& straight, double flo
           return (u1 + s * factor[e1] * d1).cross(u2 + s * factor[e2] * d2).dot(n0);
         };
         if (value(1.0) > 0) continue;  // only folded corners
-        double lo = 0, hi = 1;  // value(lo) >= floor * reference > value(hi)
-        for (int k = 1; k <= 32; ++k)
-          if (value(k / 32.0) < floor * reference) {
-            hi = k / 32.0;
-            break;
-          } else {
-            lo = k / 32.0;
-          }
-        for (int it = 0; it < 40; ++it) {
-          const double mid = 0.5 * (lo + hi);
-          (value(mid) >= floor * reference ? lo : hi) = mid;
-        }
+        const double lo = detail::largest_share([&](double s) { return value(s) >= floor * reference; });
         factor[e1] *= lo;
         factor[e2] *= lo;
         corners->emplace_back(v, static_cast<int>(f));
@@ -101,21 +91,6 @@ int relax_face_corners(const ControlNet& net, const Points& straight, double flo
       ++relaxed;
     }
   return relaxed;
-}
-
-// Smallest volume of `tets` (+inf when empty), without a per-tet array (a min does not depend on
-// the order, so neither on the thread count).
-double min_volume(const Points& x, const Tets& tets, int threads) {
-  const double inf = std::numeric_limits<double>::infinity();
-  return parallel_reduce(
-      tets.rows(), threads, inf,
-      [&](long long lo, long long hi) {
-        double m = inf;
-        for (long long t = lo; t < hi; ++t)
-          m = std::min(m, tet_volume(x.row(tets(t, 0)), x.row(tets(t, 1)), x.row(tets(t, 2)), x.row(tets(t, 3))));
-        return m;
-      },
-      [](double a, double b) { return std::min(a, b); }, 4096);
 }
 
 double max_gap(const Points& x, const Prescription& p) {
@@ -178,40 +153,7 @@ void attach_node_parameters(const TetMesh& mesh, const ControlNet& net, const Bo
   }
 }
 
-// The elements the elasticity moves: their ids, sub-tets and control-net nodes, and the nodes it
-// holds fixed (the prescribed ones and those shared with elements outside the band).
-struct Band {
-  int layers = 0;             // 0: whole mesh
-  std::vector<int> elements;  // increasing tet ids
-  Tets sub_tets;              // 8 per element, in the order of `elements` (empty when whole)
-  Tets10 tet_nodes;           // one row per element (empty when whole)
-  std::vector<char> fixed;    // #N
-  bool whole = false;         // every element: the net's arrays are used instead
-};
-
-Band make_band(const ControlNet& net, const std::vector<char>& moving, const std::vector<char>& prescribed,
-               int layers) {
-  Band b;
-  const std::vector<char> in_band = band_elements(net.tet_nodes, net.num_nodes(), moving, layers);
-  for (size_t t = 0; t < in_band.size(); ++t)
-    if (in_band[t]) b.elements.push_back(static_cast<int>(t));
-  b.whole = b.elements.size() == in_band.size();
-  b.layers = b.whole ? 0 : layers;
-  if (b.whole) {
-    b.fixed = prescribed;
-    return b;
-  }
-  b.fixed = band_fixed_nodes(net.tet_nodes, in_band, prescribed);
-  const Eigen::Index n = static_cast<Eigen::Index>(b.elements.size());
-  b.sub_tets.resize(8 * n, 4);
-  b.tet_nodes.resize(n, 10);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const int t = b.elements[i];
-    b.sub_tets.middleRows(8 * i, 8) = net.sub_tets.middleRows(8 * static_cast<Eigen::Index>(t), 8);
-    b.tet_nodes.row(i) = net.tet_nodes.row(t);
-  }
-  return b;
-}
+using Band = detail::Band<Tets10>;
 
 // True when element t uses a node the band holds fixed but the problem does not: the band's
 // artificial boundary is what limits the step there.
@@ -236,49 +178,6 @@ double certified_step(const Tets10& tet_nodes, const std::vector<int>* ids, cons
   *limiting = c.limiting_element >= 0 && ids ? (*ids)[c.limiting_element] : c.limiting_element;
   if (element_theta) *element_theta = std::move(c.element_theta);
   return c.theta;
-}
-
-// The solver's per-sub-tet stiffness factors from per-element ones (8 sub-tets per element, in
-// the band's element order, or the mesh's when the band is whole).
-std::vector<double> sub_tet_factors(const std::vector<double>& element_factor, const std::vector<int>* band_ids) {
-  const size_t n = band_ids ? band_ids->size() : element_factor.size();
-  std::vector<double> result(8 * n);
-  for (size_t i = 0; i < n; ++i)
-    std::fill_n(result.begin() + 8 * i, 8, element_factor[band_ids ? (*band_ids)[i] : i]);
-  return result;
-}
-
-// Mesh ids of the band elements whose own θ (element_theta, band order) is below
-// min(1, stiffen_window θ0): the one limiting the step and those about to.
-std::vector<int> limiting_elements(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
-                                   double theta, const CurvingOptions& options) {
-  const double below = std::min(1.0, options.stiffen_window * theta);
-  std::vector<int> result;
-  for (size_t i = 0; i < element_theta.size(); ++i)
-    if (element_theta[i] < below) result.push_back(band_ids ? (*band_ids)[i] : static_cast<int>(i));
-  return result;
-}
-
-// After a partial step θ0: multiplies the stiffness of limiting_elements (only `limiting` when
-// element_theta is empty: criterion paper) by stiffen_factor, up to `cap`. Counts first-time
-// stiffened elements in `stiffened`. Returns whether any factor changed.
-bool stiffen_limiting_elements(const std::vector<double>& element_theta, const std::vector<int>* band_ids,
-                               int limiting, double theta, const CurvingOptions& options, double cap,
-                               std::vector<double>* element_stiffness, int* stiffened) {
-  bool changed = false;
-  auto stiffen = [&](int t) {
-    double& f = (*element_stiffness)[t];
-    if (f >= cap) return;
-    *stiffened += f == 1.0;
-    f = std::min(cap, f * options.stiffen_factor);
-    changed = true;
-  };
-  if (element_theta.empty()) {
-    if (limiting >= 0) stiffen(limiting);
-    return changed;
-  }
-  for (int t : limiting_elements(element_theta, band_ids, theta, options)) stiffen(t);
-  return changed;
 }
 
 }  // namespace
@@ -370,7 +269,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     for (int k = 0; k < 10 && all; ++k) all = p.fixed[net.tet_nodes(t, k)] != 0;
     report.fully_prescribed_elements += all;
   }
-  report.min_sub_volume_initial = net.sub_tets.rows() ? min_volume(x, net.sub_tets, options.threads) : 0;
+  report.min_sub_volume_initial = net.sub_tets.rows() ? detail::min_volume(x, net.sub_tets, options.threads) : 0;
 
   if (options.mode == CurveMode::boundary_only) {
     for (int node : p.moving) x.row(node) = p.target.row(node);
@@ -386,15 +285,14 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     std::unique_ptr<ElasticitySolver> elastic;
     std::vector<double> element_stiffness(net.tet_nodes.rows(), 1.0);  // see stiffen_factor
     std::optional<NodeElements> around;  // built at the first partial step (most meshes have none)
-    constexpr double kMaxStiffening = 1e6;
     auto set_band = [&](int layers) {
       elastic.reset();
-      band = make_band(net, moving, p.fixed, layers);
+      band = detail::make_band(net.tet_nodes, net.sub_tets, 8, moving, p.fixed, layers);
       elastic = std::make_unique<ElasticitySolver>(band.whole ? net.sub_tets : band.sub_tets, net.num_nodes(),
                                                    band.fixed, eopt);
       elastic->set_reference_shape(straight, kReferenceFraction);
       if (report.stiffened_elements > 0)
-        elastic->set_stiffness_factors(sub_tet_factors(element_stiffness, band.whole ? nullptr : &band.elements));
+        elastic->set_stiffness_factors(detail::sub_tet_factors(element_stiffness, band.whole ? nullptr : &band.elements, 8));
       report.band_elements = static_cast<int>(band.elements.size());
       report.free_dofs = elastic->free_dofs();
     };
@@ -413,20 +311,10 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
     std::vector<double> gaps;  // at the start of each iteration
     for (;;) {
       const double gap = max_gap(x, p);
-      if (gap <= tolerance) {
-        report.converged = true;
-        report.stop_reason = StopReason::converged;
-        break;
-      }
-      if (report.iterations >= options.max_iterations) break;
-      check_deadline(options.deadline, Stage::curving, "iteration " + std::to_string(report.iterations + 1));
-      gaps.push_back(gap);
-      auto slower_than = [&](int window) {
-        return window > 0 && static_cast<int>(gaps.size()) > window && gap > 0.5 * gaps[gaps.size() - 1 - window];
-      };
-      const int window = options.slow_window;
-      if (slower_than(window)) {
-        report.stop_reason = StopReason::slow;
+      if (const StopReason stop = detail::stop_before_iteration(gap, tolerance, report.iterations, options, &gaps);
+          stop != StopReason::none) {
+        report.stop_reason = stop;
+        report.converged = stop == StopReason::converged;
         break;
       }
       for (int node : p.moving) g.row(node) = p.target.row(node) - x.row(node);
@@ -458,7 +346,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
       };
       if (options.criterion == ThetaCriterion::paper && options.omega_reference == OmegaReference::per_iteration &&
           report.iterations > 0)
-        level = options.alpha * min_volume(x, net.sub_tets, options.threads);
+        level = options.alpha * detail::min_volume(x, net.sub_tets, options.threads);
       double theta = step(u);
       if (trial && theta < 1.0 && !stats.used_cholmod) {
         // The loose solve does not reach the targets in one step: a smoother (converged)
@@ -474,10 +362,8 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
         theta = step(u);
       }
       if (theta < 1.0 && options.local_step_sweeps > 0 && !element_theta.empty()) {
-        const std::vector<int> near = limiting_elements(element_theta, band_ids, theta, options);
-        LocalStepOptions local;
-        local.alpha = options.alpha;
-        local.sweeps = options.local_step_sweeps;
+        const std::vector<int> near = detail::limiting_elements(element_theta, band_ids, theta, options);
+        const LocalStepOptions local = detail::local_step_options(options);
         if (!around) around = node_elements(net.tet_nodes, net.num_nodes());
         const LocalStepStats ls = improve_step_locally(net.tet_nodes, *around, band.fixed, x, near, local, &u);
         report.locally_improved_nodes += ls.changed;
@@ -511,17 +397,9 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
         report.stop_reason = StopReason::stalled;
         break;
       }
-
-      x += theta * u;
-      previous = (1.0 - theta) * u;
-      if (theta >= 1.0) {
-        for (int node : p.moving) x.row(node) = p.target.row(node);  // exactly on target
-        continue;
-      }
-      if (options.stiffen_factor > 1 && stiffen_limiting_elements(element_theta, band_ids, limiting, theta, options,
-                                                                  kMaxStiffening, &element_stiffness,
-                                                                  &report.stiffened_elements))
-        elastic->set_stiffness_factors(sub_tet_factors(element_stiffness, band_ids));
+      if (detail::take_step(theta, u, p.moving, p.target, &x, &previous)) continue;
+      detail::stiffen_after_partial_step(element_theta, band_ids, limiting, theta, options, 8, &element_stiffness,
+                                         &report.stiffened_elements, elastic.get());
       if (!band.whole && (at_band_edge(net, band, p.fixed, limiting) ||
                           (report.theta.size() > 1 && theta <= report.theta[report.theta.size() - 2])))
         set_band(2 * band.layers);  // the band limits the step or the loop slows down: widen it
@@ -532,7 +410,7 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
   summarize_face_corners(mesh, fold_corners, &report.relaxed_corner_vertices, &report.relaxed_cad_corners);
   report.boundary_gap_max = max_gap(x, p);
   report.boundary_gap_rel = report.diagonal > 0 ? report.boundary_gap_max / report.diagonal : 0;
-  report.min_sub_volume_final = net.sub_tets.rows() ? min_volume(x, net.sub_tets, options.threads) : 0;
+  report.min_sub_volume_final = net.sub_tets.rows() ? detail::min_volume(x, net.sub_tets, options.threads) : 0;
   phase = Stopwatch();
   result.mesh = make_quadratic_mesh(mesh, net, x);
   attach_node_parameters(mesh, net, targets, &result.mesh, &result.target_nodes);

@@ -4,8 +4,9 @@
 namespace curvemesh {
 
 io::VolumeMeshData output_mesh_data(const PipelineResult& result) {
-  io::VolumeMeshData data =
-      result.curving ? io::to_volume_mesh_data(result.curving->mesh) : io::to_volume_mesh_data(result.volume);
+  io::VolumeMeshData data = result.curving      ? io::to_volume_mesh_data(result.curving->mesh)
+                            : result.high_order ? io::to_volume_mesh_data(result.high_order->mesh)
+                                                : io::to_volume_mesh_data(result.volume);
   if (result.output_tet_group.size() == data.tets.rows()) data.tet_region = result.output_tet_group;
   if (result.output_triangle_group.size() == data.triangles.rows()) data.triangle_face = result.output_triangle_group;
   data.region_names = result.output_region_names;
