@@ -358,7 +358,9 @@ std::optional<Error> certification_error(const PipelineResult& result, bool allo
        << " undecided of " << (q.certified_valid + q.certified_invalid + q.undecided) << " elements";
     return Error(Stage::quality, ExitCode::curving, os.str());
   }
-  const int off_cad = result.curving ? result.curving->report.relaxed_edges : 0;
+  const int off_cad = result.curving      ? result.curving->report.relaxed_edges
+                      : result.high_order ? result.high_order->report.relaxed_edges
+                                          : 0;
   if (off_cad == 0 || allow_off_cad) return std::nullopt;
   os << "the curved mesh is certified, but " << off_cad << " boundary node(s) are off the CAD (up to "
      << (result.fidelity ? result.fidelity->max_node_distance_rel : 0.0)
