@@ -49,10 +49,13 @@ void move_node(int local, const Eigen::RowVector3d& step, Tet10Nodes* lagrange) 
     if (kTetEdge[k][0] == local || kTetEdge[k][1] == local) lagrange->row(4 + k) += kCornerCarry * step;
 }
 
-AffineCoefficients affine_coefficients(const Points& nodes, const Tets10& tets, int t, int local) {
+AffineCoefficients affine_coefficients(const Points& nodes, const Tets10& tets, int t, int local,
+                                       const Eigen::Matrix3d* reference_inverse) {
   Tet10Nodes lagrange = gather_tet(nodes, tets, t);
   AffineCoefficients form;
   form.base = coefficients_of(lagrange);
+  form.relative = reference_inverse != nullptr;
+  if (form.relative) form.stretch = corner_stretches(lagrange, *reference_inverse);
   // The coefficients are affine in the move, so one finite step per axis is exact up to rounding;
   // a step of the element's size keeps the rounding relative to the coefficients themselves.
   double size = 0;
@@ -65,8 +68,31 @@ AffineCoefficients affine_coefficients(const Points& nodes, const Tets10& tets, 
     step(d) = size;
     move_node(local, step, &lagrange);
     form.slope.col(d) = (coefficients_of(lagrange) - form.base) / size;
+    if (form.relative) {
+      const CornerStretches moved = corner_stretches(lagrange, *reference_inverse);
+      for (int i = 0; i < 4; ++i) form.stretch_slope[d][i] = (moved[i] - form.stretch[i]) / size;
+    }
   }
   return form;
+}
+
+namespace {
+
+CornerStretches stretches_at(const AffineCoefficients& e, const Eigen::Vector3d& dx) {
+  CornerStretches f = e.stretch;
+  for (int i = 0; i < 4; ++i)
+    for (int d = 0; d < 3; ++d) f[i] += dx(d) * e.stretch_slope[d][i];
+  return f;
+}
+
+}  // namespace
+
+bool keeps_stretch(const std::vector<AffineCoefficients>& elements, const Eigen::Vector3d& origin,
+                   const Eigen::Vector3d& x) {
+  const Eigen::Vector3d dx = x - origin;
+  for (const AffineCoefficients& e : elements)
+    if (e.relative && !(stretch_quality(stretches_at(e, dx)) >= e.stretch_floor)) return false;
+  return true;
 }
 
 double coefficient_quality(const Coefficients& n) {
@@ -79,8 +105,7 @@ double worst_quality(const std::vector<AffineCoefficients>& elements, const Eige
                      const Eigen::Vector3d& x) {
   const Eigen::Vector3d dx = x - origin;
   double worst = std::numeric_limits<double>::infinity();
-  for (const AffineCoefficients& e : elements)
-    worst = std::min(worst, coefficient_quality(e.base + e.slope * dx));
+  for (const AffineCoefficients& e : elements) worst = std::min(worst, coefficient_quality(e.base + e.slope * dx));
   return worst;
 }
 
@@ -95,11 +120,14 @@ Eigen::Vector3d ascent_direction(const std::vector<AffineCoefficients>& elements
   // left to the line search: ascending them too was measured worse on impeller and crankshaft.)
   std::vector<Coefficients> values;
   values.reserve(elements.size());
+  std::vector<std::array<StretchTerm, 8>> stretch(elements.size());
   double worst = std::numeric_limits<double>::infinity();
-  for (const AffineCoefficients& e : elements) {
+  for (std::size_t i = 0; i < elements.size(); ++i) {
+    const AffineCoefficients& e = elements[i];
     values.push_back(e.base + e.slope * dx);
     const double hi = values.back().maxCoeff();
     if (hi > 0) worst = std::min(worst, values.back().minCoeff() / hi);
+    if (e.relative) stretch[i] = stretch_terms(stretches_at(e, dx));
   }
   // Calls f(i, j, k) for every ratio N_k / N_j of element i, j tied at its element's max.
   auto for_each_ratio = [&](auto&& f) {
@@ -119,6 +147,17 @@ Eigen::Vector3d ascent_direction(const std::vector<AffineCoefficients>& elements
     const Eigen::Matrix<double, 20, 3>& slope = elements[i].slope;
     active.push_back(project * ((slope.row(k).transpose() * n(j) - n(k) * slope.row(j).transpose()) / (n(j) * n(j))));
   });
+  // Stretch terms near their floor join the hull, so that d raises them too (it leads away from
+  // the floor instead of into it). A term's rate along axis d: <d value / dF, dF / dx_d>.
+  for (std::size_t i = 0; i < elements.size(); ++i) {
+    if (!elements[i].relative) continue;
+    for (const StretchTerm& term : stretch[i]) {
+      if (term.value > elements[i].stretch_floor * (1 + active_gap)) continue;
+      Eigen::Vector3d g;
+      for (int d = 0; d < 3; ++d) g(d) = (term.gradient.array() * elements[i].stretch_slope[d][term.corner].array()).sum();
+      active.push_back(project * g);
+    }
+  }
   *predicted = std::numeric_limits<double>::infinity();
   if (active.empty()) return Eigen::Vector3d::Zero();
   const Eigen::Vector3d d = min_norm_point(active);

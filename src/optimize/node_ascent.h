@@ -7,6 +7,7 @@
 
 #include "curvemesh/bezier/bezier.h"
 #include "curvemesh/core/mesh.h"
+#include "optimize/relative_quality.h"
 
 namespace curvemesh {
 namespace detail {
@@ -21,18 +22,31 @@ void move_node(int local, const Eigen::RowVector3d& step, Tet10Nodes* lagrange);
 inline constexpr double kCornerCarry = 0.25;
 
 /// The 20 det J Bézier coefficients of one element as affine functions of the move_node position
-/// of one of its Lagrange nodes: N(x) = base + slope (x - origin). Exact (see optimize.h).
+/// of one of its Lagrange nodes: N(x) = base + slope (x - origin). Exact (see optimize.h). With a
+/// reference straight element, its corner stretches F_i too (linear in the control points, so
+/// affine in the node as well): F_i(x) = stretch[i] + Σ_d stretch_slope[d][i] (x - origin)_d, and
+/// the floor its stretch_quality must keep.
 struct AffineCoefficients {
   Eigen::Matrix<double, 20, 1> base;
   Eigen::Matrix<double, 20, 3> slope;
+  bool relative = false;  // the stretches are set
+  CornerStretches stretch;
+  std::array<CornerStretches, 3> stretch_slope;
+  double stretch_floor = 0;
 };
 
 /// The affine form of element `t`'s coefficients in node row `local` (0..9) of `tets`, around
-/// origin = nodes.row(tets(t, local)).
-AffineCoefficients affine_coefficients(const Points& nodes, const Tets10& tets, int t, int local);
+/// origin = nodes.row(tets(t, local)); with the stretches when `reference_inverse` (W^-1 of its
+/// straight element) is given.
+AffineCoefficients affine_coefficients(const Points& nodes, const Tets10& tets, int t, int local,
+                                       const Eigen::Matrix3d* reference_inverse);
 
 /// min / max of the coefficients (<= 0 when min <= 0 or max <= 0).
 double coefficient_quality(const Eigen::Matrix<double, 20, 1>& n);
+
+/// Whether every element with stretches keeps stretch_quality >= its floor at node position x.
+bool keeps_stretch(const std::vector<AffineCoefficients>& elements, const Eigen::Vector3d& origin,
+                   const Eigen::Vector3d& x);
 
 /// The smallest q over `elements` at node position x.
 double worst_quality(const std::vector<AffineCoefficients>& elements, const Eigen::Vector3d& origin,
@@ -40,7 +54,8 @@ double worst_quality(const std::vector<AffineCoefficients>& elements, const Eige
 
 /// Steepest ascent direction of the smallest q at x, restricted to the span of the orthonormal
 /// columns of `tangent` (3 by k, k = 1..3): the min-norm point of the convex hull of the gradients
-/// of the coefficient ratios within a relative `active_gap` of the smallest, projected. Returns it in 3D, and
+/// of the coefficient ratios within a relative `active_gap` of the smallest and of the stretch terms
+/// within `active_gap` of their floor, projected. Returns it in 3D, and
 /// in `predicted` the largest step length (along the returned vector) before an inactive ratio
 /// reaches the active ones in the linear model (+inf if none).
 Eigen::Vector3d ascent_direction(const std::vector<AffineCoefficients>& elements, const Eigen::Vector3d& origin,

@@ -48,11 +48,16 @@ void move_in_mesh(const Tets10& tets, const int* first, const int* last, int nod
 
 // Runs the ascent of one node (a corner with its edges' mid-nodes, see move_node); moves the
 // nodes and returns whether it moved.
-bool ascend_node(const CadModel& model, const Tets10& tets, const int* first, const int* last, int node,
-                 const SweepSettings& settings, NodeMotion* motion, Points* nodes) {
+bool ascend_node(const CadModel& model, const Tets10& tets, const SweepState& state, const int* first,
+                 const int* last, int node, const SweepSettings& settings, NodeMotion* motion, Points* nodes) {
   std::vector<AffineCoefficients> forms;
   forms.reserve(last - first);
-  for (const int* e = first; e != last; ++e) forms.push_back(affine_coefficients(*nodes, tets, *e, local_row(tets, *e, node)));
+  const bool relative = !state.reference.empty();
+  for (const int* e = first; e != last; ++e) {
+    forms.push_back(affine_coefficients(*nodes, tets, *e, local_row(tets, *e, node),
+                                        relative ? &state.reference[*e] : nullptr));
+    if (relative) forms.back().stretch_floor = state.stretch_floor[*e];
+  }
   const Eigen::Vector3d origin = nodes->row(node).transpose();
   double worst = worst_quality(forms, origin, origin);
   if (!(worst > 0)) return false;
@@ -103,7 +108,8 @@ bool ascend_node(const CadModel& model, const Tets10& tets, const int* first, co
         if (along < kMidRange || along > 1 - kMidRange) continue;
       }
       const double value = worst_quality(forms, origin, *p);
-      if (value > worst * (1 + 1e-9) && keeps_straight_shape(*p) && inside_trimmed_face(model, trial)) {
+      if (value > worst * (1 + 1e-9) && keeps_straight_shape(*p) && keeps_stretch(forms, origin, *p) &&
+          inside_trimmed_face(model, trial)) {
         worst = value;
         x = *p;
         *motion = trial;
@@ -149,12 +155,24 @@ double element_quality(const QuadraticTetMesh& mesh, int t) {
   return coefficient_quality(Eigen::Map<const Eigen::Matrix<double, 20, 1>>(n.data()));
 }
 
-SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads) {
+SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads, double stretch_tolerance) {
   SweepState state;
   const Eigen::Index num_nodes = mesh.nodes.rows();
   state.quality.resize(mesh.tets.rows());
+  const bool relative = stretch_tolerance > 0;
+  if (relative) {
+    state.reference.resize(mesh.tets.rows());
+    state.stretch_floor.resize(mesh.tets.rows());
+  }
   parallel_for(mesh.tets.rows(), threads, [&](long long begin, long long end) {
-    for (long long t = begin; t < end; ++t) state.quality[t] = element_quality(mesh, static_cast<int>(t));
+    for (long long t = begin; t < end; ++t) {
+      state.quality[t] = element_quality(mesh, static_cast<int>(t));
+      if (!relative) continue;
+      const Tet10Nodes lagrange = gather_tet(mesh.nodes, mesh.tets, static_cast<int>(t));
+      state.reference[t] = straight_jacobian_inverse(lagrange);
+      const double band = std::max(0.0, 1 - stretch_tolerance / straight_aspect(lagrange));
+      state.stretch_floor[t] = band > 0 ? std::min(band, stretch_quality(corner_stretches(lagrange, state.reference[t]))) : 0;
+    }
   });
   state.motion.resize(num_nodes);
   state.motion_known.assign(num_nodes, 0);
@@ -226,7 +244,7 @@ SweepStats sweep_nodes(const CadModel& model, const NodeElements& around, const 
           if (worst >= settings.goal) continue;  // nothing around it to raise
           if (node_stamp[node] >= 0 && changed < node_stamp[node]) continue;  // nothing changed around it
           node_stamp[node] = stamp;
-          if (!ascend_node(model, tets, first, last, node, settings, &*state->motion[node], &mesh->nodes)) continue;
+          if (!ascend_node(model, tets, *state, first, last, node, settings, &*state->motion[node], &mesh->nodes)) continue;
           node_moved[node] = 1;
           for (const int* e = first; e != last; ++e) {
             quality[*e] = element_quality(*mesh, *e);

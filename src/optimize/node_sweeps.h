@@ -31,13 +31,20 @@ struct SweepSettings {
 /// What the sweeps change besides the node positions, kept across calls.
 struct SweepState {
   std::vector<double> quality;                     // #T, q of each element (kept up to date)
+  /// #T, W^-1 of each element's reference straight element, and the floor its stretch_quality
+  /// keeps through every move; empty: no stretch floor.
+  std::vector<Eigen::Matrix3d> reference;
+  std::vector<double> stretch_floor;
   std::vector<std::optional<NodeMotion>> motion;   // #N, where each node may go (empty: it stays)
   std::vector<char> motion_known;                  // #N, motion computed
   std::vector<char> moved;                         // #N, moved by any sweep so far
 };
 
-/// The state of `mesh` before any sweep: the quality of every element, no motions known.
-SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads);
+/// The state of `mesh` before any sweep: the quality of every element, no motions known. With a
+/// `stretch_tolerance` c > 0, each element's reference is its straight tet in `mesh` now, and its
+/// stretch floor min(1 - c / κ, its stretch_quality now), κ its straight_aspect (no floor when
+/// κ <= c): an element within its band stays in it, one outside gets no farther.
+SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads, double stretch_tolerance = 0);
 
 /// q of element t of `mesh` (coefficient_quality of its 20 det J coefficients).
 double element_quality(const QuadraticTetMesh& mesh, int t);

@@ -41,6 +41,9 @@ struct OptimizeOptions {
   int passes = 6;        // passes: find the elements below target, colour their nodes, sweep
   int sweeps = 4;        // Gauss-Seidel sweeps per pass
   int node_steps = 6;    // ascent steps per node visit
+  /// An element of aspect κ keeps its stretch against its straight tet at entry (see above) within
+  /// 1 - stretch_tolerance / κ, or no farther out of it than at entry; 0: no band.
+  double stretch_tolerance = 10;
   int threads = 0;       // 0 = hardware concurrency; the result does not depend on it
   Deadline deadline;     // checked before every sweep (--time-limit)
 };
