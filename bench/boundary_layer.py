@@ -2,7 +2,7 @@
 """Does curving keep the boundary layer? (issue 13, item 3). Run with Debian's python (python3-gmsh):
 
     /usr/bin/python3 bench/boundary_layer.py [--cases cylinder wing] [--threads 2]
-        [--out bench/RESULTS-boundary-layer.md] [--curvemesh BIN] [--check BIN]
+        [--out bench/RESULTS-boundary-layer.md] [--curvemesh BIN] [--check BIN] [--keep-gmsh]
 
 For each geometry (the cylinder of cad-samples/cylinder_in_box.step, the wing of the corpus's
 naca0012_wing_in_box.stp; 10 layers, growth 1.2, the README's certified settings):
@@ -66,6 +66,9 @@ def parse_args():
     p.add_argument("--timeout", type=float, default=600.0, help="seconds per curvemesh run")
     p.add_argument("--gmsh-timeout", type=float, default=600.0, help="seconds for Gmsh's two meshes of a case")
     p.add_argument("--work", default="/tmp/curvemesh-bench-bl", help="scratch folder for meshes")
+    p.add_argument("--keep-gmsh", action="store_true",
+                   help="do not run Gmsh again: keep each case's Gmsh figures from --out's .json (Gmsh's side does not "
+                        "depend on curvemesh; the markdown says which run measured them)")
     return p.parse_args()
 
 
@@ -315,7 +318,7 @@ def shown_path(args, text):
     return os.path.relpath(text, REPO)
 
 
-def measure_case(args, name, case):
+def measure_case(args, name, case, earlier_row=None):
     work = os.path.join(args.work, name)
     os.makedirs(work, exist_ok=True)
     runs, row = {}, {"case": name, "cad": os.path.relpath(case["cad"], REPO), "faces": case["faces"]}
@@ -357,6 +360,10 @@ def measure_case(args, name, case):
                                         sampled_inverted=int(bad.sum()),
                                         sampled_inverted_by_layer={str(k): int((bad & (layer == k)).sum())
                                                                    for k in range(LAYERS + 1)})
+    if args.keep_gmsh and earlier_row and earlier_row.get("gmsh"):
+        row["gmsh_bl_field"] = earlier_row.get("gmsh_bl_field")
+        row["gmsh"] = dict(earlier_row["gmsh"], kept_from=earlier_row["gmsh"].get("kept_from", args.earlier_run))
+        return row
     probe = gmsh_field_probe(case, work)
     row["gmsh_bl_field"] = probe.replace(os.path.abspath(args.work), "$WORK") if probe else None
     row["gmsh"] = gmsh_layer(args, case, work, units, (read_json(os.path.join(work, "straight.json")) or {}))
@@ -450,6 +457,8 @@ def gmsh_markdown(g):
                                 "" if g["rc"] == 0 else " (%s)" % (g.get("error") or "timeout"))]
     if g.get("note"):
         lines[0] += " (%s)" % g["note"]
+    if g.get("kept_from"):
+        lines[0] += " (Gmsh not run again: figures of the run %s)" % g["kept_from"]
     if g["rc"] != 0:
         return lines
     c = g["check"]
@@ -513,10 +522,12 @@ def main():
         info["resumed"] = "cases %s measured by an earlier run (%s, %s)" % (
             ", ".join(r["case"] for r in kept), earlier.get("machine", {}).get("commit", "?"),
             earlier.get("machine", {}).get("date", "?"))
+    args.earlier_run = "%s, %s" % (earlier.get("machine", {}).get("commit", "?"), earlier.get("machine", {}).get("date", "?"))
+    earlier_rows = {r["case"]: r for r in earlier.get("rows", [])}
     rows = []
     for name in args.cases:
         print(name, flush=True)
-        rows.append(measure_case(args, name, CASES[name]))
+        rows.append(measure_case(args, name, CASES[name], earlier_rows.get(name)))
         ordered = sorted(rows + kept, key=lambda r: list(CASES).index(r["case"]))
         write_results(args.out, markdown(info, ordered, args.threads),
                       {"machine": info, "threads": args.threads, "rows": ordered})

@@ -39,7 +39,7 @@ struct AffineCoefficients {
 /// origin = nodes.row(tets(t, local)); with the stretches when `reference_inverse` (W^-1 of its
 /// straight element) is given.
 AffineCoefficients affine_coefficients(const Points& nodes, const Tets10& tets, int t, int local,
-                                       const Eigen::Matrix3d* reference_inverse);
+                                       const Eigen::Matrix3d* reference_inverse = nullptr);
 
 /// min / max of the coefficients (<= 0 when min <= 0 or max <= 0).
 double coefficient_quality(const Eigen::Matrix<double, 20, 1>& n);

@@ -21,6 +21,8 @@ constexpr double kMidRange = 0.3;
 constexpr double kActiveGap = 0.02;
 // Nodes per parallel chunk: a node's visit costs tens of microseconds (CAD evaluations included).
 constexpr long long kNodeGrain = 16;
+// The stretch floor of an element without a target (stretch_quality is never below 0).
+constexpr double kNoFloor = -1;
 
 // Six times the signed volume of the straight tet whose corner `corner` (0..3) is at x and whose other
 // corners are `others` (corners corner+1, corner+2, corner+3 mod 4): the sign is the tet's own.
@@ -52,8 +54,8 @@ bool ascend_node(const CadModel& model, const Tets10& tets, const SweepState& st
                  const int* last, int node, const SweepSettings& settings, NodeMotion* motion, Points* nodes) {
   std::vector<AffineCoefficients> forms;
   forms.reserve(last - first);
-  const bool relative = !state.reference.empty();
   for (const int* e = first; e != last; ++e) {
+    const bool relative = !state.stretch_floor.empty() && state.stretch_floor[*e] != kNoFloor;
     forms.push_back(affine_coefficients(*nodes, tets, *e, local_row(tets, *e, node),
                                         relative ? &state.reference[*e] : nullptr));
     if (relative) forms.back().stretch_floor = state.stretch_floor[*e];
@@ -155,23 +157,23 @@ double element_quality(const QuadraticTetMesh& mesh, int t) {
   return coefficient_quality(Eigen::Map<const Eigen::Matrix<double, 20, 1>>(n.data()));
 }
 
-SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads, double stretch_tolerance) {
+SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads, const std::vector<char>& keep_shape,
+                               double stretch_band) {
   SweepState state;
   const Eigen::Index num_nodes = mesh.nodes.rows();
   state.quality.resize(mesh.tets.rows());
-  const bool relative = stretch_tolerance > 0;
+  const bool relative = static_cast<Eigen::Index>(keep_shape.size()) == mesh.tets.rows() && stretch_band > 0;
   if (relative) {
     state.reference.resize(mesh.tets.rows());
-    state.stretch_floor.resize(mesh.tets.rows());
+    state.stretch_floor.assign(mesh.tets.rows(), kNoFloor);
   }
   parallel_for(mesh.tets.rows(), threads, [&](long long begin, long long end) {
     for (long long t = begin; t < end; ++t) {
       state.quality[t] = element_quality(mesh, static_cast<int>(t));
-      if (!relative) continue;
+      if (!relative || !keep_shape[t]) continue;
       const Tet10Nodes lagrange = gather_tet(mesh.nodes, mesh.tets, static_cast<int>(t));
       state.reference[t] = straight_jacobian_inverse(lagrange);
-      const double band = std::max(0.0, 1 - stretch_tolerance / straight_aspect(lagrange));
-      state.stretch_floor[t] = band > 0 ? std::min(band, stretch_quality(corner_stretches(lagrange, state.reference[t]))) : 0;
+      state.stretch_floor[t] = std::min(stretch_band, stretch_quality(corner_stretches(lagrange, state.reference[t])));
     }
   });
   state.motion.resize(num_nodes);

@@ -32,7 +32,7 @@ struct SweepSettings {
 struct SweepState {
   std::vector<double> quality;                     // #T, q of each element (kept up to date)
   /// #T, W^-1 of each element's reference straight element, and the floor its stretch_quality
-  /// keeps through every move; empty: no stretch floor.
+  /// keeps through every move (< 0: none, the element has no target); empty: no element has one.
   std::vector<Eigen::Matrix3d> reference;
   std::vector<double> stretch_floor;
   std::vector<std::optional<NodeMotion>> motion;   // #N, where each node may go (empty: it stays)
@@ -40,11 +40,12 @@ struct SweepState {
   std::vector<char> moved;                         // #N, moved by any sweep so far
 };
 
-/// The state of `mesh` before any sweep: the quality of every element, no motions known. With a
-/// `stretch_tolerance` c > 0, each element's reference is its straight tet in `mesh` now, and its
-/// stretch floor min(1 - c / κ, its stretch_quality now), κ its straight_aspect (no floor when
-/// κ <= c): an element within its band stays in it, one outside gets no farther.
-SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads, double stretch_tolerance = 0);
+/// The state of `mesh` before any sweep: the quality of every element, no motions known. The
+/// elements with keep_shape[t] (#T, or empty: none) get their straight tet in `mesh` now as
+/// reference, and the stretch floor min(stretch_band, their stretch_quality now): an element
+/// within the band stays in it, one outside gets no farther.
+SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads, const std::vector<char>& keep_shape = {},
+                               double stretch_band = 0);
 
 /// q of element t of `mesh` (coefficient_quality of its 20 det J coefficients).
 double element_quality(const QuadraticTetMesh& mesh, int t);

@@ -107,7 +107,7 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
   const Tets10& tets = mesh->tets;
   const int num_nodes = static_cast<int>(mesh->nodes.rows());
   const NodeElements around = node_elements(tets, num_nodes);
-  detail::SweepState state = detail::initial_sweep_state(*mesh, options.threads, options.stretch_tolerance);
+  detail::SweepState state = detail::initial_sweep_state(*mesh, options.threads, options.keep_shape, options.stretch_band);
   report.min_quality_before = report.min_quality_after = min_of(state.quality);
 
   // Which nodes may move at all: mid-nodes (kMid) and the corners inside the volume (kCorner; a

@@ -4,7 +4,6 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 namespace curvemesh {
 namespace detail {
@@ -38,16 +37,6 @@ Eigen::Matrix3d straight_jacobian_inverse(const Tet10Nodes& lagrange) {
   double determinant = 0;
   w.computeInverseAndDetWithCheck(inverse, determinant, invertible);
   return invertible ? inverse : Eigen::Matrix3d::Zero();
-}
-
-double straight_aspect(const Tet10Nodes& lagrange) {
-  Eigen::Matrix3d regular;  // edge vectors 0-1, 0-2, 0-3 of the regular tet with unit edges
-  regular << 1, 0.5, 0.5, 0, std::sqrt(3.0) / 2, std::sqrt(3.0) / 6, 0, 0, std::sqrt(2.0 / 3.0);
-  Eigen::Matrix3d w;
-  for (int k = 0; k < 3; ++k) w.col(k) = (lagrange.row(k + 1) - lagrange.row(0)).transpose();
-  double lo = 0, hi = 0;
-  extreme_singular(w * regular.inverse(), &lo, nullptr, &hi, nullptr);
-  return lo > 0 ? hi / lo : std::numeric_limits<double>::infinity();
 }
 
 CornerStretches corner_stretches(const Tet10Nodes& lagrange, const Eigen::Matrix3d& reference_inverse) {

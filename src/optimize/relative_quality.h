@@ -1,6 +1,7 @@
 // Private to optimize: how far a curved element has moved from its reference straight element (the
-// linear mesh's tet, before curving), as a target-matrix measure (MFEM TMOP's T = A W^-1 with the
-// target W the straight element's Jacobian).
+// straight tet through its corners when the optimiser starts: the linear mesh's, with the interior
+// corners where the elastic curving put them), as a target-matrix measure (MFEM TMOP's T = A W^-1
+// with the target W the straight element's Jacobian).
 #pragma once
 
 #include <Eigen/Core>
@@ -18,11 +19,6 @@ using CornerStretches = std::array<Eigen::Matrix3d, 4>;
 
 /// W^-1 of the straight tet through the corners of `lagrange` (zero when it is flat).
 Eigen::Matrix3d straight_jacobian_inverse(const Tet10Nodes& lagrange);
-
-/// σ_max / σ_min of the straight tet through the corners of `lagrange` against the regular tet
-/// (W Wreg^-1): 1 for a regular tet, about 100 for a boundary-layer tet of aspect ratio 100;
-/// +inf when flat.
-double straight_aspect(const Tet10Nodes& lagrange);
 
 CornerStretches corner_stretches(const Tet10Nodes& lagrange, const Eigen::Matrix3d& reference_inverse);
 

@@ -93,7 +93,7 @@ double pull_node(const CadModel& model, const Tets10& tets, const NodeElements& 
   std::vector<AffineCoefficients> forms;
   double worst = std::numeric_limits<double>::infinity();
   for (const int* e = first; e != last; ++e) {
-    forms.push_back(detail::affine_coefficients(*nodes, tets, *e, detail::local_row(tets, *e, target->node), nullptr));
+    forms.push_back(detail::affine_coefficients(*nodes, tets, *e, detail::local_row(tets, *e, target->node)));
     worst = std::min(worst, (*quality)[*e]);
   }
   if (!(worst > 0)) return 0;

@@ -20,6 +20,23 @@
 // point and the coefficients stay affine in it (exact, as for a mid-node). Corners on the boundary
 // are surface-mesh vertices and stay.
 //
+// Shape targets: q is blind to an element's straight shape and size (it is 1 for every straight
+// tet), so it moves the nodes of a thin element anywhere that does not lower the worst q: a
+// boundary layer's columns tilt and thicken (wing: layer 1 thicker by 91% median). The elements
+// whose straight shape is intended (`keep_shape`: a boundary layer's tets) are measured against
+// their reference, the straight tet of their corners when the optimiser starts, with MFEM TMOP's
+// target matrix: F = J W^-1 (W that tet's Jacobian, J the curved one's at the four corners, where J
+// is linear in the control points, so affine in a moved node); the stretch
+// s = min over the corners of min(σ_min(F), 1 / σ_max(F)) is 1 for the reference itself and 0.9
+// for an element 10% thicker or thinner, or sheared by about 0.2. Every accepted step keeps each
+// such element's s >= `stretch_band`, or, when it starts below, no lower than it starts. q stays
+// the objective; the band is a constraint, whose terms near their floor join the ascent's hull so
+// that the direction leads along it. Which elements have a target is an input, as TMOP's targets
+// are: a layer tet and a sliver have the same straight shape (two long directions and a short
+// one), and the sliver's is not intended. Banding every element of aspect κ within 1 - 10 / κ
+// (so that isotropic ones are free) was measured: the layers kept, but impeller's min S_J fell
+// from 0.535 to 0.102, nist_ftc07's 0.360 to 0.120, block_533f's 0.487 to 0.270.
+//
 // Cost: only the nodes of elements below `target` and of the elements sharing a node with them are
 // visited. They are coloured (no two nodes of a colour share an element), so the nodes of one
 // colour move independently, in parallel, and the result does not depend on the thread count.
@@ -41,9 +58,9 @@ struct OptimizeOptions {
   int passes = 6;        // passes: find the elements below target, colour their nodes, sweep
   int sweeps = 4;        // Gauss-Seidel sweeps per pass
   int node_steps = 6;    // ascent steps per node visit
-  /// An element of aspect κ keeps its stretch against its straight tet at entry (see above) within
-  /// 1 - stretch_tolerance / κ, or no farther out of it than at entry; 0: no band.
-  double stretch_tolerance = 10;
+  /// #T or empty: the elements that keep their straight shape (see above), e.g. a boundary layer's.
+  std::vector<char> keep_shape;
+  double stretch_band = 0.9;  // their stretch floor: a layer keeps its thickness within about 10%
   int threads = 0;       // 0 = hardware concurrency; the result does not depend on it
   Deadline deadline;     // checked before every sweep (--time-limit)
 };
