@@ -105,7 +105,8 @@ double worst_quality(const std::vector<AffineCoefficients>& elements, const Eige
                      const Eigen::Vector3d& x) {
   const Eigen::Vector3d dx = x - origin;
   double worst = std::numeric_limits<double>::infinity();
-  for (const AffineCoefficients& e : elements) worst = std::min(worst, coefficient_quality(e.base + e.slope * dx));
+  for (const AffineCoefficients& e : elements)
+    worst = std::min(worst, coefficient_quality(e.base + e.slope * dx));
   return worst;
 }
 
