@@ -173,7 +173,8 @@ SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads, const 
       if (!relative || !keep_shape[t]) continue;
       const Tet10Nodes lagrange = gather_tet(mesh.nodes, mesh.tets, static_cast<int>(t));
       state.reference[t] = straight_jacobian_inverse(lagrange);
-      state.stretch_floor[t] = std::min(stretch_band, stretch_quality(corner_stretches(lagrange, state.reference[t])));
+      const double now = stretch_quality(corner_stretches(lagrange, state.reference[t]));
+      state.stretch_floor[t] = now >= stretch_band ? stretch_band : std::max(0.0, now - (1 - stretch_band));
     }
   });
   state.motion.resize(num_nodes);

@@ -42,8 +42,9 @@ struct SweepState {
 
 /// The state of `mesh` before any sweep: the quality of every element, no motions known. The
 /// elements with keep_shape[t] (#T, or empty: none) get their straight tet in `mesh` now as
-/// reference, and the stretch floor min(stretch_band, their stretch_quality now): an element
-/// within the band stays in it, one outside gets no farther.
+/// reference, and a stretch floor: stretch_band for an element within the band now (it stays in
+/// it), its stretch_quality now less 1 - stretch_band for one outside (it gets at most that much
+/// farther from its straight tet than the curving left it).
 SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads, const std::vector<char>& keep_shape = {},
                                double stretch_band = 0);
 

@@ -29,7 +29,9 @@
 // is linear in the control points, so affine in a moved node); the stretch
 // s = min over the corners of min(σ_min(F), 1 / σ_max(F)) is 1 for the reference itself and 0.9
 // for an element 10% thicker or thinner, or sheared by about 0.2. Every accepted step keeps each
-// such element's s >= `stretch_band`, or, when it starts below, no lower than it starts. q stays
+// such element's s >= `stretch_band`, or, when it starts below (the curving bent it), at most
+// 1 - stretch_band below where it starts (measured on the cylinder's layer: no slack there froze
+// the worst element, min S_J 0.043; this slack, 0.129 with the same layer columns). q stays
 // the objective; the band is a constraint, whose terms near their floor join the ascent's hull so
 // that the direction leads along it. Which elements have a target is an input, as TMOP's targets
 // are: a layer tet and a sliver have the same straight shape (two long directions and a short
