@@ -31,13 +31,22 @@ struct SweepSettings {
 /// What the sweeps change besides the node positions, kept across calls.
 struct SweepState {
   std::vector<double> quality;                     // #T, q of each element (kept up to date)
+  /// #T, W^-1 of each element's reference straight element, and the floor its stretch_quality
+  /// keeps through every move (< 0: none, the element has no target); empty: no element has one.
+  std::vector<Eigen::Matrix3d> reference;
+  std::vector<double> stretch_floor;
   std::vector<std::optional<NodeMotion>> motion;   // #N, where each node may go (empty: it stays)
   std::vector<char> motion_known;                  // #N, motion computed
   std::vector<char> moved;                         // #N, moved by any sweep so far
 };
 
-/// The state of `mesh` before any sweep: the quality of every element, no motions known.
-SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads);
+/// The state of `mesh` before any sweep: the quality of every element, no motions known. The
+/// elements with keep_shape[t] (#T, or empty: none) get their straight tet in `mesh` now as
+/// reference, and a stretch floor: stretch_band for an element within the band now (it stays in
+/// it), its stretch_quality now less 1 - stretch_band for one outside (it gets at most that much
+/// farther from its straight tet than the curving left it).
+SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads, const std::vector<char>& keep_shape = {},
+                               double stretch_band = 0);
 
 /// q of element t of `mesh` (coefficient_quality of its 20 det J coefficients).
 double element_quality(const QuadraticTetMesh& mesh, int t);
