@@ -221,6 +221,9 @@ void optimize_and_certify(const PipelineOptions& options, const Deadline& deadli
     OptimizeOptions optimize_options = options.optimize_options;
     optimize_options.threads = options.threads;
     optimize_options.deadline = deadline;
+    if (result->tet_layer.size() == result->curving->mesh.tets.rows())  // a boundary layer keeps its shape
+      for (Eigen::Index t = 0; t < result->tet_layer.size(); ++t)
+        optimize_options.keep_shape.push_back(result->tet_layer(t) > 0 ? 1 : 0);
     enter_stage(options, deadline, Stage::optimize, "start");
     result->optimization = timed(t->optimize, [&] {
       return optimize_quality(result->cad, result->curving->report.relaxed_nodes, optimize_options,
