@@ -41,47 +41,29 @@ py::dict result_dict(const cm::PipelineResult& result) {
   return out;
 }
 
-struct MeshArguments {
-  std::string path, input_mesh;
-  double size = 0;
-  int order = 2, threads = 0;
-  bool optimize = true;
-  double time_limit = 0;
-  bool verbose = false;
-  int partitions = 1;
-  std::string bl_faces;
-  int bl_layers = 10;
-  double bl_first = 0, bl_thickness = 0, bl_growth = 1.2;
-};
-
-py::dict run(const MeshArguments& a) {
-  cm::PipelineOptions options;
-  options.input = a.path;
-  options.input_mesh = a.input_mesh;
-  options.size = a.size;
-  options.order = a.order;
-  options.threads = a.threads;
-  options.optimize = a.optimize;
-  options.time_limit_seconds = a.time_limit;
-  options.partitions = a.partitions;
-  options.boundary_layer_faces = a.bl_faces;
-  options.boundary_layer.layers = a.bl_layers;
-  options.boundary_layer.first_height = a.bl_first;
-  options.boundary_layer.thickness = a.bl_thickness;
-  options.boundary_layer.growth = a.bl_growth;
-  cm::PipelineResult result;
-  {
-    py::gil_scoped_release release;  // the job runs its own threads; Python waits
-    result = cm::run_pipeline(options, a.verbose ? cm::Log{} : cm::silent_log());
-  }
-  return result_dict(result);
-}
-
 py::dict mesh(const std::string& path, double size, int order, int threads, bool optimize, double time_limit,
               bool verbose, int partitions, const std::string& input_mesh, const std::string& bl_faces, int bl_layers,
               double bl_first, double bl_thickness, double bl_growth) {
-  return run({path, input_mesh, size, order, threads, optimize, time_limit, verbose, partitions, bl_faces, bl_layers,
-              bl_first, bl_thickness, bl_growth});
+  cm::PipelineOptions options;
+  options.input = path;
+  options.input_mesh = input_mesh;
+  options.size = size;
+  options.order = order;
+  options.threads = threads;
+  options.optimize = optimize;
+  options.time_limit_seconds = time_limit;
+  options.partitions = partitions;
+  options.boundary_layer_faces = bl_faces;
+  options.boundary_layer.layers = bl_layers;
+  options.boundary_layer.first_height = bl_first;
+  options.boundary_layer.thickness = bl_thickness;
+  options.boundary_layer.growth = bl_growth;
+  cm::PipelineResult result;
+  {
+    py::gil_scoped_release release;  // the job runs its own threads; Python waits
+    result = cm::run_pipeline(options, verbose ? cm::Log{} : cm::silent_log());
+  }
+  return result_dict(result);
 }
 
 }  // namespace

@@ -150,57 +150,47 @@ HighOrderCurvingResult curve_onto_cad_order_p(const TetMesh& volume, const CadMo
   return curve_mesh_order_p(volume, layout, targets, options, log);
 }
 
-void certify_order_p_stage(const PipelineOptions& options, const Deadline& deadline, PipelineResult* result,
-                           const Log& log) {
-  StageTimings* t = &result->timings;
-  const HighOrderTetMesh& mesh = result->high_order->mesh;
-  CertifyOptions certify_options = options.certify;
-  certify_options.threads = options.threads;
-  certify_options.deadline = deadline;
-  enter_stage(options, deadline, Stage::quality, "certification");
-  const TetBasis basis = make_tet_basis(mesh.order);
-  result->certification = timed(t->quality_certify, [&] { return certify(mesh.nodes, mesh.tets, basis, certify_options); });
-  result->quality = quality_report(*result->certification);
-  FidelityOptions fidelity_options = options.fidelity;
-  fidelity_options.threads = options.threads;
-  check_deadline(deadline, Stage::quality, "distance to the CAD");
-  result->fidelity = timed(t->quality_fidelity, [&] { return geometric_fidelity(result->cad, mesh, fidelity_options); });
-  t->quality += t->quality_certify + t->quality_fidelity;
-  log.info("quality: " + summary_line(*result->quality) + " [" + fixed(t->quality, 2) + " s]");
-  log.info("geometry: boundary nodes within " + fixed(result->fidelity->max_node_distance_rel * 1e9, 3) +
-           "e-9 x diagonal of the CAD; curved faces deviate " + fixed(result->fidelity->max_curved_deviation_rel, 6) +
-           " x diagonal (straight: " + fixed(result->fidelity->max_straight_deviation_rel, 6) + ")");
-}
-
 void enter_stage(const PipelineOptions& options, const Deadline& deadline, Stage stage, const char* where) {
   check_deadline(deadline, stage, where);
   if (options.on_stage) options.on_stage(stage);
 }
 
-// Certifies and measures result->curving's mesh into result's quality facts.
+// Certifies and measures result->curving's mesh (order 2) or result->high_order's (orders 3, 4;
+// no optimiser there yet) into result's quality facts.
 void certify_stage(const PipelineOptions& options, const Deadline& deadline, PipelineResult* result, const Log& log) {
   StageTimings* t = &result->timings;
   CertifyOptions certify_options = options.certify;
   certify_options.threads = options.threads;
   certify_options.deadline = deadline;
   enter_stage(options, deadline, Stage::quality, "certification");
+  const bool order_p = result->high_order.has_value();  // orders 3, 4: no worst-element location yet
   result->certification = timed(t->quality_certify, [&] {
+    if (order_p) {
+      const HighOrderTetMesh& m = result->high_order->mesh;
+      return certify(m.nodes, m.tets, make_tet_basis(m.order), certify_options);
+    }
     return certify(result->curving->mesh.nodes, result->curving->mesh.tets, certify_options);
   });
   result->quality = quality_report(*result->certification);
   FidelityOptions fidelity_options = options.fidelity;
   fidelity_options.threads = options.threads;
   check_deadline(deadline, Stage::quality, "distance to the CAD");
-  result->fidelity = timed(t->quality_fidelity, [&] { return geometric_fidelity(result->cad, result->curving->mesh, fidelity_options); });
-  t->quality += t->quality_certify + t->quality_fidelity;
-  result->worst_element = timed(t->quality, [&] {
-    return locate_worst_element(result->cad, result->curving->mesh, scaled_jacobians(*result->certification));
+  result->fidelity = timed(t->quality_fidelity, [&] {
+    return order_p ? geometric_fidelity(result->cad, result->high_order->mesh, fidelity_options)
+                   : geometric_fidelity(result->cad, result->curving->mesh, fidelity_options);
   });
-  log.verbose("quality: " + worst_element_line(*result->worst_element));
+  t->quality += t->quality_certify + t->quality_fidelity;
+  if (!order_p) {
+    result->worst_element = timed(t->quality, [&] {
+      return locate_worst_element(result->cad, result->curving->mesh, scaled_jacobians(*result->certification));
+    });
+    log.verbose("quality: " + worst_element_line(*result->worst_element));
+  }
   log.info("quality: " + summary_line(*result->quality) + " [" + fixed(t->quality, 2) + " s]");
   log.info("geometry: boundary nodes within " + fixed(result->fidelity->max_node_distance_rel * 1e9, 3) +
            "e-9 x diagonal of the CAD; curved faces deviate " + fixed(result->fidelity->max_curved_deviation_rel, 6) +
            " x diagonal (straight: " + fixed(result->fidelity->max_straight_deviation_rel, 6) + ")");
+  if (order_p) return;
   const FidelityReport& f = *result->fidelity;
   if (f.worst_triangle >= 0) log.verbose(triangle_line("largest curved deviation", result->curving->mesh, f, f.worst_triangle));
   const int worst_ratio = worst_ratio_triangle(f, result->cad.info.bbox_diagonal);
@@ -501,7 +491,7 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
   result.tet_layer = std::move(best->tet_layer);
   result.output_tet_group = std::move(best->output_tet_group);
   if (options.order == 2) optimize_and_certify(options, deadline, &result, log);
-  if (options.order >= 3) certify_order_p_stage(options, deadline, &result, log);
+  if (options.order >= 3) certify_stage(options, deadline, &result, log);
   t.total = total.seconds();
   return result;
 }

@@ -45,11 +45,6 @@ CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const C
 HighOrderCurvingResult curve_onto_cad_order_p(const TetMesh& volume, const CadModel& cad, int order,
                                               const CurvingOptions& options, const Log& log);
 
-/// Orders 3, 4: certification of order p and the distances to the CAD into result's quality facts
-/// (no optimiser at order p yet).
-void certify_order_p_stage(const PipelineOptions& options, const Deadline& deadline, PipelineResult* result,
-                           const Log& log);
-
 /// The stages after curving (order 2): optimize (with options.optimize), then certify and measure
 /// result->curving's mesh into result's quality facts.
 void optimize_and_certify(const PipelineOptions& options, const Deadline& deadline, PipelineResult* result,
