@@ -221,7 +221,7 @@ int run(int argc, char** argv) {
                       "step criterion: certified (Bezier det J coefficients, default) or paper (sub-tet volumes)")
       ->transform(CLI::CheckedTransformer(criteria));
   curving->add_option("--alpha", options.curving.alpha, "theta margin (default 0.9)")->check(CLI::Range(0.0, 1.0));
-  curving->add_option("--max-iterations", options.curving.max_iterations, "elasticity solves at most; the repair takes over after them (default 25)")
+  curving->add_option("--max-iterations", options.curving.max_iterations, "elasticity solves at most; the repair takes over after them (default 10)")
       ->check(CLI::Range(1, 100000));
   curving->add_option("--band-layers", options.curving.band_layers,
                       "solve the elasticity on this many element layers around the moving boundary (0 = whole mesh)")

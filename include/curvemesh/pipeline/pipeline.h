@@ -56,13 +56,14 @@ struct PipelineOptions {
   /// layers); boundary_layer.faces is filled from it once the CAD is loaded. Lengths in `units`.
   std::string boundary_layer_faces;
   BoundaryLayerOptions boundary_layer;
-  /// The elastic loop stops after 25 iterations, or once the gap has not halved in 10: the repair
-  /// takes over from there. (Measured: stopping after 10 / 5 moved impeller's and hammer's worst
-  /// elements from the loop to the repair, min S_J 0.53 -> 0.43 and 0.51 -> 0.30.)
+  /// The elastic loop stops after 10 iterations: the repair takes over from there. Measured
+  /// against 25 (with a stop once the gap had not halved in 10), on the only corpus files that took
+  /// more than 10 (session 11): block_533f min S_J 0.487 -> 0.500 with 20 elasticity solves
+  /// instead of 50 over its two attempts, boxed_sphere 0.493 -> 0.502, hammer 0.443 -> 0.420 (25 ->
+  /// 10 solves). Every other file is unchanged.
   CurvingOptions curving = [] {
     CurvingOptions o;
-    o.max_iterations = 25;
-    o.slow_window = 10;
+    o.max_iterations = 10;
     return o;
   }();
   /// Surface re-meshes refined where curving left boundary nodes off the CAD (attempt_policy.h).
