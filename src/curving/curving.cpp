@@ -93,6 +93,38 @@ int relax_face_corners(const ControlNet& net, const Points& straight, double flo
   return relaxed;
 }
 
+// Prescribes the carried edges' control points from their leaders' (after relax_face_corners, so
+// that a pulled-back wall edge carries its pulled-back displacement). Returns how many.
+int prescribe_carried(const ControlNet& net, const Points& start, const CarriedEdges& carried, Prescription* p) {
+  CURVEMESH_VERIFY(carried.leaders.rows() == carried.edges.rows() && carried.weights.size() == carried.edges.rows(),
+                   Stage::curving, ExitCode::curving, "carried edges: " << carried.edges.rows() << " edges but "
+                   << carried.leaders.rows() << " leaders and " << carried.weights.size() << " weights");
+  std::vector<std::pair<int, Eigen::RowVector3d>> moves;  // all computed from the boundary's targets first
+  for (Eigen::Index c = 0; c < carried.edges.rows(); ++c) {
+    const int e = find_edge(net.edges.edges, carried.edges(c, 0), carried.edges(c, 1));
+    CURVEMESH_VERIFY(e >= 0, Stage::curving, ExitCode::curving,
+                     "carried edge (" << carried.edges(c, 0) << "," << carried.edges(c, 1) << ") is not a mesh edge");
+    const int node = net.num_vertices + e;
+    p->fixed[carried.edges(c, 0)] = p->fixed[carried.edges(c, 1)] = 1;  // the corners stay too
+    if (p->fixed[node]) continue;  // a boundary edge keeps its own target
+    const int leader = carried.leaders(c, 0) < 0 ? -1 : find_edge(net.edges.edges, carried.leaders(c, 0), carried.leaders(c, 1));
+    Eigen::RowVector3d target = start.row(node);
+    if (leader >= 0) {
+      const int l = net.num_vertices + leader;
+      target += carried.weights(c) * (p->target.row(l) - start.row(l));
+    }
+    moves.emplace_back(node, target);
+  }
+  for (const auto& [node, target] : moves) {
+    p->fixed[node] = 1;
+    p->target.row(node) = target;
+    p->moving.push_back(node);
+  }
+  std::sort(p->moving.begin(), p->moving.end());
+  p->moving.erase(std::unique(p->moving.begin(), p->moving.end()), p->moving.end());
+  return static_cast<int>(moves.size());
+}
+
 double max_gap(const Points& x, const Prescription& p) {
   double gap = 0;
   for (int node : p.moving) gap = std::max(gap, (p.target.row(node) - x.row(node)).norm());
@@ -216,7 +248,7 @@ const char* stop_reason_name(StopReason reason) {
 }
 
 CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, const CurvingOptions& options,
-                         const Log& log) {
+                         const Log& log, const CarriedEdges* carried) {
   Stopwatch total;
   CURVEMESH_VERIFY(options.alpha > 0 && options.alpha < 1, Stage::curving, ExitCode::usage,
                    "curving: alpha must be in (0, 1), got " << options.alpha);
@@ -247,6 +279,10 @@ CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, co
        << " (CAD vertex, face) corner(s) among them (typically two CAD curves meeting tangentially); pulled back to "
        << options.face_corner_floor << " of the straight corner Jacobian";
     log.info(os.str());
+  }
+  if (carried && carried->edges.rows() > 0) {
+    const int n = prescribe_carried(net, x, *carried, &p);
+    log.verbose("curving: " + std::to_string(n) + " interior edge(s) carried with their boundary edge");
   }
   const double tolerance = options.gap_tolerance_rel * report.diagonal;
   // Targets within tolerance of the start (e.g. on planes) are reached now: they do not drive the

@@ -89,31 +89,48 @@ std::string shrink_line(const std::vector<LayerShrink>& shrunk) {
   return os.str();
 }
 
-// The edges of the side triangles joining two columns, with the base edge of those columns.
-FollowingEdges side_edges_following_their_base(const SurfaceMesh& s, const BoundaryLayer& l) {
+// Every edge of the layer's tets, as an offset of the wall's curving (the way NekMesh's bl module
+// builds curved layers on the curved surface): an edge joining two columns follows the base edge
+// of those columns, weighted by the mean of its two ends' chord ratios (the straight edge between
+// the two columns at that level over the base edge: an offset's bulge grows and shrinks with its
+// chord); an edge along a column stays straight (leader -1).
+FollowingEdges layer_edges_following_their_base(const SurfaceMesh& s, const BoundaryLayer& l, const TetMesh& m) {
   const int vs = static_cast<int>(s.vertices.rows());
   auto column = [&](int v) { return v < vs ? l.column_of_vertex[v] : (v - vs) / l.layers; };
-  std::set<std::pair<int, int>> edges;
-  for (Eigen::Index f = 0; f < l.side_triangles.rows(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = l.side_triangles(f, k), b = l.side_triangles(f, (k + 1) % 3);
-      if (column(a) != column(b) && (a >= vs || b >= vs)) edges.insert({std::min(a, b), std::max(a, b)});
+  auto level = [&](int v) { return v < vs ? 0 : (v - vs) % l.layers + 1; };
+  auto node = [&](int c, int k) { return k == 0 ? l.column_base[c] : vs + c * l.layers + k - 1; };
+  auto chord = [&](int ca, int cb, int k) { return (m.vertices.row(node(ca, k)) - m.vertices.row(node(cb, k))).norm(); };
+  std::map<std::pair<int, int>, std::pair<std::pair<int, int>, double>> edges;  // edge -> (leader, weight)
+  for (Eigen::Index t = 0; t < l.tets.rows(); ++t)
+    for (const auto& e : kTetEdge) {
+      const int a = std::min(l.tets(t, e[0]), l.tets(t, e[1])), b = std::max(l.tets(t, e[0]), l.tets(t, e[1]));
+      const int ca = column(a), cb = column(b);
+      if (level(a) == 0 && level(b) == 0) continue;  // a wall edge: the leader itself
+      if (ca == cb) {
+        edges[{a, b}] = {{-1, -1}, 0.0};
+        continue;
+      }
+      const double base = chord(ca, cb, 0);
+      const double weight = base > 0 ? 0.5 * (chord(ca, cb, level(a)) + chord(ca, cb, level(b))) / base : 1.0;
+      edges[{a, b}] = {{l.column_base[ca], l.column_base[cb]}, weight};
     }
   FollowingEdges out;
   out.edges.resize(static_cast<Eigen::Index>(edges.size()), 2);
   out.leaders.resize(out.edges.rows(), 2);
+  out.weights.resize(out.edges.rows());
   Eigen::Index row = 0;
-  for (const auto& [a, b] : edges) {
-    out.edges.row(row) << a, b;
-    out.leaders.row(row++) << l.column_base[column(a)], l.column_base[column(b)];
+  for (const auto& [edge, follow] : edges) {
+    out.edges.row(row) << edge.first, edge.second;
+    out.leaders.row(row) << follow.first.first, follow.first.second;
+    out.weights(row++) = follow.second;
   }
   return out;
 }
 
 }  // namespace
 
-int follow_leader_targets(const TetMesh& volume, const CadModel& cad, const FollowingEdges& following,
-                          BoundaryTargets* targets) {
+CarriedEdges carry_layer_curving(const TetMesh& volume, const CadModel& cad, const FollowingEdges& following,
+                                 BoundaryTargets* targets, int* side_edges) {
   std::map<std::pair<int, int>, int> row_of;
   for (Eigen::Index b = 0; b < targets->edges.rows(); ++b)
     row_of[{std::min(targets->edges(b, 0), targets->edges(b, 1)), std::max(targets->edges(b, 0), targets->edges(b, 1))}] =
@@ -124,18 +141,34 @@ int follow_leader_targets(const TetMesh& volume, const CadModel& cad, const Foll
   };
   auto mid = [&](int a, int b) -> Eigen::Vector3d { return 0.5 * (volume.vertices.row(a) + volume.vertices.row(b)).transpose(); };
   const bool has_params = targets->params.rows() == targets->midpoints.rows();
-  int moved = 0;
+  *side_edges = 0;
+  std::vector<Eigen::Index> interior;
   for (Eigen::Index e = 0; e < following.edges.rows(); ++e) {
     const int a = following.edges(e, 0), b = following.edges(e, 1), la = following.leaders(e, 0), lb = following.leaders(e, 1);
-    const int r = row(a, b), leader = row(la, lb);
-    if (r < 0 || leader < 0 || targets->dim(r) != 2) continue;
+    const int r = row(a, b);
+    if (r < 0) {
+      interior.push_back(e);
+      continue;
+    }
+    const int leader = la < 0 ? -1 : row(la, lb);
+    if (leader < 0 || targets->dim(r) != 2) continue;  // along a column, or on a CAD edge: the CAD's target
     const Eigen::Vector3d bulge = targets->midpoints.row(leader).transpose() - mid(la, lb);
-    const FacePoint p = project_to_face(cad, targets->entity(r), mid(a, b) + bulge);
+    const FacePoint p = project_to_face(cad, targets->entity(r), mid(a, b) + following.weights(e) * bulge);
     targets->midpoints.row(r) = p.point.transpose();
     if (has_params) targets->params.row(r) = p.uv.transpose();
-    ++moved;
+    ++*side_edges;
   }
-  return moved;
+  CarriedEdges carried;
+  const Eigen::Index n = static_cast<Eigen::Index>(interior.size());
+  carried.edges.resize(n, 2);
+  carried.leaders.resize(n, 2);
+  carried.weights.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    carried.edges.row(i) = following.edges.row(interior[i]);
+    carried.leaders.row(i) = following.leaders.row(interior[i]);
+    carried.weights(i) = following.weights(interior[i]);
+  }
+  return carried;
 }
 
 std::vector<int> boundary_layer_faces(const std::string& spec, const CadModel& cad) {
@@ -208,7 +241,7 @@ TetMesh mesh_with_boundary_layer(const SurfaceMesh& surface, const std::vector<s
            ", median " + fixed(r.median_first_aspect, 1) + "; " + std::to_string(r.lowered_columns) + " column(s) lowered" +
            (r.shrunk.empty() ? std::string() : ":" + shrink_line(r.shrunk)));
   result->boundary_layer = std::move(r);
-  *following = side_edges_following_their_base(surface, layer);
+  *following = layer_edges_following_their_base(surface, layer, m);
   return m;
 }
 

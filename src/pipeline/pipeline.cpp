@@ -133,10 +133,15 @@ namespace pipeline_detail {
 CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const CurvingOptions& options,
                              const Log& log, const FollowingEdges* following) {
   BoundaryTargets targets = compute_boundary_targets(volume, cad, log);
-  if (following && following->edges.rows() > 0)
-    log.verbose("curving: " + std::to_string(follow_leader_targets(volume, cad, *following, &targets)) +
-                " boundary layer side edge(s) curve with the CAD edge at their base");
-  CurvingResult curved = curve_mesh(volume, targets, options, log);
+  CarriedEdges carried;
+  if (following && following->edges.rows() > 0) {
+    int side_edges = 0;
+    carried = carry_layer_curving(volume, cad, *following, &targets, &side_edges);
+    log.verbose("curving: the boundary layer's edges curve with the wall at their base: " + std::to_string(side_edges) +
+                " on side faces, " + std::to_string(carried.edges.rows()) + " inside");
+  }
+  // The naive baseline curves the boundary alone.
+  CurvingResult curved = curve_mesh(volume, targets, options, log, options.mode == CurveMode::elastic ? &carried : nullptr);
   if (options.mode == CurveMode::elastic) repair_onto_cad(volume, cad, targets, options, &curved, log);
   return curved;
 }

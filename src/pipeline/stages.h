@@ -31,10 +31,12 @@ CurvingOptions attempt_curving_options(const PipelineOptions& options, const Dea
 
 /// Curves `volume` onto the CAD: the elastic loop toward the parametric mid-nodes, then the repair
 /// of what it left. Boundary-only curving (the naive baseline) is not repaired.
-/// Boundary edges whose targets follow another edge's curving: the edges of a boundary layer's side
-/// parallel to its base (the offsets of a CAD edge), each with its base edge (`leaders`, same row).
+/// Edges whose curving follows another edge's: a boundary layer's edges, each with the wall edge at
+/// the base of its two columns (`leaders`, same row; (-1, -1) for an edge along a column, which
+/// stays straight) and the share of that wall edge's bulge it takes (`weights`).
 struct FollowingEdges {
   Segments edges, leaders;
+  Eigen::VectorXd weights;
 };
 
 CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const CurvingOptions& options, const Log& log,
@@ -61,10 +63,12 @@ TetMesh mesh_with_boundary_layer(const SurfaceMesh& surface, const std::vector<s
                                  const PipelineOptions& options, const VolumeOptions& volume_options,
                                  PipelineResult* result, FollowingEdges* following, const Log& log);
 
-/// Moves the targets of `following` edges by their leader's bulge (target minus straight midpoint),
-/// back onto their CAD face: a layer's side edges then curve with the CAD edge at its base instead
-/// of folding the thin side triangles. Returns how many moved.
-int follow_leader_targets(const TetMesh& volume, const CadModel& cad, const FollowingEdges& following,
-                          BoundaryTargets* targets);
+/// The wall's curving carried up a boundary layer: the `following` edges that are boundary edges
+/// (on a side face) get their straight midpoint plus weight x their leader's bulge (target minus
+/// straight midpoint) as target, back onto their CAD face (`side_edges` of them; without this the
+/// thin side triangles fold where the CAD edge bulges into them); the others are returned for
+/// curve_mesh to prescribe (curving.h's CarriedEdges).
+CarriedEdges carry_layer_curving(const TetMesh& volume, const CadModel& cad, const FollowingEdges& following,
+                                 BoundaryTargets* targets, int* side_edges);
 
 }  // namespace curvemesh::pipeline_detail

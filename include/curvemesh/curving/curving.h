@@ -36,6 +36,17 @@ struct BoundaryTargets {
   Params params;     // #B by 2, or empty: t (dim 1) or (u, v) (dim 2) of each midpoint on its entity
 };
 
+/// Interior edges whose Bézier control point follows a boundary edge's (a boundary layer's edges:
+/// the wall's curving carried up its columns). Each edge's control point is prescribed at its
+/// straight position plus weight x the displacement its leader's gets (after folded corners are
+/// pulled back): it moves with the boundary, by the same step, its corners stay where they are,
+/// and the elasticity solves only the rest. A leader that is no mesh edge, or weight 0, keeps the edge straight.
+struct CarriedEdges {
+  Segments edges;           // #C by 2, mesh vertex pairs, edges of the mesh that carry no target
+  Segments leaders;         // #C by 2, the boundary edge each follows, or (-1, -1)
+  Eigen::VectorXd weights;  // #C
+};
+
 enum class ThetaCriterion { paper, certified };
 /// Which mesh ω_min (criterion paper only) is measured on.
 /// initial: the straight control net, once (the volumes may never drop below α ω_min0; strict, it
@@ -163,8 +174,9 @@ struct CurvingResult {
 /// boundary-triangle edges dim 2 (face of a triangle using it), interior edges dim 3 (region).
 /// Throws Error(Stage::curving, ExitCode::curving) when the loop does not converge (message gives
 /// the remaining gap) unless options.allow_partial; then report.converged = false.
+/// `carried` (optional): interior edges that follow boundary ones (see CarriedEdges).
 CurvingResult curve_mesh(const TetMesh& mesh, const BoundaryTargets& targets, const CurvingOptions& options,
-                         const Log& log);
+                         const Log& log, const CarriedEdges* carried = nullptr);
 
 /// The distinct mesh vertices of `corners` ((mesh vertex, row of mesh.boundary_triangles) pairs),
 /// increasing, and the (CAD vertex, CAD face) pairs of those on a CAD vertex (mesh.vertex_on dim 0),
