@@ -27,6 +27,10 @@ constexpr double kFlatVolume = 0.05;
 // Neighbouring columns differ in scale by at most this factor.
 constexpr double kScaleGrade = 1.5;
 constexpr int kMaxRounds = 12;
+// The smoothing tilts a column whose base lies inside a CAD face at most this far (degrees) from
+// its own normal: near a sharp edge (a trailing edge) the fanned edge columns otherwise pull their
+// neighbours over (wing: up to 40 degrees from the CAD normal, 5 rings in).
+constexpr double kMaxInnerTiltDeg = 10;
 // Side-face vertices this many column thicknesses ahead of a column move to make room for it.
 constexpr double kPushReach = 4;
 
@@ -187,17 +191,29 @@ Columns make_columns(const SurfaceMesh& s, const Topology& t, const std::vector<
   return c;
 }
 
-void smooth_directions(const Columns& c, int passes, Eigen::MatrixXd* d) {
+// d turned toward `axis` (unit) until it is within max_angle of it.
+Vec within_cone(const Vec& d, const Vec& axis, double max_angle) {
+  const Vec across = d - d.dot(axis) * axis;
+  if (std::atan2(across.norm(), d.dot(axis)) <= max_angle) return d;
+  return std::cos(max_angle) * axis + std::sin(max_angle) * across.normalized();
+}
+
+// `inner`: per column, its base lies inside a CAD face (not on a CAD edge or vertex).
+void smooth_directions(const Columns& c, const std::vector<char>& inner, int passes, Eigen::MatrixXd* d) {
   for (size_t k = 0; k < c.base.size(); ++k)
     d->row(static_cast<Eigen::Index>(k)) = c.side[k].constrain(d->row(static_cast<Eigen::Index>(k)).transpose()).normalized().transpose();
+  const Eigen::MatrixXd own = *d;
+  const double max_tilt = kMaxInnerTiltDeg * M_PI / 180;
   for (int pass = 0; pass < passes; ++pass) {
     Eigen::MatrixXd next = *d;
     for (size_t k = 0; k < c.base.size(); ++k) {
       if (c.side[k].faces.size() == 2 || c.neighbours[k].empty()) continue;  // on a line: nothing to smooth
       Vec mean = Vec::Zero();
       for (int j : c.neighbours[k]) mean += d->row(j).transpose();
-      const Vec blended = 0.5 * d->row(static_cast<Eigen::Index>(k)).transpose() + 0.5 * mean.normalized();
-      next.row(static_cast<Eigen::Index>(k)) = c.side[k].constrain(blended).normalized().transpose();
+      const auto row = static_cast<Eigen::Index>(k);
+      Vec blended = c.side[k].constrain(0.5 * d->row(row).transpose() + 0.5 * mean.normalized()).normalized();
+      if (inner[k]) blended = within_cone(blended, own.row(row).transpose(), max_tilt);
+      next.row(row) = blended.transpose();
     }
     *d = next;
   }
@@ -450,7 +466,10 @@ BoundaryLayer extrude_boundary_layer(const SurfaceMesh& s, const std::vector<std
   l.column_base = c.base;
   l.column_of_vertex = c.of_vertex;
   l.direction = initial_directions(s, t, c.base);
-  smooth_directions(c, o.smoothing_passes, &l.direction);
+  std::vector<char> inner(c.base.size(), 0);
+  if (s.vertex_on.dim.size() == s.vertices.rows())
+    for (size_t k = 0; k < c.base.size(); ++k) inner[k] = s.vertex_on.dim(c.base[k]) == 2 && c.side[k].faces.empty();
+  smooth_directions(c, inner, o.smoothing_passes, &l.direction);
   const int columns = static_cast<int>(c.base.size());
   l.scale = Eigen::VectorXd::Ones(columns);
   l.column_dim.resize(columns), l.column_entity.resize(columns);
