@@ -1,10 +1,15 @@
-// The optimiser keeps boundary layers (issue 13, "Done when": layer thickness within 10% of the
-// linear mesh's). On cad-samples/cylinder_in_box.step with 10 layers on the cylinder (first height
-// 0.012, 16 segments per circle, as in test_pipeline_boundary_layer.cpp), the elastic curving's
-// mesh (--optimize off) is optimised with the layer's tets as shape targets (optimize.h's
-// keep_shape), certified, and each column edge's arc length compared with its length in the linear
-// mesh. Without targets the optimiser changed 23 of the 221 first-layer columns by more than 10%
-// (up to 8x), against 2 for the elastic curving alone (bench/RESULTS-boundary-layer.md).
+// Curving and the optimiser keep boundary layers (issue 13, "Done when": column angle to the CAD
+// normal <= 5 deg median and <= 20 deg max outside CAD edges, layer thickness within 10% of the
+// linear mesh's, certified, on the CAD). On cad-samples/cylinder_in_box.step with 10 layers on the
+// cylinder (first height 0.012, 16 segments per circle, as in test_pipeline_boundary_layer.cpp):
+//  - the whole pipeline (the layer's edges carried with the wall, stages.h's carry_layer_curving;
+//    then the optimiser): every inner column edge's P2 tangent against the CAD normal and its arc
+//    length against its length in the linear mesh (elastic curving of the layer's mid-nodes gave
+//    tangents to 56 deg and a first layer 6.9x thicker at one column: bench/RESULTS-boundary-layer.md
+//    of edc5804);
+//  - the curving's mesh optimised with the layer's tets as shape targets (optimize.h's keep_shape):
+//    certified, and no column edge changed more than the curving left (without targets the
+//    optimiser tilts the top layer's columns: up to 14 deg on this cylinder).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -37,13 +42,13 @@ int cylinder_face(const CadModel& cad) {  // the face whose box is 10 x 10 (radi
   return 0;
 }
 
-PipelineResult layered_cylinder() {
+PipelineResult layered_cylinder(bool optimize = false) {
   PipelineOptions o;
   o.input = std::string(CURVEMESH_SAMPLES_DIR) + "/cylinder_in_box.step";
   const CadModel cad = load_cad(o.input, {}, silent());
   o.order = 2;
   o.threads = 2;
-  o.optimize = false;
+  o.optimize = optimize;
   o.surface.segments_per_circle = 16;
   o.boundary_layer_faces = std::to_string(cylinder_face(cad));
   o.boundary_layer.layers = kLayers;
@@ -86,6 +91,62 @@ std::vector<std::vector<double>> column_changes(const PipelineResult& r, const Q
 
 int over_ten_percent(const std::vector<double>& changes) {
   return static_cast<int>(std::count_if(changes.begin(), changes.end(), [](double c) { return c > 0.1; }));
+}
+
+// The tangents of the P2 edge a-m-b at its two ends.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> end_tangents(const Eigen::Vector3d& a, const Eigen::Vector3d& m,
+                                                         const Eigen::Vector3d& b) {
+  return {-3 * a + 4 * m - b, a - 4 * m + 3 * b};
+}
+
+double angle_deg(const Eigen::Vector3d& v, const Eigen::Vector3d& n) {
+  return std::acos(std::min(1.0, std::abs(v.normalized().dot(n)))) * 180 / M_PI;
+}
+
+TEST(OptimizeLayers, CurvedCylinderColumnsFollowTheCadNormalAndKeepTheirThickness) {
+  const PipelineResult r = layered_cylinder(true);
+  ASSERT_TRUE(r.boundary_layer && r.quality && r.fidelity && r.curving);
+  EXPECT_GE(r.boundary_layer->min_first_aspect, 100);
+  EXPECT_EQ(r.quality->certified_invalid, 0);
+  EXPECT_EQ(r.quality->undecided, 0);
+  EXPECT_LT(r.fidelity->max_node_distance_rel, 1e-9);
+  const QuadraticTetMesh& curved = r.curving->mesh;
+  const Points& straight = r.volume.vertices;
+  const int face = cylinder_face(r.cad);
+  const Tags& dim = r.volume.vertex_on.dim;
+  // Inner columns: nodes inside the volume, or the base inside the cylinder's face (not on a side
+  // face or a CAD edge).
+  auto inner = [&](int v) { return dim(v) == 3 || (dim(v) == 2 && r.volume.vertex_on.entity(v) == face); };
+  std::vector<std::vector<double>> angles(kLayers), changes(kLayers);
+  std::map<std::pair<int, int>, bool> seen;
+  for (Eigen::Index t = 0; t < curved.tets.rows(); ++t) {
+    if (r.tet_layer(t) <= 0) continue;
+    int shortest = 0;
+    double length = 1e300;
+    for (int k = 0; k < 6; ++k) {
+      const double l = (straight.row(curved.tets(t, kTetEdge[k][0])) - straight.row(curved.tets(t, kTetEdge[k][1]))).norm();
+      if (l < length) length = l, shortest = k;
+    }
+    const int a = curved.tets(t, kTetEdge[shortest][0]), b = curved.tets(t, kTetEdge[shortest][1]);
+    if (!inner(a) || !inner(b) || !seen.insert({{std::min(a, b), std::max(a, b)}, true}).second) continue;
+    const Eigen::Vector3d pa = curved.nodes.row(a).transpose(), pb = curved.nodes.row(b).transpose();
+    const Eigen::Vector3d pm = curved.nodes.row(curved.tets(t, 4 + shortest)).transpose();
+    // The CAD normal where the edge's wall-side end projects onto the cylinder.
+    const FacePoint fa = project_to_face(r.cad, face, pa), fb = project_to_face(r.cad, face, pb);
+    const Eigen::Vector3d n = face_normal(r.cad, face, fa.distance < fb.distance ? fa.uv : fb.uv);
+    const auto [ta, tb] = end_tangents(pa, pm, pb);
+    const int layer = r.tet_layer(t) - 1;
+    angles[layer].push_back(std::max(angle_deg(ta, n), angle_deg(tb, n)));
+    changes[layer].push_back(std::abs(arc_length(pa.transpose(), pm.transpose(), pb.transpose()) / length - 1));
+  }
+  for (int k = 0; k < kLayers; ++k) {
+    std::vector<double> a = angles[k];
+    ASSERT_GT(a.size(), 150u) << "layer " << k + 1;
+    std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
+    EXPECT_LE(a[a.size() / 2], 5) << "layer " << k + 1 << ": median column angle to the CAD normal";
+    EXPECT_LE(*std::max_element(a.begin(), a.end()), 20) << "layer " << k + 1 << ": largest column angle";
+    EXPECT_EQ(over_ten_percent(changes[k]), 0) << "layer " << k + 1 << ": columns whose thickness changed > 10%";
+  }
 }
 
 TEST(OptimizeLayers, CylinderLayersKeepTheirThicknessAndTheMeshIsCertified) {
