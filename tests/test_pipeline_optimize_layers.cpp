@@ -67,19 +67,25 @@ double arc_length(const Eigen::RowVector3d& a, const Eigen::RowVector3d& m, cons
   return length;
 }
 
-// Per layer (index 0..9), |curved / straight - 1| of each column edge: the shortest straight edge
-// of each layer tet (the layers' aspect ratio is >= 30: a column edge is far shorter than the others).
+// The column edge of layer tet t: its shortest straight edge (the layers' aspect ratio is >= 30: a
+// column edge is far shorter than the others). Its local edge index and straight length.
+std::pair<int, double> column_edge(const Points& straight, const Tets10& tets, Eigen::Index t) {
+  int shortest = 0;
+  double length = 1e300;
+  for (int k = 0; k < 6; ++k) {
+    const double l = (straight.row(tets(t, kTetEdge[k][0])) - straight.row(tets(t, kTetEdge[k][1]))).norm();
+    if (l < length) length = l, shortest = k;
+  }
+  return {shortest, length};
+}
+
+// Per layer (index 0..9), |curved / straight - 1| of each column edge.
 std::vector<std::vector<double>> column_changes(const PipelineResult& r, const QuadraticTetMesh& curved) {
   const Points& straight = r.volume.vertices;
   std::map<std::pair<int, int>, std::pair<int, double>> edges;  // (a, b) -> (layer, change)
   for (Eigen::Index t = 0; t < curved.tets.rows(); ++t) {
     if (r.tet_layer(t) <= 0) continue;
-    int shortest = 0;
-    double length = 1e300;
-    for (int k = 0; k < 6; ++k) {
-      const double l = (straight.row(curved.tets(t, kTetEdge[k][0])) - straight.row(curved.tets(t, kTetEdge[k][1]))).norm();
-      if (l < length) length = l, shortest = k;
-    }
+    const auto [shortest, length] = column_edge(straight, curved.tets, t);
     const int a = curved.tets(t, kTetEdge[shortest][0]), b = curved.tets(t, kTetEdge[shortest][1]);
     const double arc = arc_length(curved.nodes.row(a), curved.nodes.row(curved.tets(t, 4 + shortest)), curved.nodes.row(b));
     edges[{std::min(a, b), std::max(a, b)}] = {r.tet_layer(t) - 1, std::abs(arc / length - 1)};
@@ -121,12 +127,7 @@ TEST(OptimizeLayers, CurvedCylinderColumnsFollowTheCadNormalAndKeepTheirThicknes
   std::map<std::pair<int, int>, bool> seen;
   for (Eigen::Index t = 0; t < curved.tets.rows(); ++t) {
     if (r.tet_layer(t) <= 0) continue;
-    int shortest = 0;
-    double length = 1e300;
-    for (int k = 0; k < 6; ++k) {
-      const double l = (straight.row(curved.tets(t, kTetEdge[k][0])) - straight.row(curved.tets(t, kTetEdge[k][1]))).norm();
-      if (l < length) length = l, shortest = k;
-    }
+    const auto [shortest, length] = column_edge(straight, curved.tets, t);
     const int a = curved.tets(t, kTetEdge[shortest][0]), b = curved.tets(t, kTetEdge[shortest][1]);
     if (!inner(a) || !inner(b) || !seen.insert({{std::min(a, b), std::max(a, b)}, true}).second) continue;
     const Eigen::Vector3d pa = curved.nodes.row(a).transpose(), pb = curved.nodes.row(b).transpose();
