@@ -87,6 +87,7 @@ target_link_libraries(curvemesh_cad PRIVATE curvemesh_occt)
 curvemesh_module(surface curvemesh_cad CGAL::CGAL)
 target_link_libraries(curvemesh_surface PRIVATE curvemesh_occt)
 curvemesh_module(volume curvemesh_core)
+target_link_libraries(curvemesh_volume PRIVATE CGAL::CGAL)  # the 2D layer's core (boundary_layer_2d.cpp)
 # TetGen itself runs in the helper apps/curvemesh_tetgen.cpp, installed in libexec/curvemesh/; the
 # library looks for it next to the running executable, then as installed (relative to it, then in
 # the configured prefix), then where this build puts it (VolumeOptions::tetgen_helper).

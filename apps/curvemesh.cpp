@@ -193,7 +193,8 @@ int run(int argc, char** argv) {
   options.boundary_layer.layers = 10;
   auto* bl_faces = layer->add_option("--bl-faces", options.boundary_layer_faces,
                                      "grow prism layers (split into tets) on these CAD faces: ids 3,5,7, solid:N (its "
-                                     "outer faces) or all; needs --bl-first or --bl-thickness");
+                                     "outer faces) or all; 2D domains: quadrilateral layers (split into "
+                                     "triangles) on these CAD edges (ids or all); needs --bl-first or --bl-thickness");
   layer->add_option("--bl-layers", options.boundary_layer.layers, "number of layers (default 10)")
       ->check(CLI::Range(1, 1000))
       ->needs(bl_faces);

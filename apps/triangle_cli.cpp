@@ -9,9 +9,11 @@ int run_triangle_mode(const PipelineOptions& options, TriangleMode mode, const T
   CURVEMESH_VERIFY(!cli.binary, Stage::cli, ExitCode::usage, "--binary is not available for triangle meshes (write ASCII MSH)");
   CURVEMESH_VERIFY(options.order == 2, Stage::cli, ExitCode::usage,
                    "--surface-only and 2D domains make curved P2 triangles: --order must be 2");
-  CURVEMESH_VERIFY(options.partitions == 1 && options.input_mesh.empty() && options.boundary_layer_faces.empty(),
-                   Stage::cli, ExitCode::usage,
-                   "--partitions, --mesh and --bl-faces are for tet meshes, not with --surface-only or 2D domains");
+  CURVEMESH_VERIFY(options.partitions == 1 && options.input_mesh.empty(), Stage::cli, ExitCode::usage,
+                   "--partitions and --mesh are for tet meshes, not with --surface-only or 2D domains");
+  CURVEMESH_VERIFY(options.boundary_layer_faces.empty() || options.boundary_layer.first_height > 0 ||
+                       options.boundary_layer.thickness > 0,
+                   Stage::cli, ExitCode::usage, "--bl-faces needs --bl-first or --bl-thickness");
   SurfaceRunResult result;
   try {
     result = run_triangle_pipeline(options, mode, log);

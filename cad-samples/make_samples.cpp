@@ -12,6 +12,11 @@
 // 2d/notched_plate.step  a planar face in z = 0 (a 2D domain, the paper's first 2D case): plate
 //                     100 x 60 with a circular notch r 26 bitten out of its top edge and two holes
 //                     r 7 and r 5 (non-convex, curved boundaries)
+// 2d/trefoil_in_square.step  a square 60 x 60 in z = 0 minus a trefoil-like hole r = 10 (1 + 0.2 cos 3θ)
+//                     (one periodic B-spline edge; the paper's boundary-layer case)
+// 2d/rae2822_in_box.step  a box 350 x 200 in z = 0 minus an RAE 2822 airfoil of chord 100 (one
+//                     B-spline edge through the public coordinates, trailing edge to leading edge
+//                     and back; the paper's third 2D case)
 #include <APIHeaderSection_MakeHeader.hxx>
 #include <BRepAlgoAPI_Cut.hxx>
 #include <BRepBuilderAPI_MakeEdge.hxx>
@@ -165,6 +170,73 @@ TopoDS_Shape notched_plate() {
   return cut(plate, disk(80, 18, 5));
 }
 
+TopoDS_Face face_in_z0(const TopoDS_Wire& wire) {
+  BRepBuilderAPI_MakeFace face(gp_Pln(gp::XOY()), wire);
+  if (!face.IsDone()) throw std::runtime_error("planar face failed");
+  return face.Face();
+}
+
+TopoDS_Shape rectangle(double x0, double y0, double x1, double y1) {
+  BRepBuilderAPI_MakePolygon outline(gp_Pnt(x0, y0, 0), gp_Pnt(x1, y0, 0), gp_Pnt(x1, y1, 0), gp_Pnt(x0, y1, 0), true);
+  return face_in_z0(outline.Wire());
+}
+
+TopoDS_Shape trefoil_in_square() {
+  const int n = 48;
+  Handle(TColgp_HArray1OfPnt) pts = new TColgp_HArray1OfPnt(1, n);
+  for (int i = 0; i < n; ++i) {
+    const double t = 2 * M_PI * i / n, r = 10 * (1 + 0.2 * std::cos(3 * t));
+    pts->SetValue(i + 1, gp_Pnt(r * std::cos(t), r * std::sin(t), 0));
+  }
+  GeomAPI_Interpolate interp(pts, Standard_True, 1e-9);
+  interp.Perform();
+  if (!interp.IsDone()) throw std::runtime_error("trefoil interpolation failed");
+  const TopoDS_Wire wire = BRepBuilderAPI_MakeWire(BRepBuilderAPI_MakeEdge(interp.Curve()).Edge()).Wire();
+  return cut(rectangle(-30, -30, 30, 30), face_in_z0(wire));
+}
+
+// RAE 2822, upper surface from the trailing edge to the leading edge (x, y per chord; the lower
+// surface has the same x). Coordinates as published (e.g. the UIUC airfoil database's rae2822.dat).
+constexpr double kRaeX[] = {1, 0.999398, 0.997592, 0.994588, 0.990393, 0.985016, 0.97847, 0.970772, 0.96194,
+                            0.951995, 0.940961, 0.928864, 0.915735, 0.901604, 0.886505, 0.870476, 0.853553,
+                            0.835779, 0.817197, 0.79785, 0.777785, 0.757051, 0.735698, 0.713778, 0.691342,
+                            0.668445, 0.645142, 0.62149, 0.597545, 0.573365, 0.549009, 0.524534, 0.5, 0.475466,
+                            0.450991, 0.426635, 0.402455, 0.37851, 0.354858, 0.331555, 0.308658, 0.286222,
+                            0.264302, 0.242949, 0.222215, 0.20215, 0.182803, 0.164221, 0.146447, 0.129524,
+                            0.113495, 0.098396, 0.084265, 0.071136, 0.059039, 0.048005, 0.03806, 0.029228,
+                            0.02153, 0.014984, 0.009607, 0.005412, 0.002408, 0.000602, 0};
+constexpr double kRaeUpper[] = {0, 0.000128, 0.00051, 0.001137, 0.002001, 0.003092, 0.004401, 0.005915, 0.007622,
+                                0.009508, 0.011562, 0.013769, 0.016113, 0.01858, 0.021153, 0.023817, 0.026554,
+                                0.029347, 0.032176, 0.035017, 0.037847, 0.040641, 0.043377, 0.046029, 0.048575,
+                                0.050993, 0.053258, 0.055344, 0.057218, 0.058845, 0.060194, 0.061254, 0.062029,
+                                0.06253, 0.062774, 0.062779, 0.062562, 0.062133, 0.061497, 0.06066, 0.059629,
+                                0.058414, 0.057026, 0.05547, 0.053753, 0.051885, 0.049874, 0.047729, 0.045457,
+                                0.043071, 0.040585, 0.038011, 0.03536, 0.032644, 0.029874, 0.027062, 0.024219,
+                                0.021348, 0.018441, 0.015489, 0.01248, 0.009416, 0.006306, 0.003165, 0};
+constexpr double kRaeLower[] = {0, 0.000035, 0.000137, 0.000296, 0.000497, 0.000719, 0.000935, 0.001112, 0.001212,
+                                0.001197, 0.001033, 0.000694, 0.000157, -0.0006, -0.001592, -0.002829, -0.004314,
+                                -0.006048, -0.008027, -0.010244, -0.01269, -0.015357, -0.018232, -0.021289,
+                                -0.024495, -0.027814, -0.031207, -0.034631, -0.038043, -0.041397, -0.044642,
+                                -0.047719, -0.050563, -0.053099, -0.055257, -0.056979, -0.058224, -0.058974,
+                                -0.059236, -0.059046, -0.058459, -0.057547, -0.056376, -0.054994, -0.053427,
+                                -0.051694, -0.049805, -0.047773, -0.04561, -0.043326, -0.040929, -0.038431,
+                                -0.035843, -0.03317, -0.030416, -0.027586, -0.024685, -0.021722, -0.018707,
+                                -0.015649, -0.012559, -0.009443, -0.006308, -0.00316, 0};
+
+// The airfoil (chord 100) as one B-spline edge through the upper points from the trailing edge to
+// the leading edge and the lower ones back: smooth at the leading edge, a corner at the trailing edge.
+TopoDS_Shape rae2822_in_box() {
+  const int n = static_cast<int>(sizeof(kRaeX) / sizeof(kRaeX[0]));
+  Handle(TColgp_HArray1OfPnt) pts = new TColgp_HArray1OfPnt(1, 2 * n - 1);
+  for (int i = 0; i < n; ++i) pts->SetValue(i + 1, gp_Pnt(100 * kRaeX[i], 100 * kRaeUpper[i], 0));
+  for (int i = 1; i < n; ++i) pts->SetValue(n + i, gp_Pnt(100 * kRaeX[n - 1 - i], 100 * kRaeLower[n - 1 - i], 0));
+  GeomAPI_Interpolate interp(pts, Standard_False, 1e-9);
+  interp.Perform();
+  if (!interp.IsDone()) throw std::runtime_error("airfoil interpolation failed");
+  const TopoDS_Wire wire = BRepBuilderAPI_MakeWire(BRepBuilderAPI_MakeEdge(interp.Curve()).Edge()).Wire();
+  return cut(rectangle(-100, -100, 250, 100), face_in_z0(wire));
+}
+
 void write_step(const TopoDS_Shape& shape, const std::string& path, const std::string& name) {
   STEPControl_Writer writer;
   Interface_Static::SetCVal("write.step.schema", "AP214IS");
@@ -197,7 +269,8 @@ int main(int argc, char** argv) {
   };
   const Sample samples[] = {{"bracket", bracket},   {"cylinder_hole", cylinder_hole}, {"sphere_in_box", sphere_in_box},
                             {"wing_in_box", wing_in_box}, {"torus", torus},       {"two_boxes", two_boxes}, {"cylinder_in_box", cylinder_in_box},
-                            {"2d/notched_plate", notched_plate}};
+                            {"2d/notched_plate", notched_plate}, {"2d/trefoil_in_square", trefoil_in_square},
+                            {"2d/rae2822_in_box", rae2822_in_box}};
   try {
     for (const Sample& s : samples) {
       const std::string path = dir + "/" + s.name + ".step";

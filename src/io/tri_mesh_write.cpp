@@ -60,23 +60,32 @@ Entities entities(const QuadraticTriMesh& m) {
     for (int k = 0; k < 3; ++k) g.add(m.nodes, m.lines(s, k));
   }
   for (Eigen::Index f = 0; f < m.triangles.rows(); ++f) {
-    Entity& g = e[{2, m.triangle_face(f)}];
+    Entity& g = e[{2, written_group(m, f)}];
     g.elements.push_back(static_cast<int>(f));
     for (int k = 0; k < 6; ++k) g.add(m.nodes, m.triangles(f, k));
   }
   return e;
 }
 
-std::string group(int dim, int tag) { return (dim == 1 ? "edge_" : "face_") + std::to_string(tag); }
+std::string group(const QuadraticTriMesh& m, int dim, int tag) {
+  if (dim == 2 && m.layer_group > 0 && tag == m.layer_group) return "boundary_layer";
+  return (dim == 1 ? "edge_" : "face_") + std::to_string(tag);
+}
+
+std::set<int> written_groups(const QuadraticTriMesh& m) {
+  std::set<int> g;
+  for (Eigen::Index f = 0; f < m.triangles.rows(); ++f) g.insert(written_group(m, f));
+  return g;
+}
 
 // $MeshFormat (ASCII) and $PhysicalNames: edge_<id> (dim 1) and face_<id> (dim 2), one per CAD entity.
 void header_and_groups(TextWriter& w, const QuadraticTriMesh& m, const char* version) {
   w << "$MeshFormat\n" << version << " 0 8\n$EndMeshFormat\n";
   const std::set<int> curves(m.line_curve.data(), m.line_curve.data() + m.line_curve.size());
-  const std::set<int> faces(m.triangle_face.data(), m.triangle_face.data() + m.triangle_face.size());
+  const std::set<int> faces = written_groups(m);
   w << "$PhysicalNames\n" << curves.size() + faces.size() << '\n';
-  for (int c : curves) w << "1 " << c << " \"" << group(1, c) << "\"\n";
-  for (int f : faces) w << "2 " << f << " \"" << group(2, f) << "\"\n";
+  for (int c : curves) w << "1 " << c << " \"" << group(m, 1, c) << "\"\n";
+  for (int f : faces) w << "2 " << f << " \"" << group(m, 2, f) << "\"\n";
   w << "$EndPhysicalNames\n";
 }
 
@@ -101,8 +110,11 @@ void write41(TextWriter& w, const QuadraticTriMesh& m) {
     w << (physical ? " 1 " : " 0") << (physical ? std::to_string(tag) : "") << " 0\n";
   }
   const Eigen::Index n = m.nodes.rows();
-  w << "$EndEntities\n$Nodes\n" << e.size() << ' ' << n << ' ' << (n ? 1 : 0) << ' ' << n << '\n';
+  size_t node_blocks = 0;
+  for (const auto& [key, g] : e) node_blocks += !g.nodes.empty();
+  w << "$EndEntities\n$Nodes\n" << node_blocks << ' ' << n << ' ' << (n ? 1 : 0) << ' ' << n << '\n';
   for (const auto& [key, g] : e) {
+    if (g.nodes.empty()) continue;
     w << key.first << ' ' << key.second << " 0 " << g.nodes.size() << '\n';
     for (int v : g.nodes) w << v + 1 << '\n';
     for (int v : g.nodes) w << m.nodes(v, 0) << ' ' << m.nodes(v, 1) << ' ' << m.nodes(v, 2) << '\n';
@@ -149,7 +161,7 @@ void write22(TextWriter& w, const QuadraticTriMesh& m) {
   for (Eigen::Index f = 0; f < nf; ++f) {
     int row[6];
     to_format(kGmshTri6, &m.triangles(f, 0), row);
-    w << ns + f + 1 << " 9 2 " << m.triangle_face(f) << ' ' << m.triangle_face(f);
+    w << ns + f + 1 << " 9 2 " << written_group(m, f) << ' ' << written_group(m, f);
     for (int k = 0; k < 6; ++k) w << ' ' << row[k] + 1;
     w << '\n';
   }
@@ -195,13 +207,13 @@ void write_inp(TextWriter& w, const QuadraticTriMesh& m, bool plane_stress) {
   }
   std::map<int, std::vector<int>> by_face, face_nodes, curve_nodes;
   for (Eigen::Index f = 0; f < m.triangles.rows(); ++f) {
-    by_face[m.triangle_face(f)].push_back(static_cast<int>(f));
+    by_face[written_group(m, f)].push_back(static_cast<int>(f));
     for (int k = 0; k < 6; ++k) face_nodes[m.triangle_face(f)].push_back(m.triangles(f, k) + 1);
   }
   for (Eigen::Index s = 0; s < m.lines.rows(); ++s)
     for (int k = 0; k < 3; ++k) curve_nodes[m.line_curve(s)].push_back(m.lines(s, k) + 1);
   for (const auto& [face, rows] : by_face) {
-    w << "*ELEMENT, TYPE=" << type << ", ELSET=" << group(2, face) << '\n';
+    w << "*ELEMENT, TYPE=" << type << ", ELSET=" << group(m, 2, face) << '\n';
     for (int f : rows) {
       const std::array<int, 6> t = oriented(m, f, m.planar && clockwise(m, f));
       int row[6];
@@ -215,7 +227,7 @@ void write_inp(TextWriter& w, const QuadraticTriMesh& m, bool plane_stress) {
     for (auto& [tag, nodes] : *sets) {
       std::sort(nodes.begin(), nodes.end());
       nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
-      w << "*NSET, NSET=" << group(sets == &face_nodes ? 2 : 1, tag) << '\n';
+      w << "*NSET, NSET=" << group(m, sets == &face_nodes ? 2 : 1, tag) << '\n';
       id_lines(w, nodes);
     }
 }
@@ -230,6 +242,7 @@ VolumeMeshData as_volume_data(const QuadraticTriMesh& m) {
   d.tet_region = Tags(0);
   d.triangles = m.triangles;
   d.triangle_face = m.triangle_face;
+  for (Eigen::Index f = 0; f < m.triangles.rows(); ++f) d.triangle_face(f) = written_group(m, f);
   return d;
 }
 

@@ -138,6 +138,31 @@ int follow_leader_targets(const TetMesh& volume, const CadModel& cad, const Foll
   return moved;
 }
 
+namespace {
+
+// Ids 1..count in the comma-separated list `spec` of `what`s ("face", "edge"), sorted, unique.
+std::vector<int> id_list(const std::string& spec, int count, const std::string& what) {
+  std::vector<int> out;
+  std::stringstream list(spec);
+  std::string item;
+  while (std::getline(list, item, ',')) {
+    const int id = parse_id(spec, item);
+    if (id < 1 || id > count)
+      bad_faces(spec, what + " " + item + " does not exist (the model has " + what + "s 1.." + std::to_string(count) + ")");
+    out.push_back(id);
+  }
+  return out;
+}
+
+std::vector<int> sorted_ids(const std::string& spec, std::vector<int> ids, const std::string& what) {
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  if (ids.empty()) bad_faces(spec, "no " + what + " to grow layers on");
+  return ids;
+}
+
+}  // namespace
+
 std::vector<int> boundary_layer_faces(const std::string& spec, const CadModel& cad) {
   const int faces = cad.info.faces;
   std::vector<int> out;
@@ -152,18 +177,18 @@ std::vector<int> boundary_layer_faces(const std::string& spec, const CadModel& c
       if (solids.size() == 1 && solids[0] == solid) out.push_back(f);
     }
   } else {
-    std::stringstream list(spec);
-    std::string item;
-    while (std::getline(list, item, ',')) {
-      const int f = parse_id(spec, item);
-      if (f < 1 || f > faces) bad_faces(spec, "face " + item + " does not exist (the model has faces 1.." + std::to_string(faces) + ")");
-      out.push_back(f);
-    }
+    out = id_list(spec, faces, "face");
   }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
-  if (out.empty()) bad_faces(spec, "no face to grow layers on");
-  return out;
+  return sorted_ids(spec, out, "face");
+}
+
+std::vector<int> boundary_layer_edges(const std::string& spec, const CadModel& cad) {
+  std::vector<int> out;
+  if (spec == "all")
+    for (int e = 1; e <= cad.info.edges; ++e) out.push_back(e);
+  else
+    out = id_list(spec, cad.info.edges, "edge");
+  return sorted_ids(spec, out, "edge");
 }
 
 TetMesh mesh_with_boundary_layer(const SurfaceMesh& surface, const std::vector<std::vector<int>>& face_solids,

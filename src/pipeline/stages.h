@@ -6,6 +6,7 @@
 
 #include "curvemesh/core/deadline.h"
 #include "curvemesh/pipeline/pipeline.h"
+#include "curvemesh/pipeline/surface_run.h"
 
 namespace curvemesh::pipeline_detail {
 
@@ -54,6 +55,9 @@ void optimize_and_certify(const PipelineOptions& options, const Deadline& deadli
 /// Throws Error(cli, usage) naming what is wrong.
 std::vector<int> boundary_layer_faces(const std::string& spec, const CadModel& cad);
 
+/// 2D domains: the CAD edges `spec` names, "all" or ids "1,4". Throws Error(cli, usage).
+std::vector<int> boundary_layer_edges(const std::string& spec, const CadModel& cad);
+
 /// A mesh with options.boundary_layer on `surface`: the layer (extrude_boundary_layer), TetGen's
 /// core against its top, joined; the layer's side nodes put onto their CAD face or edge. Fills
 /// result->boundary_layer, tet_layer, output_tet_group and output_region_names.
@@ -66,5 +70,16 @@ TetMesh mesh_with_boundary_layer(const SurfaceMesh& surface, const std::vector<s
 /// of folding the thin side triangles. Returns how many moved.
 int follow_leader_targets(const TetMesh& volume, const CadModel& cad, const FollowingEdges& following,
                           BoundaryTargets* targets);
+
+/// 2D domains with options.boundary_layer_faces (CAD edge ids): the layer of planar_boundary_layer
+/// on `surface`, heights in model units, its new nodes' face parameters from the CAD.
+PlanarLayer grow_planar_layer(const PipelineOptions& options, const CadModel& cad, const io::MeshUnit& unit,
+                              const SurfaceMesh& surface, const Eigen::Vector3d& normal, const Log& log);
+
+/// How `curved` (the P2 mesh made on layer.mesh, same corner nodes) kept the layer's columns.
+PlanarLayerReport measure_planar_layer(const CadModel& cad, const PlanarLayer& layer, const QuadraticTriMesh& curved,
+                                       const Eigen::Vector3d& normal);
+
+nlohmann::json planar_layer_json(const PlanarLayerReport& report, double scale_from_file);
 
 }  // namespace curvemesh::pipeline_detail

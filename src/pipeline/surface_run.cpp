@@ -305,6 +305,14 @@ SurfaceRunResult run_triangle_pipeline(const PipelineOptions& options, TriangleM
   if (options.on_stage) options.on_stage(Stage::surface);
   r.surface = pipeline_detail::timed(r.seconds_surface, [&] { return mesh_surface(r.cad, surface_options, log); });
   log.info("surface: " + std::to_string(r.surface.triangles.rows()) + " triangles [" + fixed(r.seconds_surface, 2) + " s]");
+  if (!options.boundary_layer_faces.empty()) {
+    CURVEMESH_VERIFY(mode == TriangleMode::planar, Stage::cli, ExitCode::usage,
+                     "--bl-faces with triangles: boundary layers grow in 2D domains only, not with --surface-only");
+    r.layer = pipeline_detail::timed(r.seconds_surface, [&] {
+      return pipeline_detail::grow_planar_layer(options, r.cad, r.mesh_unit, r.surface, normal, log);
+    });
+    r.surface = r.layer->mesh;
+  }
 
   check_deadline(deadline, Stage::curving, "start");
   if (options.on_stage) options.on_stage(Stage::curving);
@@ -313,6 +321,7 @@ SurfaceRunResult run_triangle_pipeline(const PipelineOptions& options, TriangleM
     const BoundaryTargets targets = compute_boundary_targets(as_boundary(r.surface), r.cad, log);
     r.mesh = p2_on_targets(r.surface, targets, &straight);
     r.mesh.planar = mode == TriangleMode::planar;
+    if (r.layer) r.mesh.triangle_layer = r.layer->triangle_layer, r.mesh.layer_group = info.faces + 1;
     if (r.mesh.planar) orient_along(normal, &r.mesh);
     r.boundary_only = certify_triangles(r.mesh, r.mesh.planar ? &normal : nullptr);
     log.info("curving: mid-nodes on the CAD (boundary-only): " + std::to_string(r.boundary_only.invalid) + " of " +
@@ -334,6 +343,16 @@ SurfaceRunResult run_triangle_pipeline(const PipelineOptions& options, TriangleM
     return 0;
   });
   r.max_node_distance_rel = info.bbox_diagonal > 0 ? r.max_node_distance / info.bbox_diagonal : 0;
+  if (r.layer) {
+    r.layer_report = pipeline_detail::measure_planar_layer(r.cad, *r.layer, r.mesh, normal);
+    r.layer_report->growth = options.boundary_layer.growth;
+    r.layer_report->group = r.mesh.layer_group;
+    const PlanarLayerReport& l = *r.layer_report;
+    log.info("2d layer: column angle to the wall normal median " + fixed(l.angle_median_deg, 2) + ", max " +
+             fixed(l.angle_max_deg, 2) + " deg (straight: max " + fixed(l.straight_angle_max_deg, 2) +
+             "); layer 1 thickness change median " + fixed(100 * l.thickness_change_median.front(), 3) + "%, max " +
+             fixed(100 * l.thickness_change_max.front(), 3) + "%");
+  }
   log.info("quality: " + std::to_string(r.certification.valid) + " of " + std::to_string(r.mesh.triangles.rows()) +
            " triangles certified valid, min Jacobian ratio " + fixed(r.certification.min_ratio, 4) +
            "; nodes within " + fixed(r.max_node_distance_rel * 1e9, 3) + "e-9 x diagonal of the CAD");
@@ -375,6 +394,7 @@ nlohmann::json triangle_report_json(const SurfaceRunResult& r, const std::string
     curving.update({{"iterations", r.planar->iterations}, {"theta", r.planar->theta}, {"converged", r.planar->converged},
                     {"stop_reason", stop_reason_name(r.planar->stop_reason)}, {"boundary_gap_max", r.planar->gap_max}});
   report["curving"] = curving;
+  if (r.layer_report) report["boundary_layer"] = pipeline_detail::planar_layer_json(*r.layer_report, r.mesh_unit.scale_from_file);
   report["quality"] = {{"certified_valid", r.certification.valid},
                        {"certified_invalid", r.certification.invalid},
                        {"min_jacobian_ratio", r.certification.min_ratio},

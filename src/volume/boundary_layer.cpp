@@ -60,12 +60,7 @@ Topology topology(const SurfaceMesh& s, const std::vector<char>& layered_face) {
 
 void check_options(const SurfaceMesh& s, const std::vector<std::vector<int>>& face_solids,
                    const BoundaryLayerOptions& o, std::vector<char>* layered_face) {
-  CURVEMESH_VERIFY(o.layers >= 1 && o.layers <= 1000, Stage::volume, ExitCode::usage,
-                   "boundary layer: the number of layers must be 1..1000, not " << o.layers);
-  CURVEMESH_VERIFY(std::isfinite(o.growth) && o.growth >= 1 && o.growth <= 10, Stage::volume, ExitCode::usage,
-                   "boundary layer: the growth ratio must be in [1, 10], not " << o.growth);
-  CURVEMESH_VERIFY((o.first_height > 0 && std::isfinite(o.first_height)) || (o.thickness > 0 && std::isfinite(o.thickness)),
-                   Stage::volume, ExitCode::usage, "boundary layer: give a first height or a thickness > 0");
+  check_layer_sizes(o);
   CURVEMESH_VERIFY(!o.faces.empty(), Stage::volume, ExitCode::usage, "boundary layer: no face chosen");
   const int faces = static_cast<int>(face_solids.size());
   layered_face->assign(static_cast<size_t>(faces) + 1, 0);
@@ -423,6 +418,15 @@ std::vector<LayerShrink> shrink_report(const Columns& c, const std::vector<int>&
 }
 
 }  // namespace
+
+void check_layer_sizes(const BoundaryLayerOptions& o) {
+  CURVEMESH_VERIFY(o.layers >= 1 && o.layers <= 1000, Stage::volume, ExitCode::usage,
+                   "boundary layer: the number of layers must be 1..1000, not " << o.layers);
+  CURVEMESH_VERIFY(std::isfinite(o.growth) && o.growth >= 1 && o.growth <= 10, Stage::volume, ExitCode::usage,
+                   "boundary layer: the growth ratio must be in [1, 10], not " << o.growth);
+  CURVEMESH_VERIFY((o.first_height > 0 && std::isfinite(o.first_height)) || (o.thickness > 0 && std::isfinite(o.thickness)),
+                   Stage::volume, ExitCode::usage, "boundary layer: give a first height or a thickness > 0");
+}
 
 std::vector<double> layer_heights(const BoundaryLayerOptions& o) {
   double first = o.first_height;

@@ -22,6 +22,15 @@ Tets split_prism(const int* v) {
   return out;
 }
 
+Tris split_quad(const int* v) {
+  Tris out(2, 3);
+  if (std::min(v[0], v[2]) < std::min(v[1], v[3]))
+    out << v[0], v[1], v[2], v[0], v[2], v[3];
+  else
+    out << v[0], v[1], v[3], v[1], v[2], v[3];
+  return out;
+}
+
 Tets split_pyramid(const int* v) {
   Tets out(2, 4);
   if (std::min(v[0], v[2]) < std::min(v[1], v[3]))

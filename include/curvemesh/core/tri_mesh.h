@@ -24,6 +24,15 @@ struct QuadraticTriMesh {
   Params node_param;     // #N by 2: t (dim 1) or (u, v) (dim 2); unused for dim 0
   /// 2D domain: every node lies in one plane (written as plane elements: CPE6 / CPS6 in .inp).
   bool planar = false;
+  /// A 2D boundary layer: per triangle 1..layers in the layer, 0 elsewhere (empty: no layer). The
+  /// layer's triangles are written in the group `layer_group` named "boundary_layer", not their face's.
+  Tags triangle_layer;
+  int layer_group = 0;
 };
+
+/// The group triangle f is written in: layer_group for a boundary-layer triangle, else its CAD face.
+inline int written_group(const QuadraticTriMesh& m, Eigen::Index f) {
+  return m.triangle_layer.size() == m.triangles.rows() && m.triangle_layer(f) > 0 ? m.layer_group : m.triangle_face(f);
+}
 
 }  // namespace curvemesh

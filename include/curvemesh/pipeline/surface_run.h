@@ -23,6 +23,7 @@
 #include "curvemesh/io/units.h"
 #include "curvemesh/pipeline/pipeline.h"
 #include "curvemesh/surface/surface.h"
+#include "curvemesh/volume/boundary_layer_2d.h"
 
 namespace curvemesh {
 
@@ -36,6 +37,21 @@ struct TriangleCertification {
   int valid = 0, invalid = 0;
   double min_ratio = 0;  // smallest coefficient over the straight value (twice the area), over the mesh
   int worst = -1;        // its triangle
+};
+
+/// A 2D boundary layer (--bl-faces with CAD edge ids) and how well the curved mesh kept it. Per
+/// column on a CAD edge (not at a CAD vertex, not in a fan): the angle of its first edge to the
+/// CAD edge's in-plane normal at its wall node, straight and curved (the P2 edge's tangent at the
+/// wall), and per layer |curved length / straight length - 1| of the column's edge (P2 arc length).
+struct PlanarLayerReport {
+  std::vector<int> edges;
+  int layers = 0, group = 0;
+  double first_height = 0, thickness = 0, growth = 1;  // model units
+  int columns = 0, fans = 0, measured_columns = 0, layer_triangles = 0, core_triangles = 0;
+  double min_first_aspect = 0, median_first_aspect = 0;  // wall segment length over first height
+  double straight_angle_median_deg = 0, straight_angle_max_deg = 0;
+  double angle_median_deg = 0, angle_p95_deg = 0, angle_max_deg = 0;
+  std::vector<double> thickness_change_median, thickness_change_max;  // per layer
 };
 
 struct SurfaceRunResult {
@@ -53,6 +69,8 @@ struct SurfaceRunResult {
   int straight_nodes = 0;  // 2D: the prescribed nodes the loop left short of the CAD
   bool allow_partial = false;  // options.curving.allow_partial: nodes off the CAD are no error
   std::optional<PlanarCurvingReport> planar;  // 2D with --curve elastic
+  std::optional<PlanarLayer> layer;           // 2D with --bl-faces (its mesh is `surface`)
+  std::optional<PlanarLayerReport> layer_report;
   TriangleCertification certification;
   double max_node_distance = 0;  // largest distance of a node to its CAD entity (model units)
   double max_node_distance_rel = 0;

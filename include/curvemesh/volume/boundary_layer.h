@@ -44,6 +44,9 @@ struct BoundaryLayerOptions {
 /// Heights of the layers of a full column (first_height x growth^k, or from the thickness).
 std::vector<double> layer_heights(const BoundaryLayerOptions& options);
 
+/// Error(volume, usage) unless layers is 1..1000, growth in [1, 10] and a height > 0 is given.
+void check_layer_sizes(const BoundaryLayerOptions& options);
+
 /// Where and why columns were lowered, per CAD face of their base vertex's triangles (a vertex on
 /// several layered faces counts on the smallest id).
 struct LayerShrink {

@@ -131,6 +131,9 @@ TetMesh split_ridge_edges(const TetMesh& mesh, int* split_count = nullptr);
 /// valid; other orientations are fixed by the caller.
 Tets split_prism(const int* v);
 Tets split_pyramid(const int* v);
+/// The quadrilateral v[0..3] (in turning order) as two triangles, cut by the diagonal through its
+/// smallest index (the rule split_prism applies to its quadrilaterals), in the same turning order.
+Tris split_quad(const int* v);
 
 /// Sum of the signed tet volumes (the enclosed volume for a positively oriented mesh).
 double mesh_volume_sum(const Points& vertices, const Tets& tets);
