@@ -26,15 +26,15 @@ from bench_common import REPO, default_binary
 SAMPLES = os.path.join(REPO, "cad-samples", "2d")
 # name, file, options, the paper's figures (triangles, invalid boundary-only, iterations, S_J > 0.9)
 CASES = [
-    ("non-convex (4.1)", "notched_plate.step", ["--segments-per-circle", "0", "--size", "5.2"],
+    ("non-convex (4.1)", "notched_plate.step", ["--segments-per-circle", "0", "--size", "4.2"],
      "790 triangles, 10 invalid, 9 iterations"),
     ("trefoil boundary layer (4.2)", "trefoil_in_square.step",
-     ["--size", "4", "--segments-per-circle", "24", "--bl-faces", "5", "--bl-layers", "6", "--bl-first", "0.25",
+     ["--size", "8", "--segments-per-circle", "16", "--bl-faces", "5", "--bl-layers", "10", "--bl-first", "0.05",
       "--bl-growth", "1.3"],
      "720 triangles, 6 iterations, 704 with S_J > 0.9"),
     ("RAE 2822 (4.3)", "rae2822_in_box.step",
-     ["--size", "25", "--min-size", "0.5", "--segments-per-circle", "64", "--bl-faces", "5,6", "--bl-layers", "16",
-      "--bl-first", "0.02", "--bl-growth", "1.3"],
+     ["--size", "5", "--segments-per-circle", "64", "--bl-faces", "5", "--bl-layers", "16", "--bl-first", "0.02",
+      "--bl-growth", "1.3"],
      "1 iteration, most S_J >= 0.9"),
 ]
 

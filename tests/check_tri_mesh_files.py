@@ -2,8 +2,9 @@
 """Reads curvemesh's curved triangle meshes back with Gmsh's Python API (python3-gmsh) and meshio.
 usage: check_tri_mesh_files.py REPORT.json STEM   (STEM.msh, STEM_22.msh, STEM.vtu, STEM.mesh exist)
 Checks that every reader finds the report's 6-node triangles (and, in the MSH files, its 3-node
-lines on the CAD edges) at the same coordinates as the MSH 4.1 file's nodes. Exit 77 when a reader
-is not installed."""
+lines on the CAD edges) at the same coordinates as the MSH 4.1 file's nodes, and with a 2D boundary
+layer that Gmsh finds its physical group "boundary_layer" with the report's layer triangles in
+both MSH versions. Exit 77 when a reader is not installed."""
 import json
 import sys
 
@@ -57,6 +58,29 @@ def same_elements(a, b):
     key = lambda e: tuple(np.round(e.reshape(-1), 9))
     return sorted(map(key, a)) == sorted(map(key, b))
 
+
+def layer_triangles(path):
+    """Triangles in Gmsh's physical group named boundary_layer (dim 2) of `path`, None without it."""
+    gmsh.initialize()
+    gmsh.option.setNumber("General.Terminal", 0)
+    gmsh.open(path)
+    count = None
+    for dim, tag in gmsh.model.getPhysicalGroups(2):
+        if gmsh.model.getPhysicalName(dim, tag) != "boundary_layer":
+            continue
+        count = 0
+        for entity in gmsh.model.getEntitiesForPhysicalGroup(dim, tag):
+            types, elements, _ = gmsh.model.mesh.getElements(dim, entity)
+            count += sum(len(e) for t, e in zip(types, elements) if t == 9)
+    gmsh.finalize()
+    return count
+
+
+if "boundary_layer" in report:
+    for path in (stem + ".msh", stem + "_22.msh"):
+        found = layer_triangles(path)
+        expect(found == report["boundary_layer"]["layer_triangles"],
+               f"gmsh: group boundary_layer of {path} has {found} triangles, report {report['boundary_layer']['layer_triangles']}")
 
 for path in (stem + "_22.msh", stem + ".mesh"):
     other, _ = gmsh_read(path)

@@ -1,11 +1,12 @@
 // Curved P2 triangle meshes (issue 16): --surface-only on the corpus's open shells and on a closed
-// sample, 2D domains (the notched-plate sample), the files read back by Gmsh and meshio, and a
-// CalculiX plane-strain run. The validity and the distances to the CAD are measured here again
+// sample, 2D domains (the notched-plate sample; the trefoil sample with a boundary layer), the files
+// read back by Gmsh and meshio, and CalculiX plane-strain runs. The validity and the distances to the CAD are measured here again
 // from the mesh alone (bezier.h's coefficients, unseeded projections), not taken from the run.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -22,6 +23,11 @@ const std::string kPlate = std::string(CURVEMESH_SAMPLES_DIR) + "/2d/notched_pla
 // Coarse and without curvature refinement: straight triangles along the notch whose curved edge
 // crosses the element when only the boundary is curved.
 const std::string kPlateOptions = "--segments-per-circle 0 --relative-size 0.1";
+// A 2D boundary layer around the trefoil (CAD edge 5): 10 layers, first height 0.05, growth 1.3;
+// when only the boundary is curved, the wall's mid-nodes cross the thin first layer.
+const std::string kTrefoil = std::string(CURVEMESH_SAMPLES_DIR) + "/2d/trefoil_in_square.step";
+const std::string kTrefoilOptions =
+    "--size 8 --segments-per-circle 16 --bl-faces 5 --bl-layers 10 --bl-first 0.05 --bl-growth 1.3";
 
 Log quiet() {
   Log log;
@@ -131,6 +137,11 @@ TEST(TriangleCli, BadCombinationsAreUsageOrInputErrors) {
   EXPECT_EQ(cli(torus, dir + "/t.msh", "--surface-only --binary").exit_code, 2);
   EXPECT_EQ(cli(torus, dir + "/t.msh", "--surface-only --order 1").exit_code, 2);
   EXPECT_EQ(cli(torus, dir + "/t.inp", "--surface-only --partitions 2").exit_code, 2);
+  EXPECT_EQ(cli(torus, dir + "/t.msh", "--surface-only --bl-faces 1 --bl-first 0.1").exit_code, 2);
+  EXPECT_EQ(cli(kTrefoil, dir + "/t.msh", "--bl-faces 1 --bl-first 0.1").exit_code, 2);  // a square side: no loop
+  EXPECT_EQ(cli(kTrefoil, dir + "/t.msh", "--bl-faces 9 --bl-first 0.1").exit_code, 2);  // no such edge
+  EXPECT_EQ(cli(kTrefoil, dir + "/t.msh", "--bl-faces 5").exit_code, 2);                 // no height
+  EXPECT_EQ(cli(kTrefoil, dir + "/t.msh", "--bl-faces 5 --bl-thickness 30").exit_code, 4);  // through the square
   EXPECT_EQ(count_files(dir), 0);
 }
 
@@ -139,7 +150,8 @@ TEST(TriangleCli, BadCombinationsAreUsageOrInputErrors) {
 TEST(TriangleFiles, GmshAndMeshioReadEveryFormat) {
   const std::string torus = std::string(CURVEMESH_SAMPLES_DIR) + "/torus.step";
   const std::string script = std::string(CURVEMESH_SOURCE_DIR) + "/tests/check_tri_mesh_files.py";
-  for (const auto& [input, options] : {std::pair{torus, std::string("--surface-only")}, std::pair{kPlate, kPlateOptions}}) {
+  for (const auto& [input, options] : {std::pair{torus, std::string("--surface-only")}, std::pair{kPlate, kPlateOptions},
+                                       std::pair{kTrefoil, kTrefoilOptions}}) {
     const std::string dir = fresh_temp_dir("tri_files_" + std::filesystem::path(input).stem().string());
     const std::string stem = dir + "/m";
     for (const char* ext : {".msh", ".vtu", ".mesh", ".inp", ".unv"})
@@ -157,7 +169,8 @@ TEST(TriangleFiles, GmshAndMeshioReadEveryFormat) {
 
 TEST(TriangleFiles, SameBytesForAnyThreadCount) {
   const std::string torus = std::string(CURVEMESH_SAMPLES_DIR) + "/torus.step";
-  for (const auto& [input, options] : {std::pair{torus, std::string("--surface-only")}, std::pair{kPlate, kPlateOptions}}) {
+  for (const auto& [input, options] : {std::pair{torus, std::string("--surface-only")}, std::pair{kPlate, kPlateOptions},
+                                       std::pair{kTrefoil, kTrefoilOptions}}) {
     const std::string dir = fresh_temp_dir("tri_threads_" + std::filesystem::path(input).stem().string());
     ASSERT_EQ(cli(input, dir + "/one.msh", options + " --threads 1").exit_code, 0);
     ASSERT_EQ(cli(input, dir + "/two.msh", options + " --threads 2").exit_code, 0);
@@ -216,10 +229,10 @@ TEST(PlanarDomain, ElasticMeshCertifiedInThePlaneWithBoundaryNodesOnTheCurves) {
 // CalculiX on the 2D .inp (CPE6, plane strain): a free uniform temperature rise. Plane strain
 // (eps_zz = 0) gives the in-plane strain (1 + nu) alpha dT, a linear field that quadratic
 // elements reproduce exactly: ccx must find u = (1 + nu) alpha dT (x - a) + a rigid rotation.
-TEST(PlanarDomain, CalculixPlaneStrainFreeExpansion) {
-  if (!have_program("ccx")) GTEST_SKIP() << "ccx not installed (apt-get install calculix-ccx)";
-  const std::string dir = fresh_temp_dir("plate_ccx");
-  ASSERT_EQ(cli(kPlate, dir + "/mesh.inp", kPlateOptions).exit_code, 0);
+// `elsets`: the element sets the mesh's triangles are in.
+void expect_free_expansion(const std::string& input, const std::string& options, const std::vector<std::string>& elsets) {
+  const std::string dir = fresh_temp_dir("ccx_" + std::filesystem::path(input).stem().string());
+  ASSERT_EQ(cli(input, dir + "/mesh.inp", options).exit_code, 0);
   std::map<int, Eigen::Vector2d> nodes;
   {
     std::istringstream in(read_text(dir + "/mesh.inp"));
@@ -246,12 +259,12 @@ TEST(PlanarDomain, CalculixPlaneStrainFreeExpansion) {
   for (const auto& [id, p] : nodes)
     if (std::abs(p.x() - nodes[a].x()) > std::abs(nodes[b].x() - nodes[a].x())) b = id;
   constexpr double kNu = 0.3, kAlpha = 1e-3;
-  std::ofstream(dir + "/job.inp") << "*INCLUDE, INPUT=mesh.inp\n*MATERIAL, NAME=M\n*ELASTIC\n1000, " << kNu
-                                  << "\n*EXPANSION\n" << kAlpha
-                                  << "\n*SOLID SECTION, ELSET=face_1, MATERIAL=M\n1.\n"
-                                     "*INITIAL CONDITIONS, TYPE=TEMPERATURE\nNALL, 0.\n*BOUNDARY\n"
-                                  << a << ", 1, 2\n" << b << ", 2, 2\n"
-                                  << "*STEP\n*STATIC\n*TEMPERATURE\nNALL, 1.\n*NODE PRINT, NSET=NALL\nU\n*END STEP\n";
+  std::ofstream job(dir + "/job.inp");
+  job << "*INCLUDE, INPUT=mesh.inp\n*MATERIAL, NAME=M\n*ELASTIC\n1000, " << kNu << "\n*EXPANSION\n" << kAlpha << "\n";
+  for (const std::string& elset : elsets) job << "*SOLID SECTION, ELSET=" << elset << ", MATERIAL=M\n1.\n";
+  job << "*INITIAL CONDITIONS, TYPE=TEMPERATURE\nNALL, 0.\n*BOUNDARY\n" << a << ", 1, 2\n" << b << ", 2, 2\n"
+      << "*STEP\n*STATIC\n*TEMPERATURE\nNALL, 1.\n*NODE PRINT, NSET=NALL\nU\n*END STEP\n";
+  job.close();
   const auto ccx = run_ccx(dir, "job");
   ASSERT_EQ(ccx.exit_code, 0) << ccx.output;
   std::string lower = ccx.output;
@@ -278,6 +291,83 @@ TEST(PlanarDomain, CalculixPlaneStrainFreeExpansion) {
     worst = std::max(worst, (u[id] - exact).norm() / (s * ab.norm()));
   }
   EXPECT_LT(worst, 1e-5) << "ccx's displacement is not the plane-strain free expansion";
+}
+
+TEST(PlanarDomain, CalculixPlaneStrainFreeExpansion) {
+  if (!have_program("ccx")) GTEST_SKIP() << "ccx not installed (apt-get install calculix-ccx)";
+  expect_free_expansion(kPlate, kPlateOptions, {"face_1"});
+}
+
+// The layered trefoil: its thin, stretched first layers (aspect ratio > 100) in their own ELSET.
+TEST(PlanarLayer, CalculixPlaneStrainFreeExpansion) {
+  if (!have_program("ccx")) GTEST_SKIP() << "ccx not installed (apt-get install calculix-ccx)";
+  expect_free_expansion(kTrefoil, kTrefoilOptions, {"face_1", "boundary_layer"});
+}
+
+// The layer measured from the mesh alone: each column's nodes straight along one line at heights
+// growing by 1.3; curved, the column's first edge leaves the wall within 5 degrees of the CAD
+// curve's normal (from the CAD: the projection's parameter, a finite difference) and every column
+// edge keeps its length within 8%. Certified in the plane, every node on the CAD.
+TEST(PlanarLayer, CertifiedOnTheCadWithTheColumnsKept) {
+  PipelineOptions o = options_for(kTrefoil);
+  o.size = 8;
+  o.surface.segments_per_circle = 16;
+  o.boundary_layer_faces = "5";
+  o.boundary_layer.layers = 10;
+  o.boundary_layer.first_height = 0.05;
+  o.boundary_layer.growth = 1.3;
+  const SurfaceRunResult r = run_triangle_pipeline(o, TriangleMode::planar, quiet());
+  ASSERT_TRUE(r.layer.has_value());
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+  int invalid = 0;
+  EXPECT_GT(min_ratio(r.mesh, &z, &invalid), 0);
+  EXPECT_EQ(invalid, 0);
+  EXPECT_LT(max_distance_to_cad(r.cad, r.mesh), 1e-9);
+  EXPECT_GT(r.boundary_only.invalid, 0);  // the wall's mid-nodes alone fold the first layer
+  const PlanarLayer& l = *r.layer;
+  const int columns = static_cast<int>(l.column_base.size());
+  ASSERT_GT(columns, 10);
+  EXPECT_EQ(l.layer_triangles, 2 * 10 * columns);  // a smooth wall: no fan
+  std::map<std::pair<int, int>, int> mid;
+  for (Eigen::Index f = 0; f < r.mesh.triangles.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      mid[std::minmax(r.mesh.triangles(f, k), r.mesh.triangles(f, (k + 1) % 3))] = r.mesh.triangles(f, 3 + k);
+  const Points& straight = r.surface.vertices;
+  const Points& x = r.mesh.nodes;
+  double worst_angle = 0, worst_length = 0, worst_growth = 0, worst_line = 0;
+  for (int c = 0; c < columns; ++c) {
+    const int base = l.column_base[c];
+    ASSERT_LE(r.mesh.node_dim(base), 1);  // on the trefoil's edge or its vertex
+    const Eigen::Vector3d w = straight.row(base).transpose();
+    const Eigen::Vector3d d = (straight.row(l.column_nodes(c, 9)).transpose() - w).normalized();
+    for (int k = 0; k < 10; ++k) {
+      const int a = k == 0 ? base : l.column_nodes(c, k - 1), b = l.column_nodes(c, k);
+      const Eigen::Vector3d sa = straight.row(a).transpose(), sb = straight.row(b).transpose();
+      worst_line = std::max(worst_line, (sb - w).cross(d).norm() / (sb - w).norm());
+      if (k > 0) {
+        const double below = (sa - (k == 1 ? w : Eigen::Vector3d(straight.row(l.column_nodes(c, k - 2)).transpose()))).norm();
+        worst_growth = std::max(worst_growth, std::abs((sb - sa).norm() / below - 1.3));
+      }
+      const Eigen::Vector3d x0 = x.row(a).transpose(), xm = x.row(mid.at(std::minmax(a, b))).transpose(), x1 = x.row(b).transpose();
+      double length = 0;  // Simpson on |x'(s)| of the P2 edge
+      for (int i = 0; i <= 20; ++i) {
+        const double s = i / 20.0, weight = (i == 0 || i == 20) ? 1 : (i % 2 ? 4 : 2);
+        length += weight / 60.0 * (x0 * (4 * s - 3) + xm * (4 - 8 * s) + x1 * (4 * s - 1)).norm();
+      }
+      worst_length = std::max(worst_length, std::abs(length / (sb - sa).norm() - 1));
+      if (k > 0) continue;
+      const EdgePoint on = project_to_edge(r.cad, 5, x0);
+      const Eigen::Vector3d tangent = edge_point(r.cad, 5, on.t + 1e-6) - edge_point(r.cad, 5, on.t - 1e-6);
+      const Eigen::Vector3d normal = z.cross(tangent).normalized(), leaving = (-3 * x0 + 4 * xm - x1).normalized();
+      worst_angle = std::max(worst_angle, std::acos(std::min(1.0, std::abs(leaving.dot(normal)))) * 180 / M_PI);
+    }
+  }
+  EXPECT_LT(worst_line, 1e-9);
+  EXPECT_LT(worst_growth, 1e-6);
+  EXPECT_LT(worst_angle, 5.0);
+  EXPECT_LT(worst_length, 0.08);
+  ASSERT_TRUE(r.layer_report.has_value());
+  EXPECT_LE(r.layer_report->angle_max_deg, worst_angle + 0.1);  // the report leaves out the CAD vertex's column
 }
 
 }  // namespace
