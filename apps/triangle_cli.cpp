@@ -6,7 +6,6 @@
 namespace curvemesh::app {
 
 int run_triangle_mode(const PipelineOptions& options, TriangleMode mode, const TriangleCli& cli, const Log& log) {
-  CURVEMESH_VERIFY(!cli.binary, Stage::cli, ExitCode::usage, "--binary is not available for triangle meshes (write ASCII MSH)");
   CURVEMESH_VERIFY(options.order == 2, Stage::cli, ExitCode::usage,
                    "--surface-only and 2D domains make curved P2 triangles: --order must be 2");
   CURVEMESH_VERIFY(options.partitions == 1 && options.input_mesh.empty(), Stage::cli, ExitCode::usage,
@@ -26,6 +25,7 @@ int run_triangle_mode(const PipelineOptions& options, TriangleMode mode, const T
     io::TriWriteOptions write;
     write.msh_version = cli.msh_version == "2.2" ? io::MshVersion::v22 : io::MshVersion::v41;
     write.plane_stress = cli.plane_stress;
+    write.binary = cli.binary;
     write.scale = result.mesh_unit.scale_from_file;
     io::write_tri_mesh(cli.output, result.mesh, write);
     log.info("write: " + cli.output + " (in " + result.mesh_unit.name + ")");

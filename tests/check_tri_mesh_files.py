@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Reads curvemesh's curved triangle meshes back with Gmsh's Python API (python3-gmsh) and meshio.
-usage: check_tri_mesh_files.py REPORT.json STEM   (STEM.msh, STEM_22.msh, STEM.vtu, STEM.mesh exist)
+usage: check_tri_mesh_files.py REPORT.json STEM   (STEM.msh, STEM_22.msh, STEM_bin.msh, STEM_22_bin.msh
+(binary MSH), STEM.vtu, STEM.mesh exist)
 Checks that every reader finds the report's 6-node triangles (and, in the MSH files, its 3-node
 lines on the CAD edges) at the same coordinates as the MSH 4.1 file's nodes, and with a 2D boundary
 layer that Gmsh finds its physical group "boundary_layer" with the report's layer triangles in
@@ -77,18 +78,18 @@ def layer_triangles(path):
 
 
 if "boundary_layer" in report:
-    for path in (stem + ".msh", stem + "_22.msh"):
+    for path in (stem + ".msh", stem + "_22.msh", stem + "_bin.msh", stem + "_22_bin.msh"):
         found = layer_triangles(path)
         expect(found == report["boundary_layer"]["layer_triangles"],
                f"gmsh: group boundary_layer of {path} has {found} triangles, report {report['boundary_layer']['layer_triangles']}")
 
-for path in (stem + "_22.msh", stem + ".mesh"):
+for path in (stem + "_22.msh", stem + "_bin.msh", stem + "_22_bin.msh", stem + ".mesh"):
     other, _ = gmsh_read(path)
     expect(same_elements(other[9], reference[9]), f"gmsh: the triangles of {path} differ from {stem}.msh's")
     if path.endswith(".msh"):
         expect(same_elements(other[8], reference[8]), f"gmsh: the lines of {path} differ from {stem}.msh's")
 
-for path in (stem + ".msh", stem + "_22.msh", stem + ".vtu"):
+for path in (stem + ".msh", stem + "_22.msh", stem + "_bin.msh", stem + "_22_bin.msh", stem + ".vtu"):
     m = meshio.read(path)
     tri6 = [c.data for c in m.cells if c.type == "triangle6"]
     data = np.concatenate(tri6) if tri6 else np.zeros((0, 6), int)

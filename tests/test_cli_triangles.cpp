@@ -134,7 +134,6 @@ TEST(TriangleCli, BadCombinationsAreUsageOrInputErrors) {
   const std::string torus = std::string(CURVEMESH_SAMPLES_DIR) + "/torus.step";
   EXPECT_EQ(cli(torus, dir + "/t.msh", "--dim 2").exit_code, 3);  // not a planar domain
   EXPECT_EQ(cli(torus, dir + "/t.msh", "--surface-only --dim 2").exit_code, 2);
-  EXPECT_EQ(cli(torus, dir + "/t.msh", "--surface-only --binary").exit_code, 2);
   EXPECT_EQ(cli(torus, dir + "/t.msh", "--surface-only --order 1").exit_code, 2);
   EXPECT_EQ(cli(torus, dir + "/t.inp", "--surface-only --partitions 2").exit_code, 2);
   EXPECT_EQ(cli(torus, dir + "/t.msh", "--surface-only --bl-faces 1 --bl-first 0.1").exit_code, 2);
@@ -145,8 +144,8 @@ TEST(TriangleCli, BadCombinationsAreUsageOrInputErrors) {
   EXPECT_EQ(count_files(dir), 0);
 }
 
-// Every format written for the closed torus meshed as a surface and for the 2D plate, read back by
-// Gmsh and meshio (tests/check_tri_mesh_files.py).
+// Every format written (MSH ASCII and binary) for the closed torus meshed as a surface, the 2D plate
+// and the layered trefoil, read back by Gmsh and meshio (tests/check_tri_mesh_files.py).
 TEST(TriangleFiles, GmshAndMeshioReadEveryFormat) {
   const std::string torus = std::string(CURVEMESH_SAMPLES_DIR) + "/torus.step";
   const std::string script = std::string(CURVEMESH_SOURCE_DIR) + "/tests/check_tri_mesh_files.py";
@@ -157,6 +156,8 @@ TEST(TriangleFiles, GmshAndMeshioReadEveryFormat) {
     for (const char* ext : {".msh", ".vtu", ".mesh", ".inp", ".unv"})
       ASSERT_EQ(cli(input, stem + ext, options + " --report " + shell_quote(dir + "/r.json")).exit_code, 0) << ext;
     ASSERT_EQ(cli(input, stem + "_22.msh", options + " --msh-version 2.2").exit_code, 0);
+    ASSERT_EQ(cli(input, stem + "_bin.msh", options + " --binary").exit_code, 0);
+    ASSERT_EQ(cli(input, stem + "_22_bin.msh", options + " --binary --msh-version 2.2").exit_code, 0);
     const CommandResult check = run_command("/usr/bin/python3 " + shell_quote(script) + " " +
                                             shell_quote(dir + "/r.json") + " " + shell_quote(stem));
     if (check.exit_code == 77) GTEST_SKIP() << check.output;

@@ -164,6 +164,11 @@ int gmsh_tri_type(int p) {
   return p >= 1 && p <= 8 ? kType[p] : 0;
 }
 
+int gmsh_line_type(int p) {
+  static constexpr int kType[] = {0, 1, 8, 26, 27, 28, 62, 63, 64};
+  return p >= 1 && p <= 8 ? kType[p] : 0;
+}
+
 std::vector<MultiIndex> tet_lattice(int p) {
   std::vector<MultiIndex> out;
   recursive_tet(kGmshTet, p, {0, 0, 0, 0}, out);

@@ -101,12 +101,14 @@ void write_header(TextWriter& w, const char* version, bool binary) {
   w << "$EndMeshFormat\n";
 }
 
-void write_physical_names(TextWriter& w, const VolumeMeshData& d, const EntityGroup& faces, const EntityGroup& regions) {
+void write_physical_names(TextWriter& w, const VolumeMeshData& d, const EntityGroup& curves, const EntityGroup& faces,
+                          const EntityGroup& regions) {
   auto quoted = [](std::string name) {
     std::replace(name.begin(), name.end(), '"', '\'');  // MSH has no escape inside its quotes
     return '"' + name + '"';
   };
-  w << "$PhysicalNames\n" << faces.tags.size() + regions.tags.size() << '\n';
+  w << "$PhysicalNames\n" << curves.tags.size() + faces.tags.size() + regions.tags.size() << '\n';
+  for (int c : curves.tags) w << "1 " << c << " \"edge_" << c << "\"\n";
   for (int f : faces.tags) w << "2 " << f << ' ' << quoted(group_name(d, true, f)) << '\n';
   for (int r : regions.tags) w << "3 " << r << ' ' << quoted(group_name(d, false, r)) << '\n';
   w << "$EndPhysicalNames\n";
@@ -117,15 +119,15 @@ void end_section(TextWriter& w, Emitter& out, const char* name) {
   w << "$End" << name << '\n';
 }
 
-void write_entities41(TextWriter& w, Emitter& out, const EntityGroup& faces,
+void write_entities41(TextWriter& w, Emitter& out, const EntityGroup& curves, const EntityGroup& faces,
                       const EntityGroup& regions) {
   w << "$Entities\n";
   out.size(0);
-  out.size(0);
+  out.size(curves.tags.size());
   out.size(faces.tags.size());
   out.size(regions.tags.size());
   out.eol();
-  for (const EntityGroup* g : {&faces, &regions})
+  for (const EntityGroup* g : {&curves, &faces, &regions})
     for (int tag : g->tags) {
       out.i32(tag);
       const auto it = g->box.find(tag);
@@ -178,15 +180,16 @@ void write_nodes41(TextWriter& w, Emitter& out, const VolumeMeshData& d,
   end_section(w, out, "Nodes");
 }
 
-void write_elements41(TextWriter& w, Emitter& out, const VolumeMeshData& d,
+void write_elements41(TextWriter& w, Emitter& out, const VolumeMeshData& d, const EntityGroup& curves,
                       const EntityGroup& faces, const EntityGroup& regions) {
   const std::size_t nf = static_cast<std::size_t>(d.triangles.rows());
   const std::size_t nt = static_cast<std::size_t>(d.tets.rows());
+  const std::size_t n = nf + nt + static_cast<std::size_t>(d.lines.rows());
   w << "$Elements\n";
-  out.size(faces.tags.size() + regions.tags.size());
-  out.size(nf + nt);
-  out.size(nf + nt == 0 ? 0 : 1);
-  out.size(nf + nt);
+  out.size(curves.tags.size() + faces.tags.size() + regions.tags.size());
+  out.size(n);
+  out.size(n == 0 ? 0 : 1);
+  out.size(n);
   out.eol();
   auto block = [&](int dim, int tag, int type, const IndexMatrix& elems,
                    const std::vector<int>& rows, std::size_t tag_offset) {
@@ -209,6 +212,7 @@ void write_elements41(TextWriter& w, Emitter& out, const VolumeMeshData& d,
     const auto it = regions.elements.find(r);
     block(3, r, tet_type, d.tets, it == regions.elements.end() ? kNone : it->second, nf);
   }
+  for (int c : curves.tags) block(1, c, gmsh_line_type(d.order), d.lines, curves.elements.at(c), nf + nt);
   end_section(w, out, "Elements");
 }
 
@@ -294,12 +298,13 @@ void write41(AtomicFile& file, const VolumeMeshData& d, bool binary) {
   TextWriter w(file);
   write_header(w, "4.1", binary);
   Emitter out(w, binary);
+  const EntityGroup curves = group_elements(d.lines, d.line_curve, d.nodes);  // none when partitioned
   if (d.tet_partition.size() == 0) {
     const Blocks41 b = blocks41(d, d.triangle_face, d.tet_region);
-    write_physical_names(w, d, b.faces, b.regions);
-    write_entities41(w, out, b.faces, b.regions);
+    write_physical_names(w, d, curves, b.faces, b.regions);
+    write_entities41(w, out, curves, b.faces, b.regions);
     write_nodes41(w, out, d, b.faces, b.regions);
-    write_elements41(w, out, d, b.faces, b.regions);
+    write_elements41(w, out, d, curves, b.faces, b.regions);
     return;
   }
   // Partitioned as Gmsh writes it: the CAD entities in $Entities, the partitioned ones (each naming
@@ -310,19 +315,20 @@ void write41(AtomicFile& file, const VolumeMeshData& d, bool binary) {
   const PartitionedTags pf = partitioned_tags(d.triangle_face, detail::triangle_partitions(d));
   const PartitionedTags pr = partitioned_tags(d.tet_region, d.tet_partition);
   const Blocks41 b = blocks41(d, pf.element_tag, pr.element_tag);
-  write_physical_names(w, d, faces, regions);
-  write_entities41(w, out, faces, regions);
+  write_physical_names(w, d, curves, faces, regions);
+  write_entities41(w, out, curves, faces, regions);
   write_partitioned_entities41(w, out, d.tet_partition.maxCoeff(), b, pf, pr);
   write_nodes41(w, out, d, b.faces, b.regions);
-  write_elements41(w, out, d, b.faces, b.regions);
+  write_elements41(w, out, d, curves, b.faces, b.regions);
 }
 
 void write22(AtomicFile& file, const VolumeMeshData& d, bool binary) {
   TextWriter w(file);
+  const EntityGroup curves = group_elements(d.lines, d.line_curve, d.nodes);
   const EntityGroup faces = group_elements(d.triangles, d.triangle_face, d.nodes);
   const EntityGroup regions = group_elements(d.tets, d.tet_region, d.nodes);
   write_header(w, "2.2", binary);
-  write_physical_names(w, d, faces, regions);
+  write_physical_names(w, d, curves, faces, regions);
   w << "$Nodes\n" << d.nodes.rows() << '\n';
   for (Eigen::Index v = 0; v < d.nodes.rows(); ++v) {
     if (binary) {
@@ -333,7 +339,7 @@ void write22(AtomicFile& file, const VolumeMeshData& d, bool binary) {
     }
   }
   if (binary) w << '\n';
-  w << "$EndNodes\n$Elements\n" << d.triangles.rows() + d.tets.rows() << '\n';
+  w << "$EndNodes\n$Elements\n" << d.triangles.rows() + d.tets.rows() + d.lines.rows() << '\n';
   // Tags: physical, elementary, and for a partitioned mesh Gmsh's partition count (1) and partition.
   const bool partitioned = d.tet_partition.size() > 0;
   const int tags = partitioned ? 4 : 2;
@@ -365,6 +371,7 @@ void write22(AtomicFile& file, const VolumeMeshData& d, bool binary) {
   const Tags triangle_partition = partitioned ? detail::triangle_partitions(d) : Tags();
   elements(d.triangles, d.triangle_face, triangle_partition, gmsh_tri_type(d.order), 0);
   elements(d.tets, d.tet_region, d.tet_partition, gmsh_tet_type(d.order), d.triangles.rows());
+  elements(d.lines, d.line_curve, Tags(), gmsh_line_type(d.order), d.triangles.rows() + d.tets.rows());
   if (binary) w << '\n';
   w << "$EndElements\n";
 }

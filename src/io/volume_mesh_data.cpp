@@ -69,6 +69,10 @@ void validate(const VolumeMeshData& d) {
     fail("node classification size differs from node count");
   if (d.tet_partition.size() != 0 && (d.tet_partition.size() != d.tets.rows() || d.tet_partition.minCoeff() < 1))
     fail("tet_partition must hold one partition >= 1 per tet");
+  if (d.lines.rows() > 0 && d.lines.cols() != d.order + 1) fail("lines have wrong column count");
+  if (d.line_curve.size() != d.lines.rows()) fail("line_curve size differs from line count");
+  if (d.lines.size() > 0 && (d.lines.minCoeff() < 0 || d.lines.maxCoeff() >= n)) fail("line node index out of range");
+  if (d.lines.rows() > 0 && d.tet_partition.size() != 0) fail("a partitioned mesh has no line elements");
 }
 
 namespace {

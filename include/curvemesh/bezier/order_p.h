@@ -45,6 +45,8 @@ constexpr int tri_node_count(int p) { return (p + 1) * (p + 2) / 2; }
 /// 0 above order 8.
 int gmsh_tet_type(int p);
 int gmsh_tri_type(int p);
+/// Gmsh's element type of the order-p line (1 8 26 27 28 62 63 64), 0 above order 8.
+int gmsh_line_type(int p);
 
 /// Multi-indices of the order-p tet's / triangle's nodes in the internal (Gmsh) order, p ≥ 1.
 std::vector<MultiIndex> tet_lattice(int p);

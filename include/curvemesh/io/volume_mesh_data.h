@@ -40,6 +40,11 @@ struct VolumeMeshData {
   /// layer's region is "boundary_layer"); a tag without a name is written as solid_<tag> /
   /// face_<tag> (group_name).
   std::map<int, std::string> region_names, face_names;
+  /// Optional (#S by order + 1, ends then the inner nodes as Gmsh's lines; or empty): mesh edges on
+  /// CAD edges, each with its CAD edge in line_curve. Only the .msh writer writes them (group
+  /// edge_<id>); a partitioned mesh has none.
+  IndexMatrix lines;
+  Tags line_curve;
 
   int nodes_per_tet() const { return (order + 1) * (order + 2) * (order + 3) / 6; }
   int nodes_per_triangle() const { return (order + 1) * (order + 2) / 2; }
