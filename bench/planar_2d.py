@@ -9,7 +9,7 @@ layer thickness kept (the run's report, `boundary_layer`).
 S_J = min det J / max det J over the triangle, det J sampled at the 66 points of the order-10
 lattice of the P2 triangle read back from the .msh (meshio). Writes bench/RESULTS-2d.{json,md}.
 
-usage: bench/planar_2d.py [--binary build/bin/curvemesh] [--threads 2]
+usage: /usr/bin/python3 bench/planar_2d.py [--curvemesh build/bin/curvemesh] [--threads 2]
 """
 import argparse
 import json
@@ -68,17 +68,17 @@ def run(binary, path, options, out, report, threads):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--binary", default=default_binary("curvemesh"))
+    ap.add_argument("--curvemesh", default=default_binary("curvemesh"))
     ap.add_argument("--threads", type=int, default=2)
     args = ap.parse_args()
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for name, file, options, paper in CASES:
             path = os.path.join(SAMPLES, file)
-            rc0, naive = run(args.binary, path, options + ["--curve", "boundary-only"], os.path.join(tmp, "n.msh"),
+            rc0, naive = run(args.curvemesh, path, options + ["--curve", "boundary-only"], os.path.join(tmp, "n.msh"),
                              os.path.join(tmp, "n.json"), args.threads)
             msh = os.path.join(tmp, "e.msh")
-            rc, r = run(args.binary, path, options, msh, os.path.join(tmp, "e.json"), args.threads)
+            rc, r = run(args.curvemesh, path, options, msh, os.path.join(tmp, "e.json"), args.threads)
             if rc != 0:
                 sys.exit(f"{file}: exit {rc}: {r.get('error')}")
             sj = scaled_jacobians(msh)
