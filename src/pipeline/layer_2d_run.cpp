@@ -61,10 +61,9 @@ PlanarLayer grow_planar_layer(const PipelineOptions& options, const CadModel& ca
   o.thickness /= unit.scale_from_file;
   PlanarLayer layer = planar_boundary_layer(surface, normal, o, log);
   SurfaceMesh& m = layer.mesh;
-  for (Eigen::Index v = 0; v < m.vertices.rows(); ++v) {
-    if (m.vertex_on.dim(v) != 2 || m.vertex_on.param.row(v).squaredNorm() > 0) continue;
-    const FacePoint p = project_to_face(cad, m.vertex_on.entity(v), m.vertices.row(v).transpose());
-    m.vertex_on.param.row(v) = p.uv.transpose();
+  for (Eigen::Index i = 0; i < layer.column_nodes.size(); ++i) {
+    const int v = layer.column_nodes.data()[i];
+    m.vertex_on.param.row(v) = project_to_face(cad, m.vertex_on.entity(v), m.vertices.row(v).transpose()).uv.transpose();
   }
   return layer;
 }
