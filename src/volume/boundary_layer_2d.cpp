@@ -237,15 +237,43 @@ void layer_triangles(const std::vector<std::vector<Column>>& loops, int layers, 
   }
 }
 
+// Constrained Delaunay triangulation of `points` (rows of q) with the segments `constraints`: its
+// triangles inside the domain (odd nesting level), counter-clockwise. Error(volume, meshing) when
+// two points coincide or two constraints cross (CGAL would insert their intersection).
+std::vector<Eigen::RowVector3i> constrained_core(const std::vector<Vector2d>& q, const Points& x,
+                                                 const std::vector<int>& points,
+                                                 const std::vector<std::pair<int, int>>& constraints) {
+  CDT cdt;
+  std::map<int, CDT::Vertex_handle> handle;
+  for (int id : points) {
+    const CDT::Vertex_handle h = cdt.insert(CDT::Point(q[id].x(), q[id].y()));
+    CURVEMESH_VERIFY(h->info().id == -1, Stage::volume, ExitCode::meshing,
+                     "2D boundary layer: two nodes coincide near " << near(x, id));
+    h->info().id = id;
+    handle[id] = h;
+  }
+  for (const auto& [a, b] : constraints) cdt.insert_constraint(handle.at(a), handle.at(b));
+  CURVEMESH_VERIFY(cdt.number_of_vertices() == points.size(), Stage::volume, ExitCode::meshing,
+                   "2D boundary layer: the top layer crosses an edge without layers: lower --bl-thickness or --bl-first");
+  mark_levels(cdt);
+  std::vector<Eigen::RowVector3i> out;
+  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
+    if (f->info().level % 2 == 1)
+      out.emplace_back(f->vertex(0)->info().id, f->vertex(1)->info().id, f->vertex(2)->info().id);
+  return out;
+}
+
 }  // namespace
 
 PlanarLayer planar_boundary_layer(const SurfaceMesh& s, const Vector3d& normal, const BoundaryLayerOptions& o,
                                   const Log& log) {
   check_layer_sizes(o);
   CURVEMESH_VERIFY(!o.faces.empty(), Stage::volume, ExitCode::usage, "2D boundary layer: no edge chosen");
-  const int face = s.triangle_face.size() ? s.triangle_face(0) : 0;
-  CURVEMESH_VERIFY(s.triangle_face.size() > 0 && (s.triangle_face.array() == face).all(), Stage::volume, ExitCode::usage,
-                   "2D boundary layer: the domain must be one face (its faces: " << s.triangle_face.maxCoeff() << ")");
+  CURVEMESH_VERIFY(s.triangle_face.size() > 0, Stage::volume, ExitCode::meshing, "2D boundary layer: no surface triangles");
+  const int face = s.triangle_face(0);
+  CURVEMESH_VERIFY((s.triangle_face.array() == face).all(), Stage::volume, ExitCode::usage,
+                   "2D boundary layer: the domain must be one face (faces " << s.triangle_face.minCoeff() << ".."
+                                                                              << s.triangle_face.maxCoeff() << " here)");
   const Frame frame(normal);
   std::vector<Vector2d> p(s.vertices.rows());
   for (Eigen::Index v = 0; v < s.vertices.rows(); ++v) p[v] = frame.at(s.vertices.row(v).transpose());
@@ -312,26 +340,18 @@ PlanarLayer planar_boundary_layer(const SurfaceMesh& s, const Vector3d& normal, 
                                          << ": lower --bl-thickness or --bl-first, or refine the wall");
   out.layer_triangles = static_cast<int>(tris.size());
 
-  // The core: constrained Delaunay of the top layer, the edges without layers and the kept interior vertices.
-  CDT cdt;
-  int inserted = 0;
-  std::vector<CDT::Vertex_handle> handle(total);
-  auto insert = [&](int id) {
-    handle[id] = cdt.insert(CDT::Point(q[id].x(), q[id].y()));
-    CURVEMESH_VERIFY(handle[id]->info().id == -1, Stage::volume, ExitCode::meshing,
-                     "2D boundary layer: two nodes coincide near " << near(m.vertices, id));
-    handle[id]->info().id = id;
-    ++inserted;
-  };
+  // The core: the kept vertices but the wall's, the top layer and the edges without layers.
   std::set<int> wall_vertex;
   for (const auto& [a, b] : wall.segments) wall_vertex.insert(new_id[a]), wall_vertex.insert(new_id[b]);
+  std::vector<int> points;
   for (int v = 0; v < nv; ++v)
-    if (!wall_vertex.count(v)) insert(v);
-  for (int c = 0; c < nc; ++c) insert(node(c, layers));
+    if (!wall_vertex.count(v)) points.push_back(v);
+  for (int c = 0; c < nc; ++c) points.push_back(node(c, layers));
+  std::vector<std::pair<int, int>> constraints;
   int c0 = 0;
   for (const auto& loop : loops) {
     const int n = static_cast<int>(loop.size());
-    for (int i = 0; i < n; ++i) cdt.insert_constraint(handle[node(c0 + i, layers)], handle[node(c0 + (i + 1) % n, layers)]);
+    for (int i = 0; i < n; ++i) constraints.emplace_back(node(c0 + i, layers), node(c0 + (i + 1) % n, layers));
     c0 += n;
   }
   for (Eigen::Index i = 0; i < s.curve_segments.rows(); ++i)
@@ -339,16 +359,9 @@ PlanarLayer planar_boundary_layer(const SurfaceMesh& s, const Vector3d& normal, 
       const int a = new_id[s.curve_segments(i, 0)], b = new_id[s.curve_segments(i, 1)];
       CURVEMESH_VERIFY(!wall_vertex.count(a) && !wall_vertex.count(b), Stage::volume, ExitCode::usage,
                        "2D boundary layer: edge " << s.segment_curve(i) << " without layers meets a layered edge");
-      cdt.insert_constraint(handle[a], handle[b]);
+      constraints.emplace_back(a, b);
     }
-  CURVEMESH_VERIFY(static_cast<int>(cdt.number_of_vertices()) == inserted, Stage::volume, ExitCode::meshing,
-                   "2D boundary layer: the top layer crosses an edge without layers: lower --bl-thickness or --bl-first");
-  mark_levels(cdt);
-  for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
-    if (f->info().level % 2 == 0) continue;
-    tris.emplace_back(f->vertex(0)->info().id, f->vertex(1)->info().id, f->vertex(2)->info().id);
-    tri_layer.push_back(0);
-  }
+  for (const Eigen::RowVector3i& t : constrained_core(q, m.vertices, points, constraints)) tris.push_back(t), tri_layer.push_back(0);
   out.core_triangles = static_cast<int>(tris.size()) - out.layer_triangles;
 
   double before = 0, after = 0;
