@@ -1,9 +1,11 @@
 #!/usr/bin/python3
 """Reads curvemesh's curved triangle meshes back with Gmsh's Python API (python3-gmsh) and meshio.
-usage: check_tri_mesh_files.py REPORT.json STEM   (STEM.msh, STEM_22.msh, STEM.vtu, STEM.mesh exist)
+usage: check_tri_mesh_files.py REPORT.json STEM   (STEM.msh, STEM_22.msh, STEM_bin.msh, STEM_22_bin.msh
+(binary MSH), STEM.vtu, STEM.mesh exist)
 Checks that every reader finds the report's 6-node triangles (and, in the MSH files, its 3-node
-lines on the CAD edges) at the same coordinates as the MSH 4.1 file's nodes. Exit 77 when a reader
-is not installed."""
+lines on the CAD edges) at the same coordinates as the MSH 4.1 file's nodes, and with a 2D boundary
+layer that Gmsh finds its physical group "boundary_layer" with the report's layer triangles in
+both MSH versions. Exit 77 when a reader is not installed."""
 import json
 import sys
 
@@ -58,13 +60,36 @@ def same_elements(a, b):
     return sorted(map(key, a)) == sorted(map(key, b))
 
 
-for path in (stem + "_22.msh", stem + ".mesh"):
+def layer_triangles(path):
+    """Triangles in Gmsh's physical group named boundary_layer (dim 2) of `path`, None without it."""
+    gmsh.initialize()
+    gmsh.option.setNumber("General.Terminal", 0)
+    gmsh.open(path)
+    count = None
+    for dim, tag in gmsh.model.getPhysicalGroups(2):
+        if gmsh.model.getPhysicalName(dim, tag) != "boundary_layer":
+            continue
+        count = 0
+        for entity in gmsh.model.getEntitiesForPhysicalGroup(dim, tag):
+            types, elements, _ = gmsh.model.mesh.getElements(dim, entity)
+            count += sum(len(e) for t, e in zip(types, elements) if t == 9)
+    gmsh.finalize()
+    return count
+
+
+if "boundary_layer" in report:
+    for path in (stem + ".msh", stem + "_22.msh", stem + "_bin.msh", stem + "_22_bin.msh"):
+        found = layer_triangles(path)
+        expect(found == report["boundary_layer"]["layer_triangles"],
+               f"gmsh: group boundary_layer of {path} has {found} triangles, report {report['boundary_layer']['layer_triangles']}")
+
+for path in (stem + "_22.msh", stem + "_bin.msh", stem + "_22_bin.msh", stem + ".mesh"):
     other, _ = gmsh_read(path)
     expect(same_elements(other[9], reference[9]), f"gmsh: the triangles of {path} differ from {stem}.msh's")
     if path.endswith(".msh"):
         expect(same_elements(other[8], reference[8]), f"gmsh: the lines of {path} differ from {stem}.msh's")
 
-for path in (stem + ".msh", stem + "_22.msh", stem + ".vtu"):
+for path in (stem + ".msh", stem + "_22.msh", stem + "_bin.msh", stem + "_22_bin.msh", stem + ".vtu"):
     m = meshio.read(path)
     tri6 = [c.data for c in m.cells if c.type == "triangle6"]
     data = np.concatenate(tri6) if tri6 else np.zeros((0, 6), int)
