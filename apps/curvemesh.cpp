@@ -157,8 +157,7 @@ int run(int argc, char** argv) {
       ->excludes(size);
   app.add_option("--order", options.order,
                  "1: linear tets; 2: curved 10-node tets (default); 3, 4: curved 20/35-node tets (.msh .vtu .mesh; "
-                 "no repair, optimiser or surface retries at these orders yet: boundary nodes the loop leaves short "
-                 "of the CAD stay off it and the report counts them)")
+                 "with the repair and the optimiser, no surface retries at these orders yet)")
       ->check(CLI::IsMember({1, 2, 3, 4}));
   app.add_option("--report", cli.report, "write a JSON report of the run");
   app.add_option("--plot", cli.plot, "draw the scaled-Jacobian histogram (order 2): .svg, or .png (rsvg-convert)");

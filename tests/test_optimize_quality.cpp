@@ -83,16 +83,18 @@ TEST(OptimizeQuality, BoundaryCornersAndFixedNodesDoNotMove) {
 TEST(OptimizeQuality, ACornerMoveKeepsItsEdgesControlPointsAndIsExactlyAffine) {
   const cm::QuadraticTetMesh m = nearly_folded_tet(0.3);
   const Eigen::RowVector3d step(0.07, -0.05, 0.11);
+  const cm::detail::ElementOrder order = cm::detail::make_element_order(2);
   for (int corner = 0; corner < 4; ++corner) {
-    cm::Tet10Nodes lagrange = cm::gather_tet(m.nodes, m.tets, 0);
+    cm::ElementPoints lagrange = cm::detail::gather_rows(m.nodes, m.tets, 0);
     const cm::Tet10Nodes control_before = cm::tet_lagrange_to_bezier(lagrange);
-    const cm::detail::AffineCoefficients form = cm::detail::affine_coefficients(m.nodes, m.tets, 0, corner);
-    cm::detail::move_node(corner, step, &lagrange);
+    const cm::detail::AffineCoefficients form = cm::detail::affine_coefficients(order, lagrange, corner);
+    cm::detail::move_node(order, corner, step, &lagrange);
     const cm::Tet10Nodes control_after = cm::tet_lagrange_to_bezier(lagrange);
     for (int k = 0; k < 10; ++k)
       if (k != corner) EXPECT_LT((control_after.row(k) - control_before.row(k)).norm(), 1e-15) << corner << " " << k;
     const cm::TetJacobianCoefficients exact = cm::tet_jacobian_bezier(control_after);
-    const Eigen::Matrix<double, 20, 1> predicted = form.base + form.slope * step.transpose();
+    const Eigen::VectorXd predicted = form.base + form.slope * step.transpose();
+    ASSERT_EQ(predicted.size(), 20);
     for (int k = 0; k < 20; ++k) EXPECT_NEAR(predicted(k), exact[k], 1e-12) << "corner " << corner << " coefficient " << k;
   }
 }

@@ -123,6 +123,10 @@ double shortest_corner_edge(const Tets10& tets, const Points& x, const int* firs
   return shortest_corner_edge_of(tets, x, first, last);
 }
 
+double shortest_corner_edge(const NodeIndices& tets, const Points& x, const int* first, const int* last) {
+  return shortest_corner_edge_of(tets, x, first, last);
+}
+
 LocalStepStats improve_step_locally(const Tets10& tets, const NodeElements& around, const std::vector<char>& fixed,
                                     const Points& x, const std::vector<int>& elements,
                                     const LocalStepOptions& options, Points* u) {

@@ -10,13 +10,8 @@ namespace curvemesh {
 namespace detail {
 namespace {
 
-using Coefficients = Eigen::Matrix<double, 20, 1>;
+using Coefficients = Eigen::VectorXd;
 constexpr double kMaxTie = 1e-9;
-
-Coefficients coefficients_of(const Tet10Nodes& lagrange) {
-  const TetJacobianCoefficients n = tet_jacobian_bezier(tet_lagrange_to_bezier(lagrange));
-  return Eigen::Map<const Coefficients>(n.data());
-}
 
 // Min-norm point of the convex hull of `g` (Gilbert's algorithm; the hull is small).
 Eigen::Vector3d min_norm_point(const std::vector<Eigen::Vector3d>& g) {
@@ -42,34 +37,34 @@ Eigen::Vector3d min_norm_point(const std::vector<Eigen::Vector3d>& g) {
 
 }  // namespace
 
-void move_node(int local, const Eigen::RowVector3d& step, Tet10Nodes* lagrange) {
+void move_node(const ElementOrder& order, int local, const Eigen::RowVector3d& step, ElementPoints* lagrange) {
   lagrange->row(local) += step;
   if (local >= 4) return;
-  for (int k = 0; k < 6; ++k)
-    if (kTetEdge[k][0] == local || kTetEdge[k][1] == local) lagrange->row(4 + k) += kCornerCarry * step;
+  for (int k = 4; k < order.nodes; ++k)
+    if (order.carry[k][local] > 0) lagrange->row(k) += order.carry[k][local] * step;
 }
 
-AffineCoefficients affine_coefficients(const Points& nodes, const Tets10& tets, int t, int local,
+AffineCoefficients affine_coefficients(const ElementOrder& order, const ElementPoints& nodes, int local,
                                        const Eigen::Matrix3d* reference_inverse) {
-  Tet10Nodes lagrange = gather_tet(nodes, tets, t);
+  ElementPoints lagrange = nodes;
   AffineCoefficients form;
-  form.base = coefficients_of(lagrange);
+  form.base = element_coefficients(order, lagrange);
   form.relative = reference_inverse != nullptr;
-  if (form.relative) form.stretch = corner_stretches(lagrange, *reference_inverse);
+  if (form.relative) form.stretch = corner_stretches(Tet10Nodes(lagrange), *reference_inverse);
   // The coefficients are affine in the move, so one finite step per axis is exact up to rounding;
   // a step of the element's size keeps the rounding relative to the coefficients themselves.
   double size = 0;
   for (int k = 0; k < 6; ++k)
     size = std::max(size, (lagrange.row(kTetEdge[k][0]) - lagrange.row(kTetEdge[k][1])).norm());
-  const Tet10Nodes start = lagrange;
+  form.slope.resize(form.base.size(), 3);
   for (int d = 0; d < 3; ++d) {
-    lagrange = start;
+    lagrange = nodes;
     Eigen::RowVector3d step = Eigen::RowVector3d::Zero();
     step(d) = size;
-    move_node(local, step, &lagrange);
-    form.slope.col(d) = (coefficients_of(lagrange) - form.base) / size;
+    move_node(order, local, step, &lagrange);
+    form.slope.col(d) = (element_coefficients(order, lagrange) - form.base) / size;
     if (form.relative) {
-      const CornerStretches moved = corner_stretches(lagrange, *reference_inverse);
+      const CornerStretches moved = corner_stretches(Tet10Nodes(lagrange), *reference_inverse);
       for (int i = 0; i < 4; ++i) form.stretch_slope[d][i] = (moved[i] - form.stretch[i]) / size;
     }
   }
@@ -135,17 +130,18 @@ Eigen::Vector3d ascent_direction(const std::vector<AffineCoefficients>& elements
     for (std::size_t i = 0; i < elements.size(); ++i) {
       const double hi = values[i].maxCoeff();
       if (hi <= 0) continue;
-      for (int j = 0; j < 20; ++j)
+      const Eigen::Index n = values[i].size();
+      for (Eigen::Index j = 0; j < n; ++j)
         if (values[i](j) >= hi * (1 - kMaxTie))
-          for (int k = 0; k < 20; ++k) f(i, j, k);
+          for (Eigen::Index k = 0; k < n; ++k) f(i, j, k);
     }
   };
   const double active_below = worst * (1 + active_gap);
   std::vector<Eigen::Vector3d> active;
-  for_each_ratio([&](std::size_t i, int j, int k) {
+  for_each_ratio([&](std::size_t i, Eigen::Index j, Eigen::Index k) {
     const Coefficients& n = values[i];
     if (n(k) / n(j) > active_below) return;
-    const Eigen::Matrix<double, 20, 3>& slope = elements[i].slope;
+    const Eigen::Matrix<double, Eigen::Dynamic, 3>& slope = elements[i].slope;
     active.push_back(project * ((slope.row(k).transpose() * n(j) - n(k) * slope.row(j).transpose()) / (n(j) * n(j))));
   });
   // Stretch terms near their floor join the hull, so that d raises them too (it leads away from
@@ -168,7 +164,7 @@ Eigen::Vector3d ascent_direction(const std::vector<AffineCoefficients>& elements
   std::vector<Coefficients> along;
   along.reserve(elements.size());
   for (const AffineCoefficients& e : elements) along.push_back(e.slope * d);
-  for_each_ratio([&](std::size_t i, int j, int k) {
+  for_each_ratio([&](std::size_t i, Eigen::Index j, Eigen::Index k) {
     const Coefficients& n = values[i];
     const double value = n(k) / n(j);
     if (value <= active_below) return;

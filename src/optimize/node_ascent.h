@@ -7,42 +7,40 @@
 
 #include "curvemesh/bezier/bezier.h"
 #include "curvemesh/core/mesh.h"
+#include "optimize/element_order.h"
 #include "optimize/relative_quality.h"
 
 namespace curvemesh {
 namespace detail {
 
-/// Moves Lagrange node `local` (0..9) of one element by `step`. A corner carries the mid-nodes of
-/// its three edges along by step / 4, which keeps their Bézier control points
-/// P_ij = 2 m_ij - (x_i + x_j) / 2 where they are: the move changes one control point only, so the
-/// det J coefficients stay affine in it, as for a mid-node (whose move changes P_ij alone).
-void move_node(int local, const Eigen::RowVector3d& step, Tet10Nodes* lagrange);
-/// The share of a corner's step its edges' mid-nodes take (move_node, and its mesh-wide twin in
-/// node_sweeps.cpp): P_ij moves by 2 x share - 1/2 of the step, i.e. not at all.
-inline constexpr double kCornerCarry = 0.25;
+/// Moves Lagrange node `local` of one element by `step`. A corner carries the other nodes by
+/// order.carry (P2: the mid-nodes of its three edges by step / 4, which keeps their Bézier control
+/// points P_ij = 2 m_ij - (x_i + x_j) / 2 where they are): the move changes one control point only.
+/// Either way the det J coefficients are affine in the step (element_order.h).
+void move_node(const ElementOrder& order, int local, const Eigen::RowVector3d& step, ElementPoints* lagrange);
 
-/// The 20 det J Bézier coefficients of one element as affine functions of the move_node position
+/// The det J Bézier coefficients of one element as affine functions of the move_node position
 /// of one of its Lagrange nodes: N(x) = base + slope (x - origin). Exact (see optimize.h). With a
 /// reference straight element, its corner stretches F_i too (linear in the control points, so
 /// affine in the node as well): F_i(x) = stretch[i] + Σ_d stretch_slope[d][i] (x - origin)_d, and
 /// the floor its stretch_quality must keep.
 struct AffineCoefficients {
-  Eigen::Matrix<double, 20, 1> base;
-  Eigen::Matrix<double, 20, 3> slope;
+  Eigen::VectorXd base;
+  Eigen::Matrix<double, Eigen::Dynamic, 3> slope;
   bool relative = false;  // the stretches are set
   CornerStretches stretch;
   std::array<CornerStretches, 3> stretch_slope;
   double stretch_floor = 0;
 };
 
-/// The affine form of element `t`'s coefficients in node row `local` (0..9) of `tets`, around
-/// origin = nodes.row(tets(t, local)); with the stretches when `reference_inverse` (W^-1 of its
-/// straight element) is given.
-AffineCoefficients affine_coefficients(const Points& nodes, const Tets10& tets, int t, int local,
+/// The affine form of the coefficients of the element with Lagrange nodes `lagrange` in its node
+/// row `local`, around origin = lagrange.row(local); with the stretches (order 2 only) when
+/// `reference_inverse` (W^-1 of its straight element) is given.
+AffineCoefficients affine_coefficients(const ElementOrder& order, const ElementPoints& lagrange, int local,
                                        const Eigen::Matrix3d* reference_inverse = nullptr);
 
 /// min / max of the coefficients (<= 0 when min <= 0 or max <= 0).
-double coefficient_quality(const Eigen::Matrix<double, 20, 1>& n);
+double coefficient_quality(const Eigen::VectorXd& n);
 
 /// Whether every element with stretches keeps stretch_quality >= its floor at node position x.
 bool keeps_stretch(const std::vector<AffineCoefficients>& elements, const Eigen::Vector3d& origin,

@@ -13,10 +13,6 @@ namespace curvemesh {
 namespace detail {
 namespace {
 
-// A boundary mid-node stays within the middle of its edge: its projection on the chord at a fraction
-// in [kMidRange, 1 - kMidRange]. Sliding farther bends the curved face away from the CAD between the
-// nodes (the face deviation grows) for little quality.
-constexpr double kMidRange = 0.3;
 // Coefficient ratios within this relative gap of the smallest are ascended together.
 constexpr double kActiveGap = 0.02;
 // Nodes per parallel chunk: a node's visit costs tens of microseconds (CAD evaluations included).
@@ -31,32 +27,34 @@ double corner_volume(const std::array<Eigen::Vector3d, 3>& others, const Eigen::
   return corner % 2 == 0 ? v : -v;
 }
 
-// move_node in the whole mesh: a corner (local < 4) carries the mid-nodes of its edges in every
-// element around it (first..last) by kCornerCarry x step, each once.
-void move_in_mesh(const Tets10& tets, const int* first, const int* last, int node, int local,
-                  const Eigen::Vector3d& step, Points* nodes) {
+// move_node in the whole mesh: a corner (local < 4) carries the other nodes of every element around
+// it (first..last) by order.carry x step, each once (a shared node has the same share in each).
+template <typename Elements>
+void move_in_mesh(const ElementOrder& order, const Elements& tets, const int* first, const int* last, int node,
+                  int local, const Eigen::Vector3d& step, Points* nodes) {
   nodes->row(node) += step.transpose();
   if (local >= 4) return;
-  std::vector<int> carried;
+  std::vector<std::pair<int, double>> carried;
   for (const int* e = first; e != last; ++e) {
     const int corner = local_row(tets, *e, node);
-    for (int k = 0; k < 6; ++k)
-      if (kTetEdge[k][0] == corner || kTetEdge[k][1] == corner) carried.push_back(tets(*e, 4 + k));
+    for (int k = 4; k < order.nodes; ++k)
+      if (order.carry[k][corner] > 0) carried.emplace_back(tets(*e, k), order.carry[k][corner]);
   }
   std::sort(carried.begin(), carried.end());
   carried.erase(std::unique(carried.begin(), carried.end()), carried.end());
-  for (int mid : carried) nodes->row(mid) += kCornerCarry * step.transpose();
+  for (const auto& [other, share] : carried) nodes->row(other) += share * step.transpose();
 }
 
-// Runs the ascent of one node (a corner with its edges' mid-nodes, see move_node); moves the
+// Runs the ascent of one node (a corner with the nodes it carries, see move_node); moves the
 // nodes and returns whether it moved.
-bool ascend_node(const CadModel& model, const Tets10& tets, const SweepState& state, const int* first,
+template <typename Elements>
+bool ascend_node(const CadModel& model, const Elements& tets, const SweepState& state, const int* first,
                  const int* last, int node, const SweepSettings& settings, NodeMotion* motion, Points* nodes) {
   std::vector<AffineCoefficients> forms;
   forms.reserve(last - first);
   for (const int* e = first; e != last; ++e) {
     const bool relative = !state.stretch_floor.empty() && state.stretch_floor[*e] != kNoFloor;
-    forms.push_back(affine_coefficients(*nodes, tets, *e, local_row(tets, *e, node),
+    forms.push_back(affine_coefficients(state.order, gather_rows(*nodes, tets, *e), local_row(tets, *e, node),
                                         relative ? &state.reference[*e] : nullptr));
     if (relative) forms.back().stretch_floor = state.stretch_floor[*e];
   }
@@ -64,12 +62,8 @@ bool ascend_node(const CadModel& model, const Tets10& tets, const SweepState& st
   double worst = worst_quality(forms, origin, origin);
   if (!(worst > 0)) return false;
   const int local = local_row(tets, *first, node);
-  // The chord of a boundary mid-node's edge (corners do not slide).
-  Eigen::Vector3d xa = Eigen::Vector3d::Zero(), chord = Eigen::Vector3d::Zero();
-  if (local >= 4) {
-    xa = nodes->row(tets(*first, kTetEdge[local - 4][0])).transpose();
-    chord = nodes->row(tets(*first, kTetEdge[local - 4][1])).transpose() - xa;
-  }
+  // The straight edge or face a boundary node keeps to the middle of (corners do not slide).
+  const NodeSpan span = node_span(state.order, gather_rows(*nodes, tets, *first), local);
   const double reach = 0.25 * shortest_corner_edge(tets, *nodes, first, last);
   // A corner's move also changes the straight tets of its elements, which q does not see: each
   // keeps at least half of its volume (no sliver, no inverted corner tet).
@@ -105,10 +99,7 @@ bool ascend_node(const CadModel& model, const Tets10& tets, const SweepState& st
       NodeMotion trial = *motion;
       const std::optional<Eigen::Vector3d> p = moved_position(model, frame, &trial, x, s * d);
       if (!p) continue;
-      if (motion->dim != 3 && local >= 4) {
-        const double along = (*p - xa).dot(chord) / chord.squaredNorm();
-        if (along < kMidRange || along > 1 - kMidRange) continue;
-      }
+      if (motion->dim != 3 && local >= 4 && !within_span(span, *p)) continue;
       const double value = worst_quality(forms, origin, *p);
       if (value > worst * (1 + 1e-9) && keeps_straight_shape(*p) && keeps_stretch(forms, origin, *p) &&
           inside_trimmed_face(model, trial)) {
@@ -120,27 +111,22 @@ bool ascend_node(const CadModel& model, const Tets10& tets, const SweepState& st
     }
     if (!accepted) break;
   }
-  if (moved) move_in_mesh(tets, first, last, node, local, x - origin, nodes);
+  if (moved) move_in_mesh(state.order, tets, first, last, node, local, x - origin, nodes);
   return moved;
 }
 
 }  // namespace
 
-int local_row(const Tets10& tets, int t, int node) {
-  for (int k = 0; k < 10; ++k)
-    if (tets(t, k) == node) return k;
-  return -1;
-}
-
-std::vector<std::vector<int>> colour_nodes(const std::vector<int>& nodes, const Tets10& tets, const NodeElements& around,
-                                           int num_nodes) {
+template <typename Elements>
+std::vector<std::vector<int>> colour_nodes(const std::vector<int>& nodes, const Elements& tets,
+                                           const NodeElements& around, int num_nodes) {
   std::vector<int> colour(num_nodes, -1);
   std::vector<std::vector<int>> groups;
   std::vector<char> taken;
   for (int node : nodes) {
     taken.assign(groups.size() + 1, 0);
     for (int i = around.start[node]; i < around.start[node + 1]; ++i)
-      for (int k = 0; k < 10; ++k) {
+      for (Eigen::Index k = 0; k < tets.cols(); ++k) {
         const int c = colour[tets(around.elements[i], k)];
         if (c >= 0) taken[c] = 1;
       }
@@ -152,26 +138,29 @@ std::vector<std::vector<int>> colour_nodes(const std::vector<int>& nodes, const 
   return groups;
 }
 
-double element_quality(const QuadraticTetMesh& mesh, int t) {
-  const TetJacobianCoefficients n = tet_jacobian_bezier(tet_lagrange_to_bezier(gather_tet(mesh.nodes, mesh.tets, t)));
-  return coefficient_quality(Eigen::Map<const Eigen::Matrix<double, 20, 1>>(n.data()));
+template <typename Mesh>
+double element_quality(const ElementOrder& order, const Mesh& mesh, int t) {
+  return coefficient_quality(element_coefficients(order, gather_rows(mesh.nodes, mesh.tets, t)));
 }
 
-SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads, const std::vector<char>& keep_shape,
+template <typename Mesh>
+SweepState initial_sweep_state(const Mesh& mesh, int threads, const std::vector<char>& keep_shape,
                                double stretch_band) {
   SweepState state;
+  state.order = make_element_order(mesh_order(mesh));
   const Eigen::Index num_nodes = mesh.nodes.rows();
   state.quality.resize(mesh.tets.rows());
-  const bool relative = static_cast<Eigen::Index>(keep_shape.size()) == mesh.tets.rows() && stretch_band > 0;
+  const bool relative = static_cast<Eigen::Index>(keep_shape.size()) == mesh.tets.rows() && stretch_band > 0 &&
+                        state.order.order == 2;
   if (relative) {
     state.reference.resize(mesh.tets.rows());
     state.stretch_floor.assign(mesh.tets.rows(), kNoFloor);
   }
   parallel_for(mesh.tets.rows(), threads, [&](long long begin, long long end) {
     for (long long t = begin; t < end; ++t) {
-      state.quality[t] = element_quality(mesh, static_cast<int>(t));
+      state.quality[t] = element_quality(state.order, mesh, static_cast<int>(t));
       if (!relative || !keep_shape[t]) continue;
-      const Tet10Nodes lagrange = gather_tet(mesh.nodes, mesh.tets, static_cast<int>(t));
+      const Tet10Nodes lagrange = gather_rows(mesh.nodes, mesh.tets, t);
       state.reference[t] = straight_jacobian_inverse(lagrange);
       const double now = stretch_quality(corner_stretches(lagrange, state.reference[t]));
       state.stretch_floor[t] = now >= stretch_band ? stretch_band : std::max(0.0, now - (1 - stretch_band));
@@ -183,9 +172,10 @@ SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads, const 
   return state;
 }
 
+template <typename Mesh>
 SweepStats sweep_nodes(const CadModel& model, const NodeElements& around, const std::vector<int>& candidates,
-                const SweepSettings& settings, double on_cad_tolerance, QuadraticTetMesh* mesh, SweepState* state) {
-  const Tets10& tets = mesh->tets;
+                const SweepSettings& settings, double on_cad_tolerance, Mesh* mesh, SweepState* state) {
+  const auto& tets = mesh->tets;
   const int num_nodes = static_cast<int>(mesh->nodes.rows());
   const bool has_params = mesh->node_param.rows() == num_nodes;
   const bool classified = mesh->node_dim.size() == num_nodes;
@@ -250,7 +240,7 @@ SweepStats sweep_nodes(const CadModel& model, const NodeElements& around, const 
           if (!ascend_node(model, tets, *state, first, last, node, settings, &*state->motion[node], &mesh->nodes)) continue;
           node_moved[node] = 1;
           for (const int* e = first; e != last; ++e) {
-            quality[*e] = element_quality(*mesh, *e);
+            quality[*e] = element_quality(state->order, *mesh, *e);
             element_stamp[*e] = stamp;
           }
         }
@@ -268,6 +258,17 @@ SweepStats sweep_nodes(const CadModel& model, const NodeElements& around, const 
       if (state->moved[node] && state->motion[node]->dim < 3) mesh->node_param.row(node) = state->motion[node]->param.transpose();
   return stats;
 }
+
+#define CURVEMESH_SWEEP_INSTANCES(Mesh)                                                                         \
+  template SweepState initial_sweep_state(const Mesh&, int, const std::vector<char>&, double);                \
+  template double element_quality(const ElementOrder&, const Mesh&, int);                                     \
+  template std::vector<std::vector<int>> colour_nodes(const std::vector<int>&, const decltype(Mesh::tets)&,    \
+                                                      const NodeElements&, int);                             \
+  template SweepStats sweep_nodes(const CadModel&, const NodeElements&, const std::vector<int>&,              \
+                                  const SweepSettings&, double, Mesh*, SweepState*);
+CURVEMESH_SWEEP_INSTANCES(QuadraticTetMesh)
+CURVEMESH_SWEEP_INSTANCES(HighOrderTetMesh)
+#undef CURVEMESH_SWEEP_INSTANCES
 
 }  // namespace detail
 }  // namespace curvemesh

@@ -9,6 +9,7 @@
 #include "curvemesh/core/deadline.h"
 #include "curvemesh/core/mesh.h"
 #include "curvemesh/curving/local_step.h"
+#include "optimize/element_order.h"
 #include "optimize/node_motion.h"
 
 namespace curvemesh {
@@ -30,6 +31,7 @@ struct SweepSettings {
 
 /// What the sweeps change besides the node positions, kept across calls.
 struct SweepState {
+  ElementOrder order;                              // the mesh's element algebra
   std::vector<double> quality;                     // #T, q of each element (kept up to date)
   /// #T, W^-1 of each element's reference straight element, and the floor its stretch_quality
   /// keeps through every move (< 0: none, the element has no target); empty: no element has one.
@@ -45,18 +47,32 @@ struct SweepState {
 /// reference, and a stretch floor: stretch_band for an element within the band now (it stays in
 /// it), its stretch_quality now less 1 - stretch_band for one outside (it gets at most that much
 /// farther from its straight tet than the curving left it).
-SweepState initial_sweep_state(const QuadraticTetMesh& mesh, int threads, const std::vector<char>& keep_shape = {},
+/// Shape targets are for order 2 only (keep_shape is refused at order p).
+/// `Mesh`: QuadraticTetMesh or HighOrderTetMesh (every template below is instantiated for both).
+template <typename Mesh>
+SweepState initial_sweep_state(const Mesh& mesh, int threads, const std::vector<char>& keep_shape = {},
                                double stretch_band = 0);
 
-/// q of element t of `mesh` (coefficient_quality of its 20 det J coefficients).
-double element_quality(const QuadraticTetMesh& mesh, int t);
+/// The element order of a mesh.
+inline int mesh_order(const QuadraticTetMesh&) { return 2; }
+inline int mesh_order(const HighOrderTetMesh& mesh) { return mesh.order; }
 
-/// The row (0..9) of `node` in element t, -1 if it has none.
-int local_row(const Tets10& tets, int t, int node);
+/// q of element t of `mesh` (coefficient_quality of its det J coefficients).
+template <typename Mesh>
+double element_quality(const ElementOrder& order, const Mesh& mesh, int t);
+
+/// The row of `node` in element t, -1 if it has none.
+template <typename Elements>
+int local_row(const Elements& tets, int t, int node) {
+  for (Eigen::Index k = 0; k < tets.cols(); ++k)
+    if (tets(t, k) == node) return static_cast<int>(k);
+  return -1;
+}
 
 /// Greedy colouring of `nodes` in their order: two nodes sharing an element get different colours.
-std::vector<std::vector<int>> colour_nodes(const std::vector<int>& nodes, const Tets10& tets, const NodeElements& around,
-                                           int num_nodes);
+template <typename Elements>
+std::vector<std::vector<int>> colour_nodes(const std::vector<int>& nodes, const Elements& tets,
+                                           const NodeElements& around, int num_nodes);
 
 /// Sweeps the ascent over `nodes` (increasing; each must have every element around it certified):
 /// computes their motions on first use (a boundary node off its CAD entity by more than
@@ -67,8 +83,9 @@ struct SweepStats {
   int colours = 0;
   int visits = 0;   // node visits that moved a node, summed over sweeps
 };
+template <typename Mesh>
 SweepStats sweep_nodes(const CadModel& model, const NodeElements& around, const std::vector<int>& nodes,
-                const SweepSettings& settings, double on_cad_tolerance, QuadraticTetMesh* mesh, SweepState* state);
+                const SweepSettings& settings, double on_cad_tolerance, Mesh* mesh, SweepState* state);
 
 }  // namespace detail
 }  // namespace curvemesh

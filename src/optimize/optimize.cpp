@@ -6,6 +6,7 @@
 #include <numeric>
 #include <sstream>
 
+#include "curvemesh/core/error.h"
 #include "curvemesh/curving/local_step.h"
 #include "optimize/node_sweeps.h"
 
@@ -13,7 +14,8 @@ namespace curvemesh {
 namespace {
 
 // Connected groups of `elements` (sharing a node).
-int count_patches(const std::vector<int>& elements, const Tets10& tets, const NodeElements& around) {
+template <typename Elements>
+int count_patches(const std::vector<int>& elements, const Elements& tets, const NodeElements& around) {
   std::vector<int> parent(tets.rows());
   std::iota(parent.begin(), parent.end(), 0);
   auto find = [&](int i) {
@@ -23,7 +25,7 @@ int count_patches(const std::vector<int>& elements, const Tets10& tets, const No
   std::vector<char> in(tets.rows(), 0);
   for (int e : elements) in[e] = 1;
   for (int e : elements)
-    for (int k = 0; k < 10; ++k) {
+    for (Eigen::Index k = 0; k < tets.cols(); ++k) {
       const int node = tets(e, k);
       for (int i = around.start[node]; i < around.start[node + 1]; ++i)
         if (in[around.elements[i]]) parent[find(around.elements[i])] = find(e);
@@ -55,11 +57,13 @@ constexpr char kFixed = 0, kMid = 1, kCorner = 2;
 
 // Passes of one schedule: per stage (false: mid-nodes only; true: corners too), up to `passes`
 // passes, each sweeping the movable nodes of the elements below threshold and of their neighbours.
+template <typename Mesh>
 void run_schedule(const CadModel& model, const NodeElements& around, const std::vector<char>& movable,
                   const std::vector<bool>& stages, int passes, double threshold, const detail::SweepSettings& settings,
-                  double tolerance, const Log& log, QuadraticTetMesh* mesh, detail::SweepState* state, int* pass_count,
+                  double tolerance, const Log& log, Mesh* mesh, detail::SweepState* state, int* pass_count,
                   int* iterations) {
-  const Tets10& tets = mesh->tets;
+  const auto& tets = mesh->tets;
+  const Eigen::Index per = tets.cols();
   const std::vector<double>& quality = state->quality;
   for (const bool with_corners : stages) {
     for (int pass = 0; pass < passes; ++pass) {
@@ -70,14 +74,14 @@ void run_schedule(const CadModel& model, const NodeElements& around, const std::
       // neighbours' nodes make room for the bad elements' ones.
       std::vector<char> in_region(tets.rows(), 0);
       for (int e : bad)
-        for (int k = 0; k < 10; ++k) {
+        for (Eigen::Index k = 0; k < per; ++k) {
           const int node = tets(e, k);
           for (int i = around.start[node]; i < around.start[node + 1]; ++i) in_region[around.elements[i]] = 1;
         }
       std::vector<int> nodes;
       for (Eigen::Index t = 0; t < tets.rows(); ++t)
         if (in_region[t])
-          for (int k = 0; k < 10; ++k)
+          for (Eigen::Index k = 0; k < per; ++k)
             if (movable[tets(t, k)] == kMid || (with_corners && movable[tets(t, k)] == kCorner)) nodes.push_back(tets(t, k));
       std::sort(nodes.begin(), nodes.end());
       nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
@@ -94,17 +98,13 @@ void run_schedule(const CadModel& model, const NodeElements& around, const std::
   }
 }
 
-}  // namespace
-
-std::vector<double> element_coefficient_quality(const QuadraticTetMesh& mesh, int threads) {
-  return detail::initial_sweep_state(mesh, threads).quality;
-}
-
-OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& fixed_nodes,
-                                const OptimizeOptions& options, QuadraticTetMesh* mesh, const Log& log) {
+template <typename Mesh>
+OptimizeReport optimize_mesh(const CadModel& model, const std::vector<int>& fixed_nodes,
+                             const OptimizeOptions& options, Mesh* mesh, const Log& log) {
   Stopwatch watch;
   OptimizeReport report;
-  const Tets10& tets = mesh->tets;
+  const auto& tets = mesh->tets;
+  const Eigen::Index per = tets.cols();
   const int num_nodes = static_cast<int>(mesh->nodes.rows());
   const NodeElements around = node_elements(tets, num_nodes);
   detail::SweepState state = detail::initial_sweep_state(*mesh, options.threads, options.keep_shape, options.stretch_band);
@@ -118,7 +118,7 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
     for (int k = 0; k < 4; ++k)
       if (classified && mesh->node_dim(tets(t, k)) == 3) movable[tets(t, k)] = kCorner;
   for (Eigen::Index t = 0; t < tets.rows(); ++t)
-    for (int k = 0; k < 10; ++k)
+    for (Eigen::Index k = 0; k < per; ++k)
       if ((k < 4 && movable[tets(t, k)] != kCorner) || !(state.quality[t] > 0)) movable[tets(t, k)] = kFixed;
   for (int node : fixed_nodes)
     if (node >= 0 && node < num_nodes) movable[node] = kFixed;
@@ -148,11 +148,11 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
   // one mesh each: corners from the start 0.50 against 0.31 on crankshaft, but 0.38 against 0.44
   // on hammer.
   const std::vector<std::vector<bool>> schedules = {{false, true}, {true}};
-  QuadraticTetMesh best_mesh;
+  Mesh best_mesh;
   detail::SweepState best_state;
   int best_passes = 0, best_iterations = 0;
   for (size_t i = 0; i < schedules.size(); ++i) {
-    QuadraticTetMesh trial_mesh = *mesh;
+    Mesh trial_mesh = *mesh;
     detail::SweepState trial_state = state;
     int passes = 0, iterations = 0;
     run_schedule(model, around, movable, schedules[i], options.passes, threshold, settings, tolerance, log,
@@ -172,6 +172,28 @@ OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& f
   report.moved_nodes = static_cast<int>(std::count(state.moved.begin(), state.moved.end(), 1));
   report.seconds = watch.seconds();
   return report;
+}
+
+}  // namespace
+
+std::vector<double> element_coefficient_quality(const QuadraticTetMesh& mesh, int threads) {
+  return detail::initial_sweep_state(mesh, threads).quality;
+}
+
+std::vector<double> element_coefficient_quality(const HighOrderTetMesh& mesh, int threads) {
+  return detail::initial_sweep_state(mesh, threads).quality;
+}
+
+OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& fixed_nodes,
+                                const OptimizeOptions& options, QuadraticTetMesh* mesh, const Log& log) {
+  return optimize_mesh(model, fixed_nodes, options, mesh, log);
+}
+
+OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& fixed_nodes,
+                                const OptimizeOptions& options, HighOrderTetMesh* mesh, const Log& log) {
+  CURVEMESH_VERIFY(options.keep_shape.empty(), Stage::optimize, ExitCode::usage,
+                   "optimize: shape targets (keep_shape) are for order 2 only");
+  return optimize_mesh(model, fixed_nodes, options, mesh, log);
 }
 
 }  // namespace curvemesh

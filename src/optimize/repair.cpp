@@ -18,9 +18,10 @@ using detail::AffineCoefficients;
 double largest_pull(const std::vector<AffineCoefficients>& forms, const Eigen::Vector3d& d, double floor) {
   double s = 1;
   for (const AffineCoefficients& e : forms) {
-    const Eigen::Matrix<double, 20, 1> n0 = e.base, n1 = e.slope * d;
-    for (int k = 0; k < 20; ++k)
-      for (int j = 0; j < 20; ++j) {
+    const Eigen::VectorXd n0 = e.base, n1 = e.slope * d;
+    const Eigen::Index n = n0.size();
+    for (Eigen::Index k = 0; k < n; ++k)
+      for (Eigen::Index j = 0; j < n; ++j) {
         const double c0 = n0(k) - floor * n0(j), c1 = n1(k) - floor * n1(j);
         if (c1 >= 0) continue;
         s = std::min(s, std::max(0.0, c0) / -c1);
@@ -29,13 +30,13 @@ double largest_pull(const std::vector<AffineCoefficients>& forms, const Eigen::V
   return s;
 }
 
-// Where a target may slide to: the node's CAD entity, and its edge's chord (the middle of which a
-// boundary mid-node stays in, as in the quality optimisation).
+// Where a target may slide to: the node's CAD entity, and its straight edge or face (the middle of
+// which a boundary node stays in, as in the quality optimisation).
 struct TargetFreedom {
   detail::NodeMotion motion;  // at the target
-  Eigen::Vector3d chord_start = Eigen::Vector3d::Zero(), chord = Eigen::Vector3d::Zero();
+  detail::NodeSpan span;
+  double length = 0;          // the span's first side
 };
-constexpr double kMidRange = 0.3;
 // Trial steps of a target along the CAD, as fractions of the chord, largest first.
 constexpr double kTargetSteps[] = {0.2, 0.1, 0.05, 0.025, 0.0125};
 
@@ -50,7 +51,7 @@ constexpr double kTargetSteps[] = {0.2, 0.1, 0.05, 0.025, 0.0125};
 double slide_target(const CadModel& model, const std::vector<AffineCoefficients>& forms, const Eigen::Vector3d& origin,
                     double level, TargetFreedom* freedom, RepairTarget* target) {
   double at_target = detail::worst_quality(forms, origin, target->position);
-  const double length = freedom->chord.norm();
+  const double length = freedom->length;
   for (const double fraction : kTargetSteps) {
     for (bool improved = true; improved && at_target < level;) {
       improved = false;
@@ -67,9 +68,7 @@ double slide_target(const CadModel& model, const std::vector<AffineCoefficients>
           detail::NodeMotion trial = freedom->motion;
           const std::optional<Eigen::Vector3d> p =
               detail::moved_position(model, frame, &trial, target->position, sign * fraction * length * direction);
-          if (!p) continue;
-          const double along = (*p - freedom->chord_start).dot(freedom->chord) / freedom->chord.squaredNorm();
-          if (along < kMidRange || along > 1 - kMidRange) continue;
+          if (!p || !detail::within_span(freedom->span, *p)) continue;
           const double value = detail::worst_quality(forms, origin, *p);
           if (value <= at_target + 1e-12 * std::abs(at_target) || !detail::inside_trimmed_face(model, trial)) continue;
           at_target = value;
@@ -86,14 +85,17 @@ double slide_target(const CadModel& model, const std::vector<AffineCoefficients>
 // Moves `target.node` toward its target as far as largest_pull allows, after sliding the target
 // (when `freedom` is given). Returns the share of the distance to the (slid) target covered; 1:
 // it is there.
-double pull_node(const CadModel& model, const Tets10& tets, const NodeElements& around, double floor,
-               TargetFreedom* freedom, RepairTarget* target, Points* nodes, std::vector<double>* quality) {
+template <typename Elements>
+double pull_node(const CadModel& model, const detail::ElementOrder& order, const Elements& tets,
+                 const NodeElements& around, double floor, TargetFreedom* freedom, RepairTarget* target, Points* nodes,
+                 std::vector<double>* quality) {
   const int* first = around.elements.data() + around.start[target->node];
   const int* last = around.elements.data() + around.start[target->node + 1];
   std::vector<AffineCoefficients> forms;
   double worst = std::numeric_limits<double>::infinity();
   for (const int* e = first; e != last; ++e) {
-    forms.push_back(detail::affine_coefficients(*nodes, tets, *e, detail::local_row(tets, *e, target->node)));
+    forms.push_back(detail::affine_coefficients(order, detail::gather_rows(*nodes, tets, *e),
+                                                detail::local_row(tets, *e, target->node)));
     worst = std::min(worst, (*quality)[*e]);
   }
   if (!(worst > 0)) return 0;
@@ -109,9 +111,10 @@ double pull_node(const CadModel& model, const Tets10& tets, const NodeElements& 
   return s;
 }
 
-// The freedom of each target's node: on a CAD edge or face with known parameters, a mid-node.
-std::vector<std::optional<TargetFreedom>> target_freedoms(const CadModel& model, const QuadraticTetMesh& mesh,
-                                                         const NodeElements& around,
+// The freedom of each target's node: on a CAD edge or face with known parameters, not a corner.
+template <typename Mesh>
+std::vector<std::optional<TargetFreedom>> target_freedoms(const CadModel& model, const detail::ElementOrder& order,
+                                                         const Mesh& mesh, const NodeElements& around,
                                                          const std::vector<RepairTarget>& targets) {
   std::vector<std::optional<TargetFreedom>> result(targets.size());
   if (mesh.node_dim.size() != mesh.nodes.rows()) return result;
@@ -131,26 +134,25 @@ std::vector<std::optional<TargetFreedom>> target_freedoms(const CadModel& model,
     } catch (const Error&) {
       continue;
     }
-    f.chord_start = mesh.nodes.row(mesh.tets(t, kTetEdge[local - 4][0])).transpose();
-    f.chord = mesh.nodes.row(mesh.tets(t, kTetEdge[local - 4][1])).transpose() - f.chord_start;
-    if (f.chord.squaredNorm() > 0) result[i] = f;
+    f.span = detail::node_span(order, detail::gather_rows(mesh.nodes, mesh.tets, t), local);
+    f.length = (f.span.x[1] - f.span.x[0]).norm();
+    if (f.span.corners > 0 && f.length > 0) result[i] = f;
   }
   return result;
 }
 
-}  // namespace
-
-RepairReport repair_boundary(const CadModel& model, std::vector<RepairTarget> targets, const RepairOptions& options,
-                             QuadraticTetMesh* mesh, const Log& log) {
+template <typename Mesh>
+RepairReport repair_mesh(const CadModel& model, std::vector<RepairTarget> targets, const RepairOptions& options,
+                         Mesh* mesh, const Log& log) {
   Stopwatch watch;
   RepairReport report;
   report.targets = static_cast<int>(targets.size());
-  const Tets10& tets = mesh->tets;
+  const auto& tets = mesh->tets;
   const int num_nodes = static_cast<int>(mesh->nodes.rows());
   const NodeElements around = node_elements(tets, num_nodes);
   detail::SweepState state = detail::initial_sweep_state(*mesh, options.threads);
   std::vector<std::optional<TargetFreedom>> freedom;
-  if (options.slide_targets && mesh->node_param.rows() == num_nodes) freedom = target_freedoms(model, *mesh, around, targets);
+  if (options.slide_targets && mesh->node_param.rows() == num_nodes) freedom = target_freedoms(model, state.order, *mesh, around, targets);
   freedom.resize(targets.size());
   auto gap_of = [&](const RepairTarget& t) { return (mesh->nodes.row(t.node).transpose() - t.position).norm(); };
   std::vector<char> pending(num_nodes, 0);
@@ -184,11 +186,11 @@ RepairReport repair_boundary(const CadModel& model, std::vector<RepairTarget> ta
       parallel_for(static_cast<long long>(group.size()), options.threads, [&](long long begin, long long end) {
         for (long long g = begin; g < end; ++g) {
           const int i = target_of[group[g]];
-          covered[i] = pull_node(model, tets, around, floor, freedom[i] ? &*freedom[i] : nullptr, &targets[i],
+          covered[i] = pull_node(model, state.order, tets, around, floor, freedom[i] ? &*freedom[i] : nullptr, &targets[i],
                                  &mesh->nodes, &state.quality);
           distance[i] = gap_of(targets[i]) / std::max(1e-300, 1 - covered[i]);  // before the pull
           for (int a = around.start[group[g]]; a < around.start[group[g] + 1]; ++a)
-            state.quality[around.elements[a]] = detail::element_quality(*mesh, around.elements[a]);
+            state.quality[around.elements[a]] = detail::element_quality(state.order, *mesh, around.elements[a]);
         }
       }, 16);
     std::vector<int> still;
@@ -222,13 +224,13 @@ RepairReport repair_boundary(const CadModel& model, std::vector<RepairTarget> ta
     for (int i : left)
       for (int a = around.start[targets[i].node]; a < around.start[targets[i].node + 1]; ++a) {
         const int e = around.elements[a];
-        for (int k = 0; k < 10; ++k)
+        for (Eigen::Index k = 0; k < tets.cols(); ++k)
           for (int b = around.start[tets(e, k)]; b < around.start[tets(e, k) + 1]; ++b) near[around.elements[b]] = 1;
       }
     std::vector<int> candidates;
     for (Eigen::Index t = 0; t < tets.rows(); ++t)
       if (near[t])
-        for (int k = 0; k < 10; ++k) {
+        for (Eigen::Index k = 0; k < tets.cols(); ++k) {
           const int node = tets(t, k);
           const int dim = classified ? mesh->node_dim(node) : 3;
           // Corners move only inside the volume (a boundary vertex is a surface-mesh vertex).
@@ -250,6 +252,18 @@ RepairReport repair_boundary(const CadModel& model, std::vector<RepairTarget> ta
   report.min_quality_after = state.quality.empty() ? 1.0 : *std::min_element(state.quality.begin(), state.quality.end());
   report.seconds = watch.seconds();
   return report;
+}
+
+}  // namespace
+
+RepairReport repair_boundary(const CadModel& model, std::vector<RepairTarget> targets, const RepairOptions& options,
+                             QuadraticTetMesh* mesh, const Log& log) {
+  return repair_mesh(model, std::move(targets), options, mesh, log);
+}
+
+RepairReport repair_boundary(const CadModel& model, std::vector<RepairTarget> targets, const RepairOptions& options,
+                             HighOrderTetMesh* mesh, const Log& log) {
+  return repair_mesh(model, std::move(targets), options, mesh, log);
 }
 
 }  // namespace curvemesh

@@ -126,6 +126,52 @@ void repair_onto_cad(const TetMesh& volume, const CadModel& cad, const BoundaryT
   c.boundary_gap_rel = c.diagonal > 0 ? r.gap_after / c.diagonal : 0;
 }
 
+// The order-p Lagrange mesh's control net (after the repair or the optimiser moved its nodes).
+void refresh_control_points(HighOrderCurvingResult* curved) {
+  curved->control_points =
+      mesh_to_bezier(make_tet_basis(curved->mesh.order).conversion, curved->mesh.nodes, curved->mesh.tets);
+}
+
+// repair_onto_cad at order p: the boundary nodes the order-p loop left short of their CAD targets
+// (or pulled back at folded triangles) go to the repair, which slides a target out of reach along
+// the CAD. Nodes with no CAD target (targets.unplaced) and those the repair cannot bring stay off it.
+void repair_onto_cad_order_p(const CadModel& cad, const OrderPTargets& targets, const CurvingOptions& options,
+                             HighOrderCurvingResult* curved, const Log& log) {
+  CurvingReport& c = curved->report;
+  std::vector<RepairTarget> wanted;
+  std::vector<int> held;
+  for (int node : c.relaxed_nodes) {
+    if (targets.unplaced.size() == targets.boundary.size() && targets.unplaced[node]) {
+      held.push_back(node);
+      continue;
+    }
+    RepairTarget t;
+    t.node = node;
+    t.position = targets.position.row(node).transpose();
+    t.param = targets.param.row(node).transpose();
+    wanted.push_back(t);
+  }
+  if (wanted.empty()) return;
+  RepairOptions repair;
+  repair.threads = options.threads;
+  repair.deadline = options.deadline;
+  const RepairReport r = repair_boundary(cad, wanted, repair, &curved->mesh, log);
+  refresh_control_points(curved);
+  c.repair_targets += r.targets;
+  c.repaired_nodes += r.reached;
+  c.repair_seconds += r.seconds;
+  log.info("curving: the repair brought " + std::to_string(r.reached) + " of " + std::to_string(r.targets) +
+           " boundary node(s) onto the CAD in " + std::to_string(r.rounds) + " round(s), worst q " +
+           fixed(r.min_quality_after, 4) + " [" + fixed(r.seconds, 2) + " s]");
+  c.converged = true;
+  held.insert(held.end(), r.unreached.begin(), r.unreached.end());
+  std::sort(held.begin(), held.end());
+  c.relaxed_nodes = std::move(held);
+  c.relaxed_edges = static_cast<int>(c.relaxed_nodes.size());
+  c.boundary_gap_max = r.gap_after;
+  c.boundary_gap_rel = c.diagonal > 0 ? r.gap_after / c.diagonal : 0;
+}
+
 }  // namespace
 
 namespace pipeline_detail {
@@ -147,7 +193,9 @@ HighOrderCurvingResult curve_onto_cad_order_p(const TetMesh& volume, const CadMo
   TargetOptions target_options;
   target_options.threads = options.threads;
   const OrderPTargets targets = place_order_p_nodes(volume, layout, cad, target_options, log);
-  return curve_mesh_order_p(volume, layout, targets, options, log);
+  HighOrderCurvingResult curved = curve_mesh_order_p(volume, layout, targets, options, log);
+  if (options.mode == CurveMode::elastic) repair_onto_cad_order_p(cad, targets, options, &curved, log);
+  return curved;
 }
 
 void enter_stage(const PipelineOptions& options, const Deadline& deadline, Stage stage, const char* where) {
@@ -200,8 +248,9 @@ void certify_stage(const PipelineOptions& options, const Deadline& deadline, Pip
 void optimize_and_certify(const PipelineOptions& options, const Deadline& deadline, PipelineResult* result,
                           const Log& log) {
   StageTimings* t = &result->timings;
+  const bool order_p = result->high_order.has_value();
   if (options.optimize) {
-    if (options.histogram_before_optimize) {
+    if (options.histogram_before_optimize && !order_p) {
       CertifyOptions certify_options = options.certify;
       certify_options.threads = options.threads;
       result->histogram_before_optimize = timed(t->quality, [&] {
@@ -211,11 +260,17 @@ void optimize_and_certify(const PipelineOptions& options, const Deadline& deadli
     OptimizeOptions optimize_options = options.optimize_options;
     optimize_options.threads = options.threads;
     optimize_options.deadline = deadline;
-    if (result->tet_layer.size() == result->curving->mesh.tets.rows())  // a boundary layer keeps its shape
+    if (!order_p && result->tet_layer.size() == result->curving->mesh.tets.rows())  // a boundary layer keeps its shape
       for (Eigen::Index t = 0; t < result->tet_layer.size(); ++t)
         optimize_options.keep_shape.push_back(result->tet_layer(t) > 0 ? 1 : 0);
     enter_stage(options, deadline, Stage::optimize, "start");
     result->optimization = timed(t->optimize, [&] {
+      if (order_p) {
+        HighOrderCurvingResult& h = *result->high_order;
+        const OptimizeReport o = optimize_quality(result->cad, h.report.relaxed_nodes, optimize_options, &h.mesh, log);
+        refresh_control_points(&h);
+        return o;
+      }
       return optimize_quality(result->cad, result->curving->report.relaxed_nodes, optimize_options,
                               &result->curving->mesh, log);
     });
@@ -490,8 +545,7 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
   result.boundary_layer = std::move(best->boundary_layer);
   result.tet_layer = std::move(best->tet_layer);
   result.output_tet_group = std::move(best->output_tet_group);
-  if (options.order == 2) optimize_and_certify(options, deadline, &result, log);
-  if (options.order >= 3) certify_stage(options, deadline, &result, log);
+  if (options.order >= 2) optimize_and_certify(options, deadline, &result, log);
   t.total = total.seconds();
   return result;
 }

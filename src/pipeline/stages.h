@@ -41,12 +41,12 @@ CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const C
                              const FollowingEdges* following = nullptr);
 
 /// Orders 3, 4: the boundary nodes on the CAD (order_p_nodes.h), then the order-p loop
-/// (curving_order_p.h). No repair after it (yet).
+/// (curving_order_p.h), then (elastic curving) the optimiser's repair of the nodes it left short.
 HighOrderCurvingResult curve_onto_cad_order_p(const TetMesh& volume, const CadModel& cad, int order,
                                               const CurvingOptions& options, const Log& log);
 
-/// The stages after curving (order 2): optimize (with options.optimize), then certify and measure
-/// result->curving's mesh into result's quality facts.
+/// The stages after curving (orders 2 to 4): optimize (with options.optimize), then certify and
+/// measure result->curving's (or result->high_order's) mesh into result's quality facts.
 void optimize_and_certify(const PipelineOptions& options, const Deadline& deadline, PipelineResult* result,
                           const Log& log);
 

@@ -31,6 +31,7 @@ NodeElements node_elements(const NodeIndices& tets, int num_nodes);
 
 /// The shortest corner-to-corner edge of the elements [first, last) (rows of `tets`), positions `x`.
 double shortest_corner_edge(const Tets10& tets, const Points& x, const int* first, const int* last);
+double shortest_corner_edge(const NodeIndices& tets, const Points& x, const int* first, const int* last);
 
 struct LocalStepOptions {
   double alpha = 0.9;     // the θ criterion's margin (CurvingOptions::alpha)

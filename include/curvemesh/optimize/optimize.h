@@ -39,6 +39,12 @@
 // (so that isotropic ones are free) was measured: the layers kept, but impeller's min S_J fell
 // from 0.535 to 0.102, nist_ftc07's 0.360 to 0.120, block_533f's 0.487 to 0.270.
 //
+// Order p (HighOrderTetMesh, p >= 3): the same algorithm on the (p+1)(p+2)(p+3)/6 Lagrange nodes and
+// the 3(p-1)-degree coefficients (84 at P3). Moving one Lagrange node alone is a rank-one update of
+// J, so the coefficients stay affine in it at any order; an interior corner carries the nodes of
+// its elements by (α_corner / p)^p, which moves its control point alone (P2's 1/4). A boundary
+// node keeps within ±0.4 / p of its lattice point on its straight edge or face (P2's middle 40%).
+//
 // Cost: only the nodes of elements below `target` and of the elements sharing a node with them are
 // visited. They are coloured (no two nodes of a colour share an element), so the nodes of one
 // colour move independently, in parallel, and the result does not depend on the thread count.
@@ -87,9 +93,14 @@ struct OptimizeReport {
 /// its nodes do not move.
 OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& fixed_nodes,
                                 const OptimizeOptions& options, QuadraticTetMesh* mesh, const Log& log);
+/// The same at order p >= 3 (see "Order p" above; no shape targets: keep_shape must be empty).
+OptimizeReport optimize_quality(const CadModel& model, const std::vector<int>& fixed_nodes,
+                                const OptimizeOptions& options, HighOrderTetMesh* mesh, const Log& log);
 
-/// q of every element (#T): min / max of its 20 det J Bézier coefficients; <= 0 if not certified by them.
+/// q of every element (#T): min / max of its det J Bézier coefficients (20 at P2, 84 at P3, 220
+/// at P4); <= 0 if not certified by them.
 std::vector<double> element_coefficient_quality(const QuadraticTetMesh& mesh, int threads = 0);
+std::vector<double> element_coefficient_quality(const HighOrderTetMesh& mesh, int threads = 0);
 
 }  // namespace curvemesh
 
@@ -140,5 +151,9 @@ struct RepairReport {
 /// On return the reached nodes have their target's position and parameters (mesh->node_param).
 RepairReport repair_boundary(const CadModel& model, std::vector<RepairTarget> targets, const RepairOptions& options,
                              QuadraticTetMesh* mesh, const Log& log);
+/// The same at order p >= 3: the targets are Lagrange nodes of edges and faces (corners are
+/// surface-mesh vertices, on the CAD already).
+RepairReport repair_boundary(const CadModel& model, std::vector<RepairTarget> targets, const RepairOptions& options,
+                             HighOrderTetMesh* mesh, const Log& log);
 
 }  // namespace curvemesh

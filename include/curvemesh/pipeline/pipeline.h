@@ -42,8 +42,8 @@ struct PipelineOptions {
   /// Target edge length; 0 = default_size_fraction * bbox diagonal.
   double size = 0;
   double default_size_fraction = 0.05;
-  /// 1: linear mesh only; 2: curved P2 mesh (certified); 3, 4: curved P3 / P4 mesh (certified; no
-  /// repair, optimiser or surface retries yet: see curving_order_p.h)
+  /// 1: linear mesh only; 2: curved P2 mesh (certified); 3, 4: curved P3 / P4 mesh (certified, with
+  /// the repair and the optimiser; no surface retries yet)
   int order = 2;
   int threads = 0;                     // 0 = hardware concurrency (results do not depend on it)
   /// Unit of the written mesh and of size, surface.min_size: "file" (the CAD file's), "mm", "m" or
