@@ -78,15 +78,19 @@ std::vector<RepairTarget> nodes_short_of_targets(const BoundaryTargets& targets,
   return wanted;
 }
 
-// Records in `c` the nodes left off the CAD (`held`) as held back, with the face corners of their
-// boundary edges (summarize_face_corners).
-void record_held_back(const TetMesh& volume, const QuadraticTetMesh& mesh, std::vector<int> held, CurvingReport* c) {
+// Records in `c` the nodes left off the CAD (`held`) as held back, with the corners of the
+// boundary triangles' edges and faces they are on (summarize_face_corners); `mesh` of order `order`.
+template <typename Mesh>
+void record_held_back(const TetMesh& volume, const Mesh& mesh, int order, std::vector<int> held, CurvingReport* c) {
   std::sort(held.begin(), held.end());
+  const std::vector<MultiIndex> lattice = tri_lattice(order);
   std::vector<std::pair<int, int>> corners;  // (mesh vertex, boundary triangle)
   for (Eigen::Index f = 0; f < mesh.boundary_triangles.rows(); ++f)
-    for (int k = 0; k < 3; ++k)
-      if (std::binary_search(held.begin(), held.end(), mesh.boundary_triangles(f, 3 + k)))
-        for (const int corner : kTriEdge[k]) corners.emplace_back(mesh.boundary_triangles(f, corner), static_cast<int>(f));
+    for (Eigen::Index k = 3; k < mesh.boundary_triangles.cols(); ++k)
+      if (std::binary_search(held.begin(), held.end(), mesh.boundary_triangles(f, k)))
+        for (int corner = 0; corner < 3; ++corner)
+          if (lattice[static_cast<std::size_t>(k)][corner] > 0)
+            corners.emplace_back(mesh.boundary_triangles(f, corner), static_cast<int>(f));
   summarize_face_corners(volume, corners, &c->relaxed_corner_vertices, &c->relaxed_cad_corners);
   c->relaxed_edges = static_cast<int>(held.size());
   c->relaxed_nodes = std::move(held);
@@ -121,7 +125,7 @@ void repair_onto_cad(const TetMesh& volume, const CadModel& cad, const BoundaryT
            " boundary node(s) onto the CAD in " + std::to_string(r.rounds) + " round(s), worst q " +
            fixed(r.min_quality_after, 4) + " [" + fixed(r.seconds, 2) + " s]");
   c.converged = true;
-  record_held_back(volume, curved->mesh, r.unreached, &c);
+  record_held_back(volume, curved->mesh, 2, r.unreached, &c);
   c.boundary_gap_max = r.gap_after;
   c.boundary_gap_rel = c.diagonal > 0 ? r.gap_after / c.diagonal : 0;
 }
@@ -135,8 +139,8 @@ void refresh_control_points(HighOrderCurvingResult* curved) {
 // repair_onto_cad at order p: the boundary nodes the order-p loop left short of their CAD targets
 // (or pulled back at folded triangles) go to the repair, which slides a target out of reach along
 // the CAD. Nodes with no CAD target (targets.unplaced) and those the repair cannot bring stay off it.
-void repair_onto_cad_order_p(const CadModel& cad, const OrderPTargets& targets, const CurvingOptions& options,
-                             HighOrderCurvingResult* curved, const Log& log) {
+void repair_onto_cad_order_p(const TetMesh& volume, const CadModel& cad, const OrderPTargets& targets,
+                             const CurvingOptions& options, HighOrderCurvingResult* curved, const Log& log) {
   CurvingReport& c = curved->report;
   std::vector<RepairTarget> wanted;
   std::vector<int> held;
@@ -165,9 +169,7 @@ void repair_onto_cad_order_p(const CadModel& cad, const OrderPTargets& targets, 
            fixed(r.min_quality_after, 4) + " [" + fixed(r.seconds, 2) + " s]");
   c.converged = true;
   held.insert(held.end(), r.unreached.begin(), r.unreached.end());
-  std::sort(held.begin(), held.end());
-  c.relaxed_nodes = std::move(held);
-  c.relaxed_edges = static_cast<int>(c.relaxed_nodes.size());
+  record_held_back(volume, curved->mesh, curved->mesh.order, std::move(held), &c);
   c.boundary_gap_max = r.gap_after;
   c.boundary_gap_rel = c.diagonal > 0 ? r.gap_after / c.diagonal : 0;
 }
@@ -194,7 +196,7 @@ HighOrderCurvingResult curve_onto_cad_order_p(const TetMesh& volume, const CadMo
   target_options.threads = options.threads;
   const OrderPTargets targets = place_order_p_nodes(volume, layout, cad, target_options, log);
   HighOrderCurvingResult curved = curve_mesh_order_p(volume, layout, targets, options, log);
-  if (options.mode == CurveMode::elastic) repair_onto_cad_order_p(cad, targets, options, &curved, log);
+  if (options.mode == CurveMode::elastic) repair_onto_cad_order_p(volume, cad, targets, options, &curved, log);
   return curved;
 }
 
@@ -524,7 +526,15 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
       curving_options.slow_window = 3;
       enter_stage(options, deadline, Stage::curving, "start");
       a.high_order = timed(t.curving, [&] { return curve_onto_cad_order_p(a.volume, result.cad, options.order, curving_options, log); });
-      a.outcome.nodes_off_cad = a.high_order->report.relaxed_edges;  // no refinement at order p (yet)
+      const CurvingReport& c = a.high_order->report;
+      a.outcome.nodes_off_cad = c.relaxed_edges;
+      if (c.relaxed_edges > 0) {
+        refinement = refinement_at_held_back_corners(a.volume, result.cad, c, thresholds);
+        a.outcome.refinable_corners = static_cast<int>(refinement.size());
+      }
+      log.info("curving: order " + std::to_string(options.order) + ": " + std::to_string(c.relaxed_edges) +
+               " boundary node(s) off the CAD, " + std::to_string(a.outcome.refinable_corners) +
+               " face corner(s) to refine [" + fixed(t.curving, 2) + " s]");
     }
     const AttemptDecision decision = decide(a.outcome, thresholds);
     if (!best || better_attempt(a.outcome, best->outcome)) best = std::move(a);
