@@ -1,9 +1,10 @@
-// optimize: a hand-made barely valid element improves and stays certified; fixed nodes stay.
+// optimize: a hand-made barely valid element (P2, P3) improves and stays certified; fixed nodes stay.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "curvemesh/bezier/bezier.h"
+#include "curvemesh/bezier/order_p.h"
 #include "curvemesh/optimize/optimize.h"
 #include "optimize/node_ascent.h"
 #include "curvemesh/quality/certify.h"
@@ -165,4 +166,87 @@ TEST(RepairBoundary, TargetBeyondTheFoldIsApproachedButNeverInvalidates) {
   EXPECT_EQ(invalid, 0);
   EXPECT_LT(r.gap_after, start_gap);
   EXPECT_GE(r.min_quality_after, options.floor * (1 - 1e-6));  // the floor holds (the straight tet has q = 1)
+}
+
+namespace {
+
+// One P3 tet (regular corners, straight nodes) whose first node on edge (0, 1) is pushed towards
+// the opposite edge by `push`; every node inside the volume (dim 3).
+cm::HighOrderTetMesh nearly_folded_p3_tet(double push) {
+  const cm::QuadraticTetMesh corners = nearly_folded_tet(0);
+  const std::vector<cm::MultiIndex> lattice = cm::tet_lattice(3);
+  cm::HighOrderTetMesh m;
+  m.order = 3;
+  m.nodes.resize(static_cast<Eigen::Index>(lattice.size()), 3);
+  for (size_t k = 0; k < lattice.size(); ++k) {
+    Eigen::RowVector3d x = Eigen::RowVector3d::Zero();
+    for (int c = 0; c < 4; ++c) x += lattice[k][c] / 3.0 * corners.nodes.row(c);
+    m.nodes.row(static_cast<Eigen::Index>(k)) = x;
+  }
+  const Eigen::RowVector3d towards = 0.5 * (m.nodes.row(2) + m.nodes.row(3)) - m.nodes.row(4);
+  m.nodes.row(4) += push * towards;
+  m.tets.resize(1, static_cast<Eigen::Index>(lattice.size()));
+  for (Eigen::Index k = 0; k < m.tets.cols(); ++k) m.tets(0, k) = static_cast<int>(k);
+  m.tet_region = cm::Tags::Ones(1);
+  m.node_dim = cm::Tags::Constant(m.tets.cols(), 3);
+  m.node_entity = cm::Tags::Ones(m.tets.cols());
+  return m;
+}
+
+double p3_min_scaled_jacobian(const cm::HighOrderTetMesh& m, long* invalid) {
+  const cm::CertificationResult c = cm::certify(m.nodes, m.tets, cm::make_tet_basis(3));
+  *invalid = c.invalid + c.undecided;
+  return cm::quality_report(c).min_scaled_jacobian;
+}
+
+}  // namespace
+
+// Order 3: a corner's move with what it carries ((α_c / 3)^3 of its step) changes its control
+// point alone, and the 84 coefficients are exactly affine in it; so is a lone edge node's move.
+TEST(OptimizeQualityOrderP, P3MovesChangeOneControlPointOrAreRankOneAndExactlyAffine) {
+  const cm::HighOrderTetMesh m = nearly_folded_p3_tet(0.3);
+  const cm::detail::ElementOrder order = cm::detail::make_element_order(3);
+  const cm::TetBasis& basis = *order.basis;
+  const Eigen::RowVector3d step(0.07, -0.05, 0.11);
+  for (int local : {0, 1, 2, 3, 4, 9, 16}) {
+    cm::ElementPoints lagrange = cm::detail::gather_rows(m.nodes, m.tets, 0);
+    const cm::ElementPoints control_before = cm::to_bezier(basis.conversion, lagrange);
+    const cm::detail::AffineCoefficients form = cm::detail::affine_coefficients(order, lagrange, local);
+    cm::detail::move_node(order, local, step, &lagrange);
+    const cm::ElementPoints control_after = cm::to_bezier(basis.conversion, lagrange);
+    if (local < 4)
+      for (Eigen::Index k = 0; k < control_after.rows(); ++k)
+        if (k != local) EXPECT_LT((control_after.row(k) - control_before.row(k)).norm(), 1e-13) << local << " " << k;
+    const Eigen::VectorXd exact = cm::tet_jacobian_coefficients(basis, control_after);
+    const Eigen::VectorXd predicted = form.base + form.slope * step.transpose();
+    ASSERT_EQ(predicted.size(), 84);
+    EXPECT_LT((predicted - exact).cwiseAbs().maxCoeff(), 1e-12 * exact.cwiseAbs().maxCoeff()) << "node " << local;
+  }
+}
+
+TEST(OptimizeQualityOrderP, NearlyFoldedP3ElementImprovesAndStaysCertified) {
+  double lo = 0, hi = 2;
+  for (int i = 0; i < 30; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (cm::element_coefficient_quality(nearly_folded_p3_tet(mid))[0] > 0 ? lo : hi) = mid;
+  }
+  const double push = 0.999 * lo;
+  cm::HighOrderTetMesh m = nearly_folded_p3_tet(push);
+  long invalid = 0;
+  const double before = p3_min_scaled_jacobian(m, &invalid);
+  ASSERT_EQ(invalid, 0);
+  ASSERT_GT(before, 0);
+  // At P3 the certified S_J of this element stays near 0.07 as its coefficients reach 0 (the
+  // coefficient bound is loose there): the start is barely valid by the coefficients.
+  ASSERT_LT(before, 0.1);
+  ASSERT_LT(cm::element_coefficient_quality(m)[0], 0.01);
+  const cm::CadModel no_cad;
+  const cm::OptimizeReport r = cm::optimize_quality(no_cad, {4}, cm::OptimizeOptions{}, &m, cm::silent_log());
+  const double after = p3_min_scaled_jacobian(m, &invalid);
+  EXPECT_EQ(invalid, 0);
+  EXPECT_GT(r.moved_nodes, 0);
+  EXPECT_GT(after, 3 * before) << "before " << before;
+  EXPECT_GT(r.min_quality_after, 0.3) << "from " << r.min_quality_before;
+  EXPECT_GE(after, r.min_quality_after - 1e-12);
+  EXPECT_EQ(m.nodes.row(4), nearly_folded_p3_tet(push).nodes.row(4)) << "a fixed node moved";
 }

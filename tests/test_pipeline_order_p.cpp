@@ -107,6 +107,17 @@ TEST(PipelineOrderP, CorpusFilesAtP3AreCertifiedOnTheCad) {
   }
 }
 
+// wing_in_box at P3: the loop leaves boundary nodes short of the CAD at the thin trailing edge;
+// the repair, the surface retry at their face corners and the order-p optimiser give a certified
+// mesh with every boundary node on the CAD (run_pipeline throws otherwise).
+TEST(PipelineOrderP, WingInBoxP3IsCertifiedWithEveryNodeOnTheCad) {
+  const PipelineResult r = run_pipeline(order_options(sample("wing_in_box.step"), 3), silent_log());
+  expect_certified_on_cad(r, true);
+  ASSERT_TRUE(r.optimization);
+  EXPECT_GE(r.optimization->min_quality_after, r.optimization->min_quality_before);
+  EXPECT_GE(r.quality->min_scaled_jacobian, r.optimization->min_quality_after - 1e-12);
+}
+
 // Order 4 generalises: a certified P4 mesh of 35-node tets on the CAD.
 TEST(PipelineOrderP, TorusP4IsCertifiedOnTheCad) {
   const PipelineResult r = run_pipeline(order_options(sample("torus.step"), 4), silent_log());

@@ -126,6 +126,11 @@ OptimizeReport optimize_mesh(const CadModel& model, const std::vector<int>& fixe
     if (classified && (mesh->node_dim(node) == 0 ||
                       (mesh->node_dim(node) < 3 && mesh->node_entity(node) <= 0)))
       movable[node] = kFixed;
+  // A corner carries nodes of its elements (move_node): one that would carry a fixed node stays.
+  for (Eigen::Index t = 0; t < tets.rows(); ++t)
+    for (int k = 0; k < 4; ++k)
+      for (Eigen::Index j = 4; j < per && movable[tets(t, k)] == kCorner; ++j)
+        if (state.order.carry[j][k] > 0 && movable[tets(t, j)] == kFixed) movable[tets(t, k)] = kFixed;
 
   // The elements below the target, and always the worst ones (within 10% of the smallest q, up
   // to kWorstCap): users compare meshes on the worst element.
