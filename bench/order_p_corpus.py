@@ -2,7 +2,8 @@
 """--order 3 over every cad-real solid file (not bad_*), with P2 beside it.
 
   /usr/bin/python3 bench/order_p_corpus.py [--bin build/bin/curvemesh] [--threads 2] [--orders 3,2]
-                                           [--files a.stp b.step ...] [--timeout 900]
+                                           [--files a.stp b.step ...] [--timeout 900] [--out RESULTS.md]
+  /usr/bin/python3 bench/order_p_corpus.py --merge a.json b.json   (rows of runs split over processes)
 
 Each file at its default size, each order, one run with --allow-partial (so that a mesh with
 boundary nodes off the CAD still reports its figures) and the file's options from
@@ -91,15 +92,23 @@ def main():
     ap.add_argument("--orders", default="3,2")
     ap.add_argument("--files", nargs="*")
     ap.add_argument("--timeout", type=float, default=900)
+    ap.add_argument("--out", default=OUT)
+    ap.add_argument("--merge", nargs="*", help="write --out from these results' rows instead of running")
     a = ap.parse_args()
     orders = [int(o) for o in a.orders.split(",")]
+    if a.merge:
+        parts = [read_json(p) for p in a.merge]
+        rows = [r for p in parts for r in p["rows"]]
+        info = dict(parts[0]["machine"], split="%d processes at once, each with --threads as given" % len(parts))
+        write_results(a.out, markdown(info, rows, orders), {"machine": info, "rows": rows})
+        return
     info = machine_info(a.bin)
     rows = []
     for path in corpus_files(CORPUS, a.files):
         for order in orders:
             rows.append(run(a.bin, path, order, a.threads, a.timeout))
             print(json.dumps(rows[-1]), flush=True)
-            write_results(OUT, markdown(info, rows, orders), {"machine": info, "rows": rows})
+            write_results(a.out, markdown(info, rows, orders), {"machine": info, "rows": rows})
 
 
 if __name__ == "__main__":

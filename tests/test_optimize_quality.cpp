@@ -35,6 +35,8 @@ cm::QuadraticTetMesh nearly_folded_tet(double push) {
   return m;
 }
 
+double certified_min_scaled_jacobian(const cm::HighOrderTetMesh& m, long* invalid);  // below
+
 double certified_min_scaled_jacobian(const cm::QuadraticTetMesh& m, long* invalid) {
   const cm::CertificationResult c = cm::certify(m.nodes, m.tets);
   *invalid = c.invalid + c.undecided;
@@ -54,22 +56,31 @@ double barely_valid_push(double share) {
 
 }  // namespace
 
+// Optimises `m` (node 4 fixed): it stays certified, its certified min S_J grows more than `gain`
+// times from `before`, and the fixed node stays. Returns the report.
+template <typename Mesh>
+cm::OptimizeReport expect_improves_and_stays_certified(Mesh m, double before, double gain) {
+  const Mesh start = m;
+  const cm::CadModel no_cad;
+  const cm::OptimizeReport r = cm::optimize_quality(no_cad, {4}, cm::OptimizeOptions{}, &m, cm::silent_log());
+  long invalid = 0;
+  const double after = certified_min_scaled_jacobian(m, &invalid);
+  EXPECT_EQ(invalid, 0);
+  EXPECT_GT(r.moved_nodes, 0);
+  EXPECT_GT(after, gain * before) << "before " << before;
+  EXPECT_GE(after, r.min_quality_after - 1e-12);  // the certified S_J is at least the coefficient bound
+  EXPECT_EQ(m.nodes.row(4), start.nodes.row(4)) << "a fixed node moved";
+  return r;
+}
+
 TEST(OptimizeQuality, NearlyFoldedElementImprovesAndStaysCertified) {
-  const double push = barely_valid_push(0.98);
-  cm::QuadraticTetMesh m = nearly_folded_tet(push);
+  const cm::QuadraticTetMesh m = nearly_folded_tet(barely_valid_push(0.98));
   long invalid = 0;
   const double before = certified_min_scaled_jacobian(m, &invalid);
   ASSERT_EQ(invalid, 0);
   ASSERT_GT(before, 0);
   ASSERT_LT(before, 0.05);
-  const cm::CadModel no_cad;
-  const cm::OptimizeReport r = cm::optimize_quality(no_cad, {4}, cm::OptimizeOptions{}, &m, cm::silent_log());
-  const double after = certified_min_scaled_jacobian(m, &invalid);
-  EXPECT_EQ(invalid, 0);
-  EXPECT_GT(r.moved_nodes, 0);
-  EXPECT_GT(after, 5 * before) << "before " << before;
-  EXPECT_GE(after, r.min_quality_after - 1e-12);  // the certified S_J is at least the coefficient bound
-  EXPECT_EQ(m.nodes.row(4), nearly_folded_tet(push).nodes.row(4)) << "a fixed node moved";
+  expect_improves_and_stays_certified(m, before, 5);
 }
 
 TEST(OptimizeQuality, BoundaryCornersAndFixedNodesDoNotMove) {
@@ -193,7 +204,7 @@ cm::HighOrderTetMesh nearly_folded_p3_tet(double push) {
   return m;
 }
 
-double p3_min_scaled_jacobian(const cm::HighOrderTetMesh& m, long* invalid) {
+double certified_min_scaled_jacobian(const cm::HighOrderTetMesh& m, long* invalid) {
   const cm::CertificationResult c = cm::certify(m.nodes, m.tets, cm::make_tet_basis(3));
   *invalid = c.invalid + c.undecided;
   return cm::quality_report(c).min_scaled_jacobian;
@@ -231,22 +242,15 @@ TEST(OptimizeQualityOrderP, NearlyFoldedP3ElementImprovesAndStaysCertified) {
     (cm::element_coefficient_quality(nearly_folded_p3_tet(mid))[0] > 0 ? lo : hi) = mid;
   }
   const double push = 0.999 * lo;
-  cm::HighOrderTetMesh m = nearly_folded_p3_tet(push);
+  const cm::HighOrderTetMesh m = nearly_folded_p3_tet(push);
   long invalid = 0;
-  const double before = p3_min_scaled_jacobian(m, &invalid);
+  const double before = certified_min_scaled_jacobian(m, &invalid);
   ASSERT_EQ(invalid, 0);
   ASSERT_GT(before, 0);
   // At P3 the certified S_J of this element stays near 0.07 as its coefficients reach 0 (the
   // coefficient bound is loose there): the start is barely valid by the coefficients.
   ASSERT_LT(before, 0.1);
   ASSERT_LT(cm::element_coefficient_quality(m)[0], 0.01);
-  const cm::CadModel no_cad;
-  const cm::OptimizeReport r = cm::optimize_quality(no_cad, {4}, cm::OptimizeOptions{}, &m, cm::silent_log());
-  const double after = p3_min_scaled_jacobian(m, &invalid);
-  EXPECT_EQ(invalid, 0);
-  EXPECT_GT(r.moved_nodes, 0);
-  EXPECT_GT(after, 3 * before) << "before " << before;
+  const cm::OptimizeReport r = expect_improves_and_stays_certified(m, before, 3);
   EXPECT_GT(r.min_quality_after, 0.3) << "from " << r.min_quality_before;
-  EXPECT_GE(after, r.min_quality_after - 1e-12);
-  EXPECT_EQ(m.nodes.row(4), nearly_folded_p3_tet(push).nodes.row(4)) << "a fixed node moved";
 }
