@@ -332,6 +332,47 @@ Eigen::VectorXd tet_jacobian_coefficients(const TetBasis& b, const ElementPoints
   return n;
 }
 
+Eigen::VectorXd tet_jacobian_coefficients(const TetBasis& b, const ElementPoints& control, const Eigen::VectorXd& shares,
+                                          Eigen::Matrix<double, Eigen::Dynamic, 3>* slope) {
+  const std::size_t nb = b.derivative.size();
+  std::vector<Eigen::Vector3d> d1(nb), d2(nb), d3(nb);
+  std::vector<std::array<double, 3>> rate(nb);  // the scalar variation of d1, d2, d3 per unit d
+  for (std::size_t i = 0; i < nb; ++i) {
+    const std::array<int, 4>& r = b.derivative_rows[i];
+    const Eigen::Vector3d base = control.row(r[0]).transpose();
+    const double w = b.derivative_weight[i];
+    for (int k = 0; k < 3; ++k) rate[i][k] = w * (shares(r[k + 1]) - shares(r[0]));
+    d1[i] = w * (control.row(r[1]).transpose() - base);
+    d2[i] = w * (control.row(r[2]).transpose() - base);
+    d3[i] = w * (control.row(r[3]).transpose() - base);
+  }
+  // d/dd of d1·(d2 × d3) with d1 -> d1 + s1 d (and so on): s1 (d2 × d3) + s2 (d3 × d1) + s3 (d1 × d2).
+  std::vector<Eigen::Vector3d> c23(nb * nb), c31(nb * nb), c12(nb * nb);
+  for (std::size_t i = 0; i < nb; ++i)
+    for (std::size_t j = 0; j < nb; ++j) {
+      c23[i * nb + j] = d2[i].cross(d3[j]);
+      c31[i * nb + j] = d3[i].cross(d1[j]);
+      c12[i * nb + j] = d1[i].cross(d2[j]);
+    }
+  const auto m = static_cast<Eigen::Index>(b.jacobian.size());
+  Eigen::VectorXd n = Eigen::VectorXd::Zero(m);
+  slope->setZero(m, 3);
+  for (std::size_t i = 0; i < nb; ++i)
+    for (std::size_t j = 0; j < nb; ++j) {
+      const MultiIndex ij = plus(b.derivative[i], b.derivative[j]);
+      for (std::size_t k = 0; k < nb; ++k) {
+        const int g = b.jacobian_rank(plus(ij, b.derivative[k]));
+        n(g) += d1[i].dot(c23[j * nb + k]);
+        slope->row(g) += (rate[i][0] * c23[j * nb + k] + rate[j][1] * c31[k * nb + i] + rate[k][2] * c12[i * nb + j]).transpose();
+      }
+    }
+  for (Eigen::Index k = 0; k < m; ++k) {
+    n(k) *= b.jacobian_scale[static_cast<std::size_t>(k)];
+    slope->row(k) *= b.jacobian_scale[static_cast<std::size_t>(k)];
+  }
+  return n;
+}
+
 double eval_bernstein(const std::vector<MultiIndex>& lattice, const Eigen::VectorXd& n, const Eigen::Vector4d& lambda) {
   double sum = 0;
   for (std::size_t k = 0; k < lattice.size(); ++k) sum += n(static_cast<Eigen::Index>(k)) * bernstein(lattice[k], lambda);

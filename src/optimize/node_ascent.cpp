@@ -46,8 +46,16 @@ void move_node(const ElementOrder& order, int local, const Eigen::RowVector3d& s
 
 AffineCoefficients affine_coefficients(const ElementOrder& order, const ElementPoints& nodes, int local,
                                        const Eigen::Matrix3d* reference_inverse) {
-  ElementPoints lagrange = nodes;
   AffineCoefficients form;
+  if (order.order >= 3 && reference_inverse == nullptr) {
+    // The move's control-point shares: a corner's own control point alone (it carries the
+    // others), else V^-1's column of the node.
+    Eigen::VectorXd shares = local < 4 ? Eigen::VectorXd(Eigen::VectorXd::Unit(order.nodes, local))
+                                       : Eigen::VectorXd(order.basis->conversion.to_bezier.col(local));
+    form.base = tet_jacobian_coefficients(*order.basis, to_bezier(order.basis->conversion, nodes), shares, &form.slope);
+    return form;
+  }
+  ElementPoints lagrange = nodes;
   form.base = element_coefficients(order, lagrange);
   form.relative = reference_inverse != nullptr;
   if (form.relative) form.stretch = corner_stretches(Tet10Nodes(lagrange), *reference_inverse);

@@ -35,7 +35,9 @@ struct AffineCoefficients {
 
 /// The affine form of the coefficients of the element with Lagrange nodes `lagrange` in its node
 /// row `local`, around origin = lagrange.row(local); with the stretches (order 2 only) when
-/// `reference_inverse` (W^-1 of its straight element) is given.
+/// `reference_inverse` (W^-1 of its straight element) is given. Order p: the slope in one pass
+/// (order_p.h's tet_jacobian_coefficients with the move's control-point shares); order 2 keeps one
+/// finite step per axis (exact up to rounding, and its meshes stay as they were).
 AffineCoefficients affine_coefficients(const ElementOrder& order, const ElementPoints& lagrange, int local,
                                        const Eigen::Matrix3d* reference_inverse = nullptr);
 

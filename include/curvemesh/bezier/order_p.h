@@ -138,6 +138,12 @@ ElementPoints gather_element(const Points& nodes, const ElementIndices& elements
 /// The Bézier coefficients of det J (order `jacobian`) from the control points, exactly (products
 /// of the derivative polynomials by Bernstein multiplication).
 Eigen::VectorXd tet_jacobian_coefficients(const TetBasis& b, const ElementPoints& control);
+/// The same with their rate under a move of the control points by c_k d (`shares` c, one per
+/// control point, d any vector): det J is affine in d (J changes by a rank-one d g^T), so
+/// N(d) = N + slope d exactly; `slope` (#coefficients by 3) gets the rates along x, y, z.
+/// One pass over the derivative triples (the trilinear form's three variations).
+Eigen::VectorXd tet_jacobian_coefficients(const TetBasis& b, const ElementPoints& control, const Eigen::VectorXd& shares,
+                                          Eigen::Matrix<double, Eigen::Dynamic, 3>* slope);
 /// Σ_γ N_γ B^d_γ(λ) over any lattice list.
 double eval_bernstein(const std::vector<MultiIndex>& lattice, const Eigen::VectorXd& n, const Eigen::Vector4d& lambda);
 /// x(λ) = Σ_α B_α(λ) P_α.
