@@ -9,8 +9,8 @@
 // local search (local_step.h, order-p scores) and those elements are stiffened; the elasticity is
 // solved on a band of elements around the moving nodes, widened when the loop slows down; the
 // nodes of a boundary triangle that folds at its targets are pulled back (face_corner_floor, as
-// P2's folded corners). Not at order p (yet): the pipeline's repair and optimiser (their
-// coefficient algebra is P2's). A node left short of its target is listed in relaxed_nodes.
+// P2's folded corners). A node left short of its target is listed in relaxed_nodes; the pipeline
+// then runs the optimiser's repair and optimiser on the order-p mesh (optimize.h), as at P2.
 #pragma once
 
 #include "curvemesh/core/log.h"

@@ -1,5 +1,6 @@
-// optimize: raises the worst curved elements of a certified P2 mesh, keeping it certified and its
-// boundary on the CAD. Runs after curving, before the final certification.
+// optimize: raises the worst curved elements of a certified P2 (or order-p, see "Order p" below)
+// mesh, keeping it certified and its boundary on the CAD. Runs after curving, before the final
+// certification.
 //
 // Quality. Per element, q = min_k N_k / max_k N_k over the 20 Bézier coefficients N_k of det J
 // (bezier/bezier.h). It is the certified lower bound of the scaled Jacobian S_J = min det J / max
