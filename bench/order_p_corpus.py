@@ -54,7 +54,7 @@ def markdown(info, rows, orders):
              "from tests/regression_expected.tsv). certified: no element invalid or undecided; off CAD: boundary "
              "nodes left off the CAD (`curving.relaxed_edges`); time: wall, one run; load: the 1-minute load "
              "average before / after the run (the machine is shared: times are not idle-machine figures).", "",
-             machine_markdown(info), ""]
+             machine_markdown(info), ""] + ([info["note"], ""] if info.get("note") else [])
     header = "| file | tets P3 |"
     rule = "|---|---:|"
     for o in orders:
@@ -94,15 +94,20 @@ def main():
     ap.add_argument("--timeout", type=float, default=900)
     ap.add_argument("--out", default=OUT)
     ap.add_argument("--merge", nargs="*", help="write --out from these results' rows instead of running")
+    ap.add_argument("--commit", help="label of the sources the binary was built from (default: HEAD)")
+    ap.add_argument("--note", default="", help="a paragraph for the results file (e.g. runs by hand)")
     a = ap.parse_args()
     orders = [int(o) for o in a.orders.split(",")]
     if a.merge:
         parts = [read_json(p) for p in a.merge]
         rows = [r for p in parts for r in p["rows"]]
         info = dict(parts[0]["machine"], split="%d processes at once, each with --threads as given" % len(parts))
+        if a.commit:
+            info["commit"] = a.commit
+        info["note"] = a.note
         write_results(a.out, markdown(info, rows, orders), {"machine": info, "rows": rows})
         return
-    info = machine_info(a.bin)
+    info = dict(machine_info(a.bin, a.commit), note=a.note)
     rows = []
     for path in corpus_files(CORPUS, a.files):
         for order in orders:

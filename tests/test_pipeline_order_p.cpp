@@ -118,6 +118,17 @@ TEST(PipelineOrderP, WingInBoxP3IsCertifiedWithEveryNodeOnTheCad) {
   EXPECT_GE(r.quality->min_scaled_jacobian, r.optimization->min_quality_after - 1e-12);
 }
 
+// The order-p optimiser moves nodes (torus P3: two elements below the target) and its mesh does not
+// depend on --threads.
+TEST(PipelineOrderP, OptimisedP3MeshIsTheSameForOneAndTwoThreads) {
+  PipelineOptions options = order_options(sample("torus.step"), 3);
+  const PipelineResult two = run_pipeline(options, silent_log());
+  ASSERT_TRUE(two.optimization);
+  EXPECT_GT(two.optimization->moved_nodes, 0);
+  options.threads = 1;
+  EXPECT_EQ(run_pipeline(options, silent_log()).high_order->mesh.nodes, two.high_order->mesh.nodes);
+}
+
 // Order 4 generalises: a certified P4 mesh of 35-node tets on the CAD.
 TEST(PipelineOrderP, TorusP4IsCertifiedOnTheCad) {
   const PipelineResult r = run_pipeline(order_options(sample("torus.step"), 4), silent_log());
