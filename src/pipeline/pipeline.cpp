@@ -78,15 +78,19 @@ std::vector<RepairTarget> nodes_short_of_targets(const BoundaryTargets& targets,
   return wanted;
 }
 
-// Records in `c` the nodes left off the CAD (`held`) as held back, with the face corners of their
-// boundary edges (summarize_face_corners).
-void record_held_back(const TetMesh& volume, const QuadraticTetMesh& mesh, std::vector<int> held, CurvingReport* c) {
+// Records in `c` the nodes left off the CAD (`held`) as held back, with the corners of the
+// boundary triangles' edges and faces they are on (summarize_face_corners); `mesh` of order `order`.
+template <typename Mesh>
+void record_held_back(const TetMesh& volume, const Mesh& mesh, int order, std::vector<int> held, CurvingReport* c) {
   std::sort(held.begin(), held.end());
+  const std::vector<MultiIndex> lattice = tri_lattice(order);
   std::vector<std::pair<int, int>> corners;  // (mesh vertex, boundary triangle)
   for (Eigen::Index f = 0; f < mesh.boundary_triangles.rows(); ++f)
-    for (int k = 0; k < 3; ++k)
-      if (std::binary_search(held.begin(), held.end(), mesh.boundary_triangles(f, 3 + k)))
-        for (const int corner : kTriEdge[k]) corners.emplace_back(mesh.boundary_triangles(f, corner), static_cast<int>(f));
+    for (Eigen::Index k = 3; k < mesh.boundary_triangles.cols(); ++k)
+      if (std::binary_search(held.begin(), held.end(), mesh.boundary_triangles(f, k)))
+        for (int corner = 0; corner < 3; ++corner)
+          if (lattice[static_cast<std::size_t>(k)][corner] > 0)
+            corners.emplace_back(mesh.boundary_triangles(f, corner), static_cast<int>(f));
   summarize_face_corners(volume, corners, &c->relaxed_corner_vertices, &c->relaxed_cad_corners);
   c->relaxed_edges = static_cast<int>(held.size());
   c->relaxed_nodes = std::move(held);
@@ -121,7 +125,51 @@ void repair_onto_cad(const TetMesh& volume, const CadModel& cad, const BoundaryT
            " boundary node(s) onto the CAD in " + std::to_string(r.rounds) + " round(s), worst q " +
            fixed(r.min_quality_after, 4) + " [" + fixed(r.seconds, 2) + " s]");
   c.converged = true;
-  record_held_back(volume, curved->mesh, r.unreached, &c);
+  record_held_back(volume, curved->mesh, 2, r.unreached, &c);
+  c.boundary_gap_max = r.gap_after;
+  c.boundary_gap_rel = c.diagonal > 0 ? r.gap_after / c.diagonal : 0;
+}
+
+// The order-p Lagrange mesh's control net (after the repair or the optimiser moved its nodes).
+void refresh_control_points(HighOrderCurvingResult* curved) {
+  curved->control_points =
+      mesh_to_bezier(make_tet_basis(curved->mesh.order).conversion, curved->mesh.nodes, curved->mesh.tets);
+}
+
+// repair_onto_cad at order p: the boundary nodes the order-p loop left short of their CAD targets
+// (or pulled back at folded triangles) go to the repair, which slides a target out of reach along
+// the CAD. Nodes with no CAD target (targets.unplaced) and those the repair cannot bring stay off it.
+void repair_onto_cad_order_p(const TetMesh& volume, const CadModel& cad, const OrderPTargets& targets,
+                             const CurvingOptions& options, HighOrderCurvingResult* curved, const Log& log) {
+  CurvingReport& c = curved->report;
+  std::vector<RepairTarget> wanted;
+  std::vector<int> held;
+  for (int node : c.relaxed_nodes) {
+    if (targets.unplaced.size() == targets.boundary.size() && targets.unplaced[node]) {
+      held.push_back(node);
+      continue;
+    }
+    RepairTarget t;
+    t.node = node;
+    t.position = targets.position.row(node).transpose();
+    t.param = targets.param.row(node).transpose();
+    wanted.push_back(t);
+  }
+  if (wanted.empty()) return;
+  RepairOptions repair;
+  repair.threads = options.threads;
+  repair.deadline = options.deadline;
+  const RepairReport r = repair_boundary(cad, wanted, repair, &curved->mesh, log);
+  refresh_control_points(curved);
+  c.repair_targets += r.targets;
+  c.repaired_nodes += r.reached;
+  c.repair_seconds += r.seconds;
+  log.info("curving: the repair brought " + std::to_string(r.reached) + " of " + std::to_string(r.targets) +
+           " boundary node(s) onto the CAD in " + std::to_string(r.rounds) + " round(s), worst q " +
+           fixed(r.min_quality_after, 4) + " [" + fixed(r.seconds, 2) + " s]");
+  c.converged = true;
+  held.insert(held.end(), r.unreached.begin(), r.unreached.end());
+  record_held_back(volume, curved->mesh, curved->mesh.order, std::move(held), &c);
   c.boundary_gap_max = r.gap_after;
   c.boundary_gap_rel = c.diagonal > 0 ? r.gap_after / c.diagonal : 0;
 }
@@ -152,7 +200,9 @@ HighOrderCurvingResult curve_onto_cad_order_p(const TetMesh& volume, const CadMo
   TargetOptions target_options;
   target_options.threads = options.threads;
   const OrderPTargets targets = place_order_p_nodes(volume, layout, cad, target_options, log);
-  return curve_mesh_order_p(volume, layout, targets, options, log);
+  HighOrderCurvingResult curved = curve_mesh_order_p(volume, layout, targets, options, log);
+  if (options.mode == CurveMode::elastic) repair_onto_cad_order_p(volume, cad, targets, options, &curved, log);
+  return curved;
 }
 
 void enter_stage(const PipelineOptions& options, const Deadline& deadline, Stage stage, const char* where) {
@@ -205,8 +255,9 @@ void certify_stage(const PipelineOptions& options, const Deadline& deadline, Pip
 void optimize_and_certify(const PipelineOptions& options, const Deadline& deadline, PipelineResult* result,
                           const Log& log) {
   StageTimings* t = &result->timings;
+  const bool order_p = result->high_order.has_value();
   if (options.optimize) {
-    if (options.histogram_before_optimize) {
+    if (options.histogram_before_optimize && !order_p) {
       CertifyOptions certify_options = options.certify;
       certify_options.threads = options.threads;
       result->histogram_before_optimize = timed(t->quality, [&] {
@@ -216,11 +267,17 @@ void optimize_and_certify(const PipelineOptions& options, const Deadline& deadli
     OptimizeOptions optimize_options = options.optimize_options;
     optimize_options.threads = options.threads;
     optimize_options.deadline = deadline;
-    if (result->tet_layer.size() == result->curving->mesh.tets.rows())  // a boundary layer keeps its shape
+    if (!order_p && result->tet_layer.size() == result->curving->mesh.tets.rows())  // a boundary layer keeps its shape
       for (Eigen::Index t = 0; t < result->tet_layer.size(); ++t)
         optimize_options.keep_shape.push_back(result->tet_layer(t) > 0 ? 1 : 0);
     enter_stage(options, deadline, Stage::optimize, "start");
     result->optimization = timed(t->optimize, [&] {
+      if (order_p) {
+        HighOrderCurvingResult& h = *result->high_order;
+        const OptimizeReport o = optimize_quality(result->cad, h.report.relaxed_nodes, optimize_options, &h.mesh, log);
+        refresh_control_points(&h);
+        return o;
+      }
       return optimize_quality(result->cad, result->curving->report.relaxed_nodes, optimize_options,
                               &result->curving->mesh, log);
     });
@@ -474,7 +531,15 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
       curving_options.slow_window = 3;
       enter_stage(options, deadline, Stage::curving, "start");
       a.high_order = timed(t.curving, [&] { return curve_onto_cad_order_p(a.volume, result.cad, options.order, curving_options, log); });
-      a.outcome.nodes_off_cad = a.high_order->report.relaxed_edges;  // no refinement at order p (yet)
+      const CurvingReport& c = a.high_order->report;
+      a.outcome.nodes_off_cad = c.relaxed_edges;
+      if (c.relaxed_edges > 0) {
+        refinement = refinement_at_held_back_corners(a.volume, result.cad, c, thresholds);
+        a.outcome.refinable_corners = static_cast<int>(refinement.size());
+      }
+      log.info("curving: order " + std::to_string(options.order) + ": " + std::to_string(c.relaxed_edges) +
+               " boundary node(s) off the CAD, " + std::to_string(a.outcome.refinable_corners) +
+               " face corner(s) to refine [" + fixed(t.curving, 2) + " s]");
     }
     const AttemptDecision decision = decide(a.outcome, thresholds);
     if (!best || better_attempt(a.outcome, best->outcome)) best = std::move(a);
@@ -495,8 +560,7 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
   result.boundary_layer = std::move(best->boundary_layer);
   result.tet_layer = std::move(best->tet_layer);
   result.output_tet_group = std::move(best->output_tet_group);
-  if (options.order == 2) optimize_and_certify(options, deadline, &result, log);
-  if (options.order >= 3) certify_stage(options, deadline, &result, log);
+  if (options.order >= 2) optimize_and_certify(options, deadline, &result, log);
   t.total = total.seconds();
   return result;
 }
