@@ -96,6 +96,30 @@ void record_held_back(const TetMesh& volume, const Mesh& mesh, int order, std::v
   c->relaxed_nodes = std::move(held);
 }
 
+// Runs the repair on `wanted` (mesh of order `order`) and records its outcome in `c`: the counts
+// (added to any the loop made), converged, and as held back the nodes it could not bring onto the
+// CAD together with `held` (nodes that had no CAD target to go to).
+template <typename Mesh>
+void repair_and_hold_back(const TetMesh& volume, const CadModel& cad, const std::vector<RepairTarget>& wanted,
+                          std::vector<int> held, const CurvingOptions& options, int order, Mesh* mesh,
+                          CurvingReport* c, const Log& log) {
+  RepairOptions repair;
+  repair.threads = options.threads;
+  repair.deadline = options.deadline;
+  const RepairReport r = repair_boundary(cad, wanted, repair, mesh, log);
+  c->repair_targets += r.targets;
+  c->repaired_nodes += r.reached;
+  c->repair_seconds += r.seconds;
+  log.info("curving: the repair brought " + std::to_string(r.reached) + " of " + std::to_string(r.targets) +
+           " boundary node(s) onto the CAD in " + std::to_string(r.rounds) + " round(s), worst q " +
+           fixed(r.min_quality_after, 4) + " [" + fixed(r.seconds, 2) + " s]");
+  c->converged = true;
+  held.insert(held.end(), r.unreached.begin(), r.unreached.end());
+  record_held_back(volume, *mesh, order, std::move(held), c);
+  c->boundary_gap_max = r.gap_after;
+  c->boundary_gap_rel = c->diagonal > 0 ? r.gap_after / c->diagonal : 0;
+}
+
 // Brings the boundary nodes that `curved` left short of their parametric targets (not reached, or
 // held back at folded face corners) onto the CAD with the optimiser's repair, which slides a
 // target out of reach along the CAD. The nodes it cannot bring there are held back: the attempt
@@ -114,20 +138,7 @@ void repair_onto_cad(const TetMesh& volume, const CadModel& cad, const BoundaryT
   }
   const std::vector<RepairTarget> wanted = nodes_short_of_targets(goal, options, *curved);
   if (wanted.empty()) return;
-  RepairOptions repair;
-  repair.threads = options.threads;
-  repair.deadline = options.deadline;
-  const RepairReport r = repair_boundary(cad, wanted, repair, &curved->mesh, log);
-  c.repair_targets = r.targets;
-  c.repaired_nodes = r.reached;
-  c.repair_seconds = r.seconds;
-  log.info("curving: the repair brought " + std::to_string(r.reached) + " of " + std::to_string(r.targets) +
-           " boundary node(s) onto the CAD in " + std::to_string(r.rounds) + " round(s), worst q " +
-           fixed(r.min_quality_after, 4) + " [" + fixed(r.seconds, 2) + " s]");
-  c.converged = true;
-  record_held_back(volume, curved->mesh, 2, r.unreached, &c);
-  c.boundary_gap_max = r.gap_after;
-  c.boundary_gap_rel = c.diagonal > 0 ? r.gap_after / c.diagonal : 0;
+  repair_and_hold_back(volume, cad, wanted, {}, options, 2, &curved->mesh, &c, log);
 }
 
 // The order-p Lagrange mesh's control net (after the repair or the optimiser moved its nodes).
@@ -156,22 +167,8 @@ void repair_onto_cad_order_p(const TetMesh& volume, const CadModel& cad, const O
     wanted.push_back(t);
   }
   if (wanted.empty()) return;
-  RepairOptions repair;
-  repair.threads = options.threads;
-  repair.deadline = options.deadline;
-  const RepairReport r = repair_boundary(cad, wanted, repair, &curved->mesh, log);
+  repair_and_hold_back(volume, cad, wanted, std::move(held), options, curved->mesh.order, &curved->mesh, &c, log);
   refresh_control_points(curved);
-  c.repair_targets += r.targets;
-  c.repaired_nodes += r.reached;
-  c.repair_seconds += r.seconds;
-  log.info("curving: the repair brought " + std::to_string(r.reached) + " of " + std::to_string(r.targets) +
-           " boundary node(s) onto the CAD in " + std::to_string(r.rounds) + " round(s), worst q " +
-           fixed(r.min_quality_after, 4) + " [" + fixed(r.seconds, 2) + " s]");
-  c.converged = true;
-  held.insert(held.end(), r.unreached.begin(), r.unreached.end());
-  record_held_back(volume, curved->mesh, curved->mesh.order, std::move(held), &c);
-  c.boundary_gap_max = r.gap_after;
-  c.boundary_gap_rel = c.diagonal > 0 ? r.gap_after / c.diagonal : 0;
 }
 
 }  // namespace
@@ -210,8 +207,8 @@ void enter_stage(const PipelineOptions& options, const Deadline& deadline, Stage
   if (options.on_stage) options.on_stage(stage);
 }
 
-// Certifies and measures result->curving's mesh (order 2) or result->high_order's (orders 3, 4;
-// no optimiser there yet) into result's quality facts.
+// Certifies and measures result->curving's mesh (order 2) or result->high_order's (orders 3, 4)
+// into result's quality facts.
 void certify_stage(const PipelineOptions& options, const Deadline& deadline, PipelineResult* result, const Log& log) {
   StageTimings* t = &result->timings;
   CertifyOptions certify_options = options.certify;
@@ -343,6 +340,17 @@ std::vector<SizePoint> refinement_at_held_back_corners(const TetMesh& volume, co
       points.push_back({volume.vertices.row(v).transpose(), thresholds.refine_fraction * shortest[v]});
   }
   return points;
+}
+
+// The attempt's outcome from its curving report (nodes left off the CAD, refinable corners) into
+// `outcome`; returns the size points the next attempt refines at (empty when none are off the CAD).
+std::vector<SizePoint> take_curving_outcome(const TetMesh& volume, const CadModel& cad, const CurvingReport& curving,
+                                            const AttemptThresholds& thresholds, AttemptOutcome* outcome) {
+  outcome->nodes_off_cad = curving.relaxed_edges;
+  if (curving.relaxed_edges == 0) return {};
+  std::vector<SizePoint> refinement = refinement_at_held_back_corners(volume, cad, curving, thresholds);
+  outcome->refinable_corners = static_cast<int>(refinement.size());
+  return refinement;
 }
 
 // mesh_surface with size points `kept`, then, while some triangles intersect others
@@ -515,11 +523,7 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
       enter_stage(options, deadline, Stage::curving, "start");
       a.curving = timed(t.curving, [&] { return curve_onto_cad(a.volume, result.cad, curving_options, log, &a.following); });
       const CurvingReport& c = a.curving->report;
-      a.outcome.nodes_off_cad = c.relaxed_edges;
-      if (c.relaxed_edges > 0) {
-        refinement = refinement_at_held_back_corners(a.volume, result.cad, c, thresholds);
-        a.outcome.refinable_corners = static_cast<int>(refinement.size());
-      }
+      refinement = take_curving_outcome(a.volume, result.cad, c, thresholds, &a.outcome);
       log.info("curving: " + std::to_string(c.iterations) + " iteration(s), " + stop_reason_name(c.stop_reason) +
                (c.repair_targets > 0 ? ", then the repair" : "") + "; " + std::to_string(c.relaxed_edges) +
                " boundary node(s) off the CAD, " + std::to_string(a.outcome.refinable_corners) +
@@ -532,11 +536,7 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
       enter_stage(options, deadline, Stage::curving, "start");
       a.high_order = timed(t.curving, [&] { return curve_onto_cad_order_p(a.volume, result.cad, options.order, curving_options, log); });
       const CurvingReport& c = a.high_order->report;
-      a.outcome.nodes_off_cad = c.relaxed_edges;
-      if (c.relaxed_edges > 0) {
-        refinement = refinement_at_held_back_corners(a.volume, result.cad, c, thresholds);
-        a.outcome.refinable_corners = static_cast<int>(refinement.size());
-      }
+      refinement = take_curving_outcome(a.volume, result.cad, c, thresholds, &a.outcome);
       log.info("curving: order " + std::to_string(options.order) + ": " + std::to_string(c.relaxed_edges) +
                " boundary node(s) off the CAD, " + std::to_string(a.outcome.refinable_corners) +
                " face corner(s) to refine [" + fixed(t.curving, 2) + " s]");
