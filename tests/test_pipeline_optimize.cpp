@@ -42,9 +42,9 @@ double distance_to_entity(const cm::CadModel& model, const cm::QuadraticTetMesh&
   }
 }
 
-// Optimises the curved mesh of `shape` with a high target (so that boundary mid-nodes slide), and
-// checks: boundary nodes moved, every boundary node still on its CAD entity, every element
-// certified, and the worst element no worse.
+// Optimises the curved mesh of `shape` with a high target (so that boundary nodes slide), and
+// checks: boundary mid-nodes and vertices moved, every boundary node still on its CAD entity at the
+// parameters the mesh carries for it, every element certified, and the worst element no worse.
 void expect_sliding_stays_on_cad(const TopoDS_Shape& shape, double size) {
   const cm::CadModel model = cadtest::model_of(shape);
   std::vector<int> held_back;
@@ -53,15 +53,32 @@ void expect_sliding_stays_on_cad(const TopoDS_Shape& shape, double size) {
   cm::OptimizeOptions options;
   options.target = 0.95;
   const cm::OptimizeReport r = cm::optimize_quality(model, held_back, options, &optimised, cm::silent_log());
-  int slid = 0;
-  double farthest = 0;
+  std::vector<char> vertex(curved.nodes.rows(), 0);
+  for (Eigen::Index t = 0; t < curved.tets.rows(); ++t)
+    for (int k = 0; k < 4; ++k) vertex[curved.tets(t, k)] = 1;
+  const double tolerance = 1e-9 * model.info.bbox_diagonal;
+  int slid = 0, slid_vertices = 0;
+  double farthest = 0, param_gap = 0;
+  ASSERT_EQ(optimised.node_param.rows(), optimised.nodes.rows());
   for (Eigen::Index i = 0; i < curved.nodes.rows(); ++i) {
     if (curved.node_dim(i) > 2) continue;
-    if ((curved.nodes.row(i) - optimised.nodes.row(i)).norm() > 1e-9 * model.info.bbox_diagonal) ++slid;
+    if ((curved.nodes.row(i) - optimised.nodes.row(i)).norm() > tolerance) {
+      ++slid;
+      slid_vertices += vertex[i];
+    }
     farthest = std::max(farthest, distance_to_entity(model, optimised, static_cast<int>(i)));
+    // The parameters the mesh carries are the node's own (later stages start from them).
+    const Eigen::Vector3d p = optimised.nodes.row(i).transpose();
+    if (optimised.node_dim(i) == 1)
+      param_gap = std::max(param_gap, (cm::edge_point(model, optimised.node_entity(i), optimised.node_param(i, 0)) - p).norm());
+    if (optimised.node_dim(i) == 2)
+      param_gap = std::max(param_gap, (cm::face_point(model, optimised.node_entity(i),
+                                                      Eigen::Vector2d(optimised.node_param.row(i).transpose())) - p).norm());
   }
   EXPECT_GT(slid, 0) << "no boundary node moved: the test does not exercise sliding";
-  EXPECT_LE(farthest, 1e-9 * model.info.bbox_diagonal);
+  EXPECT_GT(slid_vertices, 0) << "no boundary vertex (surface-mesh vertex) slid";
+  EXPECT_LE(farthest, tolerance);
+  EXPECT_LE(param_gap, tolerance);
   const cm::CertificationResult c = cm::certify(optimised.nodes, optimised.tets);
   EXPECT_EQ(c.invalid + c.undecided, 0);
   EXPECT_GE(r.min_quality_after, r.min_quality_before);

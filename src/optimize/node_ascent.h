@@ -13,6 +13,9 @@
 namespace curvemesh {
 namespace detail {
 
+/// Coefficient ratios within this relative gap of the smallest are ascended together.
+inline constexpr double kActiveGap = 0.02;
+
 /// Moves Lagrange node `local` of one element by `step`. A corner carries the other nodes by
 /// order.carry (P2: the mid-nodes of its three edges by step / 4, which keeps their Bézier control
 /// points P_ij = 2 m_ij - (x_i + x_j) / 2 where they are): the move changes one control point only.

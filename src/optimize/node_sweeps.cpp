@@ -7,25 +7,15 @@
 
 #include "curvemesh/bezier/bezier.h"
 #include "curvemesh/core/parallel.h"
+#include "optimize/corner_slide.h"
 #include "optimize/node_ascent.h"
 
 namespace curvemesh {
 namespace detail {
 namespace {
 
-// Coefficient ratios within this relative gap of the smallest are ascended together.
-constexpr double kActiveGap = 0.02;
 // Nodes per parallel chunk: a node's visit costs tens of microseconds (CAD evaluations included).
 constexpr long long kNodeGrain = 16;
-// The stretch floor of an element without a target (stretch_quality is never below 0).
-constexpr double kNoFloor = -1;
-
-// Six times the signed volume of the straight tet whose corner `corner` (0..3) is at x and whose other
-// corners are `others` (corners corner+1, corner+2, corner+3 mod 4): the sign is the tet's own.
-double corner_volume(const std::array<Eigen::Vector3d, 3>& others, const Eigen::Vector3d& x, int corner) {
-  const double v = (others[0] - x).dot((others[1] - x).cross(others[2] - x));
-  return corner % 2 == 0 ? v : -v;
-}
 
 // move_node in the whole mesh: a corner (local < 4) carries the other nodes of every element around
 // it (first..last) by order.carry x step, each once (a shared node has the same share in each).
@@ -53,7 +43,7 @@ bool ascend_node(const CadModel& model, const Elements& tets, const SweepState& 
   std::vector<AffineCoefficients> forms;
   forms.reserve(last - first);
   for (const int* e = first; e != last; ++e) {
-    const bool relative = !state.stretch_floor.empty() && state.stretch_floor[*e] != kNoFloor;
+    const bool relative = !state.stretch_floor.empty() && state.stretch_floor[*e] != kNoStretchFloor;
     forms.push_back(affine_coefficients(state.order, gather_rows(*nodes, tets, *e), local_row(tets, *e, node),
                                         relative ? &state.reference[*e] : nullptr));
     if (relative) forms.back().stretch_floor = state.stretch_floor[*e];
@@ -65,25 +55,9 @@ bool ascend_node(const CadModel& model, const Elements& tets, const SweepState& 
   // The straight edge or face a boundary node keeps to the middle of (corners do not slide).
   const NodeSpan span = node_span(state.order, gather_rows(*nodes, tets, *first), local);
   const double reach = 0.25 * shortest_corner_edge(tets, *nodes, first, last);
-  // A corner's move also changes the straight tets of its elements, which q does not see: each
-  // keeps at least half of its volume (no sliver, no inverted corner tet).
-  std::vector<std::array<Eigen::Vector3d, 3>> opposite;  // per element: the other three corners
-  std::vector<int> corner;                                 // ... the node's corner in it
-  std::vector<double> min_volume;
-  if (local < 4)
-    for (const int* e = first; e != last; ++e) {
-      corner.push_back(local_row(tets, *e, node));
-      std::array<Eigen::Vector3d, 4> c;
-      for (int k = 0; k < 4; ++k) c[k] = nodes->row(tets(*e, k)).transpose();
-      const int i = corner.back();
-      opposite.push_back({c[(i + 1) % 4], c[(i + 2) % 4], c[(i + 3) % 4]});
-      min_volume.push_back(0.5 * corner_volume(opposite.back(), origin, i));
-    }
-  auto keeps_straight_shape = [&](const Eigen::Vector3d& p) {
-    for (size_t i = 0; i < opposite.size(); ++i)
-      if (!(corner_volume(opposite[i], p, corner[i]) >= min_volume[i])) return false;
-    return true;
-  };
+  // A corner's move also changes the straight tets of its elements, which q does not see.
+  const CornerVolumeFloor volume_floor =
+      local < 4 ? corner_volume_floor(tets, *nodes, state.min_straight_volume, first, last, node) : CornerVolumeFloor{};
   Eigen::Vector3d x = origin;
   bool moved = false;
   for (int step = 0; step < settings.node_steps && worst < settings.goal; ++step) {
@@ -101,7 +75,7 @@ bool ascend_node(const CadModel& model, const Elements& tets, const SweepState& 
       if (!p) continue;
       if (motion->dim != 3 && local >= 4 && !within_span(span, *p)) continue;
       const double value = worst_quality(forms, origin, *p);
-      if (value > worst * (1 + 1e-9) && keeps_straight_shape(*p) && keeps_stretch(forms, origin, *p) &&
+      if (value > worst * (1 + 1e-9) && volume_floor.keeps(*p) && keeps_stretch(forms, origin, *p) &&
           inside_trimmed_face(model, trial)) {
         worst = value;
         x = *p;
@@ -154,11 +128,13 @@ SweepState initial_sweep_state(const Mesh& mesh, int threads, const std::vector<
                         state.order.order == 2;
   if (relative) {
     state.reference.resize(mesh.tets.rows());
-    state.stretch_floor.assign(mesh.tets.rows(), kNoFloor);
+    state.stretch_floor.assign(mesh.tets.rows(), kNoStretchFloor);
   }
+  state.min_straight_volume.resize(mesh.tets.rows());
   parallel_for(mesh.tets.rows(), threads, [&](long long begin, long long end) {
     for (long long t = begin; t < end; ++t) {
       state.quality[t] = element_quality(state.order, mesh, static_cast<int>(t));
+      state.min_straight_volume[t] = 0.5 * straight_volume(mesh.nodes, mesh.tets, t);
       if (!relative || !keep_shape[t]) continue;
       const Tet10Nodes lagrange = gather_rows(mesh.nodes, mesh.tets, t);
       state.reference[t] = straight_jacobian_inverse(lagrange);
@@ -179,18 +155,36 @@ SweepStats sweep_nodes(const CadModel& model, const NodeElements& around, const 
   const int num_nodes = static_cast<int>(mesh->nodes.rows());
   const bool has_params = mesh->node_param.rows() == num_nodes;
   const bool classified = mesh->node_dim.size() == num_nodes;
-  parallel_for(static_cast<long long>(candidates.size()), settings.threads, [&](long long begin, long long end) {
-    for (long long i = begin; i < end; ++i) {
-      const int node = candidates[i];
-      if (state->motion_known[node]) continue;
-      const int dim = classified ? mesh->node_dim(node) : 3;
-      const Eigen::Vector2d guess = has_params ? Eigen::Vector2d(mesh->node_param.row(node).transpose()) : Eigen::Vector2d::Zero();
-      state->motion[node] = node_motion_at(model, dim, classified ? mesh->node_entity(node) : 0,
-                                           mesh->nodes.row(node).transpose(), on_cad_tolerance,
-                                           has_params ? &guess : nullptr);
-      state->motion_known[node] = 1;
+  // Motions of the candidates, then of the boundary nodes that their boundary corners carry.
+  auto compute_motions = [&](const std::vector<int>& which) {
+    parallel_for(static_cast<long long>(which.size()), settings.threads, [&](long long begin, long long end) {
+      for (long long i = begin; i < end; ++i) {
+        const int node = which[i];
+        if (state->motion_known[node]) continue;
+        const int dim = classified ? mesh->node_dim(node) : 3;
+        const Eigen::Vector2d guess = has_params ? Eigen::Vector2d(mesh->node_param.row(node).transpose()) : Eigen::Vector2d::Zero();
+        state->motion[node] = node_motion_at(model, dim, classified ? mesh->node_entity(node) : 0,
+                                             mesh->nodes.row(node).transpose(), on_cad_tolerance,
+                                             has_params ? &guess : nullptr);
+        state->motion_known[node] = 1;
+      }
+    }, kNodeGrain);
+  };
+  compute_motions(candidates);
+  auto is_boundary_corner = [&](int node) {
+    if (!state->motion[node] || state->motion[node]->dim == 3 || around.start[node] == around.start[node + 1]) return false;
+    return local_row(tets, around.elements[around.start[node]], node) < 4;
+  };
+  std::vector<int> carried;
+  for (int node : candidates)
+    if (is_boundary_corner(node)) {
+      const std::vector<int> c = carried_boundary_nodes(state->order, tets, mesh->node_dim, around.elements.data() + around.start[node],
+                                                        around.elements.data() + around.start[node + 1], node);
+      carried.insert(carried.end(), c.begin(), c.end());
     }
-  }, kNodeGrain);
+  std::sort(carried.begin(), carried.end());
+  carried.erase(std::unique(carried.begin(), carried.end()), carried.end());
+  compute_motions(carried);
   std::vector<int> nodes;
   for (int node : candidates)
     if (state->motion[node]) nodes.push_back(node);
@@ -237,7 +231,13 @@ SweepStats sweep_nodes(const CadModel& model, const NodeElements& around, const 
           if (worst >= settings.goal) continue;  // nothing around it to raise
           if (node_stamp[node] >= 0 && changed < node_stamp[node]) continue;  // nothing changed around it
           node_stamp[node] = stamp;
-          if (!ascend_node(model, tets, *state, first, last, node, settings, &*state->motion[node], &mesh->nodes)) continue;
+          if (is_boundary_corner(node)) {
+            if (!slide_boundary_corner(model, tets, mesh->node_dim, first, last, node, settings, state, &mesh->nodes,
+                                       &node_moved))
+              continue;
+          } else if (!ascend_node(model, tets, *state, first, last, node, settings, &*state->motion[node], &mesh->nodes)) {
+            continue;
+          }
           node_moved[node] = 1;
           for (const int* e = first; e != last; ++e) {
             quality[*e] = element_quality(state->order, *mesh, *e);
@@ -246,16 +246,14 @@ SweepStats sweep_nodes(const CadModel& model, const NodeElements& around, const 
         }
       }, kNodeGrain);
     }
-    for (int node : nodes)
-      if (node_moved[node]) {
-        state->moved[node] = 1;
-        ++visits;
-      }
+    for (int node : nodes) visits += node_moved[node];
+    for (int node = 0; node < num_nodes; ++node) state->moved[node] |= node_moved[node];
     if (region_min() <= sweep_start * (1 + 1e-3)) break;
   }
   if (has_params)
-    for (int node : nodes)
-      if (state->moved[node] && state->motion[node]->dim < 3) mesh->node_param.row(node) = state->motion[node]->param.transpose();
+    for (int node = 0; node < num_nodes; ++node)
+      if (state->moved[node] && state->motion[node] && state->motion[node]->dim < 3)
+        mesh->node_param.row(node) = state->motion[node]->param.transpose();
   return stats;
 }
 

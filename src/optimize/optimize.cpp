@@ -52,20 +52,22 @@ std::vector<int> elements_below(const std::vector<double>& quality, double thres
   return out;
 }
 
-// What may move: nothing, a mid-node, or a corner inside the volume (with its edges' mid-nodes).
-constexpr char kFixed = 0, kMid = 1, kCorner = 2;
+// What may move: nothing, a mid-node, a corner inside the volume (with its edges' mid-nodes), or a
+// corner on the boundary (sliding on the CAD, corner_slide.h). A schedule's stage lets every node
+// up to its level move.
+constexpr char kFixed = 0, kMid = 1, kCorner = 2, kBoundaryCorner = 3;
 
-// Passes of one schedule: per stage (false: mid-nodes only; true: corners too), up to `passes`
-// passes, each sweeping the movable nodes of the elements below threshold and of their neighbours.
+// Passes of one schedule: per stage (the highest movable level), up to `passes` passes, each
+// sweeping the movable nodes of the elements below threshold and of their neighbours.
 template <typename Mesh>
 void run_schedule(const CadModel& model, const NodeElements& around, const std::vector<char>& movable,
-                  const std::vector<bool>& stages, int passes, double threshold, const detail::SweepSettings& settings,
+                  const std::vector<char>& stages, int passes, double threshold, const detail::SweepSettings& settings,
                   double tolerance, const Log& log, Mesh* mesh, detail::SweepState* state, int* pass_count,
                   int* iterations) {
   const auto& tets = mesh->tets;
   const Eigen::Index per = tets.cols();
   const std::vector<double>& quality = state->quality;
-  for (const bool with_corners : stages) {
+  for (const char level : stages) {
     for (int pass = 0; pass < passes; ++pass) {
       const int number = ++*pass_count;
       const std::vector<int> bad = elements_below(quality, threshold);
@@ -82,14 +84,15 @@ void run_schedule(const CadModel& model, const NodeElements& around, const std::
       for (Eigen::Index t = 0; t < tets.rows(); ++t)
         if (in_region[t])
           for (Eigen::Index k = 0; k < per; ++k)
-            if (movable[tets(t, k)] == kMid || (with_corners && movable[tets(t, k)] == kCorner)) nodes.push_back(tets(t, k));
+            if (movable[tets(t, k)] != kFixed && movable[tets(t, k)] <= level) nodes.push_back(tets(t, k));
       std::sort(nodes.begin(), nodes.end());
       nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
       const double before = min_of(quality);
       const detail::SweepStats sweep = detail::sweep_nodes(model, around, nodes, settings, tolerance, mesh, state);
       *iterations += sweep.visits;
       std::ostringstream os;
-      os << "optimize: pass " << number << (with_corners ? " (with corners)" : "") << ": " << bad.size()
+      os << "optimize: pass " << number << (level == kCorner ? " (with corners)" : level == kBoundaryCorner ? " (with boundary corners)" : "")
+         << ": " << bad.size()
          << " element(s) below " << threshold << ", " << sweep.nodes << " node(s) in " << sweep.colours
          << " colour(s), " << sweep.visits << " move(s); worst " << before << " -> " << min_of(quality);
       log.verbose(os.str());
@@ -110,16 +113,17 @@ OptimizeReport optimize_mesh(const CadModel& model, const std::vector<int>& fixe
   detail::SweepState state = detail::initial_sweep_state(*mesh, options.threads, options.keep_shape, options.stretch_band);
   report.min_quality_before = report.min_quality_after = min_of(state.quality);
 
-  // Which nodes may move at all: mid-nodes (kMid) and the corners inside the volume (kCorner; a
-  // boundary corner is a surface-mesh vertex), not held back, whose elements are all certified.
+  // Which nodes may move at all: mid-nodes (kMid) and corners (kCorner; on the boundary they slide
+  // on their CAD face or edge, corner_slide.h), not held back, whose elements are all certified;
+  // CAD vertices stay.
   const bool classified = mesh->node_dim.size() == num_nodes;
   std::vector<char> movable(num_nodes, kMid);
   for (Eigen::Index t = 0; t < tets.rows(); ++t)
     for (int k = 0; k < 4; ++k)
-      if (classified && mesh->node_dim(tets(t, k)) == 3) movable[tets(t, k)] = kCorner;
+      if (classified && mesh->node_dim(tets(t, k)) > 0) movable[tets(t, k)] = mesh->node_dim(tets(t, k)) == 3 ? kCorner : kBoundaryCorner;
   for (Eigen::Index t = 0; t < tets.rows(); ++t)
     for (Eigen::Index k = 0; k < per; ++k)
-      if ((k < 4 && movable[tets(t, k)] != kCorner) || !(state.quality[t] > 0)) movable[tets(t, k)] = kFixed;
+      if ((k < 4 && movable[tets(t, k)] < kCorner) || !(state.quality[t] > 0)) movable[tets(t, k)] = kFixed;
   for (int node : fixed_nodes)
     if (node >= 0 && node < num_nodes) movable[node] = kFixed;
   for (int node = 0; node < num_nodes; ++node)
@@ -129,7 +133,7 @@ OptimizeReport optimize_mesh(const CadModel& model, const std::vector<int>& fixe
   // A corner carries nodes of its elements (move_node): one that would carry a fixed node stays.
   for (Eigen::Index t = 0; t < tets.rows(); ++t)
     for (int k = 0; k < 4; ++k)
-      for (Eigen::Index j = 4; j < per && movable[tets(t, k)] == kCorner; ++j)
+      for (Eigen::Index j = 4; j < per && movable[tets(t, k)] >= kCorner; ++j)
         if (state.order.carry[j][k] > 0 && movable[tets(t, j)] == kFixed) movable[tets(t, k)] = kFixed;
 
   // The elements below the target, and always the worst ones (within 10% of the smallest q, up
@@ -148,11 +152,12 @@ OptimizeReport optimize_mesh(const CadModel& model, const std::vector<int>& fixe
   settings.deadline = options.deadline;
   const double tolerance = detail::kOnCadTolerance * model.info.bbox_diagonal;
   // The node-by-node ascent is local, and where it settles depends on the order the nodes join:
-  // two schedules, the mid-nodes alone then with the corners, and the corners from the start, run
-  // on copies; the one with the better worst element is kept (the first on a tie). Measured on
-  // one mesh each: corners from the start 0.50 against 0.31 on crankshaft, but 0.38 against 0.44
-  // on hammer.
-  const std::vector<std::vector<bool>> schedules = {{false, true}, {true}};
+  // two schedules run on copies, the interior corners (with the mid-nodes) first and the
+  // boundary corners after them, and every node from the start; the one with the better worst
+  // element is kept (the first on a tie). Measured (worst q): rocket 0.31 against 0.12 (the
+  // second stalls at a cusp vertex), m6 0.19 against 0.51, hammer 0.44 against 0.43. Mid-nodes
+  // alone first (the first schedule before boundary corners slid) gave rocket 0.25.
+  const std::vector<std::vector<char>> schedules = {{kCorner, kBoundaryCorner}, {kBoundaryCorner}};
   Mesh best_mesh;
   detail::SweepState best_state;
   int best_passes = 0, best_iterations = 0;

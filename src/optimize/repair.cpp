@@ -233,7 +233,9 @@ RepairReport repair_mesh(const CadModel& model, std::vector<RepairTarget> target
         for (Eigen::Index k = 0; k < tets.cols(); ++k) {
           const int node = tets(t, k);
           const int dim = classified ? mesh->node_dim(node) : 3;
-          // Corners move only inside the volume (a boundary vertex is a surface-mesh vertex).
+          // Corners move only inside the volume: boundary corners sliding on the CAD here
+          // (corner_slide.h) spared solid56 its second surface attempt, but left block_533f with
+          // nodes off the CAD after three, and rocket's worst element at 0.27 instead of 0.31.
           if (pending[node] || (k < 4 && dim != 3) || dim == 0 || (dim < 3 && mesh->node_entity(node) <= 0)) continue;
           candidates.push_back(node);
         }

@@ -19,7 +19,9 @@
 // Corners inside the volume move too, carrying the mid-nodes of their edges by a quarter of their
 // step: that keeps those edges' Bézier control points in place, so the move changes one control
 // point and the coefficients stay affine in it (exact, as for a mid-node). Corners on the boundary
-// are surface-mesh vertices and stay.
+// (surface-mesh vertices on a CAD face or edge) slide on it, carrying the boundary nodes of their
+// elements back onto the CAD; those moves are measured exactly, not affinely (optimize/corner_slide.h).
+// CAD vertices stay.
 //
 // Shape targets: q is blind to an element's straight shape and size (it is 1 for every straight
 // tet), so it moves the nodes of a thin element anywhere that does not lower the worst q: a
