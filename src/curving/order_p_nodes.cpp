@@ -137,6 +137,50 @@ Points straight_nodes(const TetMesh& mesh, const OrderPLayout& layout) {
   return x;
 }
 
+ElementPoints edge_blend(const std::vector<MultiIndex>& lattice, int p, const ElementPoints& nodes) {
+  const int n = static_cast<int>(lattice.size());
+  auto find = [&](int i, int j, int m) {  // node of edge ij at t = m / p from corner i
+    for (int k = 0; k < n; ++k)
+      if (lattice[k][i] == p - m && lattice[k][j] == m) return k;
+    return -1;
+  };
+  // q_ij at t = m / p, m = 1 .. p-1, per edge.
+  std::array<std::vector<Eigen::RowVector3d>, 3> q;
+  const int ends[3][2] = {{0, 1}, {1, 2}, {0, 2}};
+  for (int e = 0; e < 3; ++e) {
+    const int i = ends[e][0], j = ends[e][1];
+    const Eigen::RowVector3d xi = nodes.row(find(i, j, 0)), xj = nodes.row(find(i, j, p));
+    for (int m = 1; m < p; ++m) {
+      const double t = double(m) / p;
+      q[e].push_back((nodes.row(find(i, j, m)) - ((1 - t) * xi + t * xj)) / (t * (1 - t)));
+    }
+  }
+  auto q_at = [&](int e, double s) {  // Lagrange interpolation through t = m / p
+    Eigen::RowVector3d v = Eigen::RowVector3d::Zero();
+    for (int m = 1; m < p; ++m) {
+      double w = 1;
+      for (int l = 1; l < p; ++l)
+        if (l != m) w *= (s - double(l) / p) / (double(m - l) / p);
+      v += w * q[e][m - 1];
+    }
+    return v;
+  };
+  ElementPoints out = nodes;
+  Eigen::RowVector3d corner[3];
+  for (int i = 0; i < 3; ++i) corner[i] = nodes.row(find(i, (i + 1) % 3, 0));
+  for (int k = 0; k < n; ++k) {
+    if (!(lattice[k][0] > 0 && lattice[k][1] > 0 && lattice[k][2] > 0)) continue;
+    const double l[3] = {double(lattice[k][0]) / p, double(lattice[k][1]) / p, double(lattice[k][2]) / p};
+    Eigen::RowVector3d x = l[0] * corner[0] + l[1] * corner[1] + l[2] * corner[2];
+    for (int e = 0; e < 3; ++e) {
+      const int i = ends[e][0], j = ends[e][1];
+      x += l[i] * l[j] * q_at(e, (1 + l[j] - l[i]) / 2);
+    }
+    out.row(k) = x;
+  }
+  return out;
+}
+
 void classify_order_p_nodes(const TetMesh& mesh, const OrderPLayout& layout, Tags* dim, Tags* entity) {
   const int n = layout.num_nodes, nv = layout.num_vertices, p = layout.order;
   *dim = Tags::Constant(n, 3);

@@ -174,35 +174,12 @@ void place_face_nodes(const TetMesh& mesh, const OrderPLayout& layout, const Cad
   Eigen::Matrix<double, Eigen::Dynamic, 3> parametric(n, 3), projected(n, 3);
   Eigen::Matrix<double, Eigen::Dynamic, 2> uv_parametric(n, 2), uv_projected(n, 2);
   bool parametric_ok = true, projected_ok = true;
-  // P3: the face node is projected from the point its curved edges give it (the centroid value of
-  // the quadratic through corners and edge nodes: 1/4 their edge nodes - 1/6 the corners), which
-  // follows their arc-length steps; above P4 the straight positions are projected.
-  // P4: the face nodes are projected from the quadratic through the corners and the edges' middle
-  // nodes, at their lattice points.
+  // The face nodes are projected from the point the curved edges give them (edge_blend: at P3 the
+  // centroid of the quadratic through corners and edge nodes, 1/4 the edge nodes - 1/6 the corners).
   const int p = layout.order;
-  Vector3d blend = Vector3d::Zero();
-  if (p == 3)
-    for (int k = 0; k < n; ++k) {
-      const bool corner = lattice[k][0] == 3 || lattice[k][1] == 3 || lattice[k][2] == 3;
-      const bool inner = lattice[k][0] > 0 && lattice[k][1] > 0 && lattice[k][2] > 0;
-      if (!inner) blend += (corner ? -1.0 / 6 : 0.25) * row3(out->position, layout.tri_nodes(f, k));
-    }
-  Vector3d corner_x[3], middle_x[3][3];
-  if (p == 4)
-    for (int k = 0; k < n; ++k)
-      for (int i = 0; i < 3; ++i) {
-        if (lattice[k][i] == 4) corner_x[i] = row3(out->position, layout.tri_nodes(f, k));
-        for (int j = i + 1; j < 3; ++j)
-          if (lattice[k][i] == 2 && lattice[k][j] == 2) middle_x[i][j] = row3(out->position, layout.tri_nodes(f, k));
-      }
-  auto quadratic = [&](const MultiIndex& a) {
-    const double l[3] = {a[0] / 4.0, a[1] / 4.0, a[2] / 4.0};
-    Vector3d x = Vector3d::Zero();
-    for (int i = 0; i < 3; ++i) x += l[i] * (2 * l[i] - 1) * corner_x[i];
-    for (int i = 0; i < 3; ++i)
-      for (int j = i + 1; j < 3; ++j) x += 4 * l[i] * l[j] * middle_x[i][j];
-    return x;
-  };
+  ElementPoints current(n, 3);
+  for (int k = 0; k < n; ++k) current.row(k) = out->position.row(layout.tri_nodes(f, k));
+  const ElementPoints blended = edge_blend(lattice, p, current);
   for (int k = 0; k < n; ++k) {
     const int node = layout.tri_nodes(f, k);
     parametric.row(k) = projected.row(k) = out->position.row(node);
@@ -213,7 +190,7 @@ void place_face_nodes(const TetMesh& mesh, const OrderPLayout& layout, const Cad
     const Vector3d q = face_point(model, face, guess);
     parametric.row(k) = q.transpose();
     uv_parametric.row(k) = guess.transpose();
-    const Vector3d from = p == 3 ? blend : p == 4 ? quadratic(lattice[k]) : straight;
+    const Vector3d from = blended.row(k).transpose();
     const FacePoint fp = project_to_face(model, face, from, &guess);
     projected.row(k) = fp.point.transpose();
     uv_projected.row(k) = fp.uv.transpose();
@@ -223,7 +200,7 @@ void place_face_nodes(const TetMesh& mesh, const OrderPLayout& layout, const Cad
     parametric_ok = parametric_ok && (q - straight).norm() <= limit &&
                     (!normal || (q - fp.point).norm() <= kSideways * longest);
   }
-  bool use_projection = !parametric_ok || ((p == 3 || p == 4) && projected_ok);
+  bool use_projection = !parametric_ok || projected_ok;
   const double s_first = use_projection ? (projected_ok ? curved_triangle_spread(basis, projected) : -HUGE_VAL)
                                         : curved_triangle_spread(basis, parametric);
   if (s_first < 0.5 && (use_projection ? parametric_ok : projected_ok))

@@ -48,6 +48,15 @@ void classify_order_p_nodes(const TetMesh& mesh, const OrderPLayout& layout, Tag
 /// nodes; <= 0 where the curved triangle may fold. `lagrange`: its nodes in tri_lattice order.
 double curved_triangle_spread(const TriBasis& basis, const Eigen::Matrix<double, Eigen::Dynamic, 3>& lagrange);
 
+/// The nodes of an order-p triangle (tri_lattice order, p >= 2) as its corners and curved edges
+/// give them, "warp and blend": B(λ) = Σ_i λ_i X_i + Σ_{i<j} λ_i λ_j q_ij((1 + λ_j - λ_i) / 2),
+/// q_ij the degree p-2 polynomial through the displacements of edge ij's nodes from its chord
+/// divided by t(1 - t). B has degree p, is the curved edge on each edge (the edge and corner rows
+/// come back unchanged) and reproduces quadratic triangles. Face nodes projected from B onto a
+/// surface are samples of one smooth map with the edge nodes: their interpolant keeps order p's
+/// rate, where face nodes inconsistent with the edge nodes by O(h^3) cap it at h^4 (P4 did that).
+ElementPoints edge_blend(const std::vector<MultiIndex>& lattice, int p, const ElementPoints& nodes);
+
 /// Where the boundary nodes go.
 struct OrderPTargets {
   Points position;         // #N by 3: boundary nodes on the CAD, the others straight
@@ -72,9 +81,8 @@ struct OrderPTargetStats {
 ///    differ by more than 2x (a non-uniform B-spline parametrisation), equal arc-length steps.
 ///  - other boundary edges: equal arc-length steps along the projection of the straight edge onto
 ///    the face (a polyline of 4 projected points per step), else equal (u, v) steps.
-///  - face interior nodes: the projection of the point the curved edges give them: at P3 the
-///    centroid of the quadratic through the corners and the 6 edge nodes, at P4 the quadratic
-///    through the corners and the edges' middle nodes at their lattice points. If a projection is
+///  - face interior nodes: the projection of the point the curved edges give them (edge_blend; at
+///    P3 the centroid of the quadratic through the corners and the 6 edge nodes). If a projection is
 ///    rejected, or the curved triangle's Jacobian (order-p Bézier coefficients against the
 ///    straight normal) drops below half the straight value and they spread better, the face points
 ///    at the (u, v) interpolated linearly from the corners.
