@@ -11,7 +11,8 @@ For each corpus file (default: every file in --corpus except bad_*):
   2. a Gmsh -clmax H with a linear tet count within +-20% of N: H starts from curvemesh's size
      (scaled to Gmsh's model units by the bounding-box diagonals) and is multiplied by
      (count/N)^(1/3) up to --search-steps times; the closest H is kept;
-  3. `gmsh F -3 -order 2 -clmax H -nt T -o out.msh` (T = --threads, curvemesh gets the same), plain, with Mesh.HighOrderOptimize 2 and 3;
+  3. `gmsh F -3 -order P -clmax H -nt T -o out.msh` (P = --order, default 2, curvemesh gets the same;
+     T = --threads, idem), plain, with Mesh.HighOrderOptimize 2 and 3 (--variants picks among them);
   4. every mesh (curvemesh's and Gmsh's) is certified by curvemesh-check (invalid count, min S_J);
   5. each mesher is timed as a whole process; the wall time is the median of --repeats runs
      (a run that fails, times out, or takes more than --repeat-limit = 60 s is not repeated).
@@ -50,6 +51,9 @@ def parse_args():
     p.add_argument("--search-steps", type=int, default=8)
     p.add_argument("--threads", type=int, default=os.cpu_count() or 1,
                    help="threads for both Gmsh (-nt) and curvemesh (--threads)")
+    p.add_argument("--order", type=int, default=2, help="element order for both meshers (2, 3, 4)")
+    p.add_argument("--variants", default="plain,ho2,ho3",
+                   help="Gmsh runs, among plain, ho2 (HighOrderOptimize 2) and ho3 (comma-separated)")
     p.add_argument("--commit", help="git commit the binary was built from (default: the repository HEAD)")
     p.add_argument("--work", default="/tmp/curvemesh-bench-gmsh", help="scratch folder for meshes")
     return p.parse_args()
@@ -66,8 +70,8 @@ def failure_message(run, output_lines_with=("error", "Error")):
 
 def run_ours(args, path, work, report):
     out = os.path.join(work, "ours.msh")
-    cmd = ([args.curvemesh, path, "-o", out, "--report", report, "-q", "--threads", str(THREADS[0])]
-           + curvemesh_file_options(path))
+    cmd = ([args.curvemesh, path, "-o", out, "--report", report, "-q", "--threads", str(THREADS[0]),
+            "--order", str(args.order)] + curvemesh_file_options(path))
     return run_timed(cmd, args.timeout), out
 
 
@@ -86,11 +90,13 @@ def gmsh_diagonal(path, sew, timeout=120):
         return None
 
 
-# Both meshers get the same number of threads (--threads).
+# Both meshers get the same number of threads (--threads) and the same order (--order).
 THREADS = [os.cpu_count() or 1]
+ORDER = [2]
 
 
-def gmsh_command(path, size, out, sew, extra=(), order=2):
+def gmsh_command(path, size, out, sew, extra=(), order=None):
+    order = ORDER[0] if order is None else order
     return (["gmsh", path, "-3", "-order", str(order), "-clmax", "%.6g" % size, "-nt", str(THREADS[0]), "-o", out]
             + (GMSH_SEW if sew else []) + list(extra))
 
@@ -202,7 +208,7 @@ def bench_file(args, path):
     search["target"] = target
     row["gmsh_size"] = search
     print("   gmsh -clmax %.4g -> %s tets %s" % (search["size"], search["count"], search["error"] or ""), flush=True)
-    for variant, extra in GMSH_VARIANTS:
+    for variant, extra in selected_variants(args):
         if search["error"] == "timeout":
             row["gmsh"][variant] = {"error": "timeout (size search)", "wall_s": None}
             continue
@@ -211,6 +217,14 @@ def bench_file(args, path):
         print("   gmsh %s: %s" % (variant, {k: g.get(k) for k in ("tets", "invalid", "min_sj", "wall_s", "error")}),
               flush=True)
     return row
+
+
+def selected_variants(args):
+    names = args.variants.split(",")
+    return [(v, extra) for v, extra in GMSH_VARIANTS if v in names]
+
+
+VARIANT_LABELS = {"plain": "plain", "ho2": "HO=2", "ho3": "HO=3"}
 
 
 def fmt(value, spec="%s"):
@@ -234,12 +248,15 @@ def ratio(ours, gmsh):
 
 
 def markdown(rows, info, args):
+    variants = [v for v, _ in selected_variants(args)]
     head = ["file", "ours tets", "inv", "min S_J", "s"]
-    for v in ("plain", "HO=2", "HO=3"):
-        head += ["gmsh %s tets" % v, "inv", "min S_J", "s"]
-    head += ["ours/plain", "ours/HO2", "ours/HO3"]
-    lines = ["# curvemesh vs Gmsh on the real-world corpus", "",
-             "Produced by `/usr/bin/python3 bench/compare_gmsh.py` (see bench/README.md). Wall times are whole "
+    for v in variants:
+        head += ["gmsh %s tets" % VARIANT_LABELS[v], "inv", "min S_J", "s"]
+    head += ["ours/%s" % VARIANT_LABELS[v].replace("=", "") for v in variants]
+    title = "# curvemesh vs Gmsh on the real-world corpus" + ("" if args.order == 2 else ", order %d" % args.order)
+    lines = [title, "",
+             "Produced by `/usr/bin/python3 bench/compare_gmsh.py%s` (see bench/README.md). Wall times are whole " % (
+                 "" if args.order == 2 else " --order %d" % args.order) +
              "processes, median of %d runs (1 when a run took > %.0f s); `inv` = tets certified invalid by curvemesh-check "
              "(Bezier bounds of det J; undecided tets are listed in the JSON). Ratios < 1: curvemesh faster." % (
                  args.repeats, args.repeat_limit),
@@ -248,9 +265,9 @@ def markdown(rows, info, args):
     for row in rows:
         ours, gmsh = row["ours"], row["gmsh"]
         line = [row["file"]] + cells(ours)
-        for v in ("plain", "ho2", "ho3"):
+        for v in variants:
             line += cells(gmsh.get(v, {}))
-        line += [ratio(ours, gmsh.get(v, {})) for v in ("plain", "ho2", "ho3")]
+        line += [ratio(ours, gmsh.get(v, {})) for v in variants]
         lines.append("| " + " | ".join(line) + " |")
         size = row["gmsh_size"]
         if size.get("target"):
@@ -261,7 +278,7 @@ def markdown(rows, info, args):
             row["file"], size["size"], fmt(size["count"]), matched,
             ", ".join("%.4g->%s" % (h["size"], h["tets"]) for h in size["history"]))
         errors = ["ours: " + ours["error"]] if ours.get("error") else []
-        errors += ["gmsh %s: %s" % (v, gmsh[v]["error"]) for v in ("plain", "ho2", "ho3")
+        errors += ["gmsh %s: %s" % (v, gmsh[v]["error"]) for v in variants
                    if gmsh.get(v, {}).get("error")]
         notes.append(note + ("; " + "; ".join(errors) if errors else ""))
     lines += ["", "## Gmsh sizes and failures", ""] + ["- " + n for n in notes]
@@ -271,6 +288,7 @@ def markdown(rows, info, args):
 def main():
     args = parse_args()
     THREADS[0] = args.threads
+    ORDER[0] = args.order
     os.makedirs(args.work, exist_ok=True)
     info = machine_info(args.curvemesh, args.commit)
     json_path = os.path.splitext(args.out)[0] + ".json"

@@ -4,12 +4,12 @@
 Run from the repository root:
 
     /usr/bin/python3 bench/scaling.py [--targets 10000 100000 1000000] [--out bench/RESULTS-scaling.md]
-        [--curvemesh BIN] [--timeout 900] [--input cad-samples/sphere_in_box.step]
+        [--curvemesh BIN] [--timeout 900] [--input cad-samples/sphere_in_box.step] [--order 3]
 
 For each target tet count the size is found with linear runs (--order 1, same tet count as the
 curved mesh): starting from the default size, size *= (count/target)^(1/3) until the count is
 within --tolerance (default 15%) or --search-steps runs were made. Then one full curved run
-(--order 2) at that size gives, from its JSON report, the time per stage (cad, surface, volume,
+(--order 2, or --order P; the linear count is the same at any order) at that size gives, from its JSON report, the time per stage (cad, surface, volume,
 curving, optimize, quality, write, total; "optimize adds" = optimize / (total - optimize)), and from /usr/bin/time -v the peak memory ("Maximum resident
 set size") and bytes per tet. A run that fails is recorded with its exit code and message; after
 a run that exceeds --timeout (or a failed size search) the larger targets are skipped. Finally the exponent b of total time ~ tets^b is fitted by least
@@ -31,7 +31,8 @@ def parse_args():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--input", default=os.path.join(REPO, "cad-samples", "sphere_in_box.step"))
     p.add_argument("--targets", type=int, nargs="*", default=[10000, 100000, 1000000])
-    p.add_argument("--out", default=os.path.join("bench", "RESULTS-scaling.md"))
+    p.add_argument("--order", type=int, default=2, help="order of the curved runs (2, 3, 4)")
+    p.add_argument("--out", help="default bench/RESULTS-scaling.md, at order P > 2 bench/RESULTS-scaling-pP.md")
     p.add_argument("--curvemesh", default=default_binary("curvemesh"))
     p.add_argument("--timeout", type=float, default=900.0, help="seconds per curved run")
     p.add_argument("--tolerance", type=float, default=0.15)
@@ -82,7 +83,7 @@ def find_size(args, target, known):
 
 
 def curved_run(args, size, target):
-    run, data = run_curvemesh(args, size, 2, "curved-%d" % target, args.timeout)
+    run, data = run_curvemesh(args, size, args.order, "curved-%d" % target, args.timeout)
     result = {"size": size, "rc": run["rc"], "timed_out": run["timed_out"], "wall_s": run["wall_s"],
               "max_rss_kb": run["max_rss_kb"], "error": None}
     if run["timed_out"]:
@@ -114,8 +115,9 @@ def fit_exponent(points):
 def markdown(rows, fits, info, args):
     head = ["target", "size", "tets", "iter", "invalid", "min S_J"] + ["%s s" % s for s in STAGES] + \
            ["optimize adds", "wall s", "peak RSS MB", "bytes/tet"]
-    lines = ["# curvemesh scaling on %s" % os.path.basename(args.input), "",
-             "Produced by `/usr/bin/python3 bench/scaling.py` (see bench/README.md). Stage times from the "
+    lines = ["# curvemesh scaling on %s%s" % (os.path.basename(args.input), "" if args.order == 2 else ", order %d" % args.order), "",
+             "Produced by `/usr/bin/python3 bench/scaling.py%s` (see bench/README.md). Stage times from the " % (
+                 "" if args.order == 2 else " --order %d" % args.order) +
              "JSON report; wall time and peak memory of the whole process from /usr/bin/time -v; one run per size.",
              "", machine_markdown(info), "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     notes = []
@@ -139,6 +141,8 @@ def markdown(rows, fits, info, args):
 
 def main():
     args = parse_args()
+    if not args.out:
+        args.out = os.path.join("bench", "RESULTS-scaling.md" if args.order == 2 else "RESULTS-scaling-p%d.md" % args.order)
     os.makedirs(args.work, exist_ok=True)
     info = machine_info(args.curvemesh, args.commit)
     default_size, default_count = tet_count(args, None)
