@@ -190,6 +190,7 @@ def bench_file(args, path):
     work = os.path.join(args.work, name)
     os.makedirs(work, exist_ok=True)
     print("== %s" % name, flush=True)
+    load_before = os.getloadavg()[0]
     ours = bench_ours(args, path, work)
     print("   ours: %s" % {k: ours.get(k) for k in ("tets", "invalid", "min_sj", "wall_s", "error")}, flush=True)
     row = {"file": name, "ours": ours, "gmsh": {}}
@@ -216,6 +217,7 @@ def bench_file(args, path):
         g = row["gmsh"][variant]
         print("   gmsh %s: %s" % (variant, {k: g.get(k) for k in ("tets", "invalid", "min_sj", "wall_s", "error")}),
               flush=True)
+    row["load"] = [round(load_before, 2), round(os.getloadavg()[0], 2)]  # 1-minute load: the machine may be shared
     return row
 
 
@@ -252,13 +254,14 @@ def markdown(rows, info, args):
     head = ["file", "ours tets", "inv", "min S_J", "s"]
     for v in variants:
         head += ["gmsh %s tets" % VARIANT_LABELS[v], "inv", "min S_J", "s"]
-    head += ["ours/%s" % VARIANT_LABELS[v].replace("=", "") for v in variants]
+    head += ["ours/%s" % VARIANT_LABELS[v].replace("=", "") for v in variants] + ["load"]
     title = "# curvemesh vs Gmsh on the real-world corpus" + ("" if args.order == 2 else ", order %d" % args.order)
     lines = [title, "",
              "Produced by `/usr/bin/python3 bench/compare_gmsh.py%s` (see bench/README.md). Wall times are whole " % (
                  "" if args.order == 2 else " --order %d" % args.order) +
              "processes, median of %d runs (1 when a run took > %.0f s); `inv` = tets certified invalid by curvemesh-check "
-             "(Bezier bounds of det J; undecided tets are listed in the JSON). Ratios < 1: curvemesh faster." % (
+             "(Bezier bounds of det J; undecided tets are listed in the JSON). Ratios < 1: curvemesh faster. load: the "
+             "1-minute load average before / after the file's runs." % (
                  args.repeats, args.repeat_limit),
              "", machine_markdown(info), "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     notes = []
@@ -268,6 +271,7 @@ def markdown(rows, info, args):
         for v in variants:
             line += cells(gmsh.get(v, {}))
         line += [ratio(ours, gmsh.get(v, {})) for v in variants]
+        line.append("%s / %s" % tuple(row["load"]) if row.get("load") else "–")
         lines.append("| " + " | ".join(line) + " |")
         size = row["gmsh_size"]
         if size.get("target"):
