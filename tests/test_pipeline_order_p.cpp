@@ -97,6 +97,22 @@ TEST(PipelineOrderP, P3FacesAreCloserToTheCadThanP2) {
   EXPECT_EQ(run_pipeline(options, silent_log()).high_order->mesh.nodes, p3.high_order->mesh.nodes);
 }
 
+// P4's face nodes follow all its curved edge nodes (edge_blend): on the torus its faces are many
+// times closer than P3's (43x measured; face nodes from a quadratic through the middle edge nodes
+// only gave 1.0x).
+TEST(PipelineOrderP, P4FacesAreCloserToTheCadThanP3) {
+  PipelineOptions options = order_options(sample("torus.step"), 3);
+  options.optimize = false;
+  const PipelineResult p3 = run_pipeline(options, silent_log());
+  options.order = 4;
+  const PipelineResult p4 = run_pipeline(options, silent_log());
+  expect_certified_on_cad(p4, true);
+  ASSERT_TRUE(p3.fidelity && p4.fidelity);
+  EXPECT_EQ(p3.volume.tets, p4.volume.tets);
+  EXPECT_LT(p4.fidelity->max_curved_deviation, 0.1 * p3.fidelity->max_curved_deviation);
+  EXPECT_LT(p4.fidelity->mean_curved_deviation_rel, 0.1 * p3.fidelity->mean_curved_deviation_rel);
+}
+
 TEST(PipelineOrderP, CorpusFilesAtP3AreCertifiedOnTheCad) {
   for (const char* name : {"sphere_revolved.step", "torus_single_face.stp", "box_cyl_hole.stp",
                            "cube_cylinder_2solids.step", "thin_plate_interface.step"}) {
