@@ -80,19 +80,28 @@ gmsh.finalize()
   EXPECT_EQ(io::testing::run_python(script, {path}).output, expected.str());
 }
 
-// The same linear mesh at P2 (no optimiser) and P3: the P3 faces are markedly closer to the CAD.
-TEST(PipelineOrderP, P3FacesAreCloserToTheCadThanP2) {
-  PipelineOptions options = order_options(sample("torus.step"), 2);
+// The same linear mesh at orders `low` and `high`, unoptimised: the higher order is certified on
+// the CAD and its faces' max and mean distance to it are below `factor` x the lower order's.
+PipelineResult expect_closer_to_the_cad(const std::string& input, int low, int high, double factor) {
+  PipelineOptions options = order_options(input, low);
   options.optimize = false;
-  const PipelineResult p2 = run_pipeline(options, silent_log());
-  options.order = 3;
-  const PipelineResult p3 = run_pipeline(options, silent_log());
-  expect_certified_on_cad(p3, true);
-  ASSERT_TRUE(p2.fidelity && p3.fidelity);
-  EXPECT_EQ(p2.volume.tets, p3.volume.tets);
-  EXPECT_LT(p3.fidelity->max_curved_deviation, 0.5 * p2.fidelity->max_curved_deviation);
-  EXPECT_LT(p3.fidelity->mean_curved_deviation_rel, 0.5 * p2.fidelity->mean_curved_deviation_rel);
+  const PipelineResult lower = run_pipeline(options, silent_log());
+  options.order = high;
+  PipelineResult higher = run_pipeline(options, silent_log());
+  expect_certified_on_cad(higher, true);
+  EXPECT_TRUE(lower.fidelity && higher.fidelity);
+  if (!lower.fidelity || !higher.fidelity) return higher;
+  EXPECT_EQ(lower.volume.tets, higher.volume.tets);
+  EXPECT_LT(higher.fidelity->max_curved_deviation, factor * lower.fidelity->max_curved_deviation);
+  EXPECT_LT(higher.fidelity->mean_curved_deviation_rel, factor * lower.fidelity->mean_curved_deviation_rel);
+  return higher;
+}
+
+TEST(PipelineOrderP, P3FacesAreCloserToTheCadThanP2) {
+  const PipelineResult p3 = expect_closer_to_the_cad(sample("torus.step"), 2, 3, 0.5);
   // --threads does not change the mesh.
+  PipelineOptions options = order_options(sample("torus.step"), 3);
+  options.optimize = false;
   options.threads = 1;
   EXPECT_EQ(run_pipeline(options, silent_log()).high_order->mesh.nodes, p3.high_order->mesh.nodes);
 }
@@ -100,18 +109,7 @@ TEST(PipelineOrderP, P3FacesAreCloserToTheCadThanP2) {
 // P4's face nodes follow all its curved edge nodes (edge_blend): on the torus its faces are many
 // times closer than P3's (43x measured; face nodes from a quadratic through the middle edge nodes
 // only gave 1.0x).
-TEST(PipelineOrderP, P4FacesAreCloserToTheCadThanP3) {
-  PipelineOptions options = order_options(sample("torus.step"), 3);
-  options.optimize = false;
-  const PipelineResult p3 = run_pipeline(options, silent_log());
-  options.order = 4;
-  const PipelineResult p4 = run_pipeline(options, silent_log());
-  expect_certified_on_cad(p4, true);
-  ASSERT_TRUE(p3.fidelity && p4.fidelity);
-  EXPECT_EQ(p3.volume.tets, p4.volume.tets);
-  EXPECT_LT(p4.fidelity->max_curved_deviation, 0.1 * p3.fidelity->max_curved_deviation);
-  EXPECT_LT(p4.fidelity->mean_curved_deviation_rel, 0.1 * p3.fidelity->mean_curved_deviation_rel);
-}
+TEST(PipelineOrderP, P4FacesAreCloserToTheCadThanP3) { expect_closer_to_the_cad(sample("torus.step"), 3, 4, 0.1); }
 
 TEST(PipelineOrderP, CorpusFilesAtP3AreCertifiedOnTheCad) {
   for (const char* name : {"sphere_revolved.step", "torus_single_face.stp", "box_cyl_hole.stp",
