@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Distance of the curved faces to the CAD at P2 and P3 (and P4), and its rate under refinement.
 
-  /usr/bin/python3 bench/order_p_fidelity.py [--bin build/bin/curvemesh] [--threads 2]
+  /usr/bin/python3 bench/order_p_fidelity.py [--bin build/bin/curvemesh] [--threads 2] [--orders 2,3,4]
+                                             [--optimize quality --json bench/RESULTS-order-p-fidelity-optimised.json]
 
 1. Ratio: the same linear mesh (default size) of a few files meshed at each order with
    --optimize off (the P2 optimiser moves nodes, which would mix its effect in), the report's
@@ -9,7 +10,8 @@
 2. Rate: sphere_revolved.step (one spherical face, r = 5) at relative sizes 0.2 ... 0.05 with the
    curvature refinement off (--segments-per-circle 0: h is the size), the slope of
    log(max deviation) against log(h) between consecutive sizes and by least squares.
-Writes bench/RESULTS-order-p-fidelity.json and prints a Markdown table.
+--optimize quality measures the default pipeline instead (the optimiser moves boundary nodes along
+the CAD). Writes bench/RESULTS-order-p-fidelity.json (--json) and prints a Markdown table.
 """
 import argparse
 import json
@@ -28,10 +30,10 @@ SPHERE = os.path.join(CORPUS, "sphere_revolved.step")
 SIZES = [0.2, 0.14, 0.1, 0.07, 0.05]
 
 
-def run(binary, path, order, threads, extra):
+def run(binary, path, order, threads, extra, optimize="off"):
     with tempfile.TemporaryDirectory() as tmp:
         report = os.path.join(tmp, "r.json")
-        cmd = [binary, path, "-o", os.path.join(tmp, "m.msh"), "--order", str(order), "--optimize", "off",
+        cmd = [binary, path, "-o", os.path.join(tmp, "m.msh"), "--order", str(order), "--optimize", optimize,
                "--threads", str(threads), "-q", "--report", report] + extra
         subprocess.run(cmd, check=False, capture_output=True)
         r = json.load(open(report))
@@ -54,6 +56,8 @@ def main():
     ap.add_argument("--bin", default=os.path.join(REPO, "build", "bin", "curvemesh"))
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--orders", default="2,3,4")
+    ap.add_argument("--optimize", default="off", choices=["off", "quality"])
+    ap.add_argument("--json", default=os.path.join(REPO, "bench", "RESULTS-order-p-fidelity.json"))
     a = ap.parse_args()
     orders = [int(o) for o in a.orders.split(",")]
     results = {"ratio": [], "rate": []}
@@ -63,7 +67,7 @@ def main():
         if not os.path.exists(path):
             continue
         for order in orders:
-            row = dict(run(a.bin, path, order, a.threads, []), file=os.path.basename(path))
+            row = dict(run(a.bin, path, order, a.threads, [], a.optimize), file=os.path.basename(path))
             results["ratio"].append(row)
             print(f"| {row['file']} | {order} | {row['tets']} | {row['max_dev_rel']:.3g} | {row['mean_dev_rel']:.3g} | "
                   f"{row['invalid']} | {row['held_back']} | {row['min_sj']:.3f} |")
@@ -71,7 +75,8 @@ def main():
         print("\n| order | relative size | tets | max dev / diag | local slope |")
         print("|---|---|---|---|---|")
         for order in orders:
-            rows = [dict(run(a.bin, SPHERE, order, a.threads, ["--relative-size", str(s), "--segments-per-circle", "0"]),
+            rows = [dict(run(a.bin, SPHERE, order, a.threads, ["--relative-size", str(s), "--segments-per-circle", "0"],
+                             a.optimize),
                          relative_size=s) for s in SIZES]
             for i, row in enumerate(rows):
                 local = "" if i == 0 else f"{slope([rows[i-1]['size'], row['size']], [rows[i-1]['max_dev_rel'], row['max_dev_rel']]):.2f}"
@@ -80,7 +85,7 @@ def main():
             fit_mean = slope([r["size"] for r in rows], [r["mean_dev_rel"] for r in rows])
             print(f"| {order} | least squares | | | {fit:.2f} (mean dev: {fit_mean:.2f}) |")
             results["rate"].append({"order": order, "rows": rows, "slope_max": fit, "slope_mean": fit_mean})
-    with open(os.path.join(REPO, "bench", "RESULTS-order-p-fidelity.json"), "w") as f:
+    with open(a.json, "w") as f:
         json.dump(results, f, indent=1)
 
 
