@@ -115,16 +115,17 @@ bool CornerVolumeFloor::keeps(const Eigen::Vector3d& p) const {
 }
 
 template <typename Elements>
-CornerVolumeFloor corner_volume_floor(const Elements& tets, const Points& nodes, const std::vector<double>& min_volume,
-                                      const int* first, const int* last, int node) {
+CornerVolumeFloor corner_volume_floor(const Elements& tets, const Points& nodes, const int* first, const int* last,
+                                      int node) {
   CornerVolumeFloor floor;
+  const Eigen::Vector3d x = nodes.row(node).transpose();
   for (const int* e = first; e != last; ++e) {
     const int i = local_row(tets, *e, node);
     std::array<Eigen::Vector3d, 4> c;
     for (int k = 0; k < 4; ++k) c[k] = nodes.row(tets(*e, k)).transpose();
     floor.corner.push_back(i);
     floor.opposite.push_back({c[(i + 1) % 4], c[(i + 2) % 4], c[(i + 3) % 4]});
-    floor.min_volume.push_back(min_volume[*e]);
+    floor.min_volume.push_back(0.5 * corner_volume(floor.opposite.back(), x, i));
   }
   return floor;
 }
@@ -185,7 +186,7 @@ bool slide_boundary_corner(const CadModel& model, const Elements& tets, const Ta
   };
   double worst = worst_at(now);
   if (!(worst > 0)) return false;
-  const CornerVolumeFloor volume_floor = corner_volume_floor(tets, *nodes, state->min_straight_volume, first, last, node);
+  const CornerVolumeFloor volume_floor = corner_volume_floor(tets, *nodes, first, last, node);
   const double edge = shortest_corner_edge(tets, *nodes, first, last);
   const double reach = 0.25 * edge, h = kDifferenceStep * edge;
   bool any = false;
@@ -260,8 +261,7 @@ bool slide_boundary_corner(const CadModel& model, const Elements& tets, const Ta
 }
 
 #define CURVEMESH_SLIDE_INSTANCES(Elements)                                                                     \
-  template CornerVolumeFloor corner_volume_floor(const Elements&, const Points&, const std::vector<double>&,   \
-                                                 const int*, const int*, int);                               \
+  template CornerVolumeFloor corner_volume_floor(const Elements&, const Points&, const int*, const int*, int); \
   template std::vector<int> carried_boundary_nodes(const ElementOrder&, const Elements&, const Tags&,          \
                                                    const int*, const int*, int);                              \
   template bool slide_boundary_corner(const CadModel&, const Elements&, const Tags&, const int*, const int*, int, \

@@ -22,15 +22,10 @@
 namespace curvemesh {
 namespace detail {
 
-/// Six times the signed volume of element t's straight tet (its four corners).
-template <typename Elements>
-double straight_volume(const Points& nodes, const Elements& tets, Eigen::Index t) {
-  const Eigen::RowVector3d x0 = nodes.row(tets(t, 0));
-  return (nodes.row(tets(t, 1)) - x0).dot((nodes.row(tets(t, 2)) - x0).cross(nodes.row(tets(t, 3)) - x0));
-}
-
-/// A corner's move changes the straight tets of its elements, which q does not see: each keeps
-/// SweepState::min_straight_volume.
+/// A corner's move changes the straight tets of its elements, which q does not see: each keeps at
+/// least half of its volume at the start of the visit (no sliver, no inverted straight tet). Half
+/// of the volume when the optimiser starts, as a floor for every visit, was measured: it froze
+/// as1's corners at q 0.30, against 0.36 (every visit may halve again, but only while q grows).
 struct CornerVolumeFloor {
   std::vector<std::array<Eigen::Vector3d, 3>> opposite;  // per element: its other three corners
   std::vector<int> corner;                                // ... and the node's corner in it
@@ -38,10 +33,10 @@ struct CornerVolumeFloor {
   /// Whether every straight tet keeps its floor with the corner at p.
   bool keeps(const Eigen::Vector3d& p) const;
 };
-/// The floor of the elements [first, last) around corner `node` (min_volume: #T, per element).
+/// The floor of the elements [first, last) around corner `node` at its current position.
 template <typename Elements>
-CornerVolumeFloor corner_volume_floor(const Elements& tets, const Points& nodes, const std::vector<double>& min_volume,
-                                      const int* first, const int* last, int node);
+CornerVolumeFloor corner_volume_floor(const Elements& tets, const Points& nodes, const int* first, const int* last,
+                                      int node);
 
 /// The nodes that corner `node` carries in its elements [first, last) and that are on the boundary
 /// (node_dim < 3), increasing: a slide needs their motions.

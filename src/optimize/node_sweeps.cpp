@@ -57,7 +57,7 @@ bool ascend_node(const CadModel& model, const Elements& tets, const SweepState& 
   const double reach = 0.25 * shortest_corner_edge(tets, *nodes, first, last);
   // A corner's move also changes the straight tets of its elements, which q does not see.
   const CornerVolumeFloor volume_floor =
-      local < 4 ? corner_volume_floor(tets, *nodes, state.min_straight_volume, first, last, node) : CornerVolumeFloor{};
+      local < 4 ? corner_volume_floor(tets, *nodes, first, last, node) : CornerVolumeFloor{};
   Eigen::Vector3d x = origin;
   bool moved = false;
   for (int step = 0; step < settings.node_steps && worst < settings.goal; ++step) {
@@ -130,11 +130,9 @@ SweepState initial_sweep_state(const Mesh& mesh, int threads, const std::vector<
     state.reference.resize(mesh.tets.rows());
     state.stretch_floor.assign(mesh.tets.rows(), kNoStretchFloor);
   }
-  state.min_straight_volume.resize(mesh.tets.rows());
   parallel_for(mesh.tets.rows(), threads, [&](long long begin, long long end) {
     for (long long t = begin; t < end; ++t) {
       state.quality[t] = element_quality(state.order, mesh, static_cast<int>(t));
-      state.min_straight_volume[t] = 0.5 * straight_volume(mesh.nodes, mesh.tets, t);
       if (!relative || !keep_shape[t]) continue;
       const Tet10Nodes lagrange = gather_rows(mesh.nodes, mesh.tets, t);
       state.reference[t] = straight_jacobian_inverse(lagrange);

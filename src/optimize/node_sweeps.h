@@ -40,9 +40,6 @@ struct SweepState {
   /// keeps through every move (< 0: none, the element has no target); empty: no element has one.
   std::vector<Eigen::Matrix3d> reference;
   std::vector<double> stretch_floor;
-  /// #T, half of six times the signed volume of each element's straight tet at the start: a corner
-  /// move keeps every straight tet above it (no sliver, no inverted straight tet), however many moves.
-  std::vector<double> min_straight_volume;
   std::vector<std::optional<NodeMotion>> motion;   // #N, where each node may go (empty: it stays)
   std::vector<char> motion_known;                  // #N, motion computed
   std::vector<char> moved;                         // #N, moved by any sweep so far

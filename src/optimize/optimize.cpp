@@ -152,12 +152,13 @@ OptimizeReport optimize_mesh(const CadModel& model, const std::vector<int>& fixe
   settings.deadline = options.deadline;
   const double tolerance = detail::kOnCadTolerance * model.info.bbox_diagonal;
   // The node-by-node ascent is local, and where it settles depends on the order the nodes join:
-  // two schedules run on copies, the interior corners (with the mid-nodes) first and the
-  // boundary corners after them, and every node from the start; the one with the better worst
-  // element is kept (the first on a tie). Measured (worst q): rocket 0.31 against 0.12 (the
-  // second stalls at a cusp vertex), m6 0.19 against 0.51, hammer 0.44 against 0.43. Mid-nodes
-  // alone first (the first schedule before boundary corners slid) gave rocket 0.25.
-  const std::vector<std::vector<char>> schedules = {{kCorner, kBoundaryCorner}, {kBoundaryCorner}};
+  // three schedules run on copies, each letting more nodes join stage by stage (mid-nodes, then
+  // interior corners, then boundary corners), from a different start, and the one with the best
+  // worst element is kept (the first on a tie). Each wins somewhere (measured worst q, the
+  // schedule starting from mid-nodes / interior corners / every node): as1 0.36 / 0.30 / -,
+  // rocket 0.25 / 0.31 / 0.12, m6 0.19 (first two) / 0.51.
+  const std::vector<std::vector<char>> schedules = {
+      {kMid, kCorner, kBoundaryCorner}, {kCorner, kBoundaryCorner}, {kBoundaryCorner}};
   Mesh best_mesh;
   detail::SweepState best_state;
   int best_passes = 0, best_iterations = 0;
