@@ -10,7 +10,7 @@ WALL (a box wall the layered faces go through) is copied; its curves shared with
 get a 2D BoundaryLayer field (first height FIRST, ratio 1.2, 10 layers' thickness, triangles); the
 face is meshed (Mesh.MeshSizeMax SIZE, Mesh.MeshSizeFromCurvature PER_CIRCLE) and extruded across
 the box with SPAN_LAYERS layers of tets (no recombination: each prism is split into 3 tets).
-OUT_LINEAR is that mesh at order 1; OUT_CURVED the same with Mesh.ElementOrder 2 and
+OUT_LINEAR is that mesh at order 1; OUT_CURVED (`-`: none, the linear mesh only) the same with Mesh.ElementOrder 2 and
 Mesh.HighOrderOptimize 2, timed (printed as `curved_seconds S`), written even when the optimiser
 reports an error (printed as `gmsh_error MESSAGE`), as the gmsh command line does. The extruded surfaces get the
 physical tag of the layered CAD face they match (by bounding box), the others 1000 + their tag, the
@@ -79,6 +79,9 @@ def main():
     build(*args)
     gmsh.model.mesh.generate(3)
     gmsh.write(out1)
+    if out2 == "-":
+        gmsh.finalize()
+        return
     gmsh.clear()
     build(*args)
     gmsh.option.setNumber("Mesh.ElementOrder", 2)

@@ -22,19 +22,17 @@ double longest_edge(const Points& nodes, const int* t) {
 }
 
 // The distances of triangle `t`'s centroid and nodes to CAD face `face` (the nodes projected from
-// the centroid's uv, which goes to `uv`).
+// the centroid's uv, which goes to `uv`), each the nearest point of the face: for messages.
 struct Distances {
   double centroid = 0;
   std::array<double, 3> nodes{};
 };
-Distances distances(const CadModel& cad, int face, const Points& nodes, const int* t, Eigen::Vector2d* uv,
-                    bool centroid_only) {
+Distances distances(const CadModel& cad, int face, const Points& nodes, const int* t, Eigen::Vector2d* uv) {
   const Vector3d c = (node(nodes, t[0]) + node(nodes, t[1]) + node(nodes, t[2])) / 3;
   const FacePoint fc = project_to_face(cad, face, c);
   *uv = fc.uv;
   Distances d;
   d.centroid = fc.distance;
-  if (centroid_only) return d;
   for (int k = 0; k < 3; ++k) {
     // From the centroid's uv Newton may end in a local minimum (across a seam): then a global search.
     const Vector3d x = node(nodes, t[k]);
@@ -44,17 +42,41 @@ Distances distances(const CadModel& cad, int face, const Points& nodes, const in
   return d;
 }
 
-// How far triangle `t` is from CAD face `face`, in units of its tolerances (<= 1: on it); the
-// centroid first (the nodes only if it fits).
+// The projection of `x` onto `face`, searched from `guess`; when that lands beyond `tolerance`,
+// also the global search (a local foot is only an upper bound of the distance: the exact one
+// matters up to the tolerance).
+FacePoint project_within(const CadModel& cad, int face, const Vector3d& x, const Eigen::Vector2d& guess,
+                         double tolerance) {
+  FacePoint p = project_to_face(cad, face, x, &guess);
+  if (!(p.distance <= tolerance)) {
+    const FacePoint global = project_to_face(cad, face, x);
+    if (global.distance < p.distance) p = global;
+  }
+  return p;
+}
+
+// How far triangle `t` is from CAD face `face`, in units of its tolerances (<= 1: on it): its
+// nodes to the face, and its centroid to the face's untrimmed surface (the sagitta of the facet).
+// The centroid's distance to the trimmed face can be larger though the triangle lies on the face:
+// a wall triangle whose straight edge cuts the convex section of a wing through the wall has its
+// centroid in the wall's hole, as near the wing's face as the wall's. Above 1 the value may be a
+// lower bound: the search stops at the first node or centroid that does not fit (node 0 first,
+// whose foot starts the others': most candidate faces are rejected by one projection).
 double misfit(const CadModel& cad, int face, double cad_tolerance, const Points& nodes, const int* t,
               const std::vector<double>& h, Eigen::Vector2d* uv) {
-  const double longest = longest_edge(nodes, t);
-  const Distances d0 = distances(cad, face, nodes, t, uv, true);
-  double worst = d0.centroid / (kCentroidTolerance * longest);
+  const auto node_tolerance = [&](int k) { return std::max(kNodeTolerance * h[t[k]], kCadToleranceFactor * cad_tolerance); };
+  const FacePoint first = project_to_face(cad, face, node(nodes, t[0]));
+  double worst = first.distance / node_tolerance(0);
   if (!(worst <= 1)) return worst;
-  const Distances d = distances(cad, face, nodes, t, uv, false);
-  for (int k = 0; k < 3; ++k)
-    worst = std::max(worst, d.nodes[k] / std::max(kNodeTolerance * h[t[k]], kCadToleranceFactor * cad_tolerance));
+  const double centroid_tolerance = kCentroidTolerance * longest_edge(nodes, t);
+  const Vector3d c = (node(nodes, t[0]) + node(nodes, t[1]) + node(nodes, t[2])) / 3;
+  const FacePoint fc = project_within(cad, face, c, first.uv, centroid_tolerance);
+  *uv = fc.uv;
+  if (!(fc.distance <= centroid_tolerance)) return std::max(worst, fc.distance / centroid_tolerance);
+  const double sagitta = std::min(fc.distance, project_to_surface(cad, face, c, fc.uv).distance);
+  worst = std::max(worst, sagitta / centroid_tolerance);
+  for (int k = 1; k < 3 && worst <= 1; ++k)
+    worst = std::max(worst, project_within(cad, face, node(nodes, t[k]), fc.uv, node_tolerance(k)).distance / node_tolerance(k));
   return worst;
 }
 
@@ -213,7 +235,7 @@ void check_classified(const CadModel& cad, const Points& nodes, const Tris& tris
      << " x the longest edge at the centroid); the first at " << point_text(c);
   if (faces.nearest[first] > 0) {
     Eigen::Vector2d uv;
-    const Distances d = distances(cad, faces.nearest[first], nodes, t, &uv, false);
+    const Distances d = distances(cad, faces.nearest[first], nodes, t, &uv);
     os << ", nearest CAD face " << faces.nearest[first] << " at " << faces.misfit[first]
        << " x the tolerance (its centroid " << d.centroid << " off it, its nodes " << d.nodes[0] << ", "
        << d.nodes[1] << ", " << d.nodes[2] << ")";
