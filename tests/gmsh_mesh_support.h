@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "cli_support.h"
@@ -38,6 +39,26 @@ inline CommandResult gmsh_linear(const std::string& source, const std::string& o
                                  bool binary = false, const std::string& extra = "") {
   return run_command(kGmshBinary + " " + shell_quote(source) + " -3 -nt 1 -v 1 -format " + format +
                      (binary ? " -bin" : "") + " -setnumber Mesh.RandomSeed 1 " + extra + " -o " + shell_quote(out));
+}
+
+inline const std::string kPython = "/usr/bin/python3";
+
+/// Whether Debian's python3 has Gmsh's module (python3-gmsh), for gmsh_boundary_layer.
+inline bool have_python_gmsh() { return run_command(kPython + " -c 'import gmsh'").exit_code == 0; }
+
+/// Gmsh's own linear boundary-layer mesh of `cad` as `out` (bench/gmsh_boundary_layer.py: Gmsh's 2D
+/// BoundaryLayer field on the section of the box wall `wall` around the CAD faces `faces` ("6,7,8"),
+/// 10 layers from `first` at ratio 1.2, extruded across the box in `span_layers` layers of tets),
+/// in Gmsh's `unit`, on one thread.
+inline CommandResult gmsh_boundary_layer(const std::string& cad, int wall, const std::string& faces, double first,
+                                         int span_layers, double size, double per_circle, const std::string& unit,
+                                         const std::string& out) {
+  std::ostringstream command;
+  command.precision(17);
+  command << kPython << " " << shell_quote(std::string(CURVEMESH_SOURCE_DIR) + "/bench/gmsh_boundary_layer.py") << " "
+          << shell_quote(cad) << " " << wall << " " << faces << " " << first << " " << span_layers << " " << size << " "
+          << per_circle << " " << unit << " 1 " << shell_quote(out) << " -";
+  return run_command(command.str());
 }
 
 }  // namespace curvemesh::testing

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <set>
@@ -16,6 +17,7 @@
 #include "curvemesh/pipeline/pipeline.h"
 #include "curvemesh/quality/curved_volume.h"
 #include "gmsh_mesh_support.h"
+#include "pipeline/classify_mesh.h"
 #include "pipeline/input_mesh.h"
 
 namespace curvemesh::testing {
@@ -148,6 +150,67 @@ TEST(InputMesh, EdgeNodesWithinTheCadsOwnToleranceOfTheirFaces) {
   EXPECT_EQ(r.input_mesh->triangles_by_tag, r.volume.boundary_triangles.rows());
   EXPECT_LT(r.input_mesh->max_snap_rel, 1e-9);
   EXPECT_EQ(r.curving->report.relaxed_edges == 0, r.fidelity->max_node_distance_rel < kOnCad);
+}
+
+// A wall triangle at the wing's sharp trailing edge, as Gmsh's layer makes them: the edge vertex,
+// a node 4e-5 off the upper side 0.1 upstream, and the first node of the wake; 2e-7 off the wall
+// (z = 0.3), as Gmsh's extrusion writes them. The straight edge along the convex upper side puts
+// its centroid in the wall's hole, as near the wing's face 8 as the wall's face 9: the triangle is
+// on the wall by its nodes and its sagitta to the wall's plane.
+TEST(InputMesh, AWallTriangleWhoseCentroidIsInTheWallsHoleIsOnTheWall) {
+  if (!std::filesystem::is_directory(CURVEMESH_CAD_REAL_DIR)) GTEST_SKIP() << "corpus absent";
+  const CadModel cad = load_cad(corpus("naca0012_wing_in_box.stp"), {}, silent());
+  const Eigen::Vector3d wall_offset(0, 0, 2e-7);
+  Points nodes(3, 3);
+  const Eigen::Vector3d upper = project_to_edge(cad, 21, Eigen::Vector3d(0.9, 0.015, 0.3)).point;
+  nodes.row(0) = Eigen::Vector3d(1, 0, 0.3) + wall_offset;
+  nodes.row(1) = upper + Eigen::Vector3d(0, 4e-5, 0) + wall_offset;
+  nodes.row(2) = Eigen::Vector3d(1 + 4e-5, -1.4e-6, 0.3) + wall_offset;
+  Tris tris(1, 3);
+  tris << 0, 1, 2;
+  const Eigen::Vector3d centroid = nodes.colwise().mean().transpose();
+  ASSERT_GT(project_to_face(cad, 9, centroid).distance, 1e-4) << "the centroid is not in the wall's hole";
+  const std::vector<double> h = pipeline_detail::local_edge_length(nodes, tris);
+  const pipeline_detail::FaceClassification fit = pipeline_detail::classify_faces(cad, nodes, tris, h, {0}, 1);
+  EXPECT_EQ(fit.face[0], 9) << "misfit " << fit.misfit[0];
+}
+
+// Gmsh's own boundary layer on the corpus's wing (bench/gmsh_boundary_layer.py: its 2D field on
+// the box wall's section, extruded from wall to wall). Its wall triangles at the sharp trailing
+// edge join the wing's chord to the first layer node: their centroids fall in the wall's hole,
+// as near the wing's face as the wall's, so they must be put on the wall by their nodes and by the
+// sagitta to the wall's plane. Then the layered mesh is curved, certified and on the CAD.
+TEST(InputMesh, GmshBoundaryLayerOnTheWingIsCurvedOnTheCad) {
+  SKIP_WITHOUT_GMSH();
+  if (!std::filesystem::is_directory(CURVEMESH_CAD_REAL_DIR)) GTEST_SKIP() << "corpus absent";
+  if (!have_python_gmsh()) GTEST_SKIP() << "python3-gmsh absent";
+  const std::string dir = gmsh_work_dir("gmsh_layer"), mesh = dir + "/wing.msh";
+  constexpr double kFirst = 0.001;  // m; 10 layers at 1.2, on wing chords of about 0.05 and spans of 0.1
+  const CommandResult made =
+      gmsh_boundary_layer(corpus("naca0012_wing_in_box.stp"), 5, "6,7,8", kFirst, 3, 0.05, 32, "M", mesh);
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  const PipelineResult r = curve(corpus("naca0012_wing_in_box.stp"), mesh);
+  expect_curved_on_cad(r, msh_tets(mesh), "naca0012 with Gmsh's layer");
+  EXPECT_GT(r.input_mesh->triangles_by_projection, 0);  // the extruded surfaces' tags are not CAD faces
+  // The mesh has its layer: tets on the wing faces (6, 7, 8) as thin as the first layer.
+  const Points& x = r.volume.vertices;
+  double thinnest = std::numeric_limits<double>::infinity();
+  for (Eigen::Index t = 0; t < r.volume.tets.rows(); ++t) {
+    int on_wing = 0;
+    for (int k = 0; k < 4; ++k) {
+      const int v = r.volume.tets(t, k);
+      on_wing += r.volume.vertex_on.dim(v) == 2 && r.volume.vertex_on.entity(v) >= 6 && r.volume.vertex_on.entity(v) <= 8;
+    }
+    if (on_wing < 3) continue;
+    const Eigen::Vector3d p[4] = {x.row(r.volume.tets(t, 0)), x.row(r.volume.tets(t, 1)), x.row(r.volume.tets(t, 2)),
+                                  x.row(r.volume.tets(t, 3))};
+    const double volume = std::abs((p[1] - p[0]).dot((p[2] - p[0]).cross(p[3] - p[0]))) / 6;
+    double area = 0;
+    for (int k = 0; k < 4; ++k)
+      area = std::max(area, 0.5 * (p[(k + 1) % 4] - p[k]).cross(p[(k + 2) % 4] - p[k]).norm());
+    thinnest = std::min(thinnest, 3 * volume / area);
+  }
+  EXPECT_LT(thinnest, 1.01 * kFirst);
 }
 
 TEST(InputMesh, ALayerOfPrismsUnderTetsIsSplitThreeTetsPerPrism) {
