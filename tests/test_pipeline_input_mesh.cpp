@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <numeric>
 #include <random>
 #include <set>
@@ -150,6 +151,32 @@ TEST(InputMesh, EdgeNodesWithinTheCadsOwnToleranceOfTheirFaces) {
   EXPECT_EQ(r.input_mesh->triangles_by_tag, r.volume.boundary_triangles.rows());
   EXPECT_LT(r.input_mesh->max_snap_rel, 1e-9);
   EXPECT_EQ(r.curving->report.relaxed_edges == 0, r.fidelity->max_node_distance_rel < kOnCad);
+}
+
+// 18 solids (as1_assembly, mm), fragmented by Gmsh (Coherence) and sized by curvature (16 per
+// circle: at Gmsh's plain size, curving holds nodes back at the bolts): curved, certified, on the
+// CAD, and each of Gmsh's 18 volumes is one CAD solid and keeps its tag as its group.
+TEST(InputMesh, EighteenSolidsMeshedByGmshKeepTheirVolumes) {
+  SKIP_WITHOUT_GMSH();
+  if (!std::filesystem::is_directory(CURVEMESH_CAD_REAL_DIR)) GTEST_SKIP() << "corpus absent";
+  const std::string dir = gmsh_work_dir("as1"), mesh = dir + "/as1.msh";
+  write_text(dir + "/as1.geo", fragment_geo(corpus("as1_assembly_18solids.stp")) +
+                                   "Mesh.CharacteristicLengthMax = 12;\nMesh.MeshSizeFromCurvature = 16;\n");
+  ASSERT_EQ(gmsh_linear(dir + "/as1.geo", mesh, "msh41", true).exit_code, 0);
+  const io::MshReadResult in = io::read_msh(mesh);
+  const PipelineResult r = curve(corpus("as1_assembly_18solids.stp"), mesh);
+  expect_curved_on_cad(r, in.mesh.tets.rows(), "as1_assembly");
+  ASSERT_EQ(r.output_tet_group.size(), in.mesh.tets.rows());
+  std::map<int, std::set<int>> solids_of_volume;
+  std::set<int> solids;
+  for (Eigen::Index t = 0; t < in.mesh.tets.rows(); ++t) {
+    EXPECT_EQ(r.output_tet_group(t), in.mesh.tet_region(t)) << "tet " << t;
+    solids_of_volume[in.mesh.tet_region(t)].insert(r.volume.tet_region(t));
+    solids.insert(r.volume.tet_region(t));
+  }
+  EXPECT_EQ(solids_of_volume.size(), 18u);
+  EXPECT_EQ(solids.size(), 18u);
+  for (const auto& [volume, in_solids] : solids_of_volume) EXPECT_EQ(in_solids.size(), 1u) << "volume " << volume;
 }
 
 // A wall triangle at the wing's sharp trailing edge, as Gmsh's layer makes them: the edge vertex,
