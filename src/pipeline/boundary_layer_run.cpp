@@ -93,7 +93,7 @@ std::string shrink_line(const std::vector<LayerShrink>& shrunk) {
 // of those columns, weighted by the mean of its two ends' chord ratios (the straight edge between
 // the two columns at that level over the base edge: an offset's bulge grows and shrinks with its
 // chord); an edge along a column stays straight (leader -1).
-FollowingEdges layer_edges_following_their_base(const SurfaceMesh& s, const BoundaryLayer& l, const TetMesh& m) {
+CarriedEdges layer_edges_following_their_base(const SurfaceMesh& s, const BoundaryLayer& l, const TetMesh& m) {
   const int vs = static_cast<int>(s.vertices.rows());
   auto column = [&](int v) { return v < vs ? l.column_of_vertex[v] : (v - vs) / l.layers; };
   auto level = [&](int v) { return v < vs ? 0 : (v - vs) % l.layers + 1; };
@@ -113,7 +113,7 @@ FollowingEdges layer_edges_following_their_base(const SurfaceMesh& s, const Boun
       const double weight = base > 0 ? 0.5 * (chord(ca, cb, level(a)) + chord(ca, cb, level(b))) / base : 1.0;
       edges[{a, b}] = {{l.column_base[ca], l.column_base[cb]}, weight};
     }
-  FollowingEdges out;
+  CarriedEdges out;
   out.edges.resize(static_cast<Eigen::Index>(edges.size()), 2);
   out.leaders.resize(out.edges.rows(), 2);
   out.weights.resize(out.edges.rows());
@@ -128,7 +128,7 @@ FollowingEdges layer_edges_following_their_base(const SurfaceMesh& s, const Boun
 
 }  // namespace
 
-CarriedEdges carry_layer_curving(const TetMesh& volume, const CadModel& cad, const FollowingEdges& following,
+CarriedEdges carry_layer_curving(const TetMesh& volume, const CadModel& cad, const CarriedEdges& following,
                                  BoundaryTargets* targets, int* side_edges) {
   std::map<std::pair<int, int>, int> row_of;
   for (Eigen::Index b = 0; b < targets->edges.rows(); ++b)
@@ -172,7 +172,8 @@ CarriedEdges carry_layer_curving(const TetMesh& volume, const CadModel& cad, con
 
 namespace {
 
-// Ids 1..count in the comma-separated list `spec` of `what`s ("face", "edge"), sorted, unique.
+// The ids in the comma-separated list `spec` of `what`s ("face", "edge"), each in 1..count, in the
+// list's order (sorted_ids sorts them and drops repeats).
 std::vector<int> id_list(const std::string& spec, int count, const std::string& what) {
   std::vector<int> out;
   std::stringstream list(spec);
@@ -225,7 +226,7 @@ std::vector<int> boundary_layer_edges(const std::string& spec, const CadModel& c
 
 TetMesh mesh_with_boundary_layer(const SurfaceMesh& surface, const std::vector<std::vector<int>>& face_solids,
                                  const PipelineOptions& options, const VolumeOptions& volume_options,
-                                 PipelineResult* result, FollowingEdges* following, const Log& log) {
+                                 PipelineResult* result, CarriedEdges* following, const Log& log) {
   BoundaryLayerOptions o = options.boundary_layer;
   o.faces = boundary_layer_faces(options.boundary_layer_faces, result->cad);
   o.first_height /= result->mesh_unit.scale_from_file;

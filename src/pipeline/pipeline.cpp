@@ -176,7 +176,7 @@ void repair_onto_cad_order_p(const TetMesh& volume, const CadModel& cad, const O
 namespace pipeline_detail {
 
 CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const CurvingOptions& options,
-                             const Log& log, const FollowingEdges* following) {
+                             const Log& log, const CarriedEdges* following) {
   BoundaryTargets targets = compute_boundary_targets(volume, cad, log);
   CarriedEdges carried;
   if (following && following->edges.rows() > 0) {
@@ -478,7 +478,7 @@ PipelineResult mesh_from_cad(const PipelineOptions& options, const Log& log) {
     std::optional<HighOrderCurvingResult> high_order;  // orders 3, 4
     std::optional<BoundaryLayerReport> boundary_layer;
     Tags tet_layer, output_tet_group;
-    FollowingEdges following;
+    CarriedEdges following;
     AttemptOutcome outcome;
   };
   AttemptThresholds thresholds;

@@ -32,16 +32,11 @@ CurvingOptions attempt_curving_options(const PipelineOptions& options, const Dea
 
 /// Curves `volume` onto the CAD: the elastic loop toward the parametric mid-nodes, then the repair
 /// of what it left. Boundary-only curving (the naive baseline) is not repaired.
-/// Edges whose curving follows another edge's: a boundary layer's edges, each with the wall edge at
-/// the base of its two columns (`leaders`, same row; (-1, -1) for an edge along a column, which
-/// stays straight) and the share of that wall edge's bulge it takes (`weights`).
-struct FollowingEdges {
-  Segments edges, leaders;
-  Eigen::VectorXd weights;
-};
-
+/// `following` (optional): a boundary layer's edges (curving.h's CarriedEdges), each with the wall
+/// edge at the base of its two columns ((-1, -1) for an edge along a column, which stays straight)
+/// and the share of that wall edge's bulge it takes.
 CurvingResult curve_onto_cad(const TetMesh& volume, const CadModel& cad, const CurvingOptions& options, const Log& log,
-                             const FollowingEdges* following = nullptr);
+                             const CarriedEdges* following = nullptr);
 
 /// Orders 3, 4: the boundary nodes on the CAD (order_p_nodes.h), then the order-p loop
 /// (curving_order_p.h), then (elastic curving) the optimiser's repair of the nodes it left short.
@@ -65,14 +60,14 @@ std::vector<int> boundary_layer_edges(const std::string& spec, const CadModel& c
 /// result->boundary_layer, tet_layer, output_tet_group and output_region_names.
 TetMesh mesh_with_boundary_layer(const SurfaceMesh& surface, const std::vector<std::vector<int>>& face_solids,
                                  const PipelineOptions& options, const VolumeOptions& volume_options,
-                                 PipelineResult* result, FollowingEdges* following, const Log& log);
+                                 PipelineResult* result, CarriedEdges* following, const Log& log);
 
 /// The wall's curving carried up a boundary layer: the `following` edges that are boundary edges
 /// (on a side face) get their straight midpoint plus weight x their leader's bulge (target minus
 /// straight midpoint) as target, back onto their CAD face (`side_edges` of them; without this the
 /// thin side triangles fold where the CAD edge bulges into them); the others are returned for
 /// curve_mesh to prescribe (curving.h's CarriedEdges).
-CarriedEdges carry_layer_curving(const TetMesh& volume, const CadModel& cad, const FollowingEdges& following,
+CarriedEdges carry_layer_curving(const TetMesh& volume, const CadModel& cad, const CarriedEdges& following,
                                  BoundaryTargets* targets, int* side_edges);
 
 /// 2D domains with options.boundary_layer_faces (CAD edge ids): the layer of planar_boundary_layer
