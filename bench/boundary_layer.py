@@ -24,11 +24,15 @@ naca0012_wing_in_box.stp; 10 layers, growth 1.2, the README's certified settings
      at its chord's middle; no optimiser), certified by curvemesh-check, and its invalid tets are
      placed by layer index (a tet with a negative det J at one of 35 sample points: a subset of the
      certified-invalid ones, whose count is given beside it);
-  5. Gmsh: Gmsh 4.8's BoundaryLayer field is 2D only (`SurfacesList` is an unknown option: the .geo
-     this script writes records it), so bench/gmsh_boundary_layer.py puts the 2D field on the box
-     wall's section and extrudes it across the box in tets (both solids are prisms from wall to
-     wall), Mesh.ElementOrder 2 and Mesh.HighOrderOptimize 2 with the same threads; that mesh is
-     certified by curvemesh-check and measured as in 3 against Gmsh's own order-1 mesh.
+  5. Gmsh: Gmsh 4.8's BoundaryLayer field is 2D only (`SurfacesList` is an unknown option), so
+     bench/gmsh_boundary_layer.py puts the 2D field on the box wall's section and extrudes it
+     across the box in tets (both solids are prisms from wall to wall), Mesh.ElementOrder 2 and
+     Mesh.HighOrderOptimize 2 with the same threads; that mesh is certified by curvemesh-check and
+     measured as in 3 against Gmsh's own order-1 mesh;
+  6. curvemesh --mesh on Gmsh's order-1 layered mesh (our curving of Gmsh's layer), same threads,
+     measured as in 5 (with --allow-partial when curving holds boundary nodes back: labelled so);
+  7. a side-by-side table per case: validity, min S_J, boundary on the CAD, layer 1's column angle,
+     thickness change, time.
 Writes --out and the same name with .json; the cases not in --cases keep their rows from that .json.
 Takes about 3 minutes for curvemesh on 2 cores, plus Gmsh's (2.5 to 10 minutes per case).
 """
@@ -294,21 +298,6 @@ def tet_layers(tets, columns):
     return out
 
 
-def gmsh_field_probe(case, work):
-    """Gmsh's 3D BoundaryLayer field on the same faces (OpenCASCADE kernel): the error line Gmsh 4.8
-    gives, or None when it accepts the field."""
-    geo = os.path.join(work, "gmsh_bl_field.geo")
-    with open(geo, "w") as f:
-        f.write('SetFactory("OpenCASCADE");\nMerge "%s";\nField[1] = BoundaryLayer;\n'
-                "Field[1].SurfacesList = {%s};\nField[1].Size = %s;\nField[1].Ratio = %s;\n"
-                "Field[1].NbLayers = %d;\nBoundaryLayer Field = 1;\nMesh.ElementOrder = 2;\n"
-                "Mesh.HighOrderOptimize = 2;\n" % (case["cad"], ",".join(map(str, case["faces"])),
-                                                  case["options"][1], GROWTH, LAYERS))
-    run = run_timed(["gmsh", geo, "-3", "-o", os.path.join(work, "gmsh_bl_field.msh")], 120)
-    errors = [l.strip() for l in run["output"].splitlines() if l.startswith("Error")]
-    return errors[0] if errors else None
-
-
 def shown_path(args, text):
     """A command's argument as the results show it: relative to the repository, or to --work."""
     if not os.path.isabs(text):
@@ -361,12 +350,13 @@ def measure_case(args, name, case, earlier_row=None):
                                         sampled_inverted_by_layer={str(k): int((bad & (layer == k)).sum())
                                                                    for k in range(LAYERS + 1)})
     if args.keep_gmsh and earlier_row and earlier_row.get("gmsh"):
-        row["gmsh_bl_field"] = earlier_row.get("gmsh_bl_field")
         row["gmsh"] = dict(earlier_row["gmsh"], kept_from=earlier_row["gmsh"].get("kept_from", args.earlier_run))
+        if os.path.exists(os.path.join(work, "gmsh_linear.msh")):
+            row["ours_on_gmsh"] = curve_gmsh_layer(args, case, work, units)
         return row
-    probe = gmsh_field_probe(case, work)
-    row["gmsh_bl_field"] = probe.replace(os.path.abspath(args.work), "$WORK") if probe else None
     row["gmsh"] = gmsh_layer(args, case, work, units, (read_json(os.path.join(work, "straight.json")) or {}))
+    if row["gmsh"]["rc"] == 0:
+        row["ours_on_gmsh"] = curve_gmsh_layer(args, case, work, units)
     return row
 
 
@@ -427,6 +417,96 @@ def gmsh_layer(args, case, work, units, report):
     return result
 
 
+def curve_gmsh_layer(args, case, work, units):
+    """curvemesh --mesh on Gmsh's linear layered mesh (our curving of Gmsh's layer), same threads:
+    exit, time, certification and the column figures against that linear mesh. Where curving holds
+    boundary nodes back (exit 5), again with --allow-partial, measured and labelled so."""
+    linear, out, report = (os.path.join(work, n) for n in ("gmsh_linear.msh", "ours_on_gmsh.msh", "ours_on_gmsh.json"))
+    result = {}
+    for extra in ([], ["--allow-partial"]):
+        for stale in (out, report):
+            if os.path.exists(stale):
+                os.remove(stale)
+        cmd = [args.curvemesh, case["cad"], "--mesh", linear, "-o", out, "--report", report, "-q",
+               "--threads", str(args.threads)] + extra
+        run = run_timed(cmd, args.timeout)
+        data = read_json(report) or {}
+        result = {"command": " ".join(shown_path(args, c) for c in cmd[1:]), "rc": run["rc"], "wall_s": run["wall_s"],
+                  "error": None if run["rc"] == 0 else last_line(run["output"]),
+                  "quality": data.get("quality", {}).get("min_scaled_jacobian"),
+                  "invalid": data.get("quality", {}).get("certified_invalid"),
+                  "off_cad": data.get("curving", {}).get("relaxed_edges"),
+                  "node_distance_rel": data.get("geometry", {}).get("max_boundary_node_distance_rel"),
+                  "partial": bool(extra), "first_error": result.get("error")}
+        print("  curvemesh --mesh on Gmsh's layer%s: exit %s, %.1f s" % (" (--allow-partial)" if extra else "",
+                                                                         run["rc"], run["wall_s"]), flush=True)
+        if run["rc"] != 5:
+            break
+    if result["rc"] != 0:
+        return result
+    result["check"] = certify(args.check, out)
+    measures, _ = layer_measures(read_msh(linear), read_msh(out), case, units)
+    result.update(measures)
+    return result
+
+
+def layer_summary(part):
+    """Inner columns over all layers: layer 1's tangent angle (median, max), the largest per-layer
+    median and max of the thickness change, and the columns x layers changed by more than 10%."""
+    angle = part["curved_tangent_angle"][0]
+    change = [d for d in part["thickness_change"] if d]
+    return {"angle_median": angle["median"] if angle else None, "angle_max": angle["max"] if angle else None,
+            "change_median": max(d["median"] for d in change) if change else None,
+            "change_max": max(d["max"] for d in change) if change else None,
+            "changed": sum(part["thickness_change_over_10pct"]), "cells": part["columns"] * len(change)}
+
+
+def side_by_side(row, threads):
+    """The summary table of a case: curvemesh's own layer (curved, without the optimiser,
+    boundary-only), Gmsh's layer with HighOrderOptimize 2, and curvemesh --mesh on Gmsh's layer."""
+    lines = ["| mesh | tets | certified invalid | min S_J | boundary nodes on the CAD | layer 1 tangent angle med / max (deg) | "
+             "thickness change, worst layer's med / max | column edges changed > 10% | time (s) |",
+             "|---|---|---|---|---|---|---|---|---|"]
+
+    def add(label, tets, invalid, min_sj, on_cad, part, seconds):
+        s = layer_summary(part) if part else None
+        lines.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            label, tets, invalid, fmt({"v": min_sj}, "v") if min_sj is not None else "-", on_cad,
+            "%s / %s" % (fmt({"v": s["angle_median"]}, "v"), fmt({"v": s["angle_max"]}, "v")) if s else "-",
+            "%s / %s" % (fmt({"v": s["change_median"]}, "v", 2), fmt({"v": s["change_max"]}, "v", 2)) if s else "-",
+            "%d of %d" % (s["changed"], s["cells"]) if s else "-", "%.1f" % seconds if seconds is not None else "-"))
+
+    runs = row["runs"]
+    if "columns" in row:
+        c = row["check_curved"]
+        add("curvemesh, its own layer (`--bl-faces`)", c["tets"], c["invalid"], c["min_sj"], "yes", row["inner"],
+            runs["curved"]["wall_s"])
+        if row.get("no_optimize"):
+            r = runs["curved_no_optimize"]
+            add("the same, `--optimize off`", c["tets"], r["invalid"], r["quality"], "yes", row["no_optimize"]["inner"],
+                r["wall_s"])
+        b = row["boundary_only_rebuilt"]
+        add("the same, boundary-only curving (rebuilt, no optimiser)", b["tets"], b["invalid"], b["min_sj"], "yes", None,
+            runs["boundary_only"]["wall_s"])
+    g = row.get("gmsh")
+    if g and g.get("rc") == 0:
+        gc = g["check"]
+        add("Gmsh, its layer (2D field extruded), HighOrderOptimize 2", gc["tets"], gc["invalid"], gc["min_sj"],
+            "not measured", g["inner"], g["curved_seconds"])
+    o = row.get("ours_on_gmsh")
+    if o:
+        if o["rc"] != 0:
+            add("curvemesh `--mesh` on Gmsh's linear layer: exit %s" % o["rc"], "-", "-", None, "-", None, o["wall_s"])
+        else:
+            oc = o["check"]
+            on_cad = "yes" if not o["partial"] else "no: %s held back (`--allow-partial`), up to %.2g x diagonal" % (
+                o["off_cad"], o["node_distance_rel"] or 0)
+            add("curvemesh `--mesh` on Gmsh's linear layer", oc["tets"], oc["invalid"], oc["min_sj"], on_cad, o["inner"],
+                o["wall_s"])
+    return ["Side by side (%d threads for every run; inner columns; time: curvemesh's whole process, CAD to file; "
+            "Gmsh's order-2 generate(3) with its optimiser, linear meshing included):" % threads, ""] + lines
+
+
 def fmt(d, key="median", digits=3):
     return "-" if not d else ("%." + str(digits) + "g") % d[key]
 
@@ -469,6 +549,21 @@ def gmsh_markdown(g):
     return lines + ["", "Gmsh, inner columns (straight = its order-1 mesh):", ""] + layer_table(g, "inner")
 
 
+def ours_on_gmsh_markdown(o):
+    if not o:
+        return []
+    line = "curvemesh on Gmsh's linear layer: `curvemesh %s`: exit %s, %.1f s" % (o["command"], o["rc"], o["wall_s"])
+    if o.get("first_error"):
+        line += " (without `--allow-partial`: %s)" % o["first_error"]
+    if o["rc"] != 0:
+        return [line + " (%s)" % o.get("error")]
+    c = o["check"]
+    line += "; curvemesh-check: %s tets, %s invalid, %s undecided, min S_J %s; %d columns (%d on CAD edges)" % (
+        c["tets"], c["invalid"], c["undecided"], fmt({"v": c["min_sj"]}, "v"), o["columns"]["matched"],
+        o["columns"]["on_cad_edges"])
+    return [line, "", "curvemesh on Gmsh's layer, inner columns (straight = Gmsh's order-1 mesh):", ""] + layer_table(o, "inner")
+
+
 def markdown(info, rows, threads):
     lines = ["# Boundary layers: does curving keep them? (bench/boundary_layer.py)", "",
              machine_markdown(info), "- Threads: %d for every run" % threads, "",
@@ -499,14 +594,13 @@ def markdown(info, rows, threads):
             "%s undecided of %s, min S_J %s; %d tets with a negative det J at a sample point, by layer (0 = core): %s" % (
                 b["boundary_edges_curved"], b["invalid"], b["undecided"], b["tets"], fmt({"v": b["min_sj"]}, "v"),
                 b["sampled_inverted"], ", ".join("%s: %d" % kv for kv in b["sampled_inverted_by_layer"].items() if kv[1])),
-            "- Gmsh 3D BoundaryLayer field on the same faces: %s" % (row["gmsh_bl_field"] or "accepted"), "",
-            "Inner columns:", ""] + layer_table(row, "inner")
+            ""] + side_by_side(row, threads) + ["", "Inner columns:", ""] + layer_table(row, "inner")
         if row["columns"]["on_cad_edges"]:
             lines += ["", "Columns on CAD edges:", ""] + layer_table(row, "cad_edge")
         if row.get("no_optimize"):
             lines += ["", "Inner columns, elastic curving without the optimiser (`--optimize off`):", ""] + layer_table(
                 row["no_optimize"], "inner")
-        lines += [""] + gmsh_markdown(row.get("gmsh")) + [""]
+        lines += [""] + gmsh_markdown(row.get("gmsh")) + [""] + ours_on_gmsh_markdown(row.get("ours_on_gmsh")) + [""]
     return "\n".join(lines) + "\n"
 
 
