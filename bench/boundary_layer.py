@@ -14,7 +14,8 @@ naca0012_wing_in_box.stp; 10 layers, growth 1.2, the README's certified settings
      that leaves the wall (then the previous node), layer by layer (the layers' aspect ratio is
      >= 100: a column edge is about 100x shorter than any other edge there);
   3. per column and layer index: the angle between the column's edge and the CAD normal at the
-     wall node (Gmsh's OpenCASCADE normal at the node's parameters on its CAD face), and the
+     wall node (Gmsh's OpenCASCADE normal at the node's parameters on its CAD face; on a CAD edge,
+     the normals of its layered faces summed, in the plane of the other faces: edge_references), and the
      layer's thickness (edge length); for the curved mesh, the P2 edge's arc length (5-point Gauss)
      and the largest angle of its tangent (at its two ends: the tangent of a quadratic edge turns in
      one plane), and for layer 1 the tangent at the wall; the thickness ratio curved / straight;
@@ -174,6 +175,31 @@ def cad_normals(cad, units, points, point_faces):
         n = np.array(gmsh.model.getNormal(int(f), uv)).reshape(-1, 3)
         normals[sel] = n / np.linalg.norm(n, axis=1)[:, None]
     return normals, gap
+
+
+def edge_references(cad, units, points, point_faces, layered, directions):
+    """For wall nodes on CAD edges: the direction a column there should take, the normals of the
+    node's layered faces (each oriented along `directions`, the straight columns) summed, then put
+    in the tangent plane of each other face of the node (a box wall the column slides on) and
+    normalized. At the wing's sharp trailing edge this is the bisector of the two sides' normals,
+    where one face's normal is 81 degrees off the column that fans there."""
+    open_cad(cad, units)
+    refs = np.zeros_like(points)
+    for i, (p, faces) in enumerate(zip(points, point_faces)):
+        n = np.zeros(3)
+        normals = {}
+        for f in faces:
+            uv = gmsh.model.getParametrization(2, int(f), p.tolist())
+            v = np.array(gmsh.model.getNormal(int(f), uv))
+            normals[f] = v / np.linalg.norm(v)
+        for f in faces:
+            if f in layered:
+                n += normals[f] * (1 if np.dot(normals[f], directions[i]) >= 0 else -1)
+        for f in faces:
+            if f not in layered:
+                n -= np.dot(n, normals[f]) * normals[f]
+        refs[i] = n / np.linalg.norm(n)
+    return refs
 
 
 def angle_deg(v, n):
@@ -373,6 +399,15 @@ def layer_measures(straight, curved, case, units):
     cols1, edge1, face1, match = cols1[keep], edge1[keep], face1[keep], match[keep]
     cols2 = cols2[match]
     normals, gap = cad_normals(case["cad"], units, straight[0][cols1[:, 0]], face1)
+    if edge1.any():  # columns on CAD edges: against the blended direction (edge_references)
+        node_faces = {}
+        for f, tris in straight[4].items():
+            for n in np.unique(tris[:, :3]).tolist():
+                node_faces.setdefault(n, []).append(f)
+        X = straight[0]
+        sel = np.where(edge1)[0]
+        normals[sel] = edge_references(case["cad"], units, X[cols1[sel, 0]], [sorted(node_faces[c[0]]) for c in cols1[sel]],
+                                       case["faces"], X[cols1[sel, 1]] - X[cols1[sel, 0]])
     before = column_measures(straight[0], straight[1], cols1, normals)
     after = column_measures(curved[0], curved[1], cols2, normals)
     inner = ~edge1
