@@ -27,9 +27,10 @@ constexpr double kFlatVolume = 0.05;
 // Neighbouring columns differ in scale by at most this factor.
 constexpr double kScaleGrade = 1.5;
 constexpr int kMaxRounds = 12;
-// The smoothing tilts a column whose base lies inside a CAD face at most this far (degrees) from
-// its own normal: near a sharp edge (a trailing edge) the fanned edge columns otherwise pull their
-// neighbours over (wing: up to 40 degrees from the CAD normal, 5 rings in).
+// The smoothing tilts a column at most this far (degrees) from its own normal where its base lies
+// inside a CAD face, or on a CAD edge between one layered face and a face without layers (a wing
+// meeting a box wall): near a sharp edge (a trailing edge) the fanned edge columns otherwise pull
+// their neighbours over (wing: up to 40 degrees from the CAD normal, 5 rings in; 22 along the walls).
 constexpr double kMaxInnerTiltDeg = 10;
 // Side-face vertices this many column thicknesses ahead of a column move to make room for it.
 constexpr double kPushReach = 4;
@@ -186,6 +187,14 @@ Columns make_columns(const SurfaceMesh& s, const Topology& t, const std::vector<
   return c;
 }
 
+// How many CAD faces the layered triangles at vertex v lie on.
+int layered_faces_at(const SurfaceMesh& s, const Topology& t, int v) {
+  std::set<int> faces;
+  for (int f : t.vertex_triangles[v])
+    if (t.layered[f]) faces.insert(s.triangle_face(f));
+  return static_cast<int>(faces.size());
+}
+
 // d turned toward `axis` (unit) until it is within max_angle of it.
 Vec within_cone(const Vec& d, const Vec& axis, double max_angle) {
   const Vec across = d - d.dot(axis) * axis;
@@ -193,7 +202,7 @@ Vec within_cone(const Vec& d, const Vec& axis, double max_angle) {
   return std::cos(max_angle) * axis + std::sin(max_angle) * across.normalized();
 }
 
-// `inner`: per column, its base lies inside a CAD face (not on a CAD edge or vertex).
+// `inner`: per column, its tilt is bounded (kMaxInnerTiltDeg; not at a fan between layered faces).
 void smooth_directions(const Columns& c, const std::vector<char>& inner, int passes, Eigen::MatrixXd* d) {
   for (size_t k = 0; k < c.base.size(); ++k)
     d->row(static_cast<Eigen::Index>(k)) = c.side[k].constrain(d->row(static_cast<Eigen::Index>(k)).transpose()).normalized().transpose();
@@ -472,7 +481,11 @@ BoundaryLayer extrude_boundary_layer(const SurfaceMesh& s, const std::vector<std
   l.direction = initial_directions(s, t, c.base);
   std::vector<char> inner(c.base.size(), 0);
   if (s.vertex_on.dim.size() == s.vertices.rows())
-    for (size_t k = 0; k < c.base.size(); ++k) inner[k] = s.vertex_on.dim(c.base[k]) == 2 && c.side[k].faces.empty();
+    for (size_t k = 0; k < c.base.size(); ++k) {
+      const int v = c.base[k], dim = s.vertex_on.dim(v);
+      inner[k] = (dim == 2 && c.side[k].faces.empty()) ||
+                 (dim == 1 && c.side[k].faces.size() == 1 && layered_faces_at(s, t, v) == 1);
+    }
   smooth_directions(c, inner, o.smoothing_passes, &l.direction);
   const int columns = static_cast<int>(c.base.size());
   l.scale = Eigen::VectorXd::Ones(columns);
