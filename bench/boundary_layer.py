@@ -177,27 +177,33 @@ def cad_normals(cad, units, points, point_faces):
     return normals, gap
 
 
-def edge_references(cad, units, points, point_faces, layered, directions):
-    """For wall nodes on CAD edges: the direction a column there should take, the normals of the
-    node's layered faces (each oriented along `directions`, the straight columns) summed, then put
-    in the tangent plane of each other face of the node (a box wall the column slides on) and
-    normalized. At the wing's sharp trailing edge this is the bisector of the two sides' normals,
-    where one face's normal is 81 degrees off the column that fans there."""
+def edge_references(cad, units, X, faces, nodes, layered, directions):
+    """For wall nodes on CAD edges: the direction a column there should take, the CAD normals of
+    the node's layered faces (each oriented along `directions`, the straight columns) summed, then
+    put in the tangent plane of each other face of the node (a box wall the column slides on: its
+    plane from the mesh's triangles there, as Gmsh's meshes tag the walls by their own surfaces)
+    and normalized. At the wing's sharp trailing edge this is the bisector of the two sides'
+    normals, where one face's normal is 81 degrees off the column that fans there."""
     open_cad(cad, units)
-    refs = np.zeros_like(points)
-    for i, (p, faces) in enumerate(zip(points, point_faces)):
+    refs = np.zeros((len(nodes), 3))
+    for i, v in enumerate(nodes):
         n = np.zeros(3)
-        normals = {}
-        for f in faces:
-            uv = gmsh.model.getParametrization(2, int(f), p.tolist())
-            v = np.array(gmsh.model.getNormal(int(f), uv))
-            normals[f] = v / np.linalg.norm(v)
-        for f in faces:
+        walls = []
+        for f, tris in faces.items():
+            at = tris[np.any(tris[:, :3] == v, axis=1), :3]
+            if not len(at):
+                continue
             if f in layered:
-                n += normals[f] * (1 if np.dot(normals[f], directions[i]) >= 0 else -1)
-        for f in faces:
-            if f not in layered:
-                n -= np.dot(n, normals[f]) * normals[f]
+                uv = gmsh.model.getParametrization(2, int(f), X[v].tolist())
+                m = np.array(gmsh.model.getNormal(int(f), uv))
+                m /= np.linalg.norm(m)
+                n += m * (1 if np.dot(m, directions[i]) >= 0 else -1)
+            else:
+                w = np.cross(X[at[:, 1]] - X[at[:, 0]], X[at[:, 2]] - X[at[:, 0]])
+                w = np.sum(w * np.sign(w @ w[0])[:, None], axis=0)
+                walls.append(w / np.linalg.norm(w))
+        for w in walls:
+            n -= np.dot(n, w) * w
         refs[i] = n / np.linalg.norm(n)
     return refs
 
@@ -400,14 +406,10 @@ def layer_measures(straight, curved, case, units):
     cols2 = cols2[match]
     normals, gap = cad_normals(case["cad"], units, straight[0][cols1[:, 0]], face1)
     if edge1.any():  # columns on CAD edges: against the blended direction (edge_references)
-        node_faces = {}
-        for f, tris in straight[4].items():
-            for n in np.unique(tris[:, :3]).tolist():
-                node_faces.setdefault(n, []).append(f)
         X = straight[0]
         sel = np.where(edge1)[0]
-        normals[sel] = edge_references(case["cad"], units, X[cols1[sel, 0]], [sorted(node_faces[c[0]]) for c in cols1[sel]],
-                                       case["faces"], X[cols1[sel, 1]] - X[cols1[sel, 0]])
+        normals[sel] = edge_references(case["cad"], units, X, straight[4], cols1[sel, 0], case["faces"],
+                                       X[cols1[sel, 1]] - X[cols1[sel, 0]])
     before = column_measures(straight[0], straight[1], cols1, normals)
     after = column_measures(curved[0], curved[1], cols2, normals)
     inner = ~edge1
