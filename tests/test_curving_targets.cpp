@@ -13,6 +13,7 @@
 #include "curvemesh/core/error.h"
 #include "curvemesh/curving/control_net.h"
 #include "curvemesh/curving/curving.h"
+#include "curvemesh/curving/order_p_nodes.h"
 #include "curvemesh/curving/targets.h"
 #include "curvemesh/quality/certify.h"
 #include "curving_test_meshes.h"
@@ -290,6 +291,66 @@ TEST_F(SphereInBox, FoldingTargetIsSlidAlongTheFace) {
     EXPECT_NEAR(t.midpoints.row(b).norm(), kRadius, 1e-12) << "slid target " << b << " left the sphere";
   }
   EXPECT_LE(changed, 4);  // only the folded triangles' other edges may move
+}
+
+// The same at P3 (slide_folding_order_p_targets): a sphere edge node moved across its edge on the
+// sphere (its (u, v) with it) until a curved P3 boundary triangle folds is slid back along the
+// sphere until none folds; every slid node stays on the sphere, with (u, v) that give its position.
+TEST_F(SphereInBox, FoldingOrderPTargetIsSlidAlongTheFace) {
+  const OrderPLayout layout = order_p_layout(mesh, 3);
+  OrderPTargets t = place_order_p_nodes(mesh, layout, model, TargetOptions{}, silent_log());
+  const TriBasis basis = make_tri_basis(3);
+  auto worst_spread = [&] {
+    double worst = HUGE_VAL;
+    for (Eigen::Index f = 0; f < layout.tri_nodes.rows(); ++f) {
+      Eigen::Matrix<double, Eigen::Dynamic, 3> x(layout.tri_nodes.cols(), 3);
+      for (Eigen::Index k = 0; k < x.rows(); ++k) x.row(k) = t.position.row(layout.tri_nodes(f, k));
+      worst = std::min(worst, curved_triangle_spread(basis, x));
+    }
+    return worst;
+  };
+  ASSERT_GT(worst_spread(), 0);
+  Tags dim, entity;
+  classify_order_p_nodes(mesh, layout, &dim, &entity);
+  const std::vector<MultiIndex> lattice = tri_lattice(3);
+  const Points exact = t.position;
+  int moved = -1;
+  for (Eigen::Index f = 0; f < layout.tri_nodes.rows() && moved < 0; ++f)
+    for (Eigen::Index k = 3; k < 9 && moved < 0; ++k) {  // the triangle's edge nodes
+      const int node = layout.tri_nodes(f, k);
+      if (dim(node) != 2 || entity(node) != sphere || t.unplaced[node]) continue;
+      int ends[2], n = 0;
+      for (int c = 0; c < 3; ++c)
+        if (lattice[k][c] > 0) ends[n++] = mesh.boundary_triangles(f, c);
+      const Eigen::Vector3d xa = mesh.vertices.row(ends[0]).transpose(), xb = mesh.vertices.row(ends[1]).transpose();
+      const Eigen::Vector3d m = exact.row(node).transpose(), across = m.normalized().cross(xb - xa);
+      const Eigen::RowVector2d uv = t.param.row(node);
+      for (double shift = 0.1; shift < 0.6 && moved < 0; shift += 0.05) {
+        t.position.row(node) = (kRadius * (m + shift * across).normalized()).transpose();
+        t.param.row(node) = project_to_face(model, sphere, t.position.row(node).transpose()).uv.transpose();
+        if (worst_spread() <= 0) moved = node;
+      }
+      if (moved < 0) t.position.row(node) = exact.row(node), t.param.row(node) = uv;
+    }
+  ASSERT_GE(moved, 0) << "no sphere edge node folds a triangle when moved across: this test needs another mesh";
+  const Points before = t.position;
+  std::vector<int> slid;
+  const SlideStats stats = slide_folding_order_p_targets(mesh, layout, model, SlideOptions{}, &t, &slid);
+  EXPECT_GE(stats.folded_before, 1);
+  EXPECT_EQ(stats.folded_after, 0);
+  EXPECT_EQ(stats.slid, static_cast<int>(slid.size()));
+  EXPECT_TRUE(std::find(slid.begin(), slid.end(), moved) != slid.end());
+  EXPECT_GT(worst_spread(), 0);
+  for (int node = 0; node < layout.num_nodes; ++node) {
+    const bool listed = std::find(slid.begin(), slid.end(), node) != slid.end();
+    EXPECT_EQ(listed, t.position.row(node) != before.row(node)) << "node " << node;
+    if (!listed) continue;
+    EXPECT_EQ(entity(node), sphere) << "slid node " << node << " is not on the sphere";
+    EXPECT_NEAR(t.position.row(node).norm(), kRadius, 1e-12) << "slid node " << node << " left the sphere";
+    const Eigen::Vector3d at = face_point(model, sphere, t.param.row(node).transpose());
+    EXPECT_LT((at - t.position.row(node).transpose()).norm(), 1e-12) << "slid node " << node << ": (u, v) elsewhere";
+  }
+  EXPECT_LE(slid.size(), 12u);  // the folded triangles' nodes only
 }
 
 }  // namespace

@@ -133,6 +133,17 @@ void place_face_edge_nodes(const TetMesh& mesh, const CadModel& model, int face,
         out->param.row(node) = fp.uv.transpose();
         continue;
       }
+    } else {
+      // A sample's projection was rejected (near a CAD curve, where the straight edge leaves the
+      // trimmed face): the projection of the node's own straight position, as P2's mid-node. The
+      // (u, v) steps below can be far off along the edge where the parametrisation is uneven
+      // (wing_fuselage: 0.2-0.5 of the edge, 14 P3 triangles folded).
+      FacePoint fp;
+      if (project(double(k) / p, &fp)) {
+        out->position.row(node) = fp.point.transpose();
+        out->param.row(node) = fp.uv.transpose();
+        continue;
+      }
     }
     ++count.face_edge_parametric;
     const Vector2d guess = (1.0 - double(k) / p) * ua + (double(k) / p) * ub;

@@ -149,21 +149,41 @@ void refresh_control_points(HighOrderCurvingResult* curved) {
 
 // repair_onto_cad at order p: the boundary nodes the order-p loop left short of their CAD targets
 // (or pulled back at folded triangles) go to the repair, which slides a target out of reach along
-// the CAD. Nodes with no CAD target (targets.unplaced) and those the repair cannot bring stay off it.
-void repair_onto_cad_order_p(const TetMesh& volume, const CadModel& cad, const OrderPTargets& targets,
-                             const CurvingOptions& options, HighOrderCurvingResult* curved, const Log& log) {
+// the CAD; as at P2, the targets of triangles that fold there slide first (all the triangle's
+// nodes together), and a slid node goes to the repair too. Nodes with no CAD target
+// (targets.unplaced) and those the repair cannot bring stay off it.
+void repair_onto_cad_order_p(const TetMesh& volume, const OrderPLayout& layout, const CadModel& cad,
+                             const OrderPTargets& targets, const CurvingOptions& options,
+                             HighOrderCurvingResult* curved, const Log& log) {
   CurvingReport& c = curved->report;
+  OrderPTargets goal = targets;
+  std::vector<int> slid;
+  if (c.relaxed_edges > 0) {
+    SlideOptions slide;
+    slide.threads = options.threads;
+    const SlideStats s = slide_folding_order_p_targets(volume, layout, cad, slide, &goal, &slid);
+    c.slid_targets = s.slid;
+    log.verbose("curving: " + std::to_string(s.folded_before) + " boundary triangle(s) fold at their targets; " +
+                std::to_string(s.slid) + " node target(s) slid along the CAD, " + std::to_string(s.folded_after) +
+                " triangle(s) still fold");
+  }
+  std::vector<int> nodes = c.relaxed_nodes;
+  const double tolerance = options.gap_tolerance_rel * c.diagonal;
+  for (int node : slid)
+    if ((curved->mesh.nodes.row(node) - goal.position.row(node)).norm() > tolerance) nodes.push_back(node);
+  std::sort(nodes.begin(), nodes.end());
+  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
   std::vector<RepairTarget> wanted;
   std::vector<int> held;
-  for (int node : c.relaxed_nodes) {
-    if (targets.unplaced.size() == targets.boundary.size() && targets.unplaced[node]) {
+  for (int node : nodes) {
+    if (goal.unplaced.size() == goal.boundary.size() && goal.unplaced[node]) {
       held.push_back(node);
       continue;
     }
     RepairTarget t;
     t.node = node;
-    t.position = targets.position.row(node).transpose();
-    t.param = targets.param.row(node).transpose();
+    t.position = goal.position.row(node).transpose();
+    t.param = goal.param.row(node).transpose();
     wanted.push_back(t);
   }
   if (wanted.empty()) return;
@@ -198,7 +218,7 @@ HighOrderCurvingResult curve_onto_cad_order_p(const TetMesh& volume, const CadMo
   target_options.threads = options.threads;
   const OrderPTargets targets = place_order_p_nodes(volume, layout, cad, target_options, log);
   HighOrderCurvingResult curved = curve_mesh_order_p(volume, layout, targets, options, log);
-  if (options.mode == CurveMode::elastic) repair_onto_cad_order_p(volume, cad, targets, options, &curved, log);
+  if (options.mode == CurveMode::elastic) repair_onto_cad_order_p(volume, layout, cad, targets, options, &curved, log);
   return curved;
 }
 

@@ -89,4 +89,16 @@ struct OrderPTargetStats {
 OrderPTargets place_order_p_nodes(const TetMesh& mesh, const OrderPLayout& layout, const CadModel& model,
                                   const TargetOptions& options, const Log& log, OrderPTargetStats* stats = nullptr);
 
+/// slide_folding_targets (targets.h) at order p: where the targets fold a curved boundary
+/// triangle (curved_triangle_spread <= options.below), its edge and face nodes slide along their
+/// CAD entity, one at a time, to the point maximising the worst spread of their triangles up to
+/// options.goal. The search region and steps are P2's scaled by 2/p (the node spacing): an edge
+/// node within 0.5/p of the span around its first position on a curve, 0.4/p x 0.6/p of the edge
+/// (a face node: of its triangle's longest edge) on a face. Triangles that still fold get their
+/// first targets back. Unplaced nodes (no target) stay. Slid nodes get their new t or (u, v) in
+/// targets->param and are listed in `slid_nodes` (increasing) when given.
+SlideStats slide_folding_order_p_targets(const TetMesh& mesh, const OrderPLayout& layout, const CadModel& model,
+                                         const SlideOptions& options, OrderPTargets* targets,
+                                         std::vector<int>* slid_nodes = nullptr);
+
 }  // namespace curvemesh
