@@ -244,9 +244,11 @@ HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayou
         return t;
       };
       double theta = step(u);
+      const double trial_theta = theta;
+      ElasticitySolveStats more;
       if (trial && theta < 1.0 && !stats.used_cholmod) {
         watch = Stopwatch();
-        u = elastic->refine(u, options.elasticity.cg_tolerance);
+        u = elastic->refine(u, options.elasticity.cg_tolerance, &more);
         report.solve_seconds += watch.seconds();
         theta = step(u);
       }
@@ -264,7 +266,9 @@ HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayou
       if (log.enabled(LogLevel::verbose)) {
         std::ostringstream os;
         os << "curving: order " << p << " iteration " << report.iterations << " theta=" << theta << " gap=" << gap
-           << " band " << report.band_elements << " elements";
+           << " band " << report.band_elements << " elements, solve " << stats.solve_seconds << " s ("
+           << stats.cg_iterations << " CG iterations, theta " << trial_theta << ")";
+        if (more.cg_iterations > 0) os << " + refine " << more.solve_seconds << " s (" << more.cg_iterations << ")";
         if (limiting >= 0) {
           int free = 0;
           for (Eigen::Index k = 0; k < layout.tet_nodes.cols(); ++k) free += !band.fixed[layout.tet_nodes(limiting, k)];
