@@ -67,6 +67,11 @@ std::vector<int> relax_folded_triangles(const OrderPLayout& l, const Points& str
 // share; this takes the others to the CAD. Returns the control points that reached their goal.
 constexpr double kRepairFloor = 0.2;
 
+// The loop refines the loose (trial) solve to the CG tolerance only when its step reaches this:
+// far below, an element limits the step, not the solve's accuracy. Measured on block_533f P3
+// (1 thread): trial 43 s (101 CG iterations) theta 0.058, refine 203 s (407 more) theta 0.084.
+constexpr double kRefineFrom = 0.5;
+
 double coefficient_min(const std::vector<Cubic>& cubics, double theta) {
   double m = HUGE_VAL;
   for (const Cubic& c : cubics) m = std::min(m, c[0] + theta * (c[1] + theta * (c[2] + theta * c[3])));
@@ -246,7 +251,7 @@ HighOrderCurvingResult curve_mesh_order_p(const TetMesh& mesh, const OrderPLayou
       double theta = step(u);
       const double trial_theta = theta;
       ElasticitySolveStats more;
-      if (trial && theta < 1.0 && !stats.used_cholmod) {
+      if (trial && theta >= kRefineFrom && theta < 1.0 && !stats.used_cholmod) {
         watch = Stopwatch();
         u = elastic->refine(u, options.elasticity.cg_tolerance, &more);
         report.solve_seconds += watch.seconds();
