@@ -71,7 +71,8 @@ struct OrderPTargetStats {
 ///    midpoint, exact arc-length steps on lines and circles); where the chords of those steps
 ///    differ by more than 2x (a non-uniform B-spline parametrisation), equal arc-length steps.
 ///  - other boundary edges: equal arc-length steps along the projection of the straight edge onto
-///    the face (a polyline of 4 projected points per step), else equal (u, v) steps.
+///    the face (a polyline of 4 projected points per step), else (a sample's projection rejected)
+///    the projection of each node's straight position, else equal (u, v) steps.
 ///  - face interior nodes: the projection of the point the curved edges give them: at P3 the
 ///    centroid of the quadratic through the corners and the 6 edge nodes, at P4 the quadratic
 ///    through the corners and the edges' middle nodes at their lattice points. If a projection is
