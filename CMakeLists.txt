@@ -99,7 +99,7 @@ target_compile_definitions(curvemesh_volume PRIVATE CURVEMESH_TETGEN_HELPER="$<T
 curvemesh_module(quality curvemesh_cad curvemesh_bezier)
 curvemesh_module(curving curvemesh_cad curvemesh_bezier ${CHOLMOD_LIBRARY})
 curvemesh_module_includes(curving ${CHOLMOD_INCLUDE_DIR})
-curvemesh_module(optimize curvemesh_cad curvemesh_bezier curvemesh_curving)
+curvemesh_module(optimize curvemesh_cad curvemesh_bezier curvemesh_curving curvemesh_quality)
 curvemesh_module(io curvemesh_core curvemesh_bezier ${METIS_LIBRARY})
 target_include_directories(curvemesh_io SYSTEM PRIVATE ${METIS_INCLUDE_DIR})
 curvemesh_module(pipeline curvemesh_cad curvemesh_surface curvemesh_volume curvemesh_curving

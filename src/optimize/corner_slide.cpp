@@ -99,6 +99,14 @@ std::optional<SlideState> slide_by(const CadModel& model, const Carried& c, cons
   return to;
 }
 
+// The corner and the boundary nodes it carries at s, for the face guard.
+std::vector<TrialNode> trial_nodes(int node, const Carried& c, const SlideState& s) {
+  std::vector<TrialNode> trial = {{node, s.corner, &s.corner_motion}};
+  for (std::size_t i = 0; i < c.node.size(); ++i)
+    if (c.boundary[i]) trial.push_back({c.node[i], s.x[i], &s.motion[i]});
+  return trial;
+}
+
 bool inside_trimmed_faces(const CadModel& model, const Carried& c, const SlideState& s) {
   if (!inside_trimmed_face(model, s.corner_motion)) return false;
   for (std::size_t i = 0; i < c.node.size(); ++i)
@@ -142,8 +150,8 @@ std::vector<int> carried_boundary_nodes(const ElementOrder& order, const Element
 
 template <typename Elements>
 bool slide_boundary_corner(const CadModel& model, const Elements& tets, const Tags& node_dim, const int* first,
-                           const int* last, int node, const SweepSettings& settings, SweepState* state, Points* nodes,
-                           std::vector<char>* moved) {
+                           const int* last, int node, const SweepSettings& settings, const GuardView& guard,
+                           SweepState* state, Points* nodes, std::vector<char>* moved) {
   const ElementOrder& order = state->order;
   const Carried c = carried_by(order, tets, node_dim, first, last, node);
   SlideState now;
@@ -238,7 +246,8 @@ bool slide_boundary_corner(const CadModel& model, const Elements& tets, const Ta
       const std::optional<SlideState> trial = slide_by(model, c, frames, now, s * d);
       if (!trial || !volume_floor.keeps(trial->corner)) continue;
       const double value = worst_at(*trial);
-      if (value > worst * (1 + 1e-9) && inside_trimmed_faces(model, c, *trial)) {
+      if (value > worst * (1 + 1e-9) && inside_trimmed_faces(model, c, *trial) &&
+          keeps_faces(model, guard, trial_nodes(node, c, *trial), state->faces)) {
         worst = value;
         now = *trial;
         accepted = any = true;
@@ -265,7 +274,8 @@ bool slide_boundary_corner(const CadModel& model, const Elements& tets, const Ta
   template std::vector<int> carried_boundary_nodes(const ElementOrder&, const Elements&, const Tags&,          \
                                                    const int*, const int*, int);                              \
   template bool slide_boundary_corner(const CadModel&, const Elements&, const Tags&, const int*, const int*, int, \
-                                      const SweepSettings&, SweepState*, Points*, std::vector<char>*);
+                                      const SweepSettings&, const GuardView&, SweepState*, Points*,               \
+                                      std::vector<char>*);
 CURVEMESH_SLIDE_INSTANCES(Tets10)
 CURVEMESH_SLIDE_INSTANCES(NodeIndices)
 #undef CURVEMESH_SLIDE_INSTANCES

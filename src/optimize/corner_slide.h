@@ -52,11 +52,12 @@ std::vector<int> carried_boundary_nodes(const ElementOrder& order, const Element
 /// Runs the ascent of boundary corner `node` (its motion and those of carried_boundary_nodes in
 /// state->motion; false, nothing moved, when one of those is missing: a node held off the CAD).
 /// Moves the corner and the nodes it carries in `nodes`, updates the motions and sets (*moved)[n]
-/// of the corner and the boundary nodes it carried; returns whether it moved.
+/// of the corner and the boundary nodes it carried; returns whether it moved. Every step keeps the
+/// boundary triangles through the corner within state->faces (`guard`: the mesh as it is).
 template <typename Elements>
 bool slide_boundary_corner(const CadModel& model, const Elements& tets, const Tags& node_dim, const int* first,
-                           const int* last, int node, const SweepSettings& settings, SweepState* state, Points* nodes,
-                           std::vector<char>* moved);
+                           const int* last, int node, const SweepSettings& settings, const GuardView& guard,
+                           SweepState* state, Points* nodes, std::vector<char>* moved);
 
 }  // namespace detail
 }  // namespace curvemesh

@@ -38,8 +38,9 @@ void move_in_mesh(const ElementOrder& order, const Elements& tets, const int* fi
 // Runs the ascent of one node (a corner with the nodes it carries, see move_node); moves the
 // nodes and returns whether it moved.
 template <typename Elements>
-bool ascend_node(const CadModel& model, const Elements& tets, const SweepState& state, const int* first,
-                 const int* last, int node, const SweepSettings& settings, NodeMotion* motion, Points* nodes) {
+bool ascend_node(const CadModel& model, const Elements& tets, const SweepState& state, const GuardView& guard,
+                 const int* first, const int* last, int node, const SweepSettings& settings, NodeMotion* motion,
+                 Points* nodes) {
   std::vector<AffineCoefficients> forms;
   forms.reserve(last - first);
   for (const int* e = first; e != last; ++e) {
@@ -76,7 +77,8 @@ bool ascend_node(const CadModel& model, const Elements& tets, const SweepState& 
       if (motion->dim != 3 && local >= 4 && !within_span(span, *p)) continue;
       const double value = worst_quality(forms, origin, *p);
       if (value > worst * (1 + 1e-9) && volume_floor.keeps(*p) && keeps_stretch(forms, origin, *p) &&
-          inside_trimmed_face(model, trial)) {
+          inside_trimmed_face(model, trial) &&
+          (motion->dim == 3 || keeps_faces(model, guard, {{node, *p, &trial}}, state.faces))) {
         worst = value;
         x = *p;
         *motion = trial;
@@ -231,11 +233,14 @@ SweepStats sweep_nodes(const CadModel& model, const NodeElements& around, const 
           if (worst >= settings.goal) continue;  // nothing around it to raise
           if (node_stamp[node] >= 0 && changed < node_stamp[node]) continue;  // nothing changed around it
           node_stamp[node] = stamp;
+          const GuardView guard{mesh->nodes, mesh->node_param, state->motion};
+          if (state->motion[node]->dim < 3) measure_faces_around(model, guard, node, &state->faces);
           if (is_boundary_corner(node)) {
-            if (!slide_boundary_corner(model, tets, mesh->node_dim, first, last, node, settings, state, &mesh->nodes,
-                                       &node_moved))
+            if (!slide_boundary_corner(model, tets, mesh->node_dim, first, last, node, settings, guard, state,
+                                       &mesh->nodes, &node_moved))
               continue;
-          } else if (!ascend_node(model, tets, *state, first, last, node, settings, &*state->motion[node], &mesh->nodes)) {
+          } else if (!ascend_node(model, tets, *state, guard, first, last, node, settings, &*state->motion[node],
+                                  &mesh->nodes)) {
             continue;
           }
           node_moved[node] = 1;

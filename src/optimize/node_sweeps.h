@@ -10,6 +10,7 @@
 #include "curvemesh/core/mesh.h"
 #include "curvemesh/curving/local_step.h"
 #include "optimize/element_order.h"
+#include "optimize/face_guard.h"
 #include "optimize/node_motion.h"
 
 namespace curvemesh {
@@ -46,6 +47,7 @@ struct SweepState {
   std::vector<std::optional<NodeMotion>> motion;   // #N, where each node may go (empty: it stays)
   std::vector<char> motion_known;                  // #N, motion computed
   std::vector<char> moved;                         // #N, moved by any sweep so far
+  FaceGuard faces;  // the curved boundary triangles' bounds (empty: unguarded, as in the repair)
 };
 
 /// The state of `mesh` before any sweep: the quality of every element, no motions known. The

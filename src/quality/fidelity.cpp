@@ -67,7 +67,7 @@ struct BoundaryView {
   const Tags& node_dim;
   const Tags& node_entity;
   const Params& node_param;
-  std::function<Eigen::VectorXd(const Eigen::Vector3d&)> weights;  // Lagrange shape functions at λ
+  TriangleShapeFunctions weights;  // Lagrange shape functions at λ
 };
 
 double boundary_gap(const CadModel& model, const BoundaryView& mesh, Eigen::Index f) {
@@ -126,6 +126,48 @@ Eigen::Matrix<double, Eigen::Dynamic, 2> node_uvs(const CadModel& model, const F
 }
 
 
+// The largest distance to its CAD face of the samples inside curved triangle f (and, with
+// `with_straight`, inside the straight one through its corners); `proj` is of f's face.
+TriangleDeviation triangle_deviation(const CadModel& model, const FaceProjector& proj, const BoundaryView& mesh,
+                                     Eigen::Index f, const Eigen::Matrix<double, Eigen::Dynamic, 3>& samples,
+                                     bool has_params, bool with_straight) {
+  const double no_gap = 1e-9 * model.info.bbox_diagonal;  // a CAD gap below this is none
+  const int face = mesh.boundary_face(f);
+  TrianglePoints x(mesh.boundary_triangles.cols(), 3);
+  for (Eigen::Index k = 0; k < x.rows(); ++k) x.row(k) = mesh.nodes.row(mesh.boundary_triangles(f, k));
+  const Eigen::Matrix<double, Eigen::Dynamic, 2> uv = node_uvs(model, proj, mesh, f, x, has_params);
+  // A seeded projection farther than the nearest node of the triangle (a point of the face) is
+  // a wrong local minimum (measured on periodic_bspline): then the unseeded one.
+  auto project = [&](const Eigen::Vector3d& p, const Eigen::Vector2d& seed) {
+    const FacePoint fp = proj.project_to_face(p, seed);
+    if (fp.distance <= (x.rowwise() - p.transpose()).rowwise().norm().minCoeff()) return fp;
+    return project_to_face(model, face, p);
+  };
+  // Where the nearest point of the trimmed face is on its boundary, the untrimmed surface's
+  // nearest point counts when it is within the CAD's own gap (boundary_gap) of the trimmed face:
+  // the face reaches the triangle's edge nodes only to that tolerance.
+  const double gap = has_params ? boundary_gap(model, mesh, f) : 0;
+  auto distance = [&](const Eigen::Vector3d& p, const FacePoint& fp) {
+    if (gap <= no_gap || fp.distance <= no_gap) return fp.distance;
+    const FacePoint q = proj.project_to_surface(p, fp.uv);
+    return q.distance < fp.distance && (q.point - fp.point).norm() <= gap ? q.distance : fp.distance;
+  };
+  double curved = 0, straight = 0;
+  for (Eigen::Index s = 0; s < samples.rows(); ++s) {
+    const Eigen::Vector3d l = samples.row(s).transpose();
+    const Eigen::VectorXd w = mesh.weights(l);
+    const Eigen::Vector3d flat = (l(0) * x.row(0) + l(1) * x.row(1) + l(2) * x.row(2)).transpose();
+    Eigen::Vector3d bent = Eigen::Vector3d::Zero();  // summed in node order, as p2_triangle_point
+    for (Eigen::Index k = 0; k < x.rows(); ++k) bent += w(k) * x.row(k).transpose();
+    // The curved face is the map of the nodes' (u, v) by the same shape functions: its point's
+    // foot is within the surface's interpolation error of that (u, v).
+    const FacePoint pc = project(bent, uv.transpose() * w);
+    curved = std::max(curved, distance(bent, pc));
+    if (with_straight) straight = std::max(straight, distance(flat, project(flat, pc.uv)));
+  }
+  return {curved, straight};
+}
+
 FidelityReport fidelity_of(const CadModel& model, const BoundaryView& mesh, const FidelityOptions& options) {
   const Eigen::Index nn = mesh.nodes.rows(), nf = mesh.boundary_triangles.rows();
   CURVEMESH_VERIFY(options.sample_degree >= 3, Stage::quality, ExitCode::usage,
@@ -176,48 +218,14 @@ FidelityReport fidelity_of(const CadModel& model, const BoundaryView& mesh, cons
     }
   }, 64);  // CAD projections: a few dozen per chunk balance the threads
   const auto samples = triangle_sample_points(options.sample_degree);
-  const double no_gap = 1e-9 * model.info.bbox_diagonal;  // a CAD gap below this is none
   parallel_for(nf, options.threads, [&](long long begin, long long end) {
     std::unique_ptr<FaceProjector> projector;  // of the chunk's current face (triangles come face by face)
     for (long long f = begin; f < end; ++f) {
       const int face = mesh.boundary_face(f);
       if (!projector || projector->face() != face) projector = std::make_unique<FaceProjector>(model, face);
-      const FaceProjector& proj = *projector;
-      TrianglePoints x(mesh.boundary_triangles.cols(), 3);
-      for (Eigen::Index k = 0; k < x.rows(); ++k) x.row(k) = mesh.nodes.row(mesh.boundary_triangles(f, k));
-      const Eigen::Matrix<double, Eigen::Dynamic, 2> uv = node_uvs(model, proj, mesh, f, x, has_params);
-      // A seeded projection farther than the nearest node of the triangle (a point of the face) is
-      // a wrong local minimum (measured on periodic_bspline): then the unseeded one.
-      auto project = [&](const Eigen::Vector3d& p, const Eigen::Vector2d& seed) {
-        const FacePoint fp = proj.project_to_face(p, seed);
-        if (fp.distance <= (x.rowwise() - p.transpose()).rowwise().norm().minCoeff()) return fp;
-        return project_to_face(model, face, p);
-      };
-      // Where the nearest point of the trimmed face is on its boundary, the untrimmed surface's
-      // nearest point counts when it is within the CAD's own gap (boundary_gap) of the trimmed face:
-      // the face reaches the triangle's edge nodes only to that tolerance.
-      const double gap = has_params ? boundary_gap(model, mesh, f) : 0;
-      auto distance = [&](const Eigen::Vector3d& p, const FacePoint& fp) {
-        if (gap <= no_gap || fp.distance <= no_gap) return fp.distance;
-        const FacePoint q = proj.project_to_surface(p, fp.uv);
-        return q.distance < fp.distance && (q.point - fp.point).norm() <= gap ? q.distance : fp.distance;
-      };
-      double curved = 0, straight = 0;
-      for (Eigen::Index s = 0; s < samples.rows(); ++s) {
-        const Eigen::Vector3d l = samples.row(s).transpose();
-        const Eigen::VectorXd w = mesh.weights(l);
-        const Eigen::Vector3d flat = (l(0) * x.row(0) + l(1) * x.row(1) + l(2) * x.row(2)).transpose();
-        Eigen::Vector3d bent = Eigen::Vector3d::Zero();  // summed in node order, as p2_triangle_point
-        for (Eigen::Index k = 0; k < x.rows(); ++k) bent += w(k) * x.row(k).transpose();
-        // The curved face is the map of the nodes' (u, v) by the same shape functions: its point's
-        // foot is within the surface's interpolation error of that (u, v).
-        const FacePoint pc = project(bent, uv.transpose() * w);
-        const FacePoint ps = project(flat, pc.uv);
-        curved = std::max(curved, distance(bent, pc));
-        straight = std::max(straight, distance(flat, ps));
-      }
-      r.triangle_curved_deviation(f) = curved;
-      r.triangle_straight_deviation(f) = straight;
+      const TriangleDeviation d = triangle_deviation(model, *projector, mesh, f, samples, has_params, true);
+      r.triangle_curved_deviation(f) = d.curved;
+      r.triangle_straight_deviation(f) = d.straight;
     }
   }, 32);
 
@@ -227,28 +235,44 @@ FidelityReport fidelity_of(const CadModel& model, const BoundaryView& mesh, cons
 
 }  // namespace
 
-FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh& mesh,
-                                  const FidelityOptions& options) {
-  const BoundaryView view{mesh.nodes,     mesh.boundary_triangles, mesh.boundary_face, mesh.node_dim,
-                          mesh.node_entity, mesh.node_param,
-                          [](const Eigen::Vector3d& l) { return Eigen::VectorXd(p2_weights(l)); }};
-  return fidelity_of(model, view, options);
-}
-
-FidelityReport geometric_fidelity(const CadModel& model, const HighOrderTetMesh& mesh,
-                                  const FidelityOptions& options) {
-  const SimplexConversion c = make_tri_conversion(mesh.order);
+TriangleShapeFunctions triangle_shape_functions(int order) {
+  if (order == 2) return [](const Eigen::Vector3d& l) { return Eigen::VectorXd(p2_weights(l)); };
+  const SimplexConversion c = make_tri_conversion(order);
   // x(λ) = Σ B_α(λ) P_α with P = V⁻¹ X: the Lagrange weights are V⁻ᵀ b(λ).
   const Eigen::MatrixXd to_bezier_t = c.to_bezier.transpose();
-  auto weights = [&c, to_bezier_t](const Eigen::Vector3d& l) {
+  return [c, to_bezier_t](const Eigen::Vector3d& l) {
     Eigen::VectorXd b(static_cast<Eigen::Index>(c.nodes.size()));
     const Eigen::Vector4d lambda(l(0), l(1), l(2), 0.0);
     for (size_t i = 0; i < c.nodes.size(); ++i) b(static_cast<Eigen::Index>(i)) = bernstein(c.nodes[i], lambda);
     return Eigen::VectorXd(to_bezier_t * b);
   };
+}
+
+FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh& mesh,
+                                  const FidelityOptions& options) {
   const BoundaryView view{mesh.nodes,       mesh.boundary_triangles, mesh.boundary_face, mesh.node_dim,
-                          mesh.node_entity, mesh.node_param,         weights};
+                          mesh.node_entity, mesh.node_param,         triangle_shape_functions(2)};
   return fidelity_of(model, view, options);
+}
+
+FidelityReport geometric_fidelity(const CadModel& model, const HighOrderTetMesh& mesh,
+                                  const FidelityOptions& options) {
+  const BoundaryView view{mesh.nodes,       mesh.boundary_triangles, mesh.boundary_face, mesh.node_dim,
+                          mesh.node_entity, mesh.node_param,         triangle_shape_functions(mesh.order)};
+  return fidelity_of(model, view, options);
+}
+
+TriangleDeviation boundary_triangle_deviation(const CadModel& model, const FaceProjector& projector,
+                                              const BoundaryTriangle& triangle, const TriangleShapeFunctions& weights,
+                                              const Eigen::Matrix<double, Eigen::Dynamic, 3>& samples,
+                                              bool with_straight) {
+  const Eigen::Index n = triangle.nodes.rows();
+  NodeIndices rows(1, n);
+  for (Eigen::Index k = 0; k < n; ++k) rows(0, k) = static_cast<int>(k);
+  const Tags face = Tags::Constant(1, triangle.face);
+  const BoundaryView view{triangle.nodes,       rows, face, triangle.node_dim, triangle.node_entity,
+                          triangle.node_param, weights};
+  return triangle_deviation(model, projector, view, 0, samples, triangle.node_param.rows() == n, with_straight);
 }
 
 Eigen::Vector3d p2_triangle_point(const Eigen::Matrix<double, 6, 3>& x, const Eigen::Vector3d& l) {

@@ -16,6 +16,7 @@
 // Distances are in model units; *_rel divides by the CAD bounding-box diagonal.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include <Eigen/Core>
@@ -59,6 +60,31 @@ FidelityReport geometric_fidelity(const CadModel& model, const QuadraticTetMesh&
 /// figures as above up to rounding).
 FidelityReport geometric_fidelity(const CadModel& model, const HighOrderTetMesh& mesh,
                                   const FidelityOptions& options = {});
+
+/// The Lagrange shape functions of a triangle of order p >= 2 at barycentric λ (corners first, in
+/// the mesh's triangle node order).
+using TriangleShapeFunctions = std::function<Eigen::VectorXd(const Eigen::Vector3d&)>;
+TriangleShapeFunctions triangle_shape_functions(int order);
+
+/// One boundary triangle on its own: its nodes (rows in the mesh's triangle node order), their CAD
+/// tags and parameters (node_param with 0 rows: none), its CAD face.
+struct BoundaryTriangle {
+  int face = 0;
+  Points nodes;
+  Tags node_dim, node_entity;
+  Params node_param;
+};
+struct TriangleDeviation {
+  double curved = 0;    // max over the samples of the curved triangle's distance to its CAD face
+  double straight = 0;  // ... of the straight one's (0 unless asked for)
+};
+/// The deviation geometric_fidelity measures for one triangle (its triangle_curved_deviation and
+/// triangle_straight_deviation), with `projector` of its face and the given samples
+/// (triangle_sample_points): for a stage that measures a few triangles many times (the optimiser).
+TriangleDeviation boundary_triangle_deviation(const CadModel& model, const FaceProjector& projector,
+                                              const BoundaryTriangle& triangle, const TriangleShapeFunctions& weights,
+                                              const Eigen::Matrix<double, Eigen::Dynamic, 3>& samples,
+                                              bool with_straight = false);
 
 /// Point at barycentric `lambda` of the P2 triangle with Lagrange nodes `x` (6 by 3, internal order).
 Eigen::Vector3d p2_triangle_point(const Eigen::Matrix<double, 6, 3>& x, const Eigen::Vector3d& lambda);

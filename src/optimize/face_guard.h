@@ -1,0 +1,67 @@
+// Private to optimize: a boundary move keeps the curved boundary triangles around it as close to
+// the CAD as they were. Sliding a node along the CAD keeps the node on it, not the face between the
+// nodes: measured on a sphere, the unguarded slides made the faces' deviation converge as ~h^3 at
+// P2, P3 and P4 alike (P4 60-1070x farther from the CAD than unoptimised). So a move of a boundary
+// node (a mid-node, an order-p edge or face node, a sliding corner with the nodes it carries) is
+// accepted only if every boundary triangle through a moved node keeps its curved deviation, sampled
+// as the quality stage samples it (quality/fidelity.h, boundary_triangle_deviation), within
+// max(growth x its deviation before the optimiser, kOnCadTolerance x diagonal). A bound that
+// follows each triangle's own starting deviation keeps the order's rate, h^(p+1), at every order;
+// one made of a share of the straight deviation (~h^2) would not.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "curvemesh/cad/cad.h"
+#include "curvemesh/core/mesh.h"
+#include "curvemesh/quality/fidelity.h"
+#include "optimize/node_motion.h"
+
+namespace curvemesh {
+namespace detail {
+
+struct FaceGuard {
+  std::vector<int> start;      // #N + 1 (empty: no guard): the boundary triangles through each node,
+  std::vector<int> triangles;  // triangles[start[n] .. start[n + 1])
+  NodeIndices nodes;           // #F by the triangle's node count (the mesh's boundary_triangles)
+  Tags face;                   // #F, CAD face
+  Tags node_dim, node_entity;  // #N
+  std::vector<double> bound;   // #F, the largest curved deviation allowed; < 0 until measured
+  TriangleShapeFunctions weights;
+  Eigen::Matrix<double, Eigen::Dynamic, 3> samples;
+  double growth = 1;
+  double floor = 0;            // model units
+};
+
+/// The guard of `mesh`'s boundary triangles (growth <= 0, or no boundary triangles: none).
+template <typename Mesh>
+FaceGuard make_face_guard(const CadModel& model, const Mesh& mesh, double growth);
+
+/// A node at a trial position: its CAD motion there (its parameters), or null for an interior node.
+struct TrialNode {
+  int node = -1;
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();
+  const NodeMotion* motion = nullptr;
+};
+
+/// Where the other nodes are: positions, parameters (0 rows: none) and the sweeps' current motions
+/// (a node with a motion has its parameters there).
+struct GuardView {
+  const Points& nodes;
+  const Params& param;
+  const std::vector<std::optional<NodeMotion>>& motion;
+};
+
+/// Measures the bound of every triangle through `node` not measured yet. Call it before `node`, or
+/// a node it carries, moves (a carried boundary node's triangles all go through its corner), so a
+/// triangle is measured as the optimiser found it. Writes only those triangles' bounds: nodes
+/// sharing no element share no boundary triangle, so the nodes of one colour may call it in parallel.
+void measure_faces_around(const CadModel& model, const GuardView& view, int node, FaceGuard* guard);
+
+/// Whether every boundary triangle through a trial node keeps its bound with the trial nodes there.
+bool keeps_faces(const CadModel& model, const GuardView& view, const std::vector<TrialNode>& trial,
+                 const FaceGuard& guard);
+
+}  // namespace detail
+}  // namespace curvemesh
