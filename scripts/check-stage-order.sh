@@ -5,7 +5,7 @@
 # Usage: scripts/check-stage-order.sh [REPO_ROOT]. Exit 0: in order; 1: prints each upward include.
 set -euo pipefail
 root="${1:-$(dirname "$0")/..}"
-STAGES=(core bezier cad surface volume curving optimize quality io pipeline)
+STAGES=(core bezier cad surface volume curving quality optimize io pipeline)
 
 rank() {
   local i

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <memory>
 
+#include "curvemesh/core/parallel.h"
 #include "optimize/node_sweeps.h"
 
 namespace curvemesh {
@@ -45,7 +46,8 @@ double curved_deviation(const CadModel& model, const FaceGuard& guard, const Bou
 }  // namespace
 
 template <typename Mesh>
-FaceGuard make_face_guard(const CadModel& model, const Mesh& mesh, double growth) {
+FaceGuard make_face_guard(const CadModel& model, const Mesh& mesh, double growth,
+                          const std::vector<std::optional<NodeMotion>>& motion, int threads) {
   FaceGuard guard;
   const Eigen::Index num_nodes = mesh.nodes.rows(), nf = mesh.boundary_triangles.rows();
   if (!(growth > 0) || nf == 0 || mesh.node_dim.size() != num_nodes || mesh.boundary_face.size() != nf) return guard;
@@ -61,23 +63,22 @@ FaceGuard make_face_guard(const CadModel& model, const Mesh& mesh, double growth
   std::vector<int> fill(guard.start.begin(), guard.start.end() - 1);
   for (Eigen::Index f = 0; f < nf; ++f)
     for (Eigen::Index k = 0; k < guard.nodes.cols(); ++k) guard.triangles[fill[guard.nodes(f, k)]++] = static_cast<int>(f);
-  guard.bound.assign(nf, -1);
   guard.weights = triangle_shape_functions(mesh_order(mesh));
   guard.samples = triangle_sample_points(kSampleDegree);
   guard.growth = growth;
   guard.floor = kOnCadTolerance * model.info.bbox_diagonal;
+  const GuardView view{mesh.nodes, mesh.node_param, motion};
+  std::vector<double> before(nf, 0);
+  parallel_for(nf, threads, [&](long long begin, long long end) {
+    std::unique_ptr<FaceProjector> projector;  // of the chunk's current face (triangles come face by face)
+    for (long long f = begin; f < end; ++f)
+      before[f] = curved_deviation(model, guard, triangle_at(view, guard, static_cast<int>(f), {}), projector);
+  }, 32);
+  std::vector<double> face_max(model.info.faces + 1, 0);
+  for (Eigen::Index f = 0; f < nf; ++f) face_max[guard.face(f)] = std::max(face_max[guard.face(f)], before[f]);
+  guard.bound.resize(nf);
+  for (Eigen::Index f = 0; f < nf; ++f) guard.bound[f] = std::max(growth * face_max[guard.face(f)], guard.floor);
   return guard;
-}
-
-void measure_faces_around(const CadModel& model, const GuardView& view, int node, FaceGuard* guard) {
-  if (guard->start.empty()) return;
-  std::unique_ptr<FaceProjector> projector;
-  for (int i = guard->start[node]; i < guard->start[node + 1]; ++i) {
-    const int f = guard->triangles[i];
-    if (guard->bound[f] >= 0) continue;
-    const double before = curved_deviation(model, *guard, triangle_at(view, *guard, f, {}), projector);
-    guard->bound[f] = std::max(guard->growth * before, guard->floor);
-  }
 }
 
 bool keeps_faces(const CadModel& model, const GuardView& view, const std::vector<TrialNode>& trial,
@@ -90,15 +91,15 @@ bool keeps_faces(const CadModel& model, const GuardView& view, const std::vector
   around.erase(std::unique(around.begin(), around.end()), around.end());
   std::unique_ptr<FaceProjector> projector;
   for (const int f : around) {
-    // Unmeasured: a triangle that no call of measure_faces_around saw, which a move may not touch.
-    if (!(guard.bound[f] >= 0)) return false;
     if (!(curved_deviation(model, guard, triangle_at(view, guard, f, trial), projector) <= guard.bound[f])) return false;
   }
   return true;
 }
 
-template FaceGuard make_face_guard(const CadModel&, const QuadraticTetMesh&, double);
-template FaceGuard make_face_guard(const CadModel&, const HighOrderTetMesh&, double);
+template FaceGuard make_face_guard(const CadModel&, const QuadraticTetMesh&, double,
+                                   const std::vector<std::optional<NodeMotion>>&, int);
+template FaceGuard make_face_guard(const CadModel&, const HighOrderTetMesh&, double,
+                                   const std::vector<std::optional<NodeMotion>>&, int);
 
 }  // namespace detail
 }  // namespace curvemesh

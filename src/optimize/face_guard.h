@@ -5,9 +5,12 @@
 // node (a mid-node, an order-p edge or face node, a sliding corner with the nodes it carries) is
 // accepted only if every boundary triangle through a moved node keeps its curved deviation, sampled
 // as the quality stage samples it (quality/fidelity.h, boundary_triangle_deviation), within
-// max(growth x its deviation before the optimiser, kOnCadTolerance x diagonal). A bound that
-// follows each triangle's own starting deviation keeps the order's rate, h^(p+1), at every order;
-// one made of a share of the straight deviation (~h^2) would not.
+// max(growth x the largest deviation of its CAD face's triangles before the optimiser,
+// kOnCadTolerance x diagonal). That bound follows the curving's own deviation, so it keeps the
+// order's rate, h^(p+1), at every order; one made of a share of the straight deviation (~h^2)
+// would not. Each triangle's own starting deviation as its bound kept the rate too but froze the
+// P2 optimiser where it counts (m6 min S_J 0.512 -> 0.078): the face's largest leaves the
+// triangles away from its worst spot room to slide, and the face's largest deviation unchanged.
 #pragma once
 
 #include <optional>
@@ -27,16 +30,13 @@ struct FaceGuard {
   NodeIndices nodes;           // #F by the triangle's node count (the mesh's boundary_triangles)
   Tags face;                   // #F, CAD face
   Tags node_dim, node_entity;  // #N
-  std::vector<double> bound;   // #F, the largest curved deviation allowed; < 0 until measured
+  std::vector<double> bound;   // #F, the largest curved deviation allowed
   TriangleShapeFunctions weights;
   Eigen::Matrix<double, Eigen::Dynamic, 3> samples;
   double growth = 1;
   double floor = 0;            // model units
 };
 
-/// The guard of `mesh`'s boundary triangles (growth <= 0, or no boundary triangles: none).
-template <typename Mesh>
-FaceGuard make_face_guard(const CadModel& model, const Mesh& mesh, double growth);
 
 /// A node at a trial position: its CAD motion there (its parameters), or null for an interior node.
 struct TrialNode {
@@ -53,11 +53,11 @@ struct GuardView {
   const std::vector<std::optional<NodeMotion>>& motion;
 };
 
-/// Measures the bound of every triangle through `node` not measured yet. Call it before `node`, or
-/// a node it carries, moves (a carried boundary node's triangles all go through its corner), so a
-/// triangle is measured as the optimiser found it. Writes only those triangles' bounds: nodes
-/// sharing no element share no boundary triangle, so the nodes of one colour may call it in parallel.
-void measure_faces_around(const CadModel& model, const GuardView& view, int node, FaceGuard* guard);
+/// The guard of `mesh`'s boundary triangles as they are (growth <= 0, or no boundary triangles:
+/// none); `motion`: #N, the sweeps' (none known yet). The result does not depend on `threads`.
+template <typename Mesh>
+FaceGuard make_face_guard(const CadModel& model, const Mesh& mesh, double growth,
+                          const std::vector<std::optional<NodeMotion>>& motion, int threads);
 
 /// Whether every boundary triangle through a trial node keeps its bound with the trial nodes there.
 bool keeps_faces(const CadModel& model, const GuardView& view, const std::vector<TrialNode>& trial,

@@ -234,7 +234,6 @@ SweepStats sweep_nodes(const CadModel& model, const NodeElements& around, const 
           if (node_stamp[node] >= 0 && changed < node_stamp[node]) continue;  // nothing changed around it
           node_stamp[node] = stamp;
           const GuardView guard{mesh->nodes, mesh->node_param, state->motion};
-          if (state->motion[node]->dim < 3) measure_faces_around(model, guard, node, &state->faces);
           if (is_boundary_corner(node)) {
             if (!slide_boundary_corner(model, tets, mesh->node_dim, first, last, node, settings, guard, state,
                                        &mesh->nodes, &node_moved))

@@ -111,7 +111,7 @@ OptimizeReport optimize_mesh(const CadModel& model, const std::vector<int>& fixe
   const int num_nodes = static_cast<int>(mesh->nodes.rows());
   const NodeElements around = node_elements(tets, num_nodes);
   detail::SweepState state = detail::initial_sweep_state(*mesh, options.threads, options.keep_shape, options.stretch_band);
-  state.faces = detail::make_face_guard(model, *mesh, options.face_deviation_growth);
+  state.faces = detail::make_face_guard(model, *mesh, options.face_deviation_growth, state.motion, options.threads);
   report.min_quality_before = report.min_quality_after = min_of(state.quality);
 
   // Which nodes may move at all: mid-nodes (kMid) and corners (kCorner; on the boundary they slide

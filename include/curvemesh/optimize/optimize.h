@@ -50,8 +50,9 @@
 //
 // Fidelity: sliding a node along the CAD keeps it on the CAD, not the curved face between the nodes.
 // Each boundary move is accepted only if every boundary triangle through a moved node keeps its
-// curved deviation (sampled as the quality stage samples it) within face_deviation_growth times its
-// deviation before the optimiser (optimize/face_guard.h): the order's h^(p+1) rate is kept.
+// curved deviation (sampled as the quality stage samples it) within face_deviation_growth times the
+// largest deviation of its CAD face's triangles before the optimiser (optimize/face_guard.h): each
+// face's largest deviation, and so the order's h^(p+1) rate, is kept.
 //
 // Cost: only the nodes of elements below `target` and of the elements sharing a node with them are
 // visited. They are coloured (no two nodes of a colour share an element), so the nodes of one
@@ -78,8 +79,8 @@ struct OptimizeOptions {
   std::vector<char> keep_shape;
   double stretch_band = 0.9;  // their stretch floor: a layer keeps its thickness within about 10%
   /// A boundary move keeps every curved boundary triangle through a moved node within this many
-  /// times its deviation from the CAD before the optimiser (or 1e-9 x diagonal); <= 0: unguarded
-  /// (see "Fidelity" above).
+  /// times the largest deviation from the CAD of its CAD face's triangles before the optimiser
+  /// (or 1e-9 x diagonal); <= 0: unguarded (see "Fidelity" above).
   double face_deviation_growth = 1;
   int threads = 0;       // 0 = hardware concurrency; the result does not depend on it
   Deadline deadline;     // checked before every sweep (--time-limit)
