@@ -65,8 +65,7 @@ FaceGuard make_face_guard(const CadModel& model, const Mesh& mesh, double growth
     for (Eigen::Index k = 0; k < guard.nodes.cols(); ++k) guard.triangles[fill[guard.nodes(f, k)]++] = static_cast<int>(f);
   guard.weights = triangle_shape_functions(mesh_order(mesh));
   guard.samples = triangle_sample_points(kSampleDegree);
-  guard.growth = growth;
-  guard.floor = kOnCadTolerance * model.info.bbox_diagonal;
+  const double floor = kOnCadTolerance * model.info.bbox_diagonal;
   const GuardView view{mesh.nodes, mesh.node_param, motion};
   std::vector<double> before(nf, 0);
   parallel_for(nf, threads, [&](long long begin, long long end) {
@@ -74,10 +73,8 @@ FaceGuard make_face_guard(const CadModel& model, const Mesh& mesh, double growth
     for (long long f = begin; f < end; ++f)
       before[f] = curved_deviation(model, guard, triangle_at(view, guard, static_cast<int>(f), {}), projector);
   }, 32);
-  std::vector<double> face_max(model.info.faces + 1, 0);
-  for (Eigen::Index f = 0; f < nf; ++f) face_max[guard.face(f)] = std::max(face_max[guard.face(f)], before[f]);
-  guard.bound.resize(nf);
-  for (Eigen::Index f = 0; f < nf; ++f) guard.bound[f] = std::max(growth * face_max[guard.face(f)], guard.floor);
+  const double worst = *std::max_element(before.begin(), before.end());
+  guard.bound = std::max(growth * worst, floor);
   return guard;
 }
 
@@ -91,7 +88,7 @@ bool keeps_faces(const CadModel& model, const GuardView& view, const std::vector
   around.erase(std::unique(around.begin(), around.end()), around.end());
   std::unique_ptr<FaceProjector> projector;
   for (const int f : around) {
-    if (!(curved_deviation(model, guard, triangle_at(view, guard, f, trial), projector) <= guard.bound[f])) return false;
+    if (!(curved_deviation(model, guard, triangle_at(view, guard, f, trial), projector) <= guard.bound)) return false;
   }
   return true;
 }

@@ -5,12 +5,13 @@
 // node (a mid-node, an order-p edge or face node, a sliding corner with the nodes it carries) is
 // accepted only if every boundary triangle through a moved node keeps its curved deviation, sampled
 // as the quality stage samples it (quality/fidelity.h, boundary_triangle_deviation), within
-// max(growth x the largest deviation of its CAD face's triangles before the optimiser,
-// kOnCadTolerance x diagonal). That bound follows the curving's own deviation, so it keeps the
+// max(growth x the largest deviation of any boundary triangle before the optimiser,
+// kOnCadTolerance x diagonal): the mesh's max deviation, the figure whose rate a high-order solver
+// needs, does not grow (growth 1). That bound follows the curving's own deviation, so it keeps the
 // order's rate, h^(p+1), at every order; one made of a share of the straight deviation (~h^2)
-// would not. Each triangle's own starting deviation as its bound kept the rate too but froze the
-// P2 optimiser where it counts (m6 min S_J 0.512 -> 0.078): the face's largest leaves the
-// triangles away from its worst spot room to slide, and the face's largest deviation unchanged.
+// would not. Tighter bounds froze the P2 optimiser where it counts (min S_J, default size, main
+// 0.512 m6, 0.408 crankshaft): each triangle's own starting deviation 0.078 and 0.066; the largest
+// of its CAD face's triangles 0.196 and 0.121 (crankshaft's small fillet faces).
 #pragma once
 
 #include <optional>
@@ -30,11 +31,9 @@ struct FaceGuard {
   NodeIndices nodes;           // #F by the triangle's node count (the mesh's boundary_triangles)
   Tags face;                   // #F, CAD face
   Tags node_dim, node_entity;  // #N
-  std::vector<double> bound;   // #F, the largest curved deviation allowed
+  double bound = 0;            // the largest curved deviation allowed, model units
   TriangleShapeFunctions weights;
   Eigen::Matrix<double, Eigen::Dynamic, 3> samples;
-  double growth = 1;
-  double floor = 0;            // model units
 };
 
 

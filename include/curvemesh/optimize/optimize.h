@@ -51,8 +51,8 @@
 // Fidelity: sliding a node along the CAD keeps it on the CAD, not the curved face between the nodes.
 // Each boundary move is accepted only if every boundary triangle through a moved node keeps its
 // curved deviation (sampled as the quality stage samples it) within face_deviation_growth times the
-// largest deviation of its CAD face's triangles before the optimiser (optimize/face_guard.h): each
-// face's largest deviation, and so the order's h^(p+1) rate, is kept.
+// largest deviation of the boundary triangles before the optimiser (optimize/face_guard.h): the
+// mesh's largest deviation, and so the order's h^(p+1) rate, is kept.
 //
 // Cost: only the nodes of elements below `target` and of the elements sharing a node with them are
 // visited. They are coloured (no two nodes of a colour share an element), so the nodes of one
@@ -79,7 +79,7 @@ struct OptimizeOptions {
   std::vector<char> keep_shape;
   double stretch_band = 0.9;  // their stretch floor: a layer keeps its thickness within about 10%
   /// A boundary move keeps every curved boundary triangle through a moved node within this many
-  /// times the largest deviation from the CAD of its CAD face's triangles before the optimiser
+  /// times the largest deviation from the CAD of any boundary triangle before the optimiser
   /// (or 1e-9 x diagonal); <= 0: unguarded (see "Fidelity" above).
   double face_deviation_growth = 1;
   int threads = 0;       // 0 = hardware concurrency; the result does not depend on it
