@@ -36,7 +36,6 @@ struct FaceGuard {
   Eigen::Matrix<double, Eigen::Dynamic, 3> samples;
 };
 
-
 /// A node at a trial position: its CAD motion there (its parameters), or null for an interior node.
 struct TrialNode {
   int node = -1;
@@ -59,6 +58,8 @@ FaceGuard make_face_guard(const CadModel& model, const Mesh& mesh, double growth
                           const std::vector<std::optional<NodeMotion>>& motion, int threads);
 
 /// Whether every boundary triangle through a trial node keeps its bound with the trial nodes there.
+/// It reads only those triangles, all inside the moved node's elements (a carried boundary node's
+/// triangles go through its corner): the nodes of one colour may call it in parallel.
 bool keeps_faces(const CadModel& model, const GuardView& view, const std::vector<TrialNode>& trial,
                  const FaceGuard& guard);
 
