@@ -143,6 +143,27 @@ TEST(PipelineOrderP, OptimisedP3MeshIsTheSameForOneAndTwoThreads) {
   EXPECT_EQ(run_pipeline(options, silent_log()).high_order->mesh.nodes, two.high_order->mesh.nodes);
 }
 
+// The optimiser slides boundary nodes along the CAD and keeps the curved faces between them as
+// close to it as the curving left them: on the same linear mesh, no boundary triangle of the
+// optimised P3 sphere-in-box deviates more than the unoptimised mesh's worst (the unguarded slides
+// made the max 12x larger, 1.1e-6 -> 1.3e-5 x diagonal), and the worst element is still raised.
+TEST(PipelineOrderP, OptimiserKeepsTheP3FacesAsCloseToTheCad) {
+  PipelineOptions options = order_options(sample("sphere_in_box.step"), 3);
+  options.optimize = false;
+  const PipelineResult off = run_pipeline(options, silent_log());
+  options.optimize = true;
+  const PipelineResult on = run_pipeline(options, silent_log());
+  expect_certified_on_cad(on, true);
+  ASSERT_TRUE(off.fidelity && on.fidelity && on.optimization && off.quality && on.quality);
+  const HighOrderTetMesh &a = off.high_order->mesh, &b = on.high_order->mesh;
+  ASSERT_EQ(a.boundary_triangles, b.boundary_triangles);  // the same linear mesh and boundary
+  long slid = 0;
+  for (Eigen::Index i = 0; i < a.nodes.rows(); ++i) slid += a.node_dim(i) > 0 && a.node_dim(i) < 3 && a.nodes.row(i) != b.nodes.row(i);
+  EXPECT_GT(slid, 0) << "no boundary node moved: nothing tested";
+  EXPECT_LE(on.fidelity->max_curved_deviation, 1.01 * off.fidelity->max_curved_deviation);
+  EXPECT_GT(on.quality->min_scaled_jacobian, off.quality->min_scaled_jacobian);
+}
+
 // Order 4 generalises: a certified P4 mesh of 35-node tets on the CAD.
 TEST(PipelineOrderP, TorusP4IsCertifiedOnTheCad) {
   const PipelineResult r = run_pipeline(order_options(sample("torus.step"), 4), silent_log());
