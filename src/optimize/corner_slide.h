@@ -24,8 +24,10 @@ namespace detail {
 
 /// A corner's move changes the straight tets of its elements, which q does not see: each keeps at
 /// least half of its volume at the start of the visit (no sliver, no inverted straight tet). Half
-/// of the volume when the optimiser starts, as a floor for every visit, was measured: it froze
-/// as1's corners at q 0.30, against 0.36 (every visit may halve again, but only while q grows).
+/// of the volume when the optimiser starts, as the floor of every visit, was measured with two
+/// schedules only (from interior corners, from every node): nist_ftc07 0.36 -> 0.50, hammer 0.42 ->
+/// 0.45, as1 0.30 either way (its 0.36 comes from the schedule starting at mid-nodes). Not
+/// measured with the three schedules, so not kept.
 struct CornerVolumeFloor {
   std::vector<std::array<Eigen::Vector3d, 3>> opposite;  // per element: its other three corners
   std::vector<int> corner;                                // ... and the node's corner in it
