@@ -248,14 +248,22 @@ SweepStats sweep_nodes(const CadModel& model, const NodeElements& around, const 
         }
       }, kNodeGrain);
     }
-    for (int node : nodes) visits += node_moved[node];
-    for (int node = 0; node < num_nodes; ++node) state->moved[node] |= node_moved[node];
+    for (int node : nodes) {
+      visits += node_moved[node];
+      state->moved[node] |= node_moved[node];
+    }
+    for (int node : carried) state->moved[node] |= node_moved[node];
     if (region_min() <= sweep_start * (1 + 1e-3)) break;
   }
-  if (has_params)
-    for (int node = 0; node < num_nodes; ++node)
-      if (state->moved[node] && state->motion[node] && state->motion[node]->dim < 3)
-        mesh->node_param.row(node) = state->motion[node]->param.transpose();
+  // The nodes this call can have moved: its candidates and the boundary nodes their corners carried.
+  auto write_param = [&](int node) {
+    if (state->moved[node] && state->motion[node] && state->motion[node]->dim < 3)
+      mesh->node_param.row(node) = state->motion[node]->param.transpose();
+  };
+  if (has_params) {
+    for (int node : nodes) write_param(node);
+    for (int node : carried) write_param(node);
+  }
   return stats;
 }
 
